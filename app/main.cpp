@@ -1,0 +1,32 @@
+// main.cpp — flowstep's entry point: subcommand dispatch.
+//   flowstep                 opens the viewer on the bundled models (same as `flowstep view`)
+//   flowstep <command> ...   see `flowstep --help`
+#include "app/commands.h"
+#include "flow/error.h"
+
+#include <cstdio>
+#include <exception>
+
+int main(int argc, char** argv) {
+  CLI::App root{"flowstep — graph-based normalizing-flow motion synthesis (MoGlow, SMG, STMG)"};
+  root.require_subcommand(0, 1);
+  app::add_import_command(root);
+  app::add_metrics_command(root);
+  app::add_dataset_command(root);
+
+  try {
+    root.parse(argc, argv);
+    if (root.get_subcommands().empty()) {
+      std::fputs(root.help().c_str(), stdout);
+    }
+  } catch (const CLI::ParseError& e) {
+    return root.exit(e);
+  } catch (const flow::Error& e) {
+    std::fprintf(stderr, "flowstep: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flowstep: internal error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

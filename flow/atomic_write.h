@@ -1,0 +1,24 @@
+// atomic_write.h — write a file so that a failure never leaves a half-written file over a good one.
+//
+// The bytes go to "<path>.tmp-<pid>" beside the target, are flushed, and the temporary is renamed over
+// the target (rename is atomic within a file system). On any error the temporary is removed and
+// flow::Error is thrown; the old file, if any, is untouched.
+#pragma once
+#include <functional>
+#include <ostream>
+#include <string>
+
+namespace flow {
+
+// Calls write(stream) on a temporary file, then renames it to path.
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+// Renames an already written temporary file into place (for writers such as libzip that want a path).
+// Returns the temporary path to write to; call commit_temporary(tmp, path) when it is complete.
+std::string temporary_path_for(const std::string& path);
+void commit_temporary(const std::string& tmp, const std::string& path);
+void discard_temporary(const std::string& tmp) noexcept;
+
+std::string read_file(const std::string& path);  // whole file as bytes; Error if it cannot be read
+
+}  // namespace flow
