@@ -1,7 +1,9 @@
 // features.h — MoGlow's representation: body-frame poses plus per-frame root controls, and back.
 //
-// Root: the Hip projected to the floor (y = 0). Heading: the facing direction, perpendicular to the
-// mean of the hip line (RHipJoint - LHipJoint) and the shoulder line, smoothed over time.
+// Root: the Hip projected to the floor (y = 0), smoothed over time with a Gaussian filter, so the
+// Hip keeps its natural sway in the body frame (an exactly-zero feature would make the likelihood
+// degenerate). Heading: the facing direction, perpendicular to the mean of the hip line
+// (RHipJoint - LHipJoint) and the shoulder line, smoothed the same way.
 // Body frame at frame t: rotate by -heading_t about Y around root_t. Local axes: x = the character's
 // left (sideways), y = up, z = forward.  world = root + R_y(heading) * local,
 // R_y(h) = [[cos h, 0, sin h], [0, 1, 0], [-sin h, 0, cos h]], so heading 0 faces +z.
@@ -31,7 +33,7 @@ struct Features {
 };
 
 struct FeatureOptions {
-  float heading_smoothing_s = 0.1f;  // Gaussian sigma (seconds) of the facing-direction filter
+  float smoothing_s = 0.1f;  // Gaussian sigma (seconds) of the root-position and facing filters
 };
 
 Features to_features(const Clip& clip, const FeatureOptions& options = {});

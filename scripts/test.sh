@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Sets up everything and runs the whole test suite (the README's test command; .ci/run calls it).
+#   scripts/test.sh [build-dir]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build="${1:-build}"
+bash scripts/install-deps.sh
+native=ON
+[[ "${CI:-}" == "true" ]] && native=OFF   # CI machines may differ from the one that built the cache
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DFLOWSTEP_NATIVE="$native"
+cmake --build "$build" -j"$(nproc)"
+# The viewer tests need a display: run the suite under a virtual X server.
+xvfb-run -a -s "-screen 0 1920x1080x24" ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
