@@ -5,9 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build}"
 bash scripts/install-deps.sh
-native=ON
-[[ "${CI:-}" == "true" ]] && native=OFF   # CI machines may differ from the one that built the cache
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DFLOWSTEP_NATIVE="$native"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release 
 cmake --build "$build" -j"$(nproc)"
 # The viewer tests need a display: run the suite under a virtual X server.
 xvfb-run -a -s "-screen 0 1920x1080x24" ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
