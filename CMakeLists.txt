@@ -25,6 +25,15 @@ option(FLOWSTEP_BUILD_TRAINER "Build the libtorch trainer when Torch is found" O
 option(FLOWSTEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
 add_compile_options(-Wall -Wextra)
+# GCC 12 reports false -Wmaybe-uninitialized inside avx512fintrin.h when Eigen reductions inline.
+if(CMAKE_CXX_COMPILER_ID STREQUAL GNU AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
+# GCC 12 misreports -Wmaybe-uninitialized inside its own AVX-512 intrinsics as Eigen inlines them
+# (GCC bug 105593, fixed in 13).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 if(FLOWSTEP_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -1,0 +1,85 @@
+// cmd_metrics.cpp — `flowstep metrics CLIP [--reference GT] [--vtol-step S] [--literal] ...`:
+// the paper's footstep and bone-length analysis of one clip, as JSON on stdout:
+//   {"footsteps": {"f_est", "vtol95", "mu", "sigma", "steps_per_second", "curve": [[vtol, count], ...]},
+//    "bones": {"rmse", "sigma", "per_bone": [{"name", "mean", "sigma", "rmse"}, ...]},
+//    "clip": {"path", "frames", "fps", "seconds"}}
+// Without --reference the bone RMSE is against the clip's own mean bone lengths.
+#include "app/commands.h"
+#include "flow/clip_io.h"
+#include "flow/error.h"
+#include "flow/metrics.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+namespace app {
+namespace {
+
+struct MetricsOptions {
+  std::string input, reference;
+  float fps = 0.0f;
+  bool literal = false;
+  flow::FootstepOptions footsteps;
+};
+
+double rounded(double v) { return std::round(v * 1e6) / 1e6; }  // 0.05, not 0.049999999999999996
+
+nlohmann::json footsteps_json(const flow::FootstepStats& s) {
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& p : s.curve) curve.push_back({rounded(p.vtol), p.count});
+  return {{"f_est", s.f_est},   {"vtol95", rounded(s.vtol95)},
+          {"mu", s.mu},         {"sigma", s.sigma},
+          {"steps_per_second", s.steps_per_second()}, {"curve", curve}};
+}
+
+nlohmann::json bones_json(const flow::BoneStats& s) {
+  nlohmann::json per_bone = nlohmann::json::array();
+  for (const auto& b : s.per_bone)
+    per_bone.push_back({{"name", b.name}, {"mean", b.mean}, {"sigma", b.sigma}, {"rmse", b.rmse}});
+  return {{"rmse", s.rmse}, {"sigma", s.sigma}, {"per_bone", per_bone}};
+}
+
+void run_metrics(MetricsOptions o) {
+  if (!(o.fps >= 0 && o.fps <= 1000)) throw flow::Error("--fps must be in [0, 1000], got " + std::to_string(o.fps));
+  flow::LoadOptions load;
+  load.fps = o.fps;
+  const flow::Clip clip = flow::load_clip(o.input, load);
+  if (o.literal) {
+    o.footsteps.median_s = 0;
+    o.footsteps.min_step_s = 0;
+  }
+  const flow::FootstepStats steps = flow::footstep_stats(clip, o.footsteps);
+  Eigen::VectorXf reference;
+  if (!o.reference.empty()) reference = flow::mean_bone_lengths(flow::load_clip(o.reference, load));
+  const flow::BoneStats bones = flow::bone_stats(clip, reference);
+
+  const nlohmann::json out = {
+      {"footsteps", footsteps_json(steps)},
+      {"bones", bones_json(bones)},
+      {"clip", {{"path", o.input}, {"frames", clip.frames()}, {"fps", clip.fps}, {"seconds", steps.seconds}}}};
+  std::puts(out.dump(2).c_str());
+}
+
+}  // namespace
+
+void add_metrics_command(CLI::App& root) {
+  auto o = std::make_shared<MetricsOptions>();
+  CLI::App* cmd = root.add_subcommand("metrics", "Footstep and bone-length analysis of a clip, as JSON on stdout");
+  cmd->add_option("clip", o->input, "Clip to analyse (.npz or .bvh)")->required();
+  cmd->add_option("--reference", o->reference, "Ground-truth clip: bone RMSE against its mean bone lengths");
+  cmd->add_option("--fps", o->fps, "Resample to this rate first (0 keeps the file's rate)")->capture_default_str();
+  cmd->add_option("--vtol-min", o->footsteps.vtol_min, "Smallest heel-speed tolerance, m/s")->capture_default_str();
+  cmd->add_option("--vtol-max", o->footsteps.vtol_max, "Largest tolerance, m/s")->capture_default_str();
+  cmd->add_option("--vtol-step", o->footsteps.vtol_step, "Tolerance sweep step, m/s")->capture_default_str();
+  cmd->add_option("--median-s", o->footsteps.median_s, "Median filter on the contact signal, seconds (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--min-step-s", o->footsteps.min_step_s, "Shortest footstep, seconds (0 = any run)")
+      ->capture_default_str();
+  cmd->add_flag("--literal", o->literal, "The paper's literal definition: no median filter, no minimum duration");
+  cmd->callback([o] { run_metrics(*o); });
+}
+
+}  // namespace app

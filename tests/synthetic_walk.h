@@ -1,0 +1,103 @@
+// synthetic_walk.h — a walking stick figure with a known root path and known footsteps, for tests
+// that must not depend on the shared motion data.
+//
+// The body walks at `speed` along a circular arc (`turn_dps`, 0 = straight) with a lateral hip sway.
+// Each heel is planted (exactly still in world space) for 60% of a gait cycle of `cycle_s` seconds,
+// the right foot half a cycle after the left, and swings to its next footprint in between; `contact`
+// records the true stance of each heel per frame.
+#pragma once
+#include "flow/features.h"
+
+#include <cmath>
+#include <vector>
+
+namespace testwalk {
+
+struct Walk {
+  flow::Clip clip;
+  std::vector<flow::RootState> path;      // the exact (unsmoothed) root path per frame
+  std::vector<bool> contact[2];           // left, right heel in stance
+};
+
+struct WalkOptions {
+  float seconds = 6.0f, fps = 20.0f, speed = 1.3f, turn_dps = 0.0f;
+  double x0 = 0.5, z0 = -1.0, heading0 = 0.3;  // start of the path
+  float sway_m = 0.02f;                         // lateral hip sway amplitude
+  float cycle_s = 1.1f;                         // gait cycle (two footsteps)
+};
+
+inline flow::RootState path_at(const WalkOptions& o, double time) {
+  const double w = o.turn_dps * M_PI / 180.0, h = o.heading0 + w * time;
+  if (std::abs(w) < 1e-12)
+    return {o.x0 + o.speed * time * std::sin(h), o.z0 + o.speed * time * std::cos(h), h};
+  const double r = o.speed / w;  // facing (sin h, cos h) is the direction of motion
+  return {o.x0 + r * (std::cos(o.heading0) - std::cos(h)), o.z0 + r * (std::sin(h) - std::sin(o.heading0)), h};
+}
+
+inline Eigen::Vector3d to_world(const flow::RootState& s, double x, double y, double z) {
+  const double c = std::cos(s.heading), n = std::sin(s.heading);
+  return {s.x + c * x + n * z, y, s.z - n * x + c * z};
+}
+
+inline Walk synthetic_walk(const WalkOptions& o = {}) {
+  using namespace flow;
+  const int frames = static_cast<int>(std::lround(o.seconds * o.fps));
+  Walk walk;
+  walk.clip.fps = o.fps;
+  walk.clip.markers.resize(kPoseDim, frames);
+  // Body-frame offsets (x left, y up, z forward) of the upper body; legs are placed per frame.
+  struct Offset { int marker; double x, y, z; };
+  const Offset upper[] = {{LowerBack, 0, 1.05, 0},    {Spine, 0, 1.25, 0},        {Neck, 0, 1.5, 0},
+                          {Head, 0, 1.65, 0.05},      {LShoulder, 0.18, 1.45, 0}, {LElbow, 0.2, 1.2, 0},
+                          {LHand, 0.2, 0.95, 0.05},   {LHandIndex, 0.2, 0.87, 0.07}, {RShoulder, -0.18, 1.45, 0},
+                          {RElbow, -0.2, 1.2, 0},     {RHand, -0.2, 0.95, 0.05},  {RHandIndex, -0.2, 0.87, 0.07}};
+  for (int t = 0; t < frames; ++t) {
+    const double time = t / static_cast<double>(o.fps);
+    const RootState s = path_at(o, time);
+    walk.path.push_back(s);
+    const double sway = o.sway_m * std::sin(2 * M_PI * time / o.cycle_s);
+    auto put = [&](int m, const Eigen::Vector3d& p) { walk.clip.markers.block<3, 1>(3 * m, t) = p.cast<float>(); };
+    put(Hip, to_world(s, sway, 0.95, 0));
+    for (const Offset& u : upper) put(u.marker, to_world(s, u.x + sway, u.y, u.z));
+    for (int side = 0; side < 2; ++side) {
+      const double lateral = side == 0 ? 0.1 : -0.1;
+      const double cycle = time / o.cycle_s - 0.5 * side;  // right foot half a cycle later
+      const double k = std::floor(cycle), u = cycle - k;
+      auto footprint = [&](double step) {  // heel position of stance `step`, planted at mid-stance
+        return to_world(path_at(o, (step + 0.3 + 0.5 * side) * o.cycle_s), lateral, 0.08, 0);
+      };
+      Eigen::Vector3d heel = footprint(k);
+      const bool stance = u < 0.6;
+      if (!stance) {
+        const double a = (u - 0.6) / 0.4, smooth = a * a * (3 - 2 * a);
+        heel = (1 - smooth) * footprint(k) + smooth * footprint(k + 1);
+        heel.y() += 0.1 * std::sin(M_PI * a);
+      }
+      walk.contact[side].push_back(stance);
+      const int hip = side == 0 ? LHipJoint : RHipJoint, knee = side == 0 ? LKnee : RKnee;
+      const int heel_m = side == 0 ? LHeel : RHeel, toe = side == 0 ? LToe : RToe;
+      const Eigen::Vector3d hip_p = to_world(s, lateral + sway, 0.9, 0);
+      const Eigen::Vector3d forward(std::sin(s.heading), 0, std::cos(s.heading));
+      put(hip, hip_p);
+      put(knee, 0.5 * (hip_p + heel) + 0.05 * forward);
+      put(heel_m, heel);
+      put(toe, heel + Eigen::Vector3d(0, -0.05, 0) + 0.15 * forward);
+    }
+  }
+  return walk;
+}
+
+// Number of maximal runs of true values at least min_length long.
+inline int count_runs(const std::vector<bool>& v, int min_length = 1) {
+  int runs = 0, length = 0;
+  for (size_t i = 0; i <= v.size(); ++i) {
+    if (i < v.size() && v[i]) ++length;
+    else {
+      runs += length >= min_length;
+      length = 0;
+    }
+  }
+  return runs;
+}
+
+}  // namespace testwalk
