@@ -1,0 +1,61 @@
+// cmd_view.cpp — `flowstep view`: options → app::run_viewer. Built without the viewer
+// (FLOWSTEP_BUILD_VIEWER=OFF) the command still exists and says so.
+#include "app/commands.h"
+
+#include "flow/error.h"
+
+#ifdef FLOWSTEP_HAS_VIEWER
+#include "app/viewer.h"
+#endif
+
+#include <cstdio>
+#include <memory>
+
+namespace app {
+namespace {
+
+struct ViewArgs {
+  std::string model, compare, clip, missing, script, screenshot, record, size = "1280x720";
+  int frames = 0, msaa = 4;
+  bool benchmark = false;
+};
+
+void run(const ViewArgs& a) {
+#ifdef FLOWSTEP_HAS_VIEWER
+  ViewerOptions o;
+  o.model = a.model, o.compare_model = a.compare, o.clip = a.clip, o.missing = a.missing;
+  o.script = a.script, o.screenshot = a.screenshot, o.record = a.record, o.frames = a.frames;
+  o.benchmark = a.benchmark, o.msaa = a.msaa;
+  if (std::sscanf(a.size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
+      o.width > 8192 || o.height > 8192)
+    throw flow::Error("--size: expected WIDTHxHEIGHT of at least 320x240, got '" + a.size + "'");
+  run_viewer(o);
+#else
+  (void)a;
+  throw flow::Error("this flowstep was built without the viewer (FLOWSTEP_BUILD_VIEWER=OFF)");
+#endif
+}
+
+}  // namespace
+
+void add_view_command(CLI::App& root) {
+  auto args = std::make_shared<ViewArgs>();
+  CLI::App* view = root.add_subcommand("view", "Open the viewer: drive, knock out markers, compare, plot, export");
+  view->add_option("--model", args->model, "Model (.safetensors) for the left character");
+  view->add_option("--compare", args->compare, "Second model, shown side by side");
+  view->add_option("--clip", args->clip, "Motion clip (.npz or .bvh) for playback and reconstruction");
+  view->add_option("--missing", args->missing, "Knocked-out markers: none, left_arm, right_arm, legs, random30 or names");
+  view->add_option("--script", args->script, "Scripted run: a file of timed actions (see app/script.h)");
+  view->add_option("--frames", args->frames, "Quit after rendering this many frames")->check(CLI::NonNegativeNumber);
+  view->add_option("--screenshot", args->screenshot, "Write a PNG of the last frame");
+  view->add_option("--record", args->record, "Write the take as NPZ when the viewer closes");
+  view->add_option("--size", args->size, "Window size WIDTHxHEIGHT");
+  view->add_option("--msaa", args->msaa, "Multisample anti-aliasing samples (0 is fastest in software)")
+      ->check(CLI::Range(0, 16));
+  view->add_flag("--benchmark", args->benchmark, "Compare mode with plots, 600 frames; print frame-time median and p99");
+  view->callback([args] { run(*args); });
+}
+
+void run_default_view() { run(ViewArgs{}); }
+
+}  // namespace app

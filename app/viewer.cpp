@@ -1,0 +1,237 @@
+// viewer.cpp — the loop: input → fixed-step simulation → scenes → panels → screenshot/video.
+//
+// Contents: character sources · actions (clip, mode, compare, screenshot) · script and mouse ·
+//           run_viewer (the loop, --record/--screenshot/--benchmark at the end)
+#include "app/viewer.h"
+
+#include "app/panels.h"
+#include "app/viewer_scene.h"
+#include "engine/picking.h"
+#include "engine/renderer.h"
+#include "engine/window.h"
+#include "flow/atomic_write.h"
+#include "flow/clip_io.h"
+#include "flow/error.h"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+namespace app {
+namespace {
+
+// ---------------------------------------------------------------- character sources
+// Until the flow generator lands, both slots play poses along the driven root: the clip's when one
+// is open, else the procedural walker. Reference bone lengths come from the same poses.
+void make_sources(ViewerState& state) {
+  const flow::Clip& clip = state.playback.clip;
+  for (int s = 0; s < 2; ++s) {
+    Slot& slot = state.slots[s];
+    if (clip.frames() > 2) {
+      const flow::Features features = flow::to_features(clip);
+      const float speed = features.controls.topRows(2).colwise().norm().mean() * features.fps;
+      slot.source = make_playback_source(features.poses, speed, features.fps);
+    } else {
+      slot.source = make_synthetic_source();
+    }
+    slot.color = kModelColors[s];
+  }
+  const flow::Clip reference = clip.frames() > 0 ? clip : make_synthetic_clip(40, kModelFps, 1.4f);
+  state.reference_bones = flow::mean_bone_lengths(reference);
+}
+
+// ---------------------------------------------------------------- script and mouse
+void run_script_actions(ViewerState& state) {
+  for (const ScriptAction* a : due_actions(state.script, state.clock)) {
+    switch (a->kind) {
+      case ScriptAction::Missing: state.missing = missing_from_text(a->argument, state.seed); break;
+      case ScriptAction::Toggle: {
+        const auto j = flow::marker_index(a->argument);
+        if (!j) throw flow::file_error(state.options.script, a->line, "unknown marker '" + a->argument + "'");
+        state.missing[*j] = !state.missing[*j];
+        break;
+      }
+      case ScriptAction::Mode:
+        set_mode(state, a->argument == "drive" ? Mode::Drive : a->argument == "playback" ? Mode::Playback : Mode::Reconstruct);
+        break;
+      case ScriptAction::Compare: set_compare(state, a->argument == "on"); break;
+      case ScriptAction::Camera:
+        state.camera.mode = a->argument == "follow" ? engine::CameraMode::Follow
+                          : a->argument == "orbit" ? engine::CameraMode::Orbit : engine::CameraMode::Free;
+        break;
+      case ScriptAction::Pause: state.paused = a->argument == "on"; break;
+      case ScriptAction::Screenshot: request_screenshot(state, a->argument); break;
+      case ScriptAction::Quit: state.quit = true; break;
+      case ScriptAction::Hold: break;  // read continuously by scripted_axes
+    }
+  }
+}
+
+void handle_mouse(ViewerState& state, const std::vector<engine::Viewport>& views, float alpha) {
+  const engine::MouseInput mouse = engine::read_mouse();
+  engine::camera_orbit(state.camera, -mouse.drag.x * 0.006f, mouse.drag.y * 0.006f);
+  engine::camera_zoom(state.camera, mouse.wheel);
+  if (!mouse.clicked) return;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const engine::Viewport& vp = views[v];
+    const glm::vec2 local = mouse.position - glm::vec2(vp.x, vp.y);
+    if (local.x < 0 || local.y < 0 || local.x >= vp.width || local.y >= vp.height) continue;
+    const auto pose = displayed_pose(state.slots[v], alpha);
+    glm::vec3 centres[flow::kMarkers];
+    for (int j = 0; j < flow::kMarkers; ++j) centres[j] = {pose[3 * j], pose[3 * j + 1], pose[3 * j + 2]};
+    const engine::Ray ray = engine::screen_ray(engine::camera_view(state.camera),
+                                               engine::camera_projection(state.camera, vp.aspect()), local.x,
+                                               local.y, static_cast<float>(vp.width), static_cast<float>(vp.height));
+    const int hit = engine::pick_sphere(ray, centres, flow::kMarkers, kJointRadius * 1.6f);
+    if (hit >= 0) {
+      state.missing[hit] = !state.missing[hit];
+      set_status(state, std::string(flow::kMarkerNames[hit]) + (state.missing[hit] ? " knocked out" : " restored"));
+    }
+  }
+}
+
+glm::vec3 follow_subject(const ViewerState& state, float alpha) {
+  const auto pose = displayed_pose(state.slots[0], alpha);
+  return {pose[3 * flow::Hip], 0.9f, pose[3 * flow::Hip + 2]};
+}
+
+void save_screenshot(ViewerState& state, const engine::Window& window) {
+  const engine::Image image =
+      engine::read_framebuffer(0, 0, window.framebuffer_width, window.framebuffer_height, window.framebuffer_height);
+  const std::vector<std::uint8_t> png = engine::encode_png(image);
+  flow::write_file_atomically(state.pending_screenshot, [&](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  });
+  set_status(state, "wrote " + state.pending_screenshot);
+  state.pending_screenshot.clear();
+}
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  return values[static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5)];
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- actions
+void open_clip(ViewerState& state, const std::string& path) {
+  state.playback.clip = flow::load_clip(path);
+  state.playback.path = path;
+  state.playback.cursor = 0.0;
+  make_sources(state);
+  reset_simulation(state);
+}
+
+void set_mode(ViewerState& state, Mode mode) {
+  if (state.mode == mode) return;
+  state.mode = mode;
+  reset_simulation(state);
+}
+
+void set_compare(ViewerState& state, bool on) {
+  if (state.compare == on) return;
+  state.compare = on;
+  reset_simulation(state);  // both characters start together, from the same seed
+}
+
+void request_screenshot(ViewerState& state, const std::string& path) { state.pending_screenshot = path; }
+
+// ---------------------------------------------------------------- the loop
+int run_viewer(const ViewerOptions& options) {
+  ViewerState state;
+  state.options = options;
+  if (!options.model.empty() || !options.compare_model.empty())
+    throw flow::file_error(options.model.empty() ? options.compare_model : options.model, 0,
+                           "the viewer cannot run models yet: the streaming generator is not built in");
+  if (!options.script.empty()) state.script = load_script(options.script);
+  if (!options.missing.empty()) state.missing = missing_from_text(options.missing, state.seed);
+  make_sources(state);
+  if (!options.clip.empty()) open_clip(state, options.clip);
+  reset_simulation(state);
+  if (options.benchmark) state.compare = true, reset_simulation(state);
+
+  const bool virtual_clock = options.frames > 0 || !options.script.empty() || options.benchmark;
+  const int frame_limit = options.frames > 0 ? options.frames : options.benchmark ? 600 : 0;
+  engine::Window window =
+      engine::open_window({"flowstep", options.width, options.height, options.msaa, !virtual_clock, 1.0f});
+  engine::Renderer renderer = engine::create_renderer();
+  engine::Scene scene;
+  std::vector<double> frame_times;
+  auto last = std::chrono::steady_clock::now();
+
+  while (!engine::window_should_close(window) && !state.quit) {
+    engine::begin_frame(window);
+    const auto now = std::chrono::steady_clock::now();
+    const double measured = std::chrono::duration<double>(now - last).count();
+    last = now;
+    if (state.rendered_frames > 0) frame_times.push_back(measured * 1000.0);
+    state.frame_ms.push_back(static_cast<float>(measured * 1000.0));
+    if (state.frame_ms.size() > 60) state.frame_ms.pop_front();
+    const double dt = virtual_clock ? 1.0 / 60.0 : std::min(measured, 0.1);
+    state.clock += dt;
+
+    run_script_actions(state);
+    engine::DriveAxes axes = engine::resolve_axes(
+        engine::combine_axes(engine::read_keyboard_axes(window.handle), engine::read_gamepad_axes()),
+        scripted_axes(state.script, state.clock));
+    if (options.benchmark) axes = {1.0f, 0.0f, 0.35f, 0.0f};
+    if (!state.paused) state.accumulator += dt;
+    else if (state.step_once) state.accumulator += kModelStep, state.step_once = false;
+    while (state.accumulator >= kModelStep) {
+      simulation_tick(state, axes);
+      state.accumulator -= kModelStep;
+    }
+    const float alpha = static_cast<float>(state.accumulator / kModelStep);
+
+    const Layout layout = compute_layout(window.framebuffer_width, window.framebuffer_height, state.show_ui);
+    const std::vector<engine::Viewport> views = engine::split_viewports(layout.scene, slot_count(state));
+    handle_mouse(state, views, alpha);
+    engine::camera_follow(state.camera, follow_subject(state, alpha), static_cast<float>(dt));
+    engine::camera_fly(state.camera, engine::read_fly_keys(window.handle, 3.0f), static_cast<float>(dt));
+
+    for (std::size_t v = 0; v < views.size(); ++v) {
+      scene.clear();
+      build_slot_scene(state, static_cast<int>(v), alpha, scene);
+      engine::View view;
+      view.viewport = views[v];
+      view.view = engine::camera_view(state.camera);
+      view.projection = engine::camera_projection(state.camera, views[v].aspect());
+      view.eye = engine::camera_eye(state.camera);
+      view.focus = state.camera.mode == engine::CameraMode::Free ? view.eye : state.camera.target;
+      engine::draw_scene(renderer, scene, view, window.framebuffer_height);
+    }
+    if (state.show_ui) {
+      draw_sidebar(state, layout.sidebar);
+      draw_plots_panel(state, layout.plots);
+      draw_timeline(state, layout.scene);
+    }
+    draw_hud(state, views);
+
+    ++state.rendered_frames;
+    const bool last_frame = frame_limit > 0 && state.rendered_frames >= frame_limit;
+    if (last_frame && !options.screenshot.empty()) request_screenshot(state, options.screenshot);
+    engine::render_ui(window);
+    if (!state.pending_screenshot.empty()) save_screenshot(state, window);
+    if (state.video.width > 0)
+      engine::add_video_frame(state.video, engine::read_framebuffer(0, 0, window.framebuffer_width,
+                                                                   window.framebuffer_height, window.framebuffer_height));
+    engine::present(window);
+    if (last_frame) state.quit = true;
+  }
+  if (state.video.width > 0) engine::finish_video(state.video);
+  engine::destroy_renderer(renderer);
+  engine::close_window(window);
+
+  if (!options.record.empty()) export_take_npz(state.slots[0].take, options.record);
+  if (options.benchmark)
+    std::printf("benchmark: %zu frames at %dx%d, msaa %d, compare mode with plots: median %.2f ms, p99 %.2f ms "
+                "(%.0f fps median)\n",
+                frame_times.size(), options.width, options.height, options.msaa, percentile(frame_times, 0.5),
+                percentile(frame_times, 0.99), 1000.0 / std::max(percentile(frame_times, 0.5), 1e-6));
+  return 0;
+}
+
+}  // namespace app

@@ -1,0 +1,57 @@
+// viewer_character.h — the contract between the viewer and whatever animates a character.
+//
+// Each model tick (1/20 s) the viewer hands a source the control it integrated from the user's
+// input, the root that control leads to and the marker mask; the source fills one CharacterFrame.
+// The flow generator (flow/) fills it from a model; until then make_playback_source moves real or
+// synthetic poses along the driven root — labelled as playback, never presented as a model.
+#pragma once
+#include "flow/clip.h"
+#include "flow/features.h"
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+
+namespace app {
+
+using MarkerMask = std::array<bool, flow::kMarkers>;  // true = missing (knocked out)
+
+struct CharacterInput {
+  Eigen::Vector3f control = Eigen::Vector3f::Zero();  // c_t in per-frame model units (features.h)
+  flow::RootState root;                                // the root after applying c_t
+  MarkerMask missing{};
+  float temperature = 1.0f;
+};
+
+struct CharacterFrame {
+  std::array<float, flow::kPoseDim> markers{};  // world space, metres
+  MarkerMask missing{};                         // the mask this frame was made with
+  bool diverged = false;                        // the source gave up; the viewer freezes it
+  float log_likelihood = std::numeric_limits<float>::quiet_NaN();  // nats; NaN when not a model
+};
+
+struct CharacterSource {
+  std::string name;       // "STMG", "MG", "playback"
+  bool is_model = false;  // false: the HUD says this is playback, not synthesis
+  std::function<void(std::uint64_t seed)> reset;
+  std::function<void(const CharacterInput&, CharacterFrame&)> step;
+};
+
+// Plays body-frame poses along the driven root, advancing through them in proportion to the
+// commanded speed (so stopping holds a pose). Poses: kPoseDim x S, body frame (features.h);
+// clip_speed: the poses' own root speed in m/s (how fast they "walk").
+CharacterSource make_playback_source(Eigen::MatrixXf body_poses, float clip_speed, float fps);
+
+// A procedural walk cycle (body frame) for when no clip is given: 21 markers, phase in radians.
+std::array<float, flow::kPoseDim> synthetic_walk_pose(float phase, float stride_scale);
+CharacterSource make_synthetic_source();
+
+// A world-space clip of the synthetic walker going straight ahead along +z at `speed` m/s.
+flow::Clip make_synthetic_clip(int frames, float fps, float speed);
+
+// world = root + R_y(heading) * local, for all 21 markers.
+void place_pose(const float* body_pose, const flow::RootState& root, float* world_pose);
+
+}  // namespace app

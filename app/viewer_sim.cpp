@@ -1,0 +1,176 @@
+// viewer_sim.cpp — the fixed-step simulation: drive springs → controls → characters → plots, take.
+#include "app/viewer_state.h"
+
+#include "engine/spring.h"
+#include "flow/error.h"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+namespace app {
+namespace {
+
+glm::vec3 forward_of(float heading) { return {std::sin(heading), 0.0f, std::cos(heading)}; }
+glm::vec3 left_of(float heading) { return {std::cos(heading), 0.0f, -std::sin(heading)}; }
+
+// Moves the driven root one step; returns the control c_t (per-frame units, features.h).
+Eigen::Vector3f step_drive(DriveState& d, const engine::DriveAxes& axes, float dt) {
+  d.axes = axes;
+  const float speed = d.walk_speed + (d.run_speed - d.walk_speed) * axes.run;
+  const glm::vec3 goal = forward_of(d.heading) * (axes.forward * speed) +
+                         left_of(d.heading) * (axes.sideways * d.sideways_speed);
+  const glm::vec3 old_position = d.position;
+  const float old_heading = d.heading;
+  engine::spring_character_update(d.position, d.velocity, d.acceleration, goal, d.halflife, dt);
+  engine::spring_character_update(d.heading, d.turn_rate, d.turn_acceleration, axes.turn * d.turn_speed,
+                                  d.turn_halflife, dt);
+  const glm::vec3 moved = d.position - old_position;
+  return {glm::dot(moved, forward_of(old_heading)), glm::dot(moved, left_of(old_heading)), d.heading - old_heading};
+}
+
+float heel_speed(const CharacterFrame& a, const CharacterFrame& b, int heel) {
+  const float dx = b.markers[3 * heel] - a.markers[3 * heel], dz = b.markers[3 * heel + 2] - a.markers[3 * heel + 2];
+  return std::sqrt(dx * dx + dz * dz) * kModelFps;
+}
+
+template <class T>
+void push_limited(std::deque<T>& q, T value) {
+  q.push_back(value);
+  if (static_cast<int>(q.size()) > PlotHistory::kCapacity) q.pop_front();
+}
+
+void record_plots(ViewerState& state, Slot& slot) {
+  PlotHistory& p = slot.plots;
+  const Eigen::Map<const Eigen::MatrixXf> pose(slot.current.markers.data(), flow::kPoseDim, 1);
+  const auto lengths = flow::bone_lengths_at(pose, 0);
+  double squared = 0.0;
+  for (int b = 0; b < flow::kBones; ++b) {
+    const float reference = state.reference_bones.size() == flow::kBones ? state.reference_bones[b] : lengths[b];
+    p.bone_deviation[b] = lengths[b] - reference;
+    squared += p.bone_deviation[b] * p.bone_deviation[b];
+  }
+  push_limited(p.time, static_cast<float>(state.ticks * kModelStep));
+  push_limited(p.left_heel_speed, heel_speed(slot.previous, slot.current, flow::LHeel));
+  push_limited(p.right_heel_speed, heel_speed(slot.previous, slot.current, flow::RHeel));
+  push_limited(p.bone_rmse, static_cast<float>(std::sqrt(squared / flow::kBones)));
+  push_limited(p.log_likelihood, slot.current.log_likelihood);
+  flow::push_pose(p.footsteps, slot.current.markers.data());
+}
+
+void record_take(Take& take, const CharacterFrame& frame, const Eigen::Vector3f& control) {
+  take.markers.insert(take.markers.end(), frame.markers.begin(), frame.markers.end());
+  take.controls.insert(take.controls.end(), control.data(), control.data() + 3);
+  take.log_likelihood.push_back(frame.log_likelihood);
+  for (bool m : frame.missing) take.missing.push_back(m ? 1 : 0);
+  ++take.frames;
+}
+
+void tick_playback(ViewerState& state) {
+  Playback& pb = state.playback;
+  const int frames = pb.clip.frames();
+  if (frames == 0) return;
+  if (pb.playing) pb.cursor = std::fmod(pb.cursor + pb.clip.fps * kModelStep, static_cast<double>(frames));
+  Slot& slot = state.slots[0];
+  slot.previous = slot.current;
+  const int frame = static_cast<int>(pb.cursor);
+  std::copy_n(pb.clip.markers.col(frame).data(), flow::kPoseDim, slot.current.markers.begin());
+  slot.current.missing = state.missing;
+  slot.current.log_likelihood = std::numeric_limits<float>::quiet_NaN();
+  if (pb.playing) record_plots(state, slot);
+}
+
+}  // namespace
+
+int slot_count(const ViewerState& state) { return state.compare && state.mode == Mode::Drive ? 2 : 1; }
+
+void set_status(ViewerState& state, const std::string& message) {
+  state.status = message;
+  state.status_until = state.clock + 6.0;
+}
+
+void reset_simulation(ViewerState& state) {
+  state.drive = DriveState{};
+  state.drive_trail.clear();
+  state.ticks = 0;
+  for (Slot& slot : state.slots) {
+    if (slot.source.reset) slot.source.reset(state.seed);
+    slot.frozen = false;
+    slot.plots = PlotHistory{};
+    slot.take = Take{};
+    CharacterInput still;
+    still.missing = state.missing;
+    if (slot.source.step) slot.source.step(still, slot.current);
+    slot.previous = slot.current;
+  }
+}
+
+void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
+  if (state.mode != Mode::Drive) {
+    tick_playback(state);
+    ++state.ticks;
+    return;
+  }
+  const Eigen::Vector3f control = step_drive(state.drive, axes, static_cast<float>(kModelStep));
+  CharacterInput input;
+  input.control = control;
+  input.root = {state.drive.position.x, state.drive.position.z, state.drive.heading};
+  input.missing = state.missing;
+  input.temperature = state.temperature;
+  for (int s = 0; s < slot_count(state); ++s) {
+    Slot& slot = state.slots[s];
+    slot.previous = slot.current;
+    if (slot.frozen || !slot.source.step) continue;
+    const auto start = std::chrono::steady_clock::now();
+    slot.source.step(input, slot.current);  // both slots see the same controls, mask and seed
+    slot.engine_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (slot.current.diverged) {
+      slot.frozen = true;
+      slot.current = slot.previous;
+      slot.current.diverged = true;
+      continue;
+    }
+    record_plots(state, slot);
+    record_take(slot.take, slot.current, control);
+  }
+  state.drive_trail.push_back(state.drive.position);
+  if (state.drive_trail.size() > 240) state.drive_trail.erase(state.drive_trail.begin());
+  ++state.ticks;
+}
+
+MarkerMask missing_from_text(const std::string& text, std::uint64_t seed) {
+  using namespace flow;
+  MarkerMask mask{};
+  auto set = [&](std::initializer_list<int> markers) { for (int m : markers) mask[m] = true; };
+  if (text.empty() || text == "none") return mask;
+  if (text == "left_arm") set({LShoulder, LElbow, LHand, LHandIndex});
+  else if (text == "right_arm") set({RShoulder, RElbow, RHand, RHandIndex});
+  else if (text == "legs") set({LKnee, LHeel, LToe, RKnee, RHeel, RToe});
+  else if (text == "random30") {
+    std::mt19937_64 rng(seed);
+    std::vector<int> order(kMarkers);
+    for (int j = 0; j < kMarkers; ++j) order[j] = j;
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int k = 0; k < (3 * kMarkers + 5) / 10; ++k) mask[order[k]] = true;
+  } else {
+    std::istringstream names(text);
+    for (std::string name; std::getline(names, name, ',');) {
+      const auto index = marker_index(name);
+      if (!index)
+        throw Error("unknown marker '" + name +
+                    "' (expected none, left_arm, right_arm, legs, random30 or marker names such as LHand)");
+      mask[*index] = true;
+    }
+  }
+  return mask;
+}
+
+std::array<float, flow::kPoseDim> displayed_pose(const Slot& slot, float alpha) {
+  std::array<float, flow::kPoseDim> pose;
+  for (int i = 0; i < flow::kPoseDim; ++i)
+    pose[i] = slot.previous.markers[i] + alpha * (slot.current.markers[i] - slot.previous.markers[i]);
+  return pose;
+}
+
+}  // namespace app

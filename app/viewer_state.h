@@ -1,0 +1,117 @@
+// viewer_state.h — everything the viewer knows, in plain structs; the panels read and edit it,
+// viewer_sim.cpp advances it one model tick at a time, viewer_scene.cpp turns it into geometry.
+//
+// Contents: options · drive state · per-character slot (source, frames, plots, take) · playback ·
+//           ViewerState · the simulation functions (viewer_sim.cpp)
+#pragma once
+#include "app/script.h"
+#include "app/viewer_character.h"
+#include "engine/camera.h"
+#include "engine/capture.h"
+#include "engine/input.h"
+#include "flow/metrics.h"
+
+#include <deque>
+#include <string>
+#include <vector>
+
+namespace app {
+
+constexpr float kModelFps = 20.0f;  // the simulation's fixed step, decoupled from rendering
+constexpr double kModelStep = 1.0 / kModelFps;
+
+struct ViewerOptions {
+  std::string model, compare_model, clip, missing, script, screenshot, record;
+  int frames = 0;  // > 0: quit after this many rendered frames
+  int width = 1280, height = 720;
+  int msaa = 4;  // samples; 0 is faster under software OpenGL (llvmpipe)
+  bool benchmark = false;
+};
+
+enum class Mode { Drive, Playback, Reconstruct };
+
+// The root driven by the user, through critically damped springs (engine/spring.h).
+struct DriveState {
+  glm::vec3 position{0.0f}, velocity{0.0f}, acceleration{0.0f};  // floor plane, m, m/s, m/s^2
+  float heading = 0.0f, turn_rate = 0.0f, turn_acceleration = 0.0f;
+  engine::DriveAxes axes;  // what was asked at the last tick
+  float walk_speed = 1.4f, run_speed = 3.0f, sideways_speed = 0.9f;  // m/s
+  float turn_speed = 1.75f;                                           // rad/s
+  float halflife = 0.3f, turn_halflife = 0.2f;                        // s
+};
+
+// The last few seconds of one character, for the live plots.
+struct PlotHistory {
+  static constexpr int kCapacity = 200;  // 10 s at the model rate
+  std::deque<float> time, left_heel_speed, right_heel_speed, bone_rmse, log_likelihood;
+  std::array<float, flow::kBones> bone_deviation{};  // latest frame, metres
+  flow::FootstepWindow footsteps = flow::make_footstep_window(10.0f, kModelFps);
+};
+
+// The recorded take of one character: what --record and the export panel write.
+struct Take {
+  std::vector<float> markers, controls, log_likelihood;  // frame-major: 63, 3, 1 per frame
+  std::vector<std::uint8_t> missing;                      // 21 per frame, 1 = missing
+  int frames = 0;
+};
+
+struct Slot {
+  CharacterSource source;
+  CharacterFrame previous, current;  // the display interpolates between them
+  bool frozen = false;               // diverged: stops until reset
+  double engine_ms = 0.0;            // time spent in source.step at the last tick
+  glm::vec4 color{1.0f};
+  PlotHistory plots;
+  Take take;
+};
+
+struct Playback {
+  flow::Clip clip;
+  std::string path;
+  double cursor = 0.0;  // frame
+  bool playing = true;
+};
+
+struct ViewerState {
+  ViewerOptions options;
+  Mode mode = Mode::Drive;
+  bool compare = false, paused = false, step_once = false;
+  float temperature = 0.8f;
+  std::uint64_t seed = 1;
+  float v_tol = 0.15f;  // m/s: heel contact when slower
+
+  DriveState drive;
+  std::vector<glm::vec3> drive_trail;  // the root's past positions
+  Slot slots[2];
+  MarkerMask missing{};
+  Playback playback;
+  Eigen::VectorXf reference_bones;  // metres, kBones
+
+  engine::Camera camera;
+  Script script;
+  double clock = 0.0;        // viewer time, seconds
+  double accumulator = 0.0;  // unsimulated time
+  int ticks = 0, rendered_frames = 0;
+  bool show_ghost = true, show_trails = true, show_ui = true;
+
+  std::deque<float> frame_ms;  // recent frame times for the HUD
+  std::string status;          // last message (export written, error)
+  double status_until = 0.0;
+  std::string pending_screenshot;
+  engine::VideoRecorder video;
+  bool quit = false;
+};
+
+int slot_count(const ViewerState& state);  // 2 in compare mode
+void set_status(ViewerState& state, const std::string& message);
+
+// viewer_sim.cpp
+void reset_simulation(ViewerState& state);
+void simulation_tick(ViewerState& state, const engine::DriveAxes& axes);  // one 1/20 s step
+// Missing markers from a preset (none, left_arm, right_arm, legs, random30) or a comma-separated
+// list of marker names; throws flow::Error naming the unknown one.
+MarkerMask missing_from_text(const std::string& text, std::uint64_t seed);
+// The displayed pose of a slot, interpolated between its last two frames (alpha in [0, 1]).
+std::array<float, flow::kPoseDim> displayed_pose(const Slot& slot, float alpha);
+
+}  // namespace app

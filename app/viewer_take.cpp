@@ -1,0 +1,50 @@
+// viewer_take.cpp — writing a recorded take: NPZ (flowstep's clip layout plus the mask and the
+// log-likelihood) and CSV. Both atomic.
+#include "app/viewer.h"
+
+#include "flow/atomic_write.h"
+#include "flow/error.h"
+#include "flow/npz.h"
+
+#include <cmath>
+#include <ostream>
+
+namespace app {
+
+void export_take_npz(const Take& take, const std::string& path) {
+  if (take.frames < 1) throw flow::file_error(path, 0, "the take is empty (nothing was recorded)");
+  const int64_t t = take.frames;
+  const float fps = kModelFps;
+  flow::NpzArchive archive;
+  archive["markers"] = flow::npy_from_floats({t, flow::kMarkers, 3}, take.markers.data());
+  archive["controls"] = flow::npy_from_floats({t, flow::kControlDim}, take.controls.data());
+  archive["fps"] = flow::npy_from_floats({}, &fps);
+  archive["log_likelihood"] = flow::npy_from_floats({t}, take.log_likelihood.data());
+  flow::NpyArray missing;
+  missing.dtype = "|u1";
+  missing.shape = {t, flow::kMarkers};
+  missing.bytes = take.missing;
+  archive["missing"] = std::move(missing);
+  flow::write_npz(path, archive);
+}
+
+void export_take_csv(const Take& take, const std::string& path) {
+  if (take.frames < 1) throw flow::file_error(path, 0, "the take is empty (nothing was recorded)");
+  flow::write_file_atomically(path, [&](std::ostream& out) {
+    out << "frame,time";
+    for (int j = 0; j < flow::kMarkers; ++j)
+      for (const char* axis : {"x", "y", "z"}) out << ',' << flow::kMarkerNames[j] << '_' << axis;
+    out << ",forward,sideways,turn,log_likelihood,missing\n";
+    for (int f = 0; f < take.frames; ++f) {
+      out << f << ',' << f / kModelFps;
+      for (int i = 0; i < flow::kPoseDim; ++i) out << ',' << take.markers[f * flow::kPoseDim + i];
+      for (int i = 0; i < 3; ++i) out << ',' << take.controls[f * 3 + i];
+      const float ll = take.log_likelihood[f];
+      out << ',' << (std::isfinite(ll) ? std::to_string(ll) : "") << ',';
+      for (int j = 0; j < flow::kMarkers; ++j) out << (take.missing[f * flow::kMarkers + j] ? '1' : '0');
+      out << '\n';
+    }
+  });
+}
+
+}  // namespace app

@@ -1,0 +1,100 @@
+#include "engine/capture.h"
+
+#include <glad/gl.h>
+#include <stb/stb_image_write.h>  // the implementation is Debian's libstb
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace engine {
+namespace {
+
+void append_bytes(void* context, void* data, int size) {
+  auto* out = static_cast<std::vector<std::uint8_t>*>(context);
+  const auto* bytes = static_cast<const std::uint8_t*>(data);
+  out->insert(out->end(), bytes, bytes + size);
+}
+
+void write_whole_file(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    if (!out) throw std::runtime_error(path + ": cannot write");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
+Image read_framebuffer(int x, int y, int width, int height, int framebuffer_height) {
+  Image image{width, height, std::vector<std::uint8_t>(static_cast<std::size_t>(width) * height * 3)};
+  std::vector<std::uint8_t> bottom_up(image.rgb.size());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(x, framebuffer_height - y - height, width, height, GL_RGB, GL_UNSIGNED_BYTE, bottom_up.data());
+  const std::size_t row = static_cast<std::size_t>(width) * 3;
+  for (int r = 0; r < height; ++r)
+    std::copy_n(bottom_up.begin() + (height - 1 - r) * row, row, image.rgb.begin() + r * row);
+  return image;
+}
+
+std::vector<std::uint8_t> encode_png(const Image& image) {
+  std::vector<std::uint8_t> png;
+  if (!stbi_write_png_to_func(append_bytes, &png, image.width, image.height, 3, image.rgb.data(), image.width * 3))
+    throw std::runtime_error("PNG encoding failed");
+  return png;
+}
+
+bool have_ffmpeg() { return std::system("command -v ffmpeg > /dev/null 2>&1") == 0; }
+
+VideoRecorder start_video(const std::string& path, int width, int height, int fps) {
+  VideoRecorder video;
+  video.width = width & ~1;  // H.264 wants even sizes
+  video.height = height & ~1;
+  if (have_ffmpeg()) {
+    video.path = path;
+    video.partial_path = path + ".partial.mp4";
+    const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " +
+                                std::to_string(video.width) + "x" + std::to_string(video.height) + " -r " +
+                                std::to_string(fps) + " -i - -c:v libx264 -pix_fmt yuv420p -crf 18 '" +
+                                video.partial_path + "'";
+    video.ffmpeg = ::popen(command.c_str(), "w");
+    if (!video.ffmpeg) throw std::runtime_error(path + ": cannot start ffmpeg");
+  } else {
+    video.path = std::filesystem::path(path).replace_extension("").string() + "_frames";
+    std::filesystem::create_directories(video.path);
+  }
+  return video;
+}
+
+void add_video_frame(VideoRecorder& video, const Image& frame) {
+  if (frame.width < video.width || frame.height < video.height) return;
+  if (video.ffmpeg) {
+    const std::size_t row = static_cast<std::size_t>(video.width) * 3;
+    for (int r = 0; r < video.height; ++r)
+      std::fwrite(frame.rgb.data() + static_cast<std::size_t>(r) * frame.width * 3, 1, row, video.ffmpeg);
+  } else {
+    char name[32];
+    std::snprintf(name, sizeof name, "/frame_%05d.png", video.frames);
+    write_whole_file(video.path + name, encode_png(frame));
+  }
+  ++video.frames;
+}
+
+std::string finish_video(VideoRecorder& video) {
+  std::string written = video.frames > 0 ? video.path : "";
+  if (video.ffmpeg) {
+    const bool ok = ::pclose(video.ffmpeg) == 0 && video.frames > 0;
+    if (ok) std::filesystem::rename(video.partial_path, video.path);
+    else std::filesystem::remove(video.partial_path), written.clear();
+  }
+  video = {};
+  return written;
+}
+
+}  // namespace engine

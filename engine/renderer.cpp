@@ -1,0 +1,218 @@
+#include "engine/renderer.h"
+
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace engine {
+namespace {
+
+constexpr int kMaxShadowCasters = 48;  // matches ground.frag
+
+// The unit capsule: rings from the bottom pole to the top; each vertex is a unit direction and
+// the end (0 or 1) it sits on. The two equator rings (one per end) make the cylinder.
+Mesh make_capsule_mesh() {
+  constexpr int kAround = 18, kRings = 6;
+  std::vector<glm::vec4> vertices;
+  for (int end = 0; end < 2; ++end)
+    for (int r = 0; r <= kRings; ++r) {
+      const float latitude = (end == 0 ? -1.0f : 0.0f) * glm::half_pi<float>() +
+                             glm::half_pi<float>() * static_cast<float>(r) / kRings;
+      for (int a = 0; a < kAround; ++a) {
+        const float longitude = glm::two_pi<float>() * static_cast<float>(a) / kAround;
+        vertices.emplace_back(std::cos(latitude) * std::cos(longitude), std::sin(latitude),
+                              std::cos(latitude) * std::sin(longitude), static_cast<float>(end));
+      }
+    }
+  std::vector<unsigned> indices;
+  const int rings = 2 * (kRings + 1);
+  for (int r = 0; r + 1 < rings; ++r)
+    for (int a = 0; a < kAround; ++a) {
+      const unsigned i0 = r * kAround + a, i1 = r * kAround + (a + 1) % kAround;
+      const unsigned j0 = i0 + kAround, j1 = i1 + kAround;
+      indices.insert(indices.end(), {i0, j0, i1, i1, j0, j1});
+    }
+  return make_mesh(vertices.data(), vertices.size() * sizeof(glm::vec4), sizeof(glm::vec4), {{0, 4, 0}},
+                   indices, sizeof(Capsule),
+                   {{1, 4, offsetof(Capsule, from)}, {2, 4, offsetof(Capsule, to)}, {3, 4, offsetof(Capsule, color)}});
+}
+
+void set_matrix(GLuint program, const char* name, const glm::mat4& m) {
+  glUniformMatrix4fv(uniform(program, name), 1, GL_FALSE, glm::value_ptr(m));
+}
+void set_vec3(GLuint program, const char* name, const glm::vec3& v) {
+  glUniform3fv(uniform(program, name), 1, glm::value_ptr(v));
+}
+
+void draw_sky(const Renderer& r, const View& view) {
+  glUseProgram(r.sky_program);
+  set_matrix(r.sky_program, "u_inverse_view_projection", glm::inverse(view.projection * view.view));
+  set_vec3(r.sky_program, "u_horizon", r.horizon);
+  set_vec3(r.sky_program, "u_zenith", r.zenith);
+  glDepthMask(GL_FALSE);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDepthMask(GL_TRUE);
+}
+
+void draw_ground(const Renderer& r, const Scene& scene, const View& view) {
+  std::vector<glm::vec4> from, to;
+  glm::vec4 box(1e9f, 1e9f, -1e9f, -1e9f);
+  const glm::vec2 slope = glm::vec2(r.light_direction.x, r.light_direction.z) / r.light_direction.y;
+  for (const Capsule& c : scene.capsules) {
+    if (c.style != kSolid || c.from == c.to || static_cast<int>(from.size()) == kMaxShadowCasters) continue;
+    from.emplace_back(c.from, c.radius);
+    to.emplace_back(c.to, c.radius);
+    for (const glm::vec3& p : {c.from, c.to}) {
+      const glm::vec2 q = glm::vec2(p.x, p.z) - slope * p.y;
+      const float margin = c.radius + 0.03f + 0.22f * p.y;
+      box = glm::vec4(std::min(box.x, q.x - margin), std::min(box.y, q.y - margin),
+                      std::max(box.z, q.x + margin), std::max(box.w, q.y + margin));
+    }
+  }
+  const GLuint p = r.ground_program;
+  glUseProgram(p);
+  set_matrix(p, "u_view_projection", view.projection * view.view);
+  set_vec3(p, "u_centre", glm::vec3(view.focus.x, 0.0f, view.focus.z));
+  glUniform1f(uniform(p, "u_half_size"), 60.0f);
+  set_vec3(p, "u_eye", view.eye);
+  set_vec3(p, "u_light_direction", glm::normalize(r.light_direction));
+  set_vec3(p, "u_horizon", r.horizon);
+  glUniform1i(uniform(p, "u_caster_count"), static_cast<GLint>(from.size()));
+  if (!from.empty()) {
+    glUniform4fv(uniform(p, "u_caster_from"), static_cast<GLsizei>(from.size()), glm::value_ptr(from[0]));
+    glUniform4fv(uniform(p, "u_caster_to"), static_cast<GLsizei>(to.size()), glm::value_ptr(to[0]));
+  }
+  glUniform4fv(uniform(p, "u_shadow_box"), 1, glm::value_ptr(box));
+  glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+}
+
+void draw_ribbons(const Renderer& r, const Scene& scene, const View& view) {
+  if (scene.ribbons.empty()) return;
+  glUseProgram(r.ribbon_program);
+  set_matrix(r.ribbon_program, "u_view_projection", view.projection * view.view);
+  glBindVertexArray(r.ribbon_mesh.vertex_array);
+  upload_stream(GL_ARRAY_BUFFER, r.ribbon_mesh.vertex_buffer, scene.ribbons.data(),
+                scene.ribbons.size() * sizeof(RibbonVertex));
+  glDepthMask(GL_FALSE);
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(scene.ribbons.size()));
+  glDepthMask(GL_TRUE);
+}
+
+void draw_capsules(Renderer& r, const Scene& scene, const View& view) {
+  if (scene.capsules.empty()) return;
+  r.scratch = scene.capsules;
+  const auto translucent_begin = std::stable_partition(
+      r.scratch.begin(), r.scratch.end(), [](const Capsule& c) { return c.style == kSolid; });
+  const GLsizei opaque = static_cast<GLsizei>(translucent_begin - r.scratch.begin());
+  const GLsizei total = static_cast<GLsizei>(r.scratch.size());
+
+  glUseProgram(r.capsule_program);
+  set_matrix(r.capsule_program, "u_view_projection", view.projection * view.view);
+  set_vec3(r.capsule_program, "u_eye", view.eye);
+  set_vec3(r.capsule_program, "u_light_direction", glm::normalize(r.light_direction));
+  glBindVertexArray(r.capsule_mesh.vertex_array);
+  // Two uploads rather than a base-instance draw, which OpenGL 3.3 lacks; orphaning keeps it cheap.
+  upload_stream(GL_ARRAY_BUFFER, r.capsule_mesh.instance_buffer, r.scratch.data(), opaque * sizeof(Capsule));
+  if (opaque > 0) glDrawElementsInstanced(GL_TRIANGLES, r.capsule_mesh.index_count, GL_UNSIGNED_INT, nullptr, opaque);
+  if (total > opaque) {
+    upload_stream(GL_ARRAY_BUFFER, r.capsule_mesh.instance_buffer, r.scratch.data() + opaque,
+                  (total - opaque) * sizeof(Capsule));
+    glDepthMask(GL_FALSE);
+    glDrawElementsInstanced(GL_TRIANGLES, r.capsule_mesh.index_count, GL_UNSIGNED_INT, nullptr, total - opaque);
+    glDepthMask(GL_TRUE);
+  }
+}
+
+}  // namespace
+
+void add_ground_path(Scene& scene, const glm::vec3* points, int count, const glm::vec4& color, float width,
+                     float fade_start) {
+  constexpr float kLift = 0.004f;  // above the floor, below any foot
+  for (int i = 0; i + 1 < count; ++i) {
+    const glm::vec2 a(points[i].x, points[i].z), b(points[i + 1].x, points[i + 1].z);
+    const glm::vec2 d = b - a;
+    if (glm::dot(d, d) < 1e-10f) continue;
+    const glm::vec2 side = 0.5f * width * glm::normalize(glm::vec2(-d.y, d.x));
+    auto alpha_at = [&](int k) {
+      const float u = static_cast<float>(k) / static_cast<float>(count - 1);
+      return u <= fade_start ? color.a : color.a * (1.0f - (u - fade_start) / (1.0f - fade_start + 1e-6f));
+    };
+    const glm::vec4 ca(glm::vec3(color), alpha_at(i)), cb(glm::vec3(color), alpha_at(i + 1));
+    const glm::vec3 a0(a.x + side.x, kLift, a.y + side.y), a1(a.x - side.x, kLift, a.y - side.y);
+    const glm::vec3 b0(b.x + side.x, kLift, b.y + side.y), b1(b.x - side.x, kLift, b.y - side.y);
+    scene.ribbons.insert(scene.ribbons.end(), {{a0, ca}, {a1, ca}, {b0, cb}, {b0, cb}, {a1, ca}, {b1, cb}});
+  }
+}
+
+void add_ground_ring(Scene& scene, const glm::vec3& centre, float radius, float width, const glm::vec4& color) {
+  constexpr int kSegments = 28;
+  glm::vec3 ring[kSegments + 1];
+  for (int i = 0; i <= kSegments; ++i) {
+    const float angle = glm::two_pi<float>() * static_cast<float>(i) / kSegments;
+    ring[i] = centre + radius * glm::vec3(std::cos(angle), 0.0f, std::sin(angle));
+  }
+  add_ground_path(scene, ring, kSegments + 1, color, width);
+}
+
+std::vector<Viewport> split_viewports(const Viewport& area, int count, int gap) {
+  std::vector<Viewport> out;
+  const int width = (area.width - gap * (count - 1)) / std::max(count, 1);
+  for (int i = 0; i < count; ++i) out.push_back({area.x + i * (width + gap), area.y, width, area.height});
+  return out;
+}
+
+Renderer create_renderer() {
+  Renderer r;
+  r.capsule_program = load_program("capsule");
+  r.ground_program = load_program("ground");
+  r.sky_program = load_program("sky");
+  r.ribbon_program = load_program("ribbon");
+  r.capsule_mesh = make_capsule_mesh();
+  r.ribbon_mesh = make_mesh(nullptr, 0, sizeof(RibbonVertex),
+                            {{0, 3, offsetof(RibbonVertex, position)}, {1, 4, offsetof(RibbonVertex, color)}}, {});
+  glGenVertexArrays(1, &r.empty_vertex_array);
+  return r;
+}
+
+void destroy_renderer(Renderer& r) {
+  for (GLuint p : {r.capsule_program, r.ground_program, r.sky_program, r.ribbon_program}) glDeleteProgram(p);
+  destroy_mesh(r.capsule_mesh);
+  destroy_mesh(r.ribbon_mesh);
+  glDeleteVertexArrays(1, &r.empty_vertex_array);
+  r = {};
+}
+
+void draw_scene(Renderer& renderer, const Scene& scene, const View& view, int framebuffer_height) {
+  const Viewport& v = view.viewport;
+  const int gl_y = framebuffer_height - v.y - v.height;
+  glViewport(v.x, gl_y, v.width, v.height);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(v.x, gl_y, v.width, v.height);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LEQUAL);
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
+  glDisable(GL_BLEND);
+
+  glBindVertexArray(renderer.empty_vertex_array);
+  glDisable(GL_CULL_FACE);
+  draw_ground(renderer, scene, view);
+  draw_sky(renderer, view);  // after the floor: early depth rejects the pixels the floor covers
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  draw_ribbons(renderer, scene, view);
+  glEnable(GL_CULL_FACE);
+  draw_capsules(renderer, scene, view);
+
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_SCISSOR_TEST);
+  glBindVertexArray(0);
+}
+
+}  // namespace engine

@@ -1,0 +1,74 @@
+// renderer.h — draws a Scene (capsules, ground ribbons) into a viewport: sky, checkered floor with
+// soft projected shadows, instanced shaded capsules. Four passes, five draw calls per viewport.
+//
+// Contents: scene records · building helpers (bones, rings, paths) · viewports · the renderer
+#pragma once
+#include "engine/gl.h"
+
+#include <glm/glm.hpp>
+#include <vector>
+
+namespace engine {
+
+// ---------------------------------------------------------------- scene records
+enum CapsuleStyle : int { kSolid = 0, kHollow = 1, kGhost = 2 };
+
+// A bone (from != to) or a sphere (from == to). Colours are sRGB; alpha matters for ghosts.
+struct Capsule {
+  glm::vec3 from{0.0f};
+  float radius = 0.03f;
+  glm::vec3 to{0.0f};
+  float style = kSolid;
+  glm::vec4 color{1.0f};
+};
+
+struct RibbonVertex {
+  glm::vec3 position;
+  glm::vec4 color;  // sRGB, alpha blended
+};
+
+struct Scene {
+  std::vector<Capsule> capsules;
+  std::vector<RibbonVertex> ribbons;  // triangles on the floor
+  void clear() { capsules.clear(), ribbons.clear(); }
+};
+
+// ---------------------------------------------------------------- building helpers
+// A path on the floor (y is ignored) as a ribbon `width` wide; alpha fades from `fade_start`
+// (0..1 along the path) to the end, so a trail can dissolve into the past.
+void add_ground_path(Scene& scene, const glm::vec3* points, int count, const glm::vec4& color, float width,
+                     float fade_start = 1.0f);
+void add_ground_ring(Scene& scene, const glm::vec3& centre, float radius, float width, const glm::vec4& color);
+
+// ---------------------------------------------------------------- viewports
+// Pixels, origin at the framebuffer's top-left (as ImGui measures).
+struct Viewport {
+  int x = 0, y = 0, width = 1, height = 1;
+  float aspect() const { return static_cast<float>(width) / static_cast<float>(height > 0 ? height : 1); }
+};
+
+// `count` side-by-side viewports filling `area`, separated by `gap` pixels.
+std::vector<Viewport> split_viewports(const Viewport& area, int count, int gap = 2);
+
+struct View {
+  glm::mat4 view{1.0f}, projection{1.0f};
+  glm::vec3 eye{0.0f};
+  glm::vec3 focus{0.0f};  // the floor is drawn around it
+  Viewport viewport;
+};
+
+// ---------------------------------------------------------------- the renderer
+struct Renderer {
+  GLuint capsule_program = 0, ground_program = 0, sky_program = 0, ribbon_program = 0;
+  Mesh capsule_mesh, ribbon_mesh;
+  GLuint empty_vertex_array = 0;  // for the passes that make their vertices from gl_VertexID
+  std::vector<Capsule> scratch;   // opaque first, then translucent
+  glm::vec3 light_direction{0.45f, 1.0f, 0.3f};
+  glm::vec3 horizon{0.030f, 0.034f, 0.042f}, zenith{0.006f, 0.008f, 0.013f};  // linear
+};
+
+Renderer create_renderer();  // needs a current OpenGL 3.3 context
+void destroy_renderer(Renderer& renderer);
+void draw_scene(Renderer& renderer, const Scene& scene, const View& view, int framebuffer_height);
+
+}  // namespace engine

@@ -1,0 +1,152 @@
+#include "engine/window.h"
+
+#include <glad/gl.h>
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace engine {
+namespace {
+
+std::string last_glfw_error;
+
+void remember_glfw_error(int, const char* description) { last_glfw_error = description; }
+
+void load_font(float scale) {
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // a tool that is tested by script must not depend on saved layouts
+  const char* font = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+  if (std::filesystem::exists(font))
+    io.Fonts->AddFontFromFileTTF(font, 15.0f * scale);
+  else
+    io.Fonts->AddFontDefault();
+}
+
+}  // namespace
+
+Window open_window(const WindowOptions& options) {
+  glfwSetErrorCallback(remember_glfw_error);
+  if (!glfwInit()) throw std::runtime_error("cannot start GLFW (no display?): " + last_glfw_error);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_SAMPLES, options.samples);
+  Window window;
+  window.handle = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
+  if (!window.handle) {
+    glfwTerminate();
+    throw std::runtime_error("cannot open an OpenGL 3.3 window: " + last_glfw_error);
+  }
+  glfwMakeContextCurrent(window.handle);
+  glfwSwapInterval(options.vsync ? 1 : 0);
+  if (!gladLoadGL(glfwGetProcAddress)) {
+    close_window(window);
+    throw std::runtime_error("cannot load the OpenGL 3.3 functions");
+  }
+  if (options.samples > 0) glEnable(GL_MULTISAMPLE);
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  load_font(options.ui_scale);
+  apply_dark_theme(options.ui_scale);
+  ImGui_ImplGlfw_InitForOpenGL(window.handle, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  glfwGetFramebufferSize(window.handle, &window.framebuffer_width, &window.framebuffer_height);
+  return window;
+}
+
+void close_window(Window& window) {
+  if (!window.handle) return;
+  if (ImGui::GetCurrentContext()) {
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+  }
+  glfwDestroyWindow(window.handle);
+  glfwTerminate();
+  window = {};
+}
+
+bool window_should_close(const Window& window) { return glfwWindowShouldClose(window.handle); }
+void request_close(Window& window) { glfwSetWindowShouldClose(window.handle, GLFW_TRUE); }
+
+void begin_frame(Window& window) {
+  glfwPollEvents();
+  glfwGetFramebufferSize(window.handle, &window.framebuffer_width, &window.framebuffer_height);
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui_ImplGlfw_NewFrame();
+  ImGui::NewFrame();
+  glViewport(0, 0, window.framebuffer_width, window.framebuffer_height);
+  glClearColor(0.075f, 0.08f, 0.09f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
+void render_ui(Window& window) {
+  ImGui::Render();
+  glViewport(0, 0, window.framebuffer_width, window.framebuffer_height);
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+}
+
+void present(Window& window) { glfwSwapBuffers(window.handle); }
+
+void end_frame(Window& window) {
+  render_ui(window);
+  present(window);
+}
+
+void apply_dark_theme(float scale) {
+  ImGui::StyleColorsDark();
+  ImGuiStyle& s = ImGui::GetStyle();
+  s.WindowRounding = 6.0f;
+  s.ChildRounding = 4.0f;
+  s.FrameRounding = 4.0f;
+  s.GrabRounding = 4.0f;
+  s.PopupRounding = 4.0f;
+  s.ScrollbarRounding = 6.0f;
+  s.TabRounding = 4.0f;
+  s.WindowBorderSize = 0.0f;
+  s.FrameBorderSize = 0.0f;
+  s.WindowPadding = ImVec2(10, 10);
+  s.FramePadding = ImVec2(8, 4);
+  s.ItemSpacing = ImVec2(8, 6);
+  s.ItemInnerSpacing = ImVec2(6, 4);
+  s.IndentSpacing = 14.0f;
+  s.ScrollbarSize = 12.0f;
+  s.GrabMinSize = 10.0f;
+  ImVec4* c = s.Colors;
+  const ImVec4 accent(0.98f, 0.60f, 0.22f, 1.0f);  // flowstep orange
+  c[ImGuiCol_Text] = ImVec4(0.90f, 0.91f, 0.93f, 1.0f);
+  c[ImGuiCol_TextDisabled] = ImVec4(0.50f, 0.52f, 0.56f, 1.0f);
+  c[ImGuiCol_WindowBg] = ImVec4(0.105f, 0.11f, 0.125f, 0.96f);
+  c[ImGuiCol_ChildBg] = ImVec4(0.085f, 0.09f, 0.10f, 1.0f);
+  c[ImGuiCol_PopupBg] = ImVec4(0.12f, 0.125f, 0.14f, 0.98f);
+  c[ImGuiCol_Border] = ImVec4(0.22f, 0.23f, 0.26f, 0.6f);
+  c[ImGuiCol_FrameBg] = ImVec4(0.17f, 0.18f, 0.20f, 1.0f);
+  c[ImGuiCol_FrameBgHovered] = ImVec4(0.22f, 0.23f, 0.26f, 1.0f);
+  c[ImGuiCol_FrameBgActive] = ImVec4(0.26f, 0.27f, 0.30f, 1.0f);
+  c[ImGuiCol_TitleBg] = ImVec4(0.09f, 0.095f, 0.105f, 1.0f);
+  c[ImGuiCol_TitleBgActive] = ImVec4(0.12f, 0.125f, 0.14f, 1.0f);
+  c[ImGuiCol_Header] = ImVec4(0.20f, 0.21f, 0.24f, 1.0f);
+  c[ImGuiCol_HeaderHovered] = ImVec4(0.26f, 0.27f, 0.31f, 1.0f);
+  c[ImGuiCol_HeaderActive] = ImVec4(0.30f, 0.31f, 0.35f, 1.0f);
+  c[ImGuiCol_Button] = ImVec4(0.20f, 0.21f, 0.24f, 1.0f);
+  c[ImGuiCol_ButtonHovered] = ImVec4(0.28f, 0.29f, 0.33f, 1.0f);
+  c[ImGuiCol_ButtonActive] = ImVec4(accent.x, accent.y, accent.z, 0.55f);
+  c[ImGuiCol_CheckMark] = accent;
+  c[ImGuiCol_SliderGrab] = ImVec4(accent.x, accent.y, accent.z, 0.8f);
+  c[ImGuiCol_SliderGrabActive] = accent;
+  c[ImGuiCol_Separator] = ImVec4(0.22f, 0.23f, 0.26f, 1.0f);
+  c[ImGuiCol_Tab] = ImVec4(0.15f, 0.155f, 0.17f, 1.0f);
+  c[ImGuiCol_TabHovered] = ImVec4(0.28f, 0.29f, 0.33f, 1.0f);
+  c[ImGuiCol_TabActive] = ImVec4(0.23f, 0.24f, 0.27f, 1.0f);
+  c[ImGuiCol_PlotLines] = accent;
+  c[ImGuiCol_PlotHistogram] = accent;
+  s.ScaleAllSizes(scale);
+}
+
+}  // namespace engine
