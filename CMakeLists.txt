@@ -29,11 +29,6 @@ add_compile_options(-Wall -Wextra)
 if(CMAKE_CXX_COMPILER_ID STREQUAL GNU AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
-# GCC 12 misreports -Wmaybe-uninitialized inside its own AVX-512 intrinsics as Eigen inlines them
-# (GCC bug 105593, fixed in 13).
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  add_compile_options(-Wno-maybe-uninitialized)
-endif()
 if(FLOWSTEP_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -1,0 +1,121 @@
+// bench_flow.cpp — the flow engine's speed at the shipped sizes, one thread.
+//   BM_<variant>_generate   one generated frame: inverse of z, B = 1, LSTM included (the real-time path)
+//   BM_<variant>_forward_batch/B   scoring B frames at once (offline work), time per batch
+// Each prints the weight bytes one frame reads and the memory-bandwidth bound at ~85 GB/s.
+#include "flow/flow_model.h"
+#include "flow/model_file.h"
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+namespace {
+
+constexpr double kBandwidthBytesPerSecond = 85e9;
+
+struct Fixture {
+  flow::FlowModel model;
+  Eigen::MatrixXf history, controls, z;
+};
+
+Fixture make_fixture(flow::Variant variant, int batch) {
+  Fixture f{flow::make_random_model(variant, flow::default_hyperparameters(variant), 1), {}, {}, {}};
+  std::mt19937 rng(1);
+  std::normal_distribution<float> normal;
+  const auto randn = [&](int rows) {
+    Eigen::MatrixXf m(rows, batch);
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
+    return m;
+  };
+  f.history = randn(f.model.history_rows());
+  f.controls = randn(f.model.control_rows());
+  f.z = randn(flow::kPoseDim);
+  return f;
+}
+
+void report(benchmark::State& state, const flow::FlowModel& model) {
+  const double bytes = double(flow::frame_weight_bytes(model));
+  state.counters["weight_MB"] = bytes / 1e6;
+  state.counters["params_M"] = double(flow::parameter_count(model)) / 1e6;
+  state.counters["bound_us"] = bytes / kBandwidthBytesPerSecond * 1e6;
+}
+
+void generate(benchmark::State& state, flow::Variant variant) {
+  Eigen::setNbThreads(1);
+  const Fixture f = make_fixture(variant, 1);
+  flow::FlowState flow_state = flow::make_flow_state(f.model, 1);
+  flow::FlowWorkspace work = flow::make_flow_workspace(f.model, 1);
+  Eigen::MatrixXf x(flow::kPoseDim, 1);
+  Eigen::VectorXf log_likelihood(1);
+  for (auto _ : state) {
+    flow::inverse(f.model, f.z, f.history, f.controls, flow_state, work, x, log_likelihood);
+    benchmark::DoNotOptimize(x.data());
+    benchmark::ClobberMemory();
+  }
+  report(state, f.model);
+  state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void forward_batch(benchmark::State& state, flow::Variant variant) {
+  Eigen::setNbThreads(1);
+  const int batch = int(state.range(0));
+  const Fixture f = make_fixture(variant, batch);
+  flow::FlowState flow_state = flow::make_flow_state(f.model, batch);
+  flow::FlowWorkspace work = flow::make_flow_workspace(f.model, batch);
+  Eigen::MatrixXf z(flow::kPoseDim, batch);
+  Eigen::VectorXf log_likelihood(batch);
+  for (auto _ : state) {
+    flow::forward(f.model, f.z, f.history, f.controls, flow_state, work, z, log_likelihood);
+    benchmark::DoNotOptimize(z.data());
+    benchmark::ClobberMemory();
+  }
+  report(state, f.model);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(double(state.iterations()) * batch, benchmark::Counter::kIsRate);
+}
+
+// The floor on the same machine and load: just the matrix-vector products over the LSTM and output
+// weights (nearly all the bytes), with no flow around them.
+void matvec_floor(benchmark::State& state, flow::Variant variant) {
+  Eigen::setNbThreads(1);
+  const Fixture f = make_fixture(variant, 1);
+  std::vector<Eigen::VectorXf> inputs, gates, outputs;
+  for (const flow::FlowStep& step : f.model.steps) {
+    inputs.push_back(Eigen::VectorXf::Ones(step.cond.lstm.weight.cols()));
+    gates.push_back(Eigen::VectorXf::Zero(step.cond.lstm.weight.rows()));
+    outputs.push_back(Eigen::VectorXf::Zero(step.cond.out.weight.rows()));
+  }
+  for (auto _ : state) {
+    for (size_t k = 0; k < f.model.steps.size(); ++k) {
+      gates[k].noalias() = f.model.steps[k].cond.lstm.weight * inputs[k];
+      outputs[k].noalias() = f.model.steps[k].cond.out.weight * gates[k].head(f.model.hyper.hidden);
+    }
+    benchmark::DoNotOptimize(outputs.back().data());
+    benchmark::ClobberMemory();
+  }
+  report(state, f.model);
+}
+
+void BM_MG_generate(benchmark::State& s) { generate(s, flow::Variant::MG); }
+void BM_SMG_generate(benchmark::State& s) { generate(s, flow::Variant::SMG); }
+void BM_STMG_generate(benchmark::State& s) { generate(s, flow::Variant::STMG); }
+void BM_MG_matvec_floor(benchmark::State& s) { matvec_floor(s, flow::Variant::MG); }
+void BM_SMG_matvec_floor(benchmark::State& s) { matvec_floor(s, flow::Variant::SMG); }
+void BM_STMG_matvec_floor(benchmark::State& s) { matvec_floor(s, flow::Variant::STMG); }
+void BM_MG_forward_batch(benchmark::State& s) { forward_batch(s, flow::Variant::MG); }
+void BM_SMG_forward_batch(benchmark::State& s) { forward_batch(s, flow::Variant::SMG); }
+void BM_STMG_forward_batch(benchmark::State& s) { forward_batch(s, flow::Variant::STMG); }
+
+}  // namespace
+
+BENCHMARK(BM_MG_generate)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SMG_generate)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_STMG_generate)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MG_matvec_floor)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SMG_matvec_floor)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_STMG_matvec_floor)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MG_forward_batch)->Arg(64)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SMG_forward_batch)->Arg(64)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_STMG_forward_batch)->Arg(64)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,52 @@
+// parameter.h — a named, shaped view of a layer's weights, so loading, saving and random
+// initialization all walk one list instead of repeating every tensor name and shape.
+//
+// A view maps a C-order tensor of `shape` onto the layer's own buffer with per-axis `strides`
+// (in floats), so weights land directly in the layout the hot path reads (e.g. the LSTM's fused
+// [W_ih W_hh] matrix, or a graph convolution's stacked partitions) without a second copy.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace flow {
+
+struct ParameterView {
+  std::string name;              // e.g. "steps.3.cond.lstm.weight_ih_l0"
+  std::vector<int64_t> shape;    // as in the model file (C order)
+  std::vector<int64_t> strides;  // floats between neighbours along each axis of `data`
+  float* data = nullptr;
+
+  int64_t size() const {
+    int64_t n = 1;
+    for (int64_t d : shape) n *= d;
+    return n;
+  }
+};
+using Parameters = std::vector<ParameterView>;
+
+// A contiguous C-order view: the strides of a row-major tensor.
+inline ParameterView contiguous_view(std::string name, std::vector<int64_t> shape, float* data) {
+  std::vector<int64_t> strides(shape.size(), 1);
+  for (int i = int(shape.size()) - 2; i >= 0; --i) strides[i] = strides[i + 1] * shape[i + 1];
+  return {std::move(name), std::move(shape), std::move(strides), data};
+}
+
+// Visits the C-order element index i (0 .. size-1) and its offset in `data`.
+template <typename F>
+void for_each_element(const ParameterView& view, F&& visit) {
+  const int rank = int(view.shape.size());
+  std::vector<int64_t> index(rank, 0);
+  const int64_t n = view.size();
+  for (int64_t i = 0; i < n; ++i) {
+    int64_t offset = 0;
+    for (int a = 0; a < rank; ++a) offset += index[a] * view.strides[a];
+    visit(i, offset);
+    for (int a = rank - 1; a >= 0; --a) {  // odometer increment, last axis fastest
+      if (++index[a] < view.shape[a]) break;
+      index[a] = 0;
+    }
+  }
+}
+
+}  // namespace flow
