@@ -1,0 +1,61 @@
+// cmd_export.cpp — `flowstep export CLIP -o OUT.(bvh|csv|npz) [--fps F] [--joint-map MAP.json]`:
+// a clip (any file load_clip reads) out to other tools: BVH with fitted joint rotations (cm), CSV of
+// marker coordinates (m), or a flowstep NPZ clip (see flow/clip_export.h).
+#include "app/commands.h"
+#include "flow/clip_export.h"
+#include "flow/clip_io.h"
+#include "flow/error.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <memory>
+
+namespace app {
+namespace {
+
+struct ExportOptions {
+  std::string input, output, joint_map;
+  float fps = 0.0f;  // 0 keeps the input's rate
+  int clip_index = 0;
+};
+
+std::string lower_extension(const std::string& path) {
+  const size_t dot = path.find_last_of('.'), slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+void run_export(const ExportOptions& o) {
+  if (!(o.fps >= 0 && o.fps <= 1000)) throw flow::Error("--fps must be in [0, 1000], got " + std::to_string(o.fps));
+  const std::string ext = lower_extension(o.output);
+  if (ext != ".bvh" && ext != ".csv" && ext != ".npz")
+    throw flow::file_error(o.output, 0, "unsupported output type '" + ext + "' (expected .bvh, .csv or .npz)");
+  flow::LoadOptions load;
+  load.fps = o.fps;
+  load.joint_map = o.joint_map;
+  load.clip_index = o.clip_index;
+  const flow::Clip clip = flow::load_clip(o.input, load);
+  if (ext == ".bvh") flow::write_clip_bvh(o.output, clip);
+  else if (ext == ".csv") flow::write_clip_csv(o.output, clip);
+  else flow::save_clip_npz(o.output, clip);
+  std::fprintf(stderr, "%s: %d frames at %g fps -> %s\n", o.input.c_str(), clip.frames(), clip.fps, o.output.c_str());
+}
+
+}  // namespace
+
+void add_export_command(CLI::App& root) {
+  auto options = std::make_shared<ExportOptions>();
+  CLI::App* cmd = root.add_subcommand(
+      "export", "Export a clip as BVH (joint rotations fitted to the markers, cm), CSV (markers, m) or NPZ");
+  cmd->add_option("input", options->input, "Input clip (.npz or .bvh, as for import)")->required();
+  cmd->add_option("-o,--output", options->output, "Output .bvh, .csv or .npz (written atomically)")->required();
+  cmd->add_option("--fps", options->fps, "Resample to this frame rate (0 keeps the input's)")->capture_default_str();
+  cmd->add_option("--joint-map", options->joint_map, "JSON joint map for an unrecognized BVH input (see flow/retarget.h)");
+  cmd->add_option("--clip", options->clip_index, "Which clip of a multi-clip (Edinburgh) npz")->capture_default_str();
+  cmd->callback([options] { run_export(*options); });
+}
+
+}  // namespace app
