@@ -1,0 +1,150 @@
+// cmd_generate.cpp — `flowstep generate --model M.safetensors [--seed-clip CLIP] [--controls CLIP |
+// --constant FWD,SIDE,TURN] --frames N [--missing MARKERS] [--seed S] [--temperature T] -o OUT.npz`:
+// N frames from the streaming generator, written as
+//   markers (N,21,3) world, controls (N,3) per-frame units, fps, log_likelihood (N) nats (NaN once
+//   diverged), diverged (int64 0/1), diverged_frame (int64, -1 if none), missing (21,) bool.
+// Seed: the seed clip's first T_h frames, else the model's bundled seed. Controls: frames T_h ...
+// T_h+N-1 of the controls clip (it is aligned with the seed), else the constant rates, else the seed
+// clip's own continuation, else standing still.
+#include "app/commands.h"
+#include "flow/clip_io.h"
+#include "flow/error.h"
+#include "flow/features.h"
+#include "flow/generator.h"
+#include "flow/marker_set.h"
+#include "flow/model_file.h"
+#include "flow/npz.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+namespace app {
+namespace {
+
+struct GenerateOptions {
+  std::string model, seed_clip, controls_clip, constant, missing = "none", output;
+  int frames = 0;
+  uint64_t seed = 0;
+  float temperature = 1.0f;
+};
+
+// "FWD,SIDE,TURN": m/s, m/s, degrees/s.
+Eigen::Vector3f parse_rates(const std::string& text) {
+  Eigen::Vector3f rates;
+  const char* p = text.c_str();
+  for (int i = 0; i < 3; ++i) {
+    char* end = nullptr;
+    errno = 0;
+    rates[i] = std::strtof(p, &end);
+    const char expected = i < 2 ? ',' : '\0';
+    if (end == p || errno != 0 || *end != expected || !std::isfinite(rates[i]))
+      throw flow::Error("--constant: expected FWD,SIDE,TURN (m/s, m/s, degrees/s), got '" + text + "'");
+    p = end + 1;
+  }
+  return rates;
+}
+
+// The controls of generated frames 0 .. n-1, raw per-frame units.
+Eigen::MatrixXf frame_controls(const GenerateOptions& o, const flow::FlowModel& model, const flow::Features* seed) {
+  const int n = o.frames, history = model.history();
+  const std::string& path = !o.controls_clip.empty() ? o.controls_clip : o.seed_clip;
+  if (!o.constant.empty() || path.empty()) {
+    const Eigen::Vector3f rates = o.constant.empty() ? Eigen::Vector3f::Zero() : parse_rates(o.constant);
+    return flow::controls_from_rates(rates[0], rates[1], rates[2], model.fps).replicate(1, n);
+  }
+  flow::LoadOptions load;
+  load.fps = model.fps;
+  const flow::Features clip = o.controls_clip.empty() ? *seed : flow::to_features(flow::load_clip(path, load));
+  if (clip.frames() < history + n)
+    throw flow::file_error(path, 0, "has " + std::to_string(clip.frames()) + " frames; " + std::to_string(n) +
+                                        " generated frames after a seed of " + std::to_string(history) + " need " +
+                                        std::to_string(history + n) + " (or use --constant)");
+  return clip.controls.middleCols(history, n);
+}
+
+void run_generate(const GenerateOptions& o) {
+  if (o.frames < 1 || o.frames > 10'000'000)
+    throw flow::Error("--frames must be in [1, 10000000], got " + std::to_string(o.frames));
+  if (!(o.temperature >= 0 && std::isfinite(o.temperature)))
+    throw flow::Error("--temperature must be finite and >= 0, got " + std::to_string(o.temperature));
+  const flow::MarkerMask missing = flow::parse_markers(o.missing);
+  if (!o.constant.empty()) parse_rates(o.constant);  // fail before the slow part
+  const flow::FlowModel model = flow::load_model(o.model);
+
+  flow::GeneratorOptions options;
+  options.temperature = o.temperature;
+  flow::Generator gen = flow::make_generator(model, 1, options);
+  flow::set_missing(gen, 0, missing);
+  flow::Features seed;
+  const int history = model.history();
+  if (!o.seed_clip.empty()) {
+    flow::LoadOptions load;
+    load.fps = model.fps;
+    seed = flow::to_features(flow::load_clip(o.seed_clip, load));
+    if (seed.frames() < history)
+      throw flow::file_error(o.seed_clip, 0, "has " + std::to_string(seed.frames()) + " frames; the seed needs " +
+                                                 std::to_string(history));
+    flow::start(gen, 0, seed.poses.leftCols(history), seed.controls.leftCols(history), seed.start, o.seed);
+  } else {
+    flow::start_from_model_seed(gen, 0, o.seed);
+  }
+  const Eigen::MatrixXf controls = frame_controls(o, model, &seed);
+
+  flow::Clip out;
+  out.fps = model.fps;
+  out.controls = controls;
+  out.markers.resize(flow::kPoseDim, o.frames);
+  Eigen::VectorXf log_likelihood(o.frames);
+  for (int t = 0; t < o.frames; ++t) {
+    flow::step(gen, controls.col(t));
+    out.markers.col(t) = gen.world.col(0);
+    log_likelihood[t] = gen.log_likelihood[0];
+  }
+
+  const int64_t diverged = gen.diverged(0), diverged_frame = gen.diverged_at[0];
+  flow::NpzArchive archive;
+  archive["markers"] = flow::npy_from_floats({o.frames, flow::kMarkers, 3}, out.markers.data());
+  archive["controls"] = flow::npy_from_floats({o.frames, flow::kControlDim}, out.controls.data());
+  archive["fps"] = flow::npy_from_floats({}, &out.fps);
+  archive["log_likelihood"] = flow::npy_from_floats({o.frames}, log_likelihood.data());
+  archive["diverged"] = flow::npy_from_ints({}, &diverged);
+  archive["diverged_frame"] = flow::npy_from_ints({}, &diverged_frame);
+  archive["missing"] = {"|b1", {flow::kMarkers}, std::vector<uint8_t>(missing.begin(), missing.end())};
+  flow::write_npz(o.output, archive);
+
+  std::fprintf(stderr, "%s (%s): %d frames at %g fps, temperature %g, seed %llu -> %s", o.model.c_str(),
+               flow::variant_name(model.variant), o.frames, out.fps, o.temperature,
+               static_cast<unsigned long long>(o.seed), o.output.c_str());
+  if (diverged) std::fprintf(stderr, " (diverged at frame %lld)", static_cast<long long>(diverged_frame));
+  std::fputc('\n', stderr);
+}
+
+}  // namespace
+
+void add_generate_command(CLI::App& root) {
+  auto o = std::make_shared<GenerateOptions>();
+  CLI::App* cmd = root.add_subcommand("generate", "Generate motion with a model: world markers, controls, fps, "
+                                                  "per-frame log-likelihood and a divergence flag (.npz)");
+  cmd->add_option("--model", o->model, "Model (.safetensors)")->required();
+  cmd->add_option("--seed-clip", o->seed_clip, "Clip (.npz or .bvh) whose first T_h frames seed the history "
+                                               "(default: the model's bundled seed)");
+  auto* controls = cmd->add_option("--controls", o->controls_clip,
+                                   "Clip whose controls drive frames T_h, T_h+1, ... (aligned with the seed)");
+  auto* constant = cmd->add_option("--constant", o->constant,
+                                   "Constant FWD,SIDE,TURN in m/s, m/s, degrees/s (default: the seed clip's "
+                                   "controls, or standing still)");
+  controls->excludes(constant);
+  cmd->add_option("--frames", o->frames, "Frames to generate")->required();
+  cmd->add_option("--missing", o->missing, "Markers missing from the history (names, indices or a preset: "
+                                           "left-arm, right-arm, left-leg, right-leg, arms, legs, random:P:SEED)")
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--temperature", o->temperature, "Sampling temperature (0 = the mode z = 0)")->capture_default_str();
+  cmd->add_option("-o,--output", o->output, "Output .npz (written atomically)")->required();
+  cmd->callback([o] { run_generate(*o); });
+}
+
+}  // namespace app

@@ -1,0 +1,72 @@
+// cmd_score.cpp — `flowstep score --model M --clip CLIP [--missing MARKERS]`: the model's
+// log-likelihood of a clip under teacher forcing, as JSON on stdout:
+//   {"mean", "per_frame": [null x T_h, ...], "first_scored_frame", "frames", "units", "model",
+//    "variant", "clip"}
+// per_frame[t] = log p(x_t | x_{t-T_h..t-1}, c_{t-T_h..t}); the first T_h frames are context (null).
+#include "app/commands.h"
+#include "flow/clip_io.h"
+#include "flow/error.h"
+#include "flow/features.h"
+#include "flow/generator.h"
+#include "flow/model_file.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+namespace app {
+namespace {
+
+struct ScoreOptions {
+  std::string model, clip, missing = "none";
+};
+
+void run_score(const ScoreOptions& o) {
+  const flow::MarkerMask missing = flow::parse_markers(o.missing);
+  const flow::FlowModel model = flow::load_model(o.model);
+  flow::LoadOptions load;
+  load.fps = model.fps;
+  const flow::Features clip = flow::to_features(flow::load_clip(o.clip, load));
+  if (clip.frames() <= model.history())
+    throw flow::file_error(o.clip, 0, "has " + std::to_string(clip.frames()) + " frames; scoring needs more than " +
+                                          std::to_string(model.history()));
+  const Eigen::VectorXf scores = flow::score(model, {clip}, missing).front();
+
+  nlohmann::json per_frame = nlohmann::json::array();
+  double sum = 0;
+  int scored = 0;
+  for (int t = 0; t < scores.size(); ++t) {
+    if (std::isnan(scores[t])) {
+      per_frame.push_back(nullptr);
+      continue;
+    }
+    per_frame.push_back(scores[t]);
+    sum += scores[t];
+    ++scored;
+  }
+  const nlohmann::json out = {{"mean", scored ? sum / scored : 0.0},
+                              {"per_frame", per_frame},
+                              {"first_scored_frame", model.history()},
+                              {"frames", clip.frames()},
+                              {"units", "nats per frame, standardized features"},
+                              {"model", o.model},
+                              {"variant", flow::variant_name(model.variant)},
+                              {"clip", o.clip},
+                              {"missing", flow::format_markers(missing)}};
+  std::puts(out.dump(2).c_str());
+}
+
+}  // namespace
+
+void add_score_command(CLI::App& root) {
+  auto o = std::make_shared<ScoreOptions>();
+  CLI::App* cmd = root.add_subcommand("score", "Per-frame log-likelihood of a clip under a model, as JSON on stdout");
+  cmd->add_option("--model", o->model, "Model (.safetensors)")->required();
+  cmd->add_option("--clip", o->clip, "Clip (.npz or .bvh)")->required();
+  cmd->add_option("--missing", o->missing, "Markers missing from the history (as for generate)")->capture_default_str();
+  cmd->callback([o] { run_score(*o); });
+}
+
+}  // namespace app

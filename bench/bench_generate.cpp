@@ -1,0 +1,81 @@
+// bench_generate.cpp — the generator and reconstruction at the shipped sizes, random weights:
+//   BM_<V>_generate_stream        one sequence, one frame per iteration (the viewer's case)
+//   BM_<V>_generate_batch/B       B sequences per iteration (offline generation)
+//   BM_<V>_reconstruct_single     a 30 s clip (600 frames), one at a time
+//   BM_<V>_reconstruct_batch/B    B such clips as columns of one batch
+// Counters: frames_per_s (generated or reconstructed frames), s_per_frame, and for the stream the
+// memory-bandwidth bound, the weight bytes one frame reads at ~85 GB/s.
+#include "flow/generator.h"
+#include "flow/reconstruct.h"
+#include "tests/walking_model.h"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using flow::Variant;
+
+const flow::FlowModel& model_of(Variant v) {  // built once per variant
+  static const flow::FlowModel models[] = {
+      testmodel::walking_model(Variant::MG, 1, flow::default_hyperparameters(Variant::MG)),
+      testmodel::walking_model(Variant::SMG, 1, flow::default_hyperparameters(Variant::SMG)),
+      testmodel::walking_model(Variant::STMG, 1, flow::default_hyperparameters(Variant::STMG))};
+  return models[int(v)];
+}
+
+void report(benchmark::State& state, double frames_per_iteration) {
+  const double frames = double(state.iterations()) * frames_per_iteration;
+  state.counters["frames_per_s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
+  state.counters["s_per_frame"] = benchmark::Counter(frames, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void generate(benchmark::State& state, Variant v, int batch) {
+  const flow::FlowModel& model = model_of(v);
+  flow::Generator gen = flow::make_generator(model, batch);
+  const Eigen::MatrixXf controls = flow::controls_from_rates(1.3f, 0.0f, 10.0f, model.fps).replicate(1, batch);
+  for (auto _ : state) {
+    flow::step(gen, controls);
+    benchmark::DoNotOptimize(gen.pose.data());
+  }
+  report(state, batch);
+  if (batch == 1) state.counters["bound_us"] = double(flow::frame_weight_bytes(model)) / 85e9 * 1e6;
+}
+
+void reconstruct(benchmark::State& state, Variant v, int batch) {
+  const flow::FlowModel& model = model_of(v);
+  testwalk::WalkOptions o;
+  o.seconds = 30.0f;
+  o.turn_dps = 10.0f;
+  const std::vector<flow::Clip> clips(size_t(batch), testwalk::synthetic_walk(o).clip);
+  const int frames = clips[0].frames();
+  const std::vector<std::vector<flow::MarkerMask>> missing(
+      size_t(batch), flow::missing_on_frames(flow::parse_markers("left-leg"), frames, 0, frames));
+  for (auto _ : state) benchmark::DoNotOptimize(flow::reconstruct(model, clips, missing));
+  report(state, double(batch) * frames);
+}
+
+void BM_MG_generate_stream(benchmark::State& s) { generate(s, Variant::MG, 1); }
+void BM_SMG_generate_stream(benchmark::State& s) { generate(s, Variant::SMG, 1); }
+void BM_STMG_generate_stream(benchmark::State& s) { generate(s, Variant::STMG, 1); }
+void BM_MG_generate_batch(benchmark::State& s) { generate(s, Variant::MG, int(s.range(0))); }
+void BM_SMG_generate_batch(benchmark::State& s) { generate(s, Variant::SMG, int(s.range(0))); }
+void BM_STMG_generate_batch(benchmark::State& s) { generate(s, Variant::STMG, int(s.range(0))); }
+void BM_MG_reconstruct_single(benchmark::State& s) { reconstruct(s, Variant::MG, 1); }
+void BM_STMG_reconstruct_single(benchmark::State& s) { reconstruct(s, Variant::STMG, 1); }
+void BM_MG_reconstruct_batch(benchmark::State& s) { reconstruct(s, Variant::MG, int(s.range(0))); }
+void BM_STMG_reconstruct_batch(benchmark::State& s) { reconstruct(s, Variant::STMG, int(s.range(0))); }
+
+}  // namespace
+
+BENCHMARK(BM_MG_generate_stream);
+BENCHMARK(BM_SMG_generate_stream);
+BENCHMARK(BM_STMG_generate_stream);
+BENCHMARK(BM_MG_generate_batch)->Arg(16)->Arg(64);
+BENCHMARK(BM_SMG_generate_batch)->Arg(16)->Arg(64);
+BENCHMARK(BM_STMG_generate_batch)->Arg(16)->Arg(64);
+BENCHMARK(BM_MG_reconstruct_single)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_STMG_reconstruct_single)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MG_reconstruct_batch)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_STMG_reconstruct_batch)->Arg(16)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,100 @@
+// test_reconstruct.cpp — filling missing markers: observations untouched, holes filled, both modes,
+// batching and bad input.
+#include "flow/error.h"
+#include "flow/reconstruct.h"
+#include "tests/walking_model.h"
+
+#include <catch2/catch.hpp>
+
+namespace {
+
+flow::Clip walk_clip(float seconds) {
+  testwalk::WalkOptions o;
+  o.seconds = seconds;
+  o.turn_dps = 15.0f;
+  return testwalk::synthetic_walk(o).clip;
+}
+
+// Largest change at observed and at missing markers.
+std::pair<float, float> changes(const flow::Clip& before, const flow::Clip& after,
+                                const std::vector<flow::MarkerMask>& missing) {
+  float observed = 0, filled = 0;
+  for (int t = 0; t < before.frames(); ++t)
+    for (int j = 0; j < flow::kMarkers; ++j) {
+      const float d = (before.markers.block<3, 1>(3 * j, t) - after.markers.block<3, 1>(3 * j, t)).cwiseAbs().maxCoeff();
+      (missing[size_t(t)][size_t(j)] ? filled : observed) = std::max(missing[size_t(t)][size_t(j)] ? filled : observed, d);
+    }
+  return {observed, filled};
+}
+
+}  // namespace
+
+TEST_CASE("reconstruct: observed markers never change, missing ones are filled", "[reconstruct]") {
+  const flow::FlowModel model = testmodel::walking_model(flow::Variant::STMG, 21);
+  const flow::Clip clip = walk_clip(4.0f);
+  const std::vector<flow::MarkerMask> missing =
+      flow::missing_on_frames(flow::parse_markers("left-arm,RKnee"), clip.frames(), 20, 60);
+  for (flow::FillMode mode : {flow::FillMode::Reverse, flow::FillMode::Forward}) {
+    flow::ReconstructOptions options;
+    options.mode = mode;
+    const flow::Reconstruction r = flow::reconstruct(model, clip, missing, options);
+    REQUIRE(r.clip.frames() == clip.frames());
+    CHECK(r.clip.markers.allFinite());
+    const auto [observed, filled] = changes(clip, r.clip, missing);
+    CHECK(observed == 0.0f);  // bit for bit
+    CHECK(filled > 1e-3f);    // the holes hold the model's markers, not the truth
+    CHECK(r.diverged_at == -1);
+    CHECK(r.log_likelihood.size() == clip.frames());
+    CHECK(std::isfinite(r.log_likelihood[40]));
+    CHECK(r.clip.controls.cols() == clip.frames());
+  }
+}
+
+TEST_CASE("reconstruct: reverse and forward modes differ; markers missing throughout stay finite", "[reconstruct]") {
+  const flow::FlowModel model = testmodel::walking_model(flow::Variant::SMG, 22);
+  const flow::Clip clip = walk_clip(3.0f);
+  const std::vector<flow::MarkerMask> missing =
+      flow::missing_on_frames(flow::parse_markers("legs"), clip.frames(), 0, clip.frames());
+  flow::ReconstructOptions reverse, forward;
+  forward.mode = flow::FillMode::Forward;
+  const flow::Reconstruction a = flow::reconstruct(model, clip, missing, reverse);
+  const flow::Reconstruction b = flow::reconstruct(model, clip, missing, forward);
+  CHECK(a.clip.markers.allFinite());
+  CHECK(b.clip.markers.allFinite());
+  CHECK((a.clip.markers - b.clip.markers).cwiseAbs().maxCoeff() > 1e-3f);
+  CHECK(changes(clip, a.clip, missing).first == 0.0f);
+  // Running order: reverse scores the last T_h frames' context, forward the first.
+  CHECK(std::isnan(a.log_likelihood[clip.frames() - 1]));
+  CHECK(std::isfinite(a.log_likelihood[0]));
+  CHECK(std::isnan(b.log_likelihood[0]));
+  // Temperature 0 is deterministic.
+  CHECK(flow::reconstruct(model, clip, missing, reverse).clip.markers == a.clip.markers);
+}
+
+TEST_CASE("reconstruct: a batch of clips equals one clip at a time", "[reconstruct]") {
+  const flow::FlowModel model = testmodel::walking_model(flow::Variant::MG, 23);
+  const std::vector<flow::Clip> clips = {walk_clip(3.0f), walk_clip(2.0f)};
+  const std::vector<std::vector<flow::MarkerMask>> missing = {
+      flow::missing_on_frames(flow::parse_markers("right-arm"), clips[0].frames(), 0, 30),
+      flow::missing_on_frames(flow::parse_markers("random:0.4:3"), clips[1].frames(), 10, 40)};
+  const std::vector<flow::Reconstruction> batch = flow::reconstruct(model, clips, missing);
+  for (size_t i = 0; i < clips.size(); ++i) {
+    const flow::Reconstruction alone = flow::reconstruct(model, clips[i], missing[i]);
+    CHECK((alone.clip.markers - batch[i].clip.markers).cwiseAbs().maxCoeff() < 1e-3f);
+  }
+}
+
+TEST_CASE("reconstruct: bad input is an error", "[reconstruct]") {
+  const flow::FlowModel model = testmodel::walking_model(flow::Variant::MG, 24);
+  const flow::Clip clip = walk_clip(2.0f);
+  const auto all = [&](const flow::Clip& c) { return flow::missing_on_frames({}, c.frames(), 0, c.frames()); };
+  flow::Clip shorter = clip;
+  shorter.markers = clip.markers.leftCols(model.history());
+  CHECK_THROWS_WITH(flow::reconstruct(model, shorter, all(shorter)), Catch::Contains("needs more than"));
+  flow::Clip slow = clip;
+  slow.fps = 30.0f;
+  CHECK_THROWS_WITH(flow::reconstruct(model, slow, all(slow)), Catch::Contains("fps"));
+  CHECK_THROWS_WITH(flow::reconstruct(model, clip, all(shorter)), Catch::Contains("masks for"));
+  CHECK(flow::parse_fill_mode("reverse") == flow::FillMode::Reverse);
+  CHECK_FALSE(flow::parse_fill_mode("backward"));
+}
