@@ -13,11 +13,21 @@ int main(int argc, char** argv) {
   app::add_import_command(root);
   app::add_metrics_command(root);
   app::add_dataset_command(root);
+  app::add_export_command(root);
+  app::add_view_command(root);
+  app::add_eval_command(root);
+  app::add_generate_command(root);
+  app::add_reconstruct_command(root);
+  app::add_score_command(root);
 
   try {
     root.parse(argc, argv);
     if (root.get_subcommands().empty()) {
+#ifdef FLOWSTEP_HAS_VIEWER
+      app::run_default_view();
+#else
       std::fputs(root.help().c_str(), stdout);
+#endif
     }
   } catch (const CLI::ParseError& e) {
     return root.exit(e);

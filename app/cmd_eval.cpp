@@ -1,0 +1,79 @@
+// cmd_eval.cpp — `flowstep eval --models DIR --data DIR --split FILE -o REPORT_DIR [--missing M]...
+// [--seeds N] [--clips N] [--threads N] [--save-clips]`: the paper's experiment on the held-out test
+// split (flow/evaluation.h), written as a report folder (flow/report.h). A progress bar on stderr.
+//   D=../shared/data/bandai_namco_motiondataset_2
+//   flowstep eval --models assets/models --data $D --split $D/TEST_SPLIT_proposed.txt -o docs/results
+#include "app/commands.h"
+#include "flow/error.h"
+#include "flow/evaluation.h"
+#include "flow/report.h"
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+namespace app {
+namespace {
+
+struct EvalCommand {
+  flow::EvalOptions eval;
+  std::string output;
+  bool save_clips = false;
+};
+
+// "[#########           ]  45%  1m12s left", redrawn in place.
+void draw_progress(int done, int total, std::chrono::steady_clock::time_point start) {
+  constexpr int kWidth = 30;
+  const double fraction = total > 0 ? double(done) / total : 1.0;
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const int filled = int(fraction * kWidth + 0.5);
+  char bar[kWidth + 1];
+  for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : ' ';
+  bar[kWidth] = 0;
+  const int left = fraction > 0.01 ? int(elapsed * (1 - fraction) / fraction + 0.5) : -1;
+  if (left >= 0)
+    std::fprintf(stderr, "\reval [%s] %3d%%  %dm%02ds left ", bar, int(100 * fraction), left / 60, left % 60);
+  else
+    std::fprintf(stderr, "\reval [%s] %3d%%             ", bar, int(100 * fraction));
+  std::fflush(stderr);
+}
+
+void run_eval(EvalCommand c) {
+  if (c.save_clips) c.eval.save_clips_dir = c.output + "/clips";
+  flow::Evaluation eval = flow::load_evaluation(c.eval);
+  std::fprintf(stderr, "eval: %zu model(s), %zu clip(s), %zu input configuration(s), %d seed(s), %d thread(s)\n",
+               eval.models.size(), eval.clips.size(), eval.configs.size(), c.eval.seeds, eval.threads);
+  const auto start = std::chrono::steady_clock::now();
+  eval.options.progress = [start](int done, int total) { draw_progress(done, total, start); };
+  flow::run_evaluation(eval);
+  std::fprintf(stderr, "\neval: %lld frames in %.1f s; report in %s\n", eval.generated_frames, eval.run_seconds,
+               c.output.c_str());
+  flow::write_report(c.output, eval);
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& root) {
+  auto c = std::make_shared<EvalCommand>();
+  CLI::App* cmd = root.add_subcommand("eval", "Reproduce the paper's experiments on the test split as a report");
+  cmd->add_option("--models", c->eval.models_dir, "Folder of *.safetensors models (one per variant)")->required();
+  cmd->add_option("--data", c->eval.data_dir, "Dataset folder the split's paths are relative to")->required();
+  cmd->add_option("--split", c->eval.split_file, "Test split file (one clip path per line)")->required();
+  cmd->add_option("-o,--output", c->output, "Report folder (report.md, tables.json, curves.csv, figures)")->required();
+  cmd->add_option("--missing", c->eval.missing,
+                  "Missing-marker configurations, one MARKERS text each (repeat the option; 'a;b' also splits)")
+      ->delimiter(';')
+      ->capture_default_str();
+  cmd->add_option("--seeds", c->eval.seeds, "Generation runs per row")->capture_default_str();
+  cmd->add_option("--clips", c->eval.clips, "Use this many test clips, evenly spaced (0 = all)")->capture_default_str();
+  cmd->add_option("--threads", c->eval.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--batch", c->eval.batch, "Clips per generator batch (matrix columns)")->capture_default_str();
+  cmd->add_option("--temperature", c->eval.temperature, "Generation temperature τ")->capture_default_str();
+  cmd->add_option("--fill-temperature", c->eval.fill_temperature,
+                  "Reconstruction temperature (0 = deterministic, one run)")
+      ->capture_default_str();
+  cmd->add_flag("--save-clips", c->save_clips, "Also write every scored clip as npz under REPORT_DIR/clips/");
+  cmd->callback([c] { run_eval(*c); });
+}
+
+}  // namespace app

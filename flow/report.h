@@ -1,0 +1,30 @@
+// report.h — an Evaluation (evaluation.h) as the files of a report folder:
+//   report.md                       Table I (footsteps), Table II (bone lengths, generation and
+//                                   reconstruction), the reconstruction-error and likelihood tables, and
+//                                   the findings, worded from the numbers
+//   tables.json                     every number: models, clips, rows with their spread over seeds,
+//                                   curves, and every clip's scores
+//   curves.csv                      f_est against v_tol, one column per row (mean over seeds)
+//   fig3a_footsteps_complete.svg    Fig. 3 (a): footstep count against v_tol, complete past
+//   fig3b_footsteps_incomplete.svg  Fig. 3 (b): the same, each incomplete configuration
+//   fig_bone_rmse_over_time.svg     bone-length RMSE over generated time, incomplete past
+// Every file is written atomically. Best values per column (within one input block) are in bold:
+// footstep columns closest to the ground truth, errors and divergences lowest, likelihoods highest.
+#pragma once
+#include "flow/evaluation.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace flow {
+
+std::string report_markdown(const Evaluation& eval);
+nlohmann::json tables_json(const Evaluation& eval);
+std::string curves_csv(const Evaluation& eval);
+std::string findings(const Evaluation& eval);  // the paragraphs of report.md's "Findings"
+
+void write_figures(const std::string& dir, const Evaluation& eval);  // figures.cpp: the three SVGs
+void write_report(const std::string& dir, const Evaluation& eval);   // all of the above; creates dir
+
+}  // namespace flow
