@@ -16,8 +16,8 @@ namespace {
 
 struct ViewArgs {
   std::string model, compare, clip, missing, script, screenshot, record, size = "1280x720";
-  int frames = 0, msaa = 4;
-  bool benchmark = false;
+  int frames = 0, msaa = -1;
+  bool benchmark = false, random_models = false;
 };
 
 void run(const ViewArgs& a) {
@@ -25,7 +25,7 @@ void run(const ViewArgs& a) {
   ViewerOptions o;
   o.model = a.model, o.compare_model = a.compare, o.clip = a.clip, o.missing = a.missing;
   o.script = a.script, o.screenshot = a.screenshot, o.record = a.record, o.frames = a.frames;
-  o.benchmark = a.benchmark, o.msaa = a.msaa;
+  o.benchmark = a.benchmark, o.msaa = a.msaa, o.random_models = a.random_models;
   if (std::sscanf(a.size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
       o.width > 8192 || o.height > 8192)
     throw flow::Error("--size: expected WIDTHxHEIGHT of at least 320x240, got '" + a.size + "'");
@@ -44,15 +44,19 @@ void add_view_command(CLI::App& root) {
   view->add_option("--model", args->model, "Model (.safetensors) for the left character");
   view->add_option("--compare", args->compare, "Second model, shown side by side");
   view->add_option("--clip", args->clip, "Motion clip (.npz or .bvh) for playback and reconstruction");
-  view->add_option("--missing", args->missing, "Knocked-out markers: none, left_arm, right_arm, legs, random30 or names");
+  view->add_option("--missing", args->missing,
+                   "Knocked-out markers: names, indices or presets (left-arm, right-arm, legs, random:0.3, none)");
   view->add_option("--script", args->script, "Scripted run: a file of timed actions (see app/script.h)");
   view->add_option("--frames", args->frames, "Quit after rendering this many frames")->check(CLI::NonNegativeNumber);
   view->add_option("--screenshot", args->screenshot, "Write a PNG of the last frame");
   view->add_option("--record", args->record, "Write the take as NPZ when the viewer closes");
   view->add_option("--size", args->size, "Window size WIDTHxHEIGHT");
-  view->add_option("--msaa", args->msaa, "Multisample anti-aliasing samples (0 is fastest in software)")
-      ->check(CLI::Range(0, 16));
+  view->add_option("--msaa", args->msaa, "Multisample anti-aliasing samples (default: 4, or 0 under software OpenGL)")
+      ->check(CLI::Range(-1, 16));
   view->add_flag("--benchmark", args->benchmark, "Compare mode with plots, 600 frames; print frame-time median and p99");
+  // Development only, hidden from --help: models of random weights (labelled so on screen) for
+  // working on the viewer before trained models exist.
+  view->add_flag("--random-models", args->random_models, "STMG vs MG of random weights")->group("");
   view->callback([args] { run(*args); });
 }
 

@@ -1,10 +1,33 @@
-// panel_drive.cpp — mode, run control (pause, step, reset), temperature and seed, camera, tuning.
+// panel_drive.cpp — mode, the models in each slot, run control (pause, step, reset), temperature
+// and seed, the fill mode of reconstruction, camera, tuning.
 #include "app/panels.h"
 #include "app/viewer.h"
+
+#include "flow/error.h"
 
 #include <imgui.h>
 
 namespace app {
+namespace {
+
+// "Left" / "Right": which of the available models (or playback) runs in a slot.
+void model_combo(ViewerState& state, int slot) {
+  const int current = state.slots[slot].choice;
+  const char* shown = current >= 0 ? state.models[current].name.c_str() : "playback (no model)";
+  if (!ImGui::BeginCombo(slot ? "Right" : "Left", shown)) return;
+  for (int c = -1; c < static_cast<int>(state.models.size()); ++c) {
+    const char* label = c >= 0 ? state.models[c].name.c_str() : "playback (no model)";
+    if (!ImGui::Selectable(label, c == current) || c == current) continue;
+    try {
+      set_slot_model(state, slot, c);
+    } catch (const flow::Error& e) {
+      set_status(state, std::string("error: ") + e.what());
+    }
+  }
+  ImGui::EndCombo();
+}
+
+}  // namespace
 
 void draw_drive_panel(ViewerState& state) {
   int mode = static_cast<int>(state.mode);
@@ -16,6 +39,19 @@ void draw_drive_panel(ViewerState& state) {
   if (mode != static_cast<int>(state.mode)) set_mode(state, static_cast<Mode>(mode));
   bool compare = state.compare;
   if (ImGui::Checkbox("Compare side by side", &compare)) set_compare(state, compare);
+  if (!state.models.empty()) {
+    model_combo(state, 0);
+    if (state.compare) model_combo(state, 1);
+  }
+  if (state.mode == Mode::Reconstruct) {
+    int fill = static_cast<int>(state.reconstruction.mode);
+    ImGui::TextUnformatted("Fill");
+    ImGui::SameLine();
+    ImGui::RadioButton("reverse (paper)", &fill, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("forward", &fill, 1);
+    state.reconstruction.mode = static_cast<flow::FillMode>(fill);
+  }
 
   if (ImGui::Button(state.paused ? "Resume" : "Pause", ImVec2(80, 0))) state.paused = !state.paused;
   ImGui::SameLine();
@@ -27,7 +63,10 @@ void draw_drive_panel(ViewerState& state) {
 
   ImGui::SliderFloat("Temperature", &state.temperature, 0.0f, 1.5f, "%.2f");
   int seed = static_cast<int>(state.seed);
-  if (ImGui::InputInt("Seed", &seed)) state.seed = static_cast<std::uint64_t>(seed < 0 ? 0 : seed);
+  if (ImGui::InputInt("Seed", &seed)) {  // a new seed is a new take: both characters start over on it
+    state.seed = static_cast<std::uint64_t>(seed < 0 ? 0 : seed);
+    reset_simulation(state);
+  }
   ImGui::SliderFloat("v_tol", &state.v_tol, 0.02f, 0.6f, "%.2f m/s");
 
   int camera = static_cast<int>(state.camera.mode);

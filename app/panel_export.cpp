@@ -1,30 +1,60 @@
-// panel_export.cpp — the recorded take (NPZ, CSV), screenshots and video. Files are atomic.
+// panel_export.cpp — what the viewer can write: the recorded take (or, in Reconstruct mode, the
+// filled clip) as NPZ, CSV and BVH; screenshots and video. Every file is written atomically.
 #include "app/panels.h"
 #include "app/viewer.h"
 
+#include "flow/clip_export.h"
+#include "flow/clip_io.h"
 #include "flow/error.h"
 
 #include <imgui.h>
 
 namespace app {
+namespace {
+
+// One export button: runs `write(path)` and reports the outcome in the status line.
+template <class Write>
+void export_button(ViewerState& state, const char* label, const std::string& path, Write&& write) {
+  if (!ImGui::Button(label, ImVec2(52, 0))) return;
+  try {
+    write(path);
+    set_status(state, "wrote " + path);
+  } catch (const std::exception& e) {
+    set_status(state, std::string("error: ") + e.what());
+  }
+}
+
+}  // namespace
 
 void draw_export_panel(ViewerState& state) {
   static char base[256] = "/tmp/flowstep_take";
   ImGui::SetNextItemWidth(-1);
   ImGui::InputText("##base", base, sizeof base);
-  const Take& take = state.slots[0].take;
-  ImGui::TextDisabled("take: %d frames (%.1f s)%s", take.frames, take.frames / kModelFps,
-                      slot_count(state) > 1 ? ", left character" : "");
   const std::string stem = base;
-  try {
-    if (ImGui::Button("NPZ", ImVec2(60, 0))) export_take_npz(take, stem + ".npz"), set_status(state, "wrote " + stem + ".npz");
+  if (showing_reconstruction(state)) {
+    const flow::Clip& filled = state.reconstruction.result.fill.clip;
+    ImGui::TextDisabled("reconstructed clip: %d frames (%.1f s)", filled.frames(), filled.frames() / filled.fps);
+    export_button(state, "NPZ", stem + ".npz", [&](const std::string& p) { flow::save_clip_npz(p, filled); });
     ImGui::SameLine();
-    if (ImGui::Button("CSV", ImVec2(60, 0))) export_take_csv(take, stem + ".csv"), set_status(state, "wrote " + stem + ".csv");
+    export_button(state, "CSV", stem + ".csv", [&](const std::string& p) { flow::write_clip_csv(p, filled); });
     ImGui::SameLine();
-    if (ImGui::Button("PNG", ImVec2(60, 0))) request_screenshot(state, stem + ".png");
+    export_button(state, "BVH", stem + ".bvh", [&](const std::string& p) { flow::write_clip_bvh(p, filled); });
+  } else {
+    const Take& take = state.slots[0].take;
+    ImGui::TextDisabled("take: %d frames (%.1f s)%s", take.frames, take.frames / kModelFps,
+                        slot_count(state) > 1 ? ", left character" : "");
+    export_button(state, "NPZ", stem + ".npz", [&](const std::string& p) { export_take_npz(take, p); });
     ImGui::SameLine();
-    const bool recording = state.video.width > 0;
-    if (ImGui::Button(recording ? "Stop" : "Video", ImVec2(-1, 0))) {
+    export_button(state, "CSV", stem + ".csv", [&](const std::string& p) { export_take_csv(take, p); });
+    ImGui::SameLine();
+    export_button(state, "BVH", stem + ".bvh", [&](const std::string& p) { export_take_bvh(take, p); });
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("PNG", ImVec2(52, 0))) request_screenshot(state, stem + ".png");
+  ImGui::SameLine();
+  const bool recording = state.video.width > 0;
+  if (ImGui::Button(recording ? "Stop" : "Video", ImVec2(-1, 0))) {
+    try {
       if (recording) {
         const std::string written = engine::finish_video(state.video);
         set_status(state, written.empty() ? "no video written" : "wrote " + written);
@@ -32,11 +62,10 @@ void draw_export_panel(ViewerState& state) {
         state.video = engine::start_video(stem + ".mp4", state.options.width, state.options.height, 60);
         set_status(state, engine::have_ffmpeg() ? "recording MP4 (ffmpeg)" : "recording a PNG sequence (no ffmpeg)");
       }
+    } catch (const std::exception& e) {
+      set_status(state, std::string("error: ") + e.what());
     }
-  } catch (const std::exception& e) {
-    set_status(state, std::string("error: ") + e.what());
   }
-  ImGui::TextDisabled("BVH export needs the rotation fit (not yet)");
 }
 
 }  // namespace app

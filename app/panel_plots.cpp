@@ -61,7 +61,7 @@ void heel_speed_plot(ViewerState& state, ImVec2 size) {
 void footstep_plot(ViewerState& state, ImVec2 size) {
   float top = 4.0f;
   for (int s = 0; s < slot_count(state); ++s) {
-    const auto& stats = flow::analyze(state.slots[s].plots.footsteps);
+    const auto& stats = state.slots[s].plots.footsteps.stats;  // analysed per model frame (viewer_sim.cpp)
     for (const auto& point : stats.curve) top = std::max(top, static_cast<float>(point.count) * 1.15f);
   }
   engine::PlotFrame f = engine::begin_plot("Footsteps vs v_tol", size, {0.0f, 1.0f}, {0.0f, top}, "m/s", "(10 s)");
@@ -144,6 +144,7 @@ void likelihood_plot(ViewerState& state, ImVec2 size) {
 void draw_plots_panel(ViewerState& state, const engine::Viewport& area) {
   ImGui::SetNextWindowPos(ImVec2(static_cast<float>(area.x), static_cast<float>(area.y)));
   ImGui::SetNextWindowSize(ImVec2(static_cast<float>(area.width), static_cast<float>(area.height)));
+  ImGui::SetNextWindowBgAlpha(0.0f);  // the frame is cleared to the panel colour (engine/window.h)
   ImGui::Begin("plots", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove);
   const float gap = ImGui::GetStyle().ItemSpacing.x;
   const float width = (ImGui::GetContentRegionAvail().x - 3.0f * gap) / 4.0f;

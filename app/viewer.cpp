@@ -18,28 +18,55 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 
 namespace app {
 namespace {
 
 // ---------------------------------------------------------------- character sources
-// Until the flow generator lands, both slots play poses along the driven root: the clip's when one
-// is open, else the procedural walker. Reference bone lengths come from the same poses.
-void make_sources(ViewerState& state) {
+// Without a model a slot plays poses along the driven root: the open clip's, else the procedural
+// walker's. Reference bone lengths for such slots come from the same poses.
+CharacterSource playback_source(const flow::Clip& clip) {
+  if (clip.frames() <= 2) return make_synthetic_source();
+  const flow::Features features = flow::to_features(clip);
+  const float speed = features.controls.topRows(2).colwise().norm().mean() * features.fps;
+  return make_playback_source(features.poses, speed, features.fps);
+}
+
+void assign_source(ViewerState& state, int s) {
+  Slot& slot = state.slots[s];
+  slot.source = slot.choice >= 0 ? make_source(state.models[slot.choice]) : playback_source(state.playback.clip);
+  slot.color = kModelColors[s];
+}
+
+void update_reference_bones(ViewerState& state) {
   const flow::Clip& clip = state.playback.clip;
-  for (int s = 0; s < 2; ++s) {
-    Slot& slot = state.slots[s];
-    if (clip.frames() > 2) {
-      const flow::Features features = flow::to_features(clip);
-      const float speed = features.controls.topRows(2).colwise().norm().mean() * features.fps;
-      slot.source = make_playback_source(features.poses, speed, features.fps);
-    } else {
-      slot.source = make_synthetic_source();
-    }
-    slot.color = kModelColors[s];
+  state.reference_bones = flow::mean_bone_lengths(clip.frames() > 0 ? clip : make_synthetic_clip(40, kModelFps, 1.4f));
+}
+
+// --model / --compare, else the bundled models, else (--random-models) development models; two
+// models open side by side. Without any, both slots play back and the view says so.
+void choose_models(ViewerState& state) {
+  const ViewerOptions& o = state.options;
+  if (!o.compare_model.empty() && o.model.empty()) throw flow::Error("--compare needs --model (the left character)");
+  auto stem = [](const std::string& path) { return std::filesystem::path(path).stem().string(); };
+  if (!o.model.empty()) {
+    state.models.push_back({stem(o.model), o.model});
+    if (!o.compare_model.empty()) state.models.push_back({stem(o.compare_model), o.compare_model});
+  } else if (o.random_models) {
+    state.models.push_back({"STMG (random weights)", "", flow::Variant::STMG});
+    state.models.push_back({"MG (random weights)", "", flow::Variant::MG});
+    state.models.push_back({"SMG (random weights)", "", flow::Variant::SMG});
+  } else {
+    state.models = bundled_models();
   }
-  const flow::Clip reference = clip.frames() > 0 ? clip : make_synthetic_clip(40, kModelFps, 1.4f);
-  state.reference_bones = flow::mean_bone_lengths(reference);
+  if (state.models.empty())
+    state.note = "No trained models in assets/models: the characters play poses along the driven root "
+                 "(playback, not synthesis). Open a model with --model FILE.safetensors.";
+  state.slots[0].choice = state.models.empty() ? -1 : 0;
+  state.slots[1].choice = state.models.size() > 1 ? 1 : -1;
+  state.compare = state.models.size() > 1 && (o.model.empty() || !o.compare_model.empty());
+  for (int s = 0; s < 2; ++s) assign_source(state, s);
 }
 
 // ---------------------------------------------------------------- script and mouse
@@ -121,8 +148,24 @@ void open_clip(ViewerState& state, const std::string& path) {
   state.playback.clip = flow::load_clip(path);
   state.playback.path = path;
   state.playback.cursor = 0.0;
-  make_sources(state);
+  for (int s = 0; s < 2; ++s)
+    if (state.slots[s].choice < 0) assign_source(state, s);
+  update_reference_bones(state);
   reset_simulation(state);
+}
+
+void set_slot_model(ViewerState& state, int slot, int choice) {
+  Slot& target = state.slots[slot];
+  if (target.choice == choice) return;
+  const int previous = target.choice;
+  target.choice = choice;
+  try {
+    assign_source(state, slot);
+  } catch (const flow::Error&) {
+    target.choice = previous;
+    throw;
+  }
+  reset_simulation(state);  // both characters start together again
 }
 
 void set_mode(ViewerState& state, Mode mode) {
@@ -143,12 +186,10 @@ void request_screenshot(ViewerState& state, const std::string& path) { state.pen
 int run_viewer(const ViewerOptions& options) {
   ViewerState state;
   state.options = options;
-  if (!options.model.empty() || !options.compare_model.empty())
-    throw flow::file_error(options.model.empty() ? options.compare_model : options.model, 0,
-                           "the viewer cannot run models yet: the streaming generator is not built in");
   if (!options.script.empty()) state.script = load_script(options.script);
   if (!options.missing.empty()) state.missing = missing_from_text(options.missing, state.seed);
-  make_sources(state);
+  choose_models(state);
+  update_reference_bones(state);
   if (!options.clip.empty()) open_clip(state, options.clip);
   reset_simulation(state);
   if (options.benchmark) state.compare = true, reset_simulation(state);
@@ -157,6 +198,8 @@ int run_viewer(const ViewerOptions& options) {
   const int frame_limit = options.frames > 0 ? options.frames : options.benchmark ? 600 : 0;
   engine::Window window =
       engine::open_window({"flowstep", options.width, options.height, options.msaa, !virtual_clock, 1.0f});
+  const std::string renderer_name = window.renderer;
+  const int samples = window.samples;
   engine::Renderer renderer = engine::create_renderer();
   engine::Scene scene;
   std::vector<double> frame_times;
@@ -174,6 +217,9 @@ int run_viewer(const ViewerOptions& options) {
     state.clock += dt;
 
     run_script_actions(state);
+    if (state.mode == Mode::Reconstruct)
+      update_reconstruction(state.reconstruction, state.slots[0].source.model, state.playback.clip, state.missing,
+                            virtual_clock);
     engine::DriveAxes axes = engine::resolve_axes(
         engine::combine_axes(engine::read_keyboard_axes(window.handle), engine::read_gamepad_axes()),
         scripted_axes(state.script, state.clock));
@@ -203,7 +249,8 @@ int run_viewer(const ViewerOptions& options) {
       view.focus = state.camera.mode == engine::CameraMode::Free ? view.eye : state.camera.target;
       engine::draw_scene(renderer, scene, view, window.framebuffer_height);
     }
-    if (state.show_ui) {
+    static const bool noui = getenv("FX") && std::string(getenv("FX")).find("noui") != std::string::npos;
+    if (state.show_ui && !noui) {
       draw_sidebar(state, layout.sidebar);
       draw_plots_panel(state, layout.plots);
       draw_timeline(state, layout.scene);
@@ -226,11 +273,16 @@ int run_viewer(const ViewerOptions& options) {
   engine::close_window(window);
 
   if (!options.record.empty()) export_take_npz(state.slots[0].take, options.record);
-  if (options.benchmark)
-    std::printf("benchmark: %zu frames at %dx%d, msaa %d, compare mode with plots: median %.2f ms, p99 %.2f ms "
-                "(%.0f fps median)\n",
-                frame_times.size(), options.width, options.height, options.msaa, percentile(frame_times, 0.5),
-                percentile(frame_times, 0.99), 1000.0 / std::max(percentile(frame_times, 0.5), 1e-6));
+  if (options.benchmark) {
+    std::printf("benchmark: %zu frames at %dx%d on %s, msaa %d, compare mode with plots: frame median %.2f ms, "
+                "p99 %.2f ms (%.0f fps median)\n",
+                frame_times.size(), options.width, options.height, renderer_name.c_str(), samples,
+                percentile(frame_times, 0.5), percentile(frame_times, 0.99),
+                1000.0 / std::max(percentile(frame_times, 0.5), 1e-6));
+    for (int s = 0; s < slot_count(state); ++s)
+      std::printf("benchmark: %s: engine %.2f ms per model frame%s\n", state.slots[s].source.name.c_str(),
+                  state.slots[s].engine_ms_average, state.slots[s].source.is_model ? "" : " (playback, not a model)");
+  }
   return 0;
 }
 

@@ -77,7 +77,7 @@ CharacterSource make_synthetic_source() {
   auto state = std::make_shared<State>();
   CharacterSource source;
   source.name = "playback (procedural walker)";
-  source.reset = [state](std::uint64_t) { *state = {}; };
+  source.reset = [state](std::uint64_t, const MarkerMask&) { *state = {}; };
   source.step = [state](const CharacterInput& in, CharacterFrame& out) {
     const float speed = std::hypot(in.control.x(), in.control.y()) * 20.0f;  // m/s at the model rate
     const float cycle_metres = 1.25f + 0.35f * speed;  // one left + one right step
@@ -96,7 +96,7 @@ CharacterSource make_playback_source(Eigen::MatrixXf body_poses, float clip_spee
   auto poses = std::make_shared<Eigen::MatrixXf>(std::move(body_poses));
   CharacterSource source;
   source.name = "playback (clip poses)";
-  source.reset = [state](std::uint64_t) { *state = {}; };
+  source.reset = [state](std::uint64_t, const MarkerMask&) { *state = {}; };
   source.step = [state, poses, clip_speed, fps](const CharacterInput& in, CharacterFrame& out) {
     const float speed = std::hypot(in.control.x(), in.control.y()) * fps;
     state->cursor += speed / std::fmax(clip_speed, 0.1f);  // frames of the clip per tick

@@ -2,8 +2,9 @@
 //
 // Each model tick (1/20 s) the viewer hands a source the control it integrated from the user's
 // input, the root that control leads to and the marker mask; the source fills one CharacterFrame.
-// The flow generator (flow/) fills it from a model; until then make_playback_source moves real or
-// synthetic poses along the driven root — labelled as playback, never presented as a model.
+// A flow model fills it through the streaming generator (app/viewer_model.h); without one,
+// make_playback_source moves real or synthetic poses along the driven root — labelled as
+// playback, never presented as a model.
 #pragma once
 #include "flow/clip.h"
 #include "flow/features.h"
@@ -12,7 +13,12 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
+
+namespace flow {
+struct FlowModel;
+}
 
 namespace app {
 
@@ -35,7 +41,10 @@ struct CharacterFrame {
 struct CharacterSource {
   std::string name;       // "STMG", "MG", "playback"
   bool is_model = false;  // false: the HUD says this is playback, not synthesis
-  std::function<void(std::uint64_t seed)> reset;
+  std::shared_ptr<const flow::FlowModel> model;  // the model behind it (reconstruction uses it), or null
+  Eigen::VectorXf bone_lengths;  // kBones reference lengths (the model's own); empty: the viewer's
+  // Starts over: the same seed gives the same motion; `missing` applies from the first frame.
+  std::function<void(std::uint64_t seed, const MarkerMask& missing)> reset;
   std::function<void(const CharacterInput&, CharacterFrame&)> step;
 };
 

@@ -82,7 +82,7 @@ void build_slot_scene(const ViewerState& state, int slot_index, float alpha, eng
   const PlotHistory& p = slot.plots;
   const bool contact[2] = {!p.left_heel_speed.empty() && p.left_heel_speed.back() < state.v_tol,
                            !p.right_heel_speed.empty() && p.right_heel_speed.back() < state.v_tol};
-  const bool reconstructed = state.mode == Mode::Reconstruct && slot.source.is_model;
+  const bool reconstructed = slot_index == 0 && showing_reconstruction(state);
   add_skeleton(scene, pose.data(), slot.current.missing, slot.color, reconstructed, contact);
   for (int side = 0; side < 2; ++side)
     if (contact[side]) {
@@ -93,10 +93,17 @@ void build_slot_scene(const ViewerState& state, int slot_index, float alpha, eng
   if (has_truth && state.show_ghost && state.mode == Mode::Reconstruct)
     add_ghost(scene, state.playback.clip.markers.col(static_cast<int>(state.playback.cursor)).data());
   if (state.mode == Mode::Drive && state.show_trails) {
+    // The root the controls asked for (thin, pale) under the path the body actually took (its Hip).
     if (state.drive_trail.size() > 1) {
       std::vector<glm::vec3> past(state.drive_trail.rbegin(), state.drive_trail.rend());
-      engine::add_ground_path(scene, past.data(), static_cast<int>(past.size()), shade(slot.color, 1.0f) * glm::vec4(1, 1, 1, 0.7f),
-                              0.035f, 0.0f);
+      engine::add_ground_path(scene, past.data(), static_cast<int>(past.size()),
+                              glm::vec4(glm::vec3(kDesiredColor), 0.45f), 0.018f, 0.0f);
+    }
+    if (slot.body_trail.size() > 1) {
+      std::vector<glm::vec3> walked(slot.body_trail.rbegin(), slot.body_trail.rend());
+      walked.insert(walked.begin(), glm::vec3(pose[3 * flow::Hip], 0.0f, pose[3 * flow::Hip + 2]));
+      engine::add_ground_path(scene, walked.data(), static_cast<int>(walked.size()),
+                              glm::vec4(glm::vec3(slot.color), 0.75f), 0.04f, 0.0f);
     }
     add_desired_path(state, scene);
   }

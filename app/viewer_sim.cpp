@@ -3,10 +3,12 @@
 
 #include "engine/spring.h"
 #include "flow/error.h"
+#include "flow/marker_set.h"
 
 #include <chrono>
 #include <cmath>
-#include <random>
+#include <cstdio>
+#include <algorithm>
 #include <sstream>
 
 namespace app {
@@ -46,8 +48,9 @@ void record_plots(ViewerState& state, Slot& slot) {
   const Eigen::Map<const Eigen::MatrixXf> pose(slot.current.markers.data(), flow::kPoseDim, 1);
   const auto lengths = flow::bone_lengths_at(pose, 0);
   double squared = 0.0;
+  const Eigen::VectorXf& bones = slot_reference_bones(state, slot);
   for (int b = 0; b < flow::kBones; ++b) {
-    const float reference = state.reference_bones.size() == flow::kBones ? state.reference_bones[b] : lengths[b];
+    const float reference = bones.size() == flow::kBones ? bones[b] : lengths[b];
     p.bone_deviation[b] = lengths[b] - reference;
     squared += p.bone_deviation[b] * p.bone_deviation[b];
   }
@@ -57,6 +60,17 @@ void record_plots(ViewerState& state, Slot& slot) {
   push_limited(p.bone_rmse, static_cast<float>(std::sqrt(squared / flow::kBones)));
   push_limited(p.log_likelihood, slot.current.log_likelihood);
   flow::push_pose(p.footsteps, slot.current.markers.data());
+  flow::analyze(p.footsteps);  // once per model frame, not per rendered frame: the sweep is 200 passes
+}
+
+// A diverged character stops on its last good pose; the rest of the app goes on.
+void freeze(ViewerState& state, Slot& slot) {
+  slot.frozen = true;
+  slot.frozen_tick = state.ticks;
+  slot.current = slot.previous;
+  slot.current.diverged = true;
+  std::fprintf(stderr, "flowstep: %s diverged at t = %.2f s; frozen until reset\n", slot.source.name.c_str(),
+               state.ticks * kModelStep);
 }
 
 void record_take(Take& take, const CharacterFrame& frame, const Eigen::Vector3f& control) {
@@ -75,15 +89,29 @@ void tick_playback(ViewerState& state) {
   Slot& slot = state.slots[0];
   slot.previous = slot.current;
   const int frame = static_cast<int>(pb.cursor);
-  std::copy_n(pb.clip.markers.col(frame).data(), flow::kPoseDim, slot.current.markers.begin());
-  slot.current.missing = state.missing;
-  slot.current.log_likelihood = std::numeric_limits<float>::quiet_NaN();
+  // Reconstruct mode plays the fill once it is there; until then the clip with its holes.
+  const bool filled = showing_reconstruction(state);
+  const flow::Reconstruction& fill = state.reconstruction.result.fill;
+  const Eigen::MatrixXf& markers = filled ? fill.clip.markers : pb.clip.markers;
+  std::copy_n(markers.col(frame).data(), flow::kPoseDim, slot.current.markers.begin());
+  slot.current.missing = filled ? state.reconstruction.key.missing : state.missing;
+  slot.current.log_likelihood = filled ? fill.log_likelihood[frame] : std::numeric_limits<float>::quiet_NaN();
   if (pb.playing) record_plots(state, slot);
 }
 
 }  // namespace
 
 int slot_count(const ViewerState& state) { return state.compare && state.mode == Mode::Drive ? 2 : 1; }
+
+const Eigen::VectorXf& slot_reference_bones(const ViewerState& state, const Slot& slot) {
+  return slot.source.bone_lengths.size() == flow::kBones ? slot.source.bone_lengths : state.reference_bones;
+}
+
+bool showing_reconstruction(const ViewerState& state) {
+  const ReconstructState& r = state.reconstruction;
+  return state.mode == Mode::Reconstruct && r.ready && r.key.clip == state.playback.clip.markers.data() &&
+         r.key.frames == state.playback.clip.frames() && r.result.fill.clip.frames() == state.playback.clip.frames();
+}
 
 void set_status(ViewerState& state, const std::string& message) {
   state.status = message;
@@ -95,14 +123,19 @@ void reset_simulation(ViewerState& state) {
   state.drive_trail.clear();
   state.ticks = 0;
   for (Slot& slot : state.slots) {
-    if (slot.source.reset) slot.source.reset(state.seed);
+    if (slot.source.reset) slot.source.reset(state.seed, state.missing);
     slot.frozen = false;
+    slot.frozen_tick = -1;
+    slot.body_trail.clear();
     slot.plots = PlotHistory{};
     slot.take = Take{};
-    CharacterInput still;
+    CharacterInput still;  // the first frame, standing at the origin
     still.missing = state.missing;
+    still.temperature = state.temperature;
+    slot.current = CharacterFrame{};
     if (slot.source.step) slot.source.step(still, slot.current);
     slot.previous = slot.current;
+    if (slot.current.diverged) freeze(state, slot);
   }
 }
 
@@ -125,14 +158,16 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
     const auto start = std::chrono::steady_clock::now();
     slot.source.step(input, slot.current);  // both slots see the same controls, mask and seed
     slot.engine_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    slot.engine_ms_average += (slot.engine_ms - slot.engine_ms_average) * (slot.engine_ms_average > 0.0 ? 0.05 : 1.0);
     if (slot.current.diverged) {
-      slot.frozen = true;
-      slot.current = slot.previous;
-      slot.current.diverged = true;
+      freeze(state, slot);
       continue;
     }
     record_plots(state, slot);
     record_take(slot.take, slot.current, control);
+    const float* hip = &slot.current.markers[3 * flow::Hip];
+    slot.body_trail.push_back({hip[0], 0.0f, hip[2]});
+    if (slot.body_trail.size() > 240) slot.body_trail.pop_front();
   }
   state.drive_trail.push_back(state.drive.position);
   if (state.drive_trail.size() > 240) state.drive_trail.erase(state.drive_trail.begin());
@@ -140,30 +175,15 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
 }
 
 MarkerMask missing_from_text(const std::string& text, std::uint64_t seed) {
-  using namespace flow;
-  MarkerMask mask{};
-  auto set = [&](std::initializer_list<int> markers) { for (int m : markers) mask[m] = true; };
-  if (text.empty() || text == "none") return mask;
-  if (text == "left_arm") set({LShoulder, LElbow, LHand, LHandIndex});
-  else if (text == "right_arm") set({RShoulder, RElbow, RHand, RHandIndex});
-  else if (text == "legs") set({LKnee, LHeel, LToe, RKnee, RHeel, RToe});
-  else if (text == "random30") {
-    std::mt19937_64 rng(seed);
-    std::vector<int> order(kMarkers);
-    for (int j = 0; j < kMarkers; ++j) order[j] = j;
-    std::shuffle(order.begin(), order.end(), rng);
-    for (int k = 0; k < (3 * kMarkers + 5) / 10; ++k) mask[order[k]] = true;
-  } else {
-    std::istringstream names(text);
-    for (std::string name; std::getline(names, name, ',');) {
-      const auto index = marker_index(name);
-      if (!index)
-        throw Error("unknown marker '" + name +
-                    "' (expected none, left_arm, right_arm, legs, random30 or marker names such as LHand)");
-      mask[*index] = true;
-    }
+  // flow/marker_set.h's syntax, plus the viewer's older spellings (left_arm, random30).
+  std::string spelled;
+  std::istringstream items(text);
+  for (std::string item; std::getline(items, item, ',');) {
+    if (item == "random30") item = "random:0.3:" + std::to_string(seed);
+    else if (item.find('_') != std::string::npos && !flow::marker_index(item)) std::replace(item.begin(), item.end(), '_', '-');
+    spelled += (spelled.empty() ? "" : ",") + item;
   }
-  return mask;
+  return flow::parse_markers(spelled.empty() ? "none" : spelled);
 }
 
 std::array<float, flow::kPoseDim> displayed_pose(const Slot& slot, float alpha) {

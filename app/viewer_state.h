@@ -6,6 +6,8 @@
 #pragma once
 #include "app/script.h"
 #include "app/viewer_character.h"
+#include "app/viewer_model.h"
+#include "app/viewer_reconstruct.h"
 #include "engine/camera.h"
 #include "engine/capture.h"
 #include "engine/input.h"
@@ -24,8 +26,9 @@ struct ViewerOptions {
   std::string model, compare_model, clip, missing, script, screenshot, record;
   int frames = 0;  // > 0: quit after this many rendered frames
   int width = 1280, height = 720;
-  int msaa = 4;  // samples; 0 is faster under software OpenGL (llvmpipe)
+  int msaa = -1;  // samples; -1: 4 on a GPU, 0 under software OpenGL (llvmpipe)
   bool benchmark = false;
+  bool random_models = false;  // development: STMG vs MG of random weights (labelled so)
 };
 
 enum class Mode { Drive, Playback, Reconstruct };
@@ -57,10 +60,14 @@ struct Take {
 
 struct Slot {
   CharacterSource source;
+  int choice = -1;                   // index into ViewerState::models, -1 for playback
   CharacterFrame previous, current;  // the display interpolates between them
   bool frozen = false;               // diverged: stops until reset
+  int frozen_tick = -1;              // the tick it diverged at
   double engine_ms = 0.0;            // time spent in source.step at the last tick
+  double engine_ms_average = 0.0;    // smoothed over about a second, for the HUD
   glm::vec4 color{1.0f};
+  std::deque<glm::vec3> body_trail;  // the Hip on the floor: the path the model actually walked
   PlotHistory plots;
   Take take;
 };
@@ -83,9 +90,12 @@ struct ViewerState {
   DriveState drive;
   std::vector<glm::vec3> drive_trail;  // the root's past positions
   Slot slots[2];
+  std::vector<ModelChoice> models;  // what a slot can run (bundled, --model/--compare, development)
+  std::string note;                 // shown over the view when no model is running, and why
   MarkerMask missing{};
   Playback playback;
-  Eigen::VectorXf reference_bones;  // metres, kBones
+  ReconstructState reconstruction;
+  Eigen::VectorXf reference_bones;  // metres, kBones: for sources without their own
 
   engine::Camera camera;
   Script script;
@@ -107,9 +117,13 @@ void set_status(ViewerState& state, const std::string& message);
 
 // viewer_sim.cpp
 void reset_simulation(ViewerState& state);
+// The reference bone lengths of a slot: its model's, else the viewer's.
+const Eigen::VectorXf& slot_reference_bones(const ViewerState& state, const Slot& slot);
+// Reconstruct mode shows the fill when one of the open clip is ready.
+bool showing_reconstruction(const ViewerState& state);
 void simulation_tick(ViewerState& state, const engine::DriveAxes& axes);  // one 1/20 s step
-// Missing markers from a preset (none, left_arm, right_arm, legs, random30) or a comma-separated
-// list of marker names; throws flow::Error naming the unknown one.
+// Missing markers in flow/marker_set.h's MARKERS syntax (left-arm, legs, random:0.3, LHand, ...;
+// also left_arm and random30, drawn with `seed`); throws flow::Error naming the unknown item.
 MarkerMask missing_from_text(const std::string& text, std::uint64_t seed);
 // The displayed pose of a slot, interpolated between its last two frames (alpha in [0, 1]).
 std::array<float, flow::kPoseDim> displayed_pose(const Slot& slot, float alpha);

@@ -1,8 +1,9 @@
 // viewer_take.cpp — writing a recorded take: NPZ (flowstep's clip layout plus the mask and the
-// log-likelihood) and CSV. Both atomic.
+// log-likelihood), CSV and BVH. All atomic.
 #include "app/viewer.h"
 
 #include "flow/atomic_write.h"
+#include "flow/clip_export.h"
 #include "flow/error.h"
 #include "flow/npz.h"
 
@@ -45,6 +46,19 @@ void export_take_csv(const Take& take, const std::string& path) {
       out << '\n';
     }
   });
+}
+
+flow::Clip take_clip(const Take& take) {
+  flow::Clip clip;
+  clip.fps = kModelFps;
+  clip.markers = Eigen::Map<const Eigen::MatrixXf>(take.markers.data(), flow::kPoseDim, take.frames);
+  clip.controls = Eigen::Map<const Eigen::MatrixXf>(take.controls.data(), flow::kControlDim, take.frames);
+  return clip;
+}
+
+void export_take_bvh(const Take& take, const std::string& path) {
+  if (take.frames < 1) throw flow::file_error(path, 0, "the take is empty (nothing was recorded)");
+  flow::write_clip_bvh(path, take_clip(take));
 }
 
 }  // namespace app

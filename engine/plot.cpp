@@ -97,7 +97,8 @@ void plot_line(const PlotFrame& f, const float* xs, const float* ys, int count, 
       flush();
       continue;
     }
-    points[n++] = f.to_screen(xs[i], std::clamp(ys[i], f.y.min - (f.y.max - f.y.min), f.y.max * 2.0f));
+    const float span = f.y.max - f.y.min;  // far outside the frame is clipped; clamping keeps it finite
+    points[n++] = f.to_screen(xs[i], std::clamp(ys[i], f.y.min - span, f.y.max + span));
     if (n == kBatch) {
       const ImVec2 last = points[n - 1];
       flush();

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
+#include <utility>
 
 namespace engine {
 namespace {
@@ -57,16 +60,18 @@ void draw_sky(const Renderer& r, const View& view) {
 }
 
 void draw_ground(const Renderer& r, const Scene& scene, const View& view) {
-  std::vector<glm::vec4> from, to;
+  // Project each solid bone along the light onto the floor here, once, rather than per pixel.
+  std::vector<glm::vec4> segments, shapes;
   glm::vec4 box(1e9f, 1e9f, -1e9f, -1e9f);
   const glm::vec2 slope = glm::vec2(r.light_direction.x, r.light_direction.z) / r.light_direction.y;
   for (const Capsule& c : scene.capsules) {
-    if (c.style != kSolid || c.from == c.to || static_cast<int>(from.size()) == kMaxShadowCasters) continue;
-    from.emplace_back(c.from, c.radius);
-    to.emplace_back(c.to, c.radius);
-    for (const glm::vec3& p : {c.from, c.to}) {
-      const glm::vec2 q = glm::vec2(p.x, p.z) - slope * p.y;
-      const float margin = c.radius + 0.03f + 0.22f * p.y;
+    if (c.style != kSolid || c.from == c.to || static_cast<int>(segments.size()) == kMaxShadowCasters) continue;
+    const glm::vec2 a = glm::vec2(c.from.x, c.from.z) - slope * c.from.y;
+    const glm::vec2 b = glm::vec2(c.to.x, c.to.z) - slope * c.to.y;
+    segments.emplace_back(a, b - a);
+    shapes.emplace_back(c.radius, c.from.y, c.to.y - c.from.y, 1.0f / std::max(glm::dot(b - a, b - a), 1e-8f));
+    for (const auto& [q, height] : {std::pair{a, c.from.y}, std::pair{b, c.to.y}}) {
+      const float margin = c.radius + 0.03f + 0.22f * height;
       box = glm::vec4(std::min(box.x, q.x - margin), std::min(box.y, q.y - margin),
                       std::max(box.z, q.x + margin), std::max(box.w, q.y + margin));
     }
@@ -77,12 +82,12 @@ void draw_ground(const Renderer& r, const Scene& scene, const View& view) {
   set_vec3(p, "u_centre", glm::vec3(view.focus.x, 0.0f, view.focus.z));
   glUniform1f(uniform(p, "u_half_size"), 60.0f);
   set_vec3(p, "u_eye", view.eye);
-  set_vec3(p, "u_light_direction", glm::normalize(r.light_direction));
   set_vec3(p, "u_horizon", r.horizon);
-  glUniform1i(uniform(p, "u_caster_count"), static_cast<GLint>(from.size()));
-  if (!from.empty()) {
-    glUniform4fv(uniform(p, "u_caster_from"), static_cast<GLsizei>(from.size()), glm::value_ptr(from[0]));
-    glUniform4fv(uniform(p, "u_caster_to"), static_cast<GLsizei>(to.size()), glm::value_ptr(to[0]));
+  static const bool nosh = getenv("FX") && std::string(getenv("FX")).find("noshadow") != std::string::npos;
+  glUniform1i(uniform(p, "u_caster_count"), nosh ? 0 : static_cast<GLint>(segments.size()));
+  if (!segments.empty()) {
+    glUniform4fv(uniform(p, "u_caster_segment"), static_cast<GLsizei>(segments.size()), glm::value_ptr(segments[0]));
+    glUniform4fv(uniform(p, "u_caster_shape"), static_cast<GLsizei>(shapes.size()), glm::value_ptr(shapes[0]));
   }
   glUniform4fv(uniform(p, "u_shadow_box"), 1, glm::value_ptr(box));
   glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
@@ -200,13 +205,14 @@ void draw_scene(Renderer& renderer, const Scene& scene, const View& view, int fr
 
   glBindVertexArray(renderer.empty_vertex_array);
   glDisable(GL_CULL_FACE);
-  draw_ground(renderer, scene, view);
-  draw_sky(renderer, view);  // after the floor: early depth rejects the pixels the floor covers
+  static const char* X = getenv("FX"); static std::string x = X ? X : "";
+  if (x.find("nofloor") == std::string::npos) draw_ground(renderer, scene, view);
+  if (x.find("nosky") == std::string::npos) draw_sky(renderer, view);  // after the floor: early depth rejects the pixels the floor covers
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   draw_ribbons(renderer, scene, view);
   glEnable(GL_CULL_FACE);
-  draw_capsules(renderer, scene, view);
+  if (x.find("nocaps") == std::string::npos) draw_capsules(renderer, scene, view);
 
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);

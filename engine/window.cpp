@@ -6,6 +6,8 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
@@ -26,29 +28,50 @@ void load_font(float scale) {
     io.Fonts->AddFontDefault();
 }
 
+// A window with a current OpenGL 3.3 core context and its functions loaded.
+GLFWwindow* create_gl_window(const WindowOptions& options, int samples) {
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_SAMPLES, samples);
+  GLFWwindow* handle = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
+  if (!handle) {
+    glfwTerminate();
+    throw std::runtime_error("cannot open an OpenGL 3.3 window: " + last_glfw_error);
+  }
+  glfwMakeContextCurrent(handle);
+  glfwSwapInterval(options.vsync ? 1 : 0);
+  if (!gladLoadGL(glfwGetProcAddress)) {
+    glfwDestroyWindow(handle);
+    glfwTerminate();
+    throw std::runtime_error("cannot load the OpenGL 3.3 functions");
+  }
+  return handle;
+}
+
+bool is_software_renderer(const std::string& renderer) {
+  for (const char* name : {"llvmpipe", "softpipe", "SWR", "Software Rasterizer"})
+    if (renderer.find(name) != std::string::npos) return true;
+  return false;
+}
+
 }  // namespace
 
 Window open_window(const WindowOptions& options) {
   glfwSetErrorCallback(remember_glfw_error);
   if (!glfwInit()) throw std::runtime_error("cannot start GLFW (no display?): " + last_glfw_error);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
-  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  glfwWindowHint(GLFW_SAMPLES, options.samples);
   Window window;
-  window.handle = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
-  if (!window.handle) {
-    glfwTerminate();
-    throw std::runtime_error("cannot open an OpenGL 3.3 window: " + last_glfw_error);
+  window.samples = options.samples < 0 ? 4 : options.samples;
+  window.handle = create_gl_window(options, window.samples);
+  window.renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  window.software = is_software_renderer(window.renderer);
+  if (options.samples < 0 && window.software) {  // the sample count is fixed when the window is made
+    glfwDestroyWindow(window.handle);
+    window.samples = 0;
+    window.handle = create_gl_window(options, 0);
   }
-  glfwMakeContextCurrent(window.handle);
-  glfwSwapInterval(options.vsync ? 1 : 0);
-  if (!gladLoadGL(glfwGetProcAddress)) {
-    close_window(window);
-    throw std::runtime_error("cannot load the OpenGL 3.3 functions");
-  }
-  if (options.samples > 0) glEnable(GL_MULTISAMPLE);
+  if (window.samples > 0) glEnable(GL_MULTISAMPLE);
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -82,14 +105,25 @@ void begin_frame(Window& window) {
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();
   glViewport(0, 0, window.framebuffer_width, window.framebuffer_height);
-  glClearColor(0.075f, 0.08f, 0.09f, 1.0f);
+  // Cleared to the panels' colour, so that panels docked to the window's edges can leave their
+  // background out: under a software rasterizer (llvmpipe) a translucent, textured full-height quad
+  // costs more than the whole 3D view. The 3D viewports paint every pixel of their own.
+  const ImVec4 panel = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+  glClearColor(panel.x, panel.y, panel.z, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 
 void render_ui(Window& window) {
   ImGui::Render();
   glViewport(0, 0, window.framebuffer_width, window.framebuffer_height);
-  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  static const bool skip = getenv("FX") && std::string(getenv("FX")).find("nouidraw") != std::string::npos;
+  if (!skip) ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  static int frame = 0;
+  if (getenv("FXSTATS") && ++frame == 100) { ImDrawData* d = ImGui::GetDrawData(); int cmds = 0; double area = 0;
+    for (int i = 0; i < d->CmdListsCount; ++i) { const ImDrawList* l = d->CmdLists[i]; cmds += l->CmdBuffer.Size;
+      for (int k = 0; k + 2 < l->IdxBuffer.Size; k += 3) { ImVec2 a = l->VtxBuffer[l->IdxBuffer[k]].pos, b = l->VtxBuffer[l->IdxBuffer[k+1]].pos, c = l->VtxBuffer[l->IdxBuffer[k+2]].pos;
+        area += std::fabs((b.x-a.x)*(c.y-a.y)-(c.x-a.x)*(b.y-a.y))/2; } }
+    fprintf(stderr, "imgui: %d lists, %d cmds, %d vtx, %d idx (%d tris), area %.0f px\n", d->CmdListsCount, cmds, d->TotalVtxCount, d->TotalIdxCount, d->TotalIdxCount/3, area); }
 }
 
 void present(Window& window) { glfwSwapBuffers(window.handle); }
@@ -122,8 +156,8 @@ void apply_dark_theme(float scale) {
   const ImVec4 accent(0.98f, 0.60f, 0.22f, 1.0f);  // flowstep orange
   c[ImGuiCol_Text] = ImVec4(0.90f, 0.91f, 0.93f, 1.0f);
   c[ImGuiCol_TextDisabled] = ImVec4(0.50f, 0.52f, 0.56f, 1.0f);
-  c[ImGuiCol_WindowBg] = ImVec4(0.105f, 0.11f, 0.125f, 0.96f);
-  c[ImGuiCol_ChildBg] = ImVec4(0.085f, 0.09f, 0.10f, 1.0f);
+  c[ImGuiCol_WindowBg] = ImVec4(0.105f, 0.11f, 0.125f, 1.0f);
+  c[ImGuiCol_ChildBg] = ImVec4(0.0f, 0.0f, 0.0f, 0.0f);  // not drawn: what children hold has its own
   c[ImGuiCol_PopupBg] = ImVec4(0.12f, 0.125f, 0.14f, 0.98f);
   c[ImGuiCol_Border] = ImVec4(0.22f, 0.23f, 0.26f, 0.6f);
   c[ImGuiCol_FrameBg] = ImVec4(0.17f, 0.18f, 0.20f, 1.0f);

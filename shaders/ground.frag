@@ -4,12 +4,14 @@
 in vec3 v_world;
 
 uniform vec3 u_eye;
-uniform vec3 u_light_direction;
 uniform vec3 u_horizon;  // linear
 const int kMaxCasters = 48;
 uniform int u_caster_count;
-uniform vec4 u_caster_from[kMaxCasters];  // xyz, radius
-uniform vec4 u_caster_to[kMaxCasters];
+// Each solid bone's shadow, projected along the light onto the floor by the CPU once per frame
+// (engine/renderer.cpp): segment = (start.xz, end.xz - start.xz); shape = (radius, height at the
+// start, height change along it, 1 / squared length).
+uniform vec4 u_caster_segment[kMaxCasters];
+uniform vec4 u_caster_shape[kMaxCasters];
 uniform vec4 u_shadow_box;  // min x, min z, max x, max z of all projected shadows
 
 out vec4 frag_color;
@@ -20,21 +22,18 @@ float filtered_checker(vec2 p) {  // box-filtered checker (Inigo Quilez)
   return 0.5 - 0.5 * i.x * i.y;
 }
 
+// The darkest of the soft capsule shadows over p; a higher bone casts a fainter, blurrier one.
 float shadow_at(vec2 p) {
   if (p.x < u_shadow_box.x || p.y < u_shadow_box.y || p.x > u_shadow_box.z || p.y > u_shadow_box.w)
     return 0.0;
-  vec2 slope = u_light_direction.xz / u_light_direction.y;
   float shadow = 0.0;
   for (int k = 0; k < u_caster_count; ++k) {
-    vec3 a = u_caster_from[k].xyz, b = u_caster_to[k].xyz;
-    vec2 pa = a.xz - slope * a.y, pb = b.xz - slope * b.y;
-    vec2 ab = pb - pa;
-    float t = clamp(dot(p - pa, ab) / max(dot(ab, ab), 1e-8), 0.0, 1.0);
-    float d = length(p - pa - ab * t);
-    float height = mix(a.y, b.y, t);
-    float r = u_caster_from[k].w;
+    vec4 segment = u_caster_segment[k], shape = u_caster_shape[k];
+    vec2 d = p - segment.xy;
+    float t = clamp(dot(d, segment.zw) * shape.w, 0.0, 1.0);
+    float height = shape.y + shape.z * t;
     float soft = 0.03 + 0.22 * height;
-    float s = 1.0 - smoothstep(r - 0.5 * soft, r + soft, d);
+    float s = 1.0 - smoothstep(shape.x - 0.5 * soft, shape.x + soft, length(d - segment.zw * t));
     shadow = max(shadow, s * mix(0.8, 0.35, clamp(height / 1.6, 0.0, 1.0)));
   }
   return shadow;

@@ -1,8 +1,14 @@
 // test_viewer.cpp — the viewer end to end, run by script under a (virtual) X display.
 // Built into flowstep_viewer_tests; scripts/test.sh runs ctest under xvfb-run.
+// Until trained models exist, the model tests use random-weight models that speak in body-shaped
+// poses (tests/walking_model.h), saved to a temporary folder: with them the distance walked is the
+// controls integrated, so the tests check the control, mask and divergence paths, not motion quality.
+#include "flow/clip_io.h"
+#include "flow/model_file.h"
 #include "flow/npz.h"
 #include "flow/skeleton.h"
 #include "test_data.h"
+#include "tests/walking_model.h"
 
 #include <catch2/catch.hpp>
 #include <stb/stb_image.h>  // the implementation is Debian's libstb
@@ -45,6 +51,47 @@ Png load_png(const std::string& path) {
 std::vector<float> floats(const flow::NpzArchive& npz, const std::string& name) {
   return flow::npy_to_floats(flow::npz_get(npz, name, "take"), name);
 }
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A walking-normalized model of random weights, saved once per variant and test run. Its pose
+// deviation is shrunk to 2.5 mm: random flows make standardized poses of up to ~16, which with the
+// walk's deviations would break short bones (and the divergence guard) within a few frames.
+std::string model_file(flow::Variant variant) {
+  const std::string path = testdata::temp_dir() + "/" + flow::variant_name(variant) + ".safetensors";
+  if (std::ifstream(path)) return path;
+  flow::FlowModel model = testmodel::walking_model(variant, 5);
+  model.norm.pose_std.setConstant(0.0025f);
+  flow::save_model(path, model);
+  return path;
+}
+
+// A model made to blow up: every ActNorm, inverted, scales by e^6, so the first pose it generates is
+// orders of magnitude too large and the generator's divergence guard trips.
+std::string exploding_model_file() {
+  const std::string path = testdata::temp_dir() + "/exploding.safetensors";
+  flow::FlowModel model = testmodel::walking_model(flow::Variant::MG, 9);
+  for (flow::FlowStep& step : model.steps) step.actnorm.logs.setConstant(-6.0f);
+  flow::prepare(model);
+  flow::save_model(path, model);
+  return path;
+}
+
+// Pixels of character A (orange) or B (blue) in columns [x0, x1) of the 3D area of a 1280x720 shot
+// (x in [336, 1280), y in [0, 484): app/panel_sidebar.cpp), below the HUD boxes at its top.
+int character_pixels(const Png& png, int x0, int x1, bool orange) {
+  int n = 0;
+  for (int y = 110; y < 484; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const int r = png.at(x, y)[0], g = png.at(x, y)[1], b = png.at(x, y)[2];
+      n += orange ? (r > 120 && r - b > 70 && g < 0.8 * r) : (b > 120 && b - r > 60);
+    }
+  return n;
+}
+constexpr int kMiddle = 336 + (1280 - 336) / 2;
 
 }  // namespace
 
@@ -102,22 +149,11 @@ TEST_CASE("compare mode shows two characters side by side", "[viewer]") {
       write_script("compare.txt", "0 compare on\n0 hold forward 1 2\n1.5 screenshot " + png_path + "\n1.6 quit\n");
   REQUIRE(run_view("--size 1280x720 --msaa 0 --script " + script) == 0);
   const Png png = load_png(png_path);
-  // At 1280x720 the 3D area is x in [336, 1280), y in [0, 484) (app/panel_sidebar.cpp); skip the
-  // HUD boxes at its top. Character A is orange, B blue (app/viewer_scene.cpp).
-  auto count = [&](int x0, int x1, bool orange) {
-    int n = 0;
-    for (int y = 110; y < 484; ++y)
-      for (int x = x0; x < x1; ++x) {
-        const int r = png.at(x, y)[0], g = png.at(x, y)[1], b = png.at(x, y)[2];
-        n += orange ? (r > 120 && r - b > 70 && g < 0.8 * r) : (b > 120 && b - r > 60);
-      }
-    return n;
-  };
-  const int middle = 336 + (1280 - 336) / 2;
-  CHECK(count(336, middle, true) > 300);
-  CHECK(count(middle, 1280, false) > 300);
-  CHECK(count(336, middle, false) < 50);
-  CHECK(count(middle, 1280, true) < 50);
+  // Character A is orange, B blue (app/viewer_scene.cpp).
+  CHECK(character_pixels(png, 336, kMiddle, true) > 300);
+  CHECK(character_pixels(png, kMiddle, 1280, false) > 300);
+  CHECK(character_pixels(png, 336, kMiddle, false) < 50);
+  CHECK(character_pixels(png, kMiddle, 1280, true) < 50);
 }
 
 TEST_CASE("a malformed script is refused with its file and line", "[viewer]") {
@@ -127,4 +163,114 @@ TEST_CASE("a malformed script is refused with its file and line", "[viewer]") {
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   CHECK(text.find("bad.txt:2: unknown action 'jump'") != std::string::npos);
+}
+
+// ---------------------------------------------------------------- with models
+
+TEST_CASE("a model driven forward for 5 s by script walks its root 4-9 m forward", "[viewer][model]") {
+  const std::string take = testdata::temp_dir() + "/model_forward.npz";
+  const std::string script = write_script("model_forward.txt", "0 hold forward 1 5\n5 quit\n");
+  REQUIRE(run_view("--size 640x480 --msaa 0 --model " + model_file(flow::Variant::STMG) + " --script " + script +
+                   " --record " + take) == 0);
+  const flow::NpzArchive npz = flow::read_npz(take);
+  const std::vector<float> markers = floats(npz, "markers");
+  const std::vector<float> log_likelihood = floats(npz, "log_likelihood");
+  const int frames = static_cast<int>(markers.size() / flow::kPoseDim);
+  CHECK(frames >= 95);
+  CHECK(frames <= 101);
+  // A model, not playback: every frame has a likelihood.
+  REQUIRE(static_cast<int>(log_likelihood.size()) == frames);
+  for (float ll : log_likelihood) CHECK(std::isfinite(ll));
+  const float* first = &markers[flow::Hip * 3];
+  const float* last = &markers[(frames - 1) * flow::kPoseDim + flow::Hip * 3];
+  CHECK(last[2] - first[2] > 4.0f);
+  CHECK(last[2] - first[2] < 9.0f);
+  CHECK(std::fabs(last[0] - first[0]) < 0.5f);
+}
+
+TEST_CASE("knocking out the left arm of a model shows in its recorded history mask", "[viewer][model]") {
+  const std::string take = testdata::temp_dir() + "/model_left_arm.npz";
+  const std::string script = write_script("model_left_arm.txt", "0 hold forward 1 2\n1 missing left-arm\n2 quit\n");
+  REQUIRE(run_view("--size 640x480 --msaa 0 --model " + model_file(flow::Variant::MG) + " --script " + script +
+                   " --record " + take) == 0);
+  const flow::NpzArchive npz = flow::read_npz(take);
+  const flow::NpyArray& missing = flow::npz_get(npz, "missing", take);
+  REQUIRE(missing.shape.size() == 2);
+  const int frames = static_cast<int>(missing.shape[0]);
+  REQUIRE(frames >= 38);
+  auto is_missing = [&](int frame, int marker) { return missing.bytes[frame * flow::kMarkers + marker] != 0; };
+  const std::set<int> left_arm = {flow::LShoulder, flow::LElbow, flow::LHand, flow::LHandIndex};
+  int masked_frames = 0;
+  for (int f = 0; f < frames; ++f) {
+    bool all = true, only = true;
+    for (int j = 0; j < flow::kMarkers; ++j) {
+      all = all && (!left_arm.count(j) || is_missing(f, j));
+      only = only && (left_arm.count(j) || !is_missing(f, j));
+    }
+    CHECK(only);
+    masked_frames += all;
+    if (f < 15) CHECK_FALSE(is_missing(f, flow::LHand));  // before the script's t = 1 s
+  }
+  CHECK(masked_frames >= 18);  // from t = 1 s to the end
+  CHECK(masked_frames <= 22);
+}
+
+TEST_CASE("compare mode shows two models side by side", "[viewer][model]") {
+  const std::string png_path = testdata::temp_dir() + "/model_compare.png";
+  const std::string script =
+      write_script("model_compare.txt", "0 hold forward 1 2\n1.5 screenshot " + png_path + "\n1.6 quit\n");
+  const std::string log = testdata::temp_dir() + "/model_compare.log";
+  REQUIRE(run_view("--size 1280x720 --msaa 0 --model " + model_file(flow::Variant::STMG) + " --compare " +
+                       model_file(flow::Variant::MG) + " --script " + script,
+                   log) == 0);
+  const Png png = load_png(png_path);
+  CHECK(character_pixels(png, 336, kMiddle, true) > 300);
+  CHECK(character_pixels(png, kMiddle, 1280, false) > 300);
+  CHECK(character_pixels(png, 336, kMiddle, false) < 50);
+  CHECK(character_pixels(png, kMiddle, 1280, true) < 50);
+}
+
+TEST_CASE("a model that diverges freezes with a warning while the app runs on", "[viewer][model]") {
+  const std::string take = testdata::temp_dir() + "/diverged.npz";
+  const std::string png_path = testdata::temp_dir() + "/diverged.png";
+  const std::string log = testdata::temp_dir() + "/diverged.log";
+  const std::string script =
+      write_script("diverged.txt", "0 hold forward 1 3\n2.5 screenshot " + png_path + "\n3 quit\n");
+  // A sound model on the left (the recorded one), the exploding one on the right.
+  REQUIRE(run_view("--size 1280x720 --msaa 0 --model " + model_file(flow::Variant::MG) + " --compare " +
+                       exploding_model_file() + " --script " + script + " --record " + take,
+                   log) == 0);
+  CHECK(read_text(log).find("diverged") != std::string::npos);
+  const flow::NpzArchive npz = flow::read_npz(take);
+  CHECK(flow::npz_get(npz, "missing", take).shape[0] >= 58);  // the left one kept walking for 3 s
+  // The warning box (dark red) over the right view; the left character still drawn.
+  const Png png = load_png(png_path);
+  int warning = 0;
+  for (int y = 100; y < 300; ++y)
+    for (int x = kMiddle; x < 1280; ++x) {
+      const unsigned char* p = png.at(x, y);
+      warning += p[0] > 90 && p[0] < 140 && p[1] < 40 && p[2] < 40;
+    }
+  CHECK(warning > 2000);
+  CHECK(character_pixels(png, 336, kMiddle, true) > 300);
+}
+
+TEST_CASE("reconstruct mode fills knocked-out markers of a clip", "[viewer][model]") {
+  const std::string clip = testdata::temp_dir() + "/walk.npz";
+  testwalk::WalkOptions o;
+  o.seconds = 4.0f;
+  flow::save_clip_npz(clip, testwalk::synthetic_walk(o).clip);
+  const std::string png_path = testdata::temp_dir() + "/reconstruct.png";
+  const std::string script =
+      write_script("reconstruct.txt", "0 mode reconstruct\n1 screenshot " + png_path + "\n1.1 quit\n");
+  REQUIRE(run_view("--size 1280x720 --msaa 0 --model " + model_file(flow::Variant::STMG) + " --clip " + clip +
+                   " --missing left-arm --script " + script) == 0);
+  const Png png = load_png(png_path);
+  int green = 0;  // the reconstructed colour (app/viewer_scene.cpp)
+  for (int y = 140; y < 420; ++y)  // below the HUD text, above the timeline
+    for (int x = 336; x < 1280; ++x) {
+      const unsigned char* p = png.at(x, y);
+      green += p[1] > 140 && p[1] - p[0] > 40 && p[1] - p[2] > 30;
+    }
+  CHECK(green > 150);
 }
