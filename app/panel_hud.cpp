@@ -58,7 +58,9 @@ void draw_hud(ViewerState& state, const std::vector<engine::Viewport>& views) {
     ImGui::SetNextWindowBgAlpha(0.55f);
     ImGui::Begin(v ? "hud_b" : "hud_a", nullptr, flags);
     const ImVec4 color(slot.color.r, slot.color.g, slot.color.b, 1.0f);
-    const char* name = state.mode == Mode::Drive ? slot.source.name.c_str() : "dataset clip (ground truth)";
+    const char* name = state.mode == Mode::Drive      ? slot.source.name.c_str()
+                       : state.mode == Mode::Playback ? "dataset clip (ground truth)"
+                                                      : "dataset clip; ghost: the ground truth";
     ImGui::TextColored(color, "%s %s", views.size() > 1 ? (v ? "B" : "A") : "", name);
     if (state.mode == Mode::Drive && !slot.source.is_model)
       ImGui::TextDisabled("playback along the driven root, not a model");

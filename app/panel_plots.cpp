@@ -70,13 +70,15 @@ void footstep_plot(ViewerState& state, ImVec2 size) {
     std::vector<float> x, y;
     for (const auto& point : stats.curve) x.push_back(point.vtol), y.push_back(static_cast<float>(point.count));
     plot_line(f, x.data(), y.data(), static_cast<int>(x.size()), to_u32(state.slots[s].color));
-    if (stats.f_est > 0) {
-      char label[48];
-      std::snprintf(label, sizeof label, "v95 %.2f", stats.vtol95);
+    if (stats.f_est > 0) {  // v_tol^95 marked on the curve; its value in the legend
       const auto hit = std::find_if(stats.curve.begin(), stats.curve.end(),
                                     [&](const auto& p) { return p.vtol >= stats.vtol95 - 1e-6f; });
       plot_point(f, stats.vtol95, hit != stats.curve.end() ? static_cast<float>(hit->count) : 0.0f,
-                 to_u32(state.slots[s].color), label);
+                 to_u32(state.slots[s].color));
+      char label[48];
+      std::snprintf(label, sizeof label, "%sv_tol^95 = %.2f", slot_count(state) > 1 ? (s ? "B  " : "A  ") : "",
+                    stats.vtol95);
+      plot_legend(f, label, to_u32(state.slots[s].color));
     }
   }
   plot_vline(f, state.v_tol, to_u32(kContactColor, 0.7f));
@@ -133,7 +135,7 @@ void likelihood_plot(ViewerState& state, ImVec2 size) {
   end_plot(f);
   if (!any) {
     const ImVec2 mid((f.inner_min.x + f.inner_max.x) * 0.5f, (f.inner_min.y + f.inner_max.y) * 0.5f);
-    const char* text = "playback: no likelihood";
+    const char* text = state.mode == Mode::Reconstruct ? "no likelihood at this frame" : "playback: no likelihood";
     const ImVec2 ts = ImGui::CalcTextSize(text);
     ImGui::GetWindowDrawList()->AddText({mid.x - ts.x * 0.5f, mid.y}, IM_COL32(150, 155, 165, 255), text);
   }

@@ -249,8 +249,7 @@ int run_viewer(const ViewerOptions& options) {
       view.focus = state.camera.mode == engine::CameraMode::Free ? view.eye : state.camera.target;
       engine::draw_scene(renderer, scene, view, window.framebuffer_height);
     }
-    static const bool noui = getenv("FX") && std::string(getenv("FX")).find("noui") != std::string::npos;
-    if (state.show_ui && !noui) {
+    if (state.show_ui) {
       draw_sidebar(state, layout.sidebar);
       draw_plots_panel(state, layout.plots);
       draw_timeline(state, layout.scene);

@@ -180,7 +180,7 @@ MarkerMask missing_from_text(const std::string& text, std::uint64_t seed) {
   std::istringstream items(text);
   for (std::string item; std::getline(items, item, ',');) {
     if (item == "random30") item = "random:0.3:" + std::to_string(seed);
-    else if (item.find('_') != std::string::npos && !flow::marker_index(item)) std::replace(item.begin(), item.end(), '_', '-');
+    else if (!flow::marker_index(item)) std::replace(item.begin(), item.end(), '_', '-');
     spelled += (spelled.empty() ? "" : ",") + item;
   }
   return flow::parse_markers(spelled.empty() ? "none" : spelled);

@@ -5,19 +5,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <string>
-#include <utility>
 
 namespace engine {
 namespace {
 
-constexpr int kMaxShadowCasters = 48;  // matches ground.frag
+constexpr int kShadowMaskSize = 256;  // texels across the shadow box (a few metres)
 
 // The unit capsule: rings from the bottom pole to the top; each vertex is a unit direction and
 // the end (0 or 1) it sits on. The two equator rings (one per end) make the cylinder.
+// 14 x 4 (192 triangles) is as coarse as a 40-pixel head stays round at; vertex work is
+// single-threaded in software rasterizers, and 80 instances of a finer mesh cost more than the floor.
 Mesh make_capsule_mesh() {
-  constexpr int kAround = 18, kRings = 6;
+  constexpr int kAround = 14, kRings = 4;
   std::vector<glm::vec4> vertices;
   for (int end = 0; end < 2; ++end)
     for (int r = 0; r <= kRings; ++r) {
@@ -59,37 +58,55 @@ void draw_sky(const Renderer& r, const View& view) {
   glDepthMask(GL_TRUE);
 }
 
-void draw_ground(const Renderer& r, const Scene& scene, const View& view) {
-  // Project each solid bone along the light onto the floor here, once, rather than per pixel.
-  std::vector<glm::vec4> segments, shapes;
+// Splats every solid bone's soft shadow into the mask (GL_MAX keeps the darkest) and returns the
+// floor box it covers. A 256² mask drawn by ~20 small quads replaces a per-pixel loop over every
+// bone in the floor shader, which under llvmpipe cost more than the rest of the floor.
+glm::vec4 draw_shadow_mask(Renderer& r, const Scene& scene) {
+  r.casters.clear();
   glm::vec4 box(1e9f, 1e9f, -1e9f, -1e9f);
   const glm::vec2 slope = glm::vec2(r.light_direction.x, r.light_direction.z) / r.light_direction.y;
   for (const Capsule& c : scene.capsules) {
-    if (c.style != kSolid || c.from == c.to || static_cast<int>(segments.size()) == kMaxShadowCasters) continue;
-    const glm::vec2 a = glm::vec2(c.from.x, c.from.z) - slope * c.from.y;
+    if (c.style != kSolid || c.from == c.to) continue;
+    const glm::vec2 a = glm::vec2(c.from.x, c.from.z) - slope * c.from.y;  // along the light to y = 0
     const glm::vec2 b = glm::vec2(c.to.x, c.to.z) - slope * c.to.y;
-    segments.emplace_back(a, b - a);
-    shapes.emplace_back(c.radius, c.from.y, c.to.y - c.from.y, 1.0f / std::max(glm::dot(b - a, b - a), 1e-8f));
-    for (const auto& [q, height] : {std::pair{a, c.from.y}, std::pair{b, c.to.y}}) {
-      const float margin = c.radius + 0.03f + 0.22f * height;
-      box = glm::vec4(std::min(box.x, q.x - margin), std::min(box.y, q.y - margin),
-                      std::max(box.z, q.x + margin), std::max(box.w, q.y + margin));
-    }
+    r.casters.push_back({glm::vec4(a, b - a), glm::vec4(c.radius, c.from.y, c.to.y - c.from.y,
+                                                         1.0f / std::max(glm::dot(b - a, b - a), 1e-8f))});
+    const float reach = c.radius + 0.03f + 0.22f * std::max(c.from.y, c.to.y);  // as shadow.vert
+    box = glm::vec4(glm::min(glm::vec2(box.x, box.y), glm::min(a, b) - reach),
+                    glm::max(glm::vec2(box.z, box.w), glm::max(a, b) + reach));
   }
+  if (r.casters.empty()) return glm::vec4(0.0f, 0.0f, -1.0f, -1.0f);  // an empty box: no pixel is inside
+
+  glBindFramebuffer(GL_FRAMEBUFFER, r.shadow_framebuffer);
+  glViewport(0, 0, kShadowMaskSize, kShadowMaskSize);
+  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_MAX);
+  glUseProgram(r.shadow_program);
+  glUniform4fv(uniform(r.shadow_program, "u_box"), 1, glm::value_ptr(box));
+  glBindVertexArray(r.shadow_mesh.vertex_array);
+  upload_stream(GL_ARRAY_BUFFER, r.shadow_mesh.instance_buffer, r.casters.data(),
+                r.casters.size() * sizeof(ShadowCaster));
+  glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(r.casters.size()));
+  glBlendEquation(GL_FUNC_ADD);
+  glDisable(GL_BLEND);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  return box;
+}
+
+void draw_ground(const Renderer& r, const View& view, const glm::vec4& shadow_box) {
   const GLuint p = r.ground_program;
   glUseProgram(p);
   set_matrix(p, "u_view_projection", view.projection * view.view);
   set_vec3(p, "u_centre", glm::vec3(view.focus.x, 0.0f, view.focus.z));
   glUniform1f(uniform(p, "u_half_size"), 60.0f);
   set_vec3(p, "u_eye", view.eye);
-  set_vec3(p, "u_horizon", r.horizon);
-  static const bool nosh = getenv("FX") && std::string(getenv("FX")).find("noshadow") != std::string::npos;
-  glUniform1i(uniform(p, "u_caster_count"), nosh ? 0 : static_cast<GLint>(segments.size()));
-  if (!segments.empty()) {
-    glUniform4fv(uniform(p, "u_caster_segment"), static_cast<GLsizei>(segments.size()), glm::value_ptr(segments[0]));
-    glUniform4fv(uniform(p, "u_caster_shape"), static_cast<GLsizei>(shapes.size()), glm::value_ptr(shapes[0]));
-  }
-  glUniform4fv(uniform(p, "u_shadow_box"), 1, glm::value_ptr(box));
+  set_vec3(p, "u_horizon_srgb", glm::pow(r.horizon, glm::vec3(1.0f / 2.2f)));
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, r.shadow_texture);
+  glUniform1i(uniform(p, "u_shadow_mask"), 0);
+  glUniform4fv(uniform(p, "u_shadow_box"), 1, glm::value_ptr(shadow_box));
   glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
 }
 
@@ -174,6 +191,20 @@ Renderer create_renderer() {
   r.ground_program = load_program("ground");
   r.sky_program = load_program("sky");
   r.ribbon_program = load_program("ribbon");
+  r.shadow_program = load_program("shadow");
+  r.shadow_mesh = make_mesh(nullptr, 0, sizeof(ShadowCaster), {}, {}, sizeof(ShadowCaster),
+                            {{0, 4, offsetof(ShadowCaster, segment)}, {1, 4, offsetof(ShadowCaster, shape)}});
+  glGenTextures(1, &r.shadow_texture);
+  glBindTexture(GL_TEXTURE_2D, r.shadow_texture);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, kShadowMaskSize, kShadowMaskSize, 0, GL_RED, GL_UNSIGNED_BYTE, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glGenFramebuffers(1, &r.shadow_framebuffer);
+  glBindFramebuffer(GL_FRAMEBUFFER, r.shadow_framebuffer);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r.shadow_texture, 0);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
   r.capsule_mesh = make_capsule_mesh();
   r.ribbon_mesh = make_mesh(nullptr, 0, sizeof(RibbonVertex),
                             {{0, 3, offsetof(RibbonVertex, position)}, {1, 4, offsetof(RibbonVertex, color)}}, {});
@@ -182,14 +213,19 @@ Renderer create_renderer() {
 }
 
 void destroy_renderer(Renderer& r) {
-  for (GLuint p : {r.capsule_program, r.ground_program, r.sky_program, r.ribbon_program}) glDeleteProgram(p);
+  for (GLuint p : {r.capsule_program, r.ground_program, r.sky_program, r.ribbon_program, r.shadow_program})
+    glDeleteProgram(p);
   destroy_mesh(r.capsule_mesh);
   destroy_mesh(r.ribbon_mesh);
+  destroy_mesh(r.shadow_mesh);
+  glDeleteFramebuffers(1, &r.shadow_framebuffer);
+  glDeleteTextures(1, &r.shadow_texture);
   glDeleteVertexArrays(1, &r.empty_vertex_array);
   r = {};
 }
 
 void draw_scene(Renderer& renderer, const Scene& scene, const View& view, int framebuffer_height) {
+  const glm::vec4 shadow_box = draw_shadow_mask(renderer, scene);
   const Viewport& v = view.viewport;
   const int gl_y = framebuffer_height - v.y - v.height;
   glViewport(v.x, gl_y, v.width, v.height);
@@ -205,14 +241,13 @@ void draw_scene(Renderer& renderer, const Scene& scene, const View& view, int fr
 
   glBindVertexArray(renderer.empty_vertex_array);
   glDisable(GL_CULL_FACE);
-  static const char* X = getenv("FX"); static std::string x = X ? X : "";
-  if (x.find("nofloor") == std::string::npos) draw_ground(renderer, scene, view);
-  if (x.find("nosky") == std::string::npos) draw_sky(renderer, view);  // after the floor: early depth rejects the pixels the floor covers
+  draw_ground(renderer, view, shadow_box);
+  draw_sky(renderer, view);  // after the floor: early depth rejects the pixels the floor covers
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   draw_ribbons(renderer, scene, view);
   glEnable(GL_CULL_FACE);
-  if (x.find("nocaps") == std::string::npos) draw_capsules(renderer, scene, view);
+  draw_capsules(renderer, scene, view);
 
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);

@@ -1,5 +1,6 @@
 // renderer.h — draws a Scene (capsules, ground ribbons) into a viewport: sky, checkered floor with
-// soft projected shadows, instanced shaded capsules. Four passes, five draw calls per viewport.
+// soft projected shadows, instanced shaded capsules. Five passes, six draw calls per viewport: the
+// bones' shadows go into a small mask texture first, which the floor then samples once per pixel.
 //
 // Contents: scene records · building helpers (bones, rings, paths) · viewports · the renderer
 #pragma once
@@ -58,9 +59,16 @@ struct View {
 };
 
 // ---------------------------------------------------------------- the renderer
+struct ShadowCaster {    // one bone's shadow on the floor (shaders/shadow.vert)
+  glm::vec4 segment;     // start.xz, end.xz - start.xz
+  glm::vec4 shape;       // radius, height at the start, height change, 1 / |segment|²
+};
+
 struct Renderer {
-  GLuint capsule_program = 0, ground_program = 0, sky_program = 0, ribbon_program = 0;
-  Mesh capsule_mesh, ribbon_mesh;
+  GLuint capsule_program = 0, ground_program = 0, sky_program = 0, ribbon_program = 0, shadow_program = 0;
+  Mesh capsule_mesh, ribbon_mesh, shadow_mesh;
+  GLuint shadow_texture = 0, shadow_framebuffer = 0;  // the soft-shadow mask under the characters
+  std::vector<ShadowCaster> casters;
   GLuint empty_vertex_array = 0;  // for the passes that make their vertices from gl_VertexID
   std::vector<Capsule> scratch;   // opaque first, then translucent
   glm::vec3 light_direction{0.45f, 1.0f, 0.3f};

@@ -6,8 +6,6 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
@@ -116,14 +114,7 @@ void begin_frame(Window& window) {
 void render_ui(Window& window) {
   ImGui::Render();
   glViewport(0, 0, window.framebuffer_width, window.framebuffer_height);
-  static const bool skip = getenv("FX") && std::string(getenv("FX")).find("nouidraw") != std::string::npos;
-  if (!skip) ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-  static int frame = 0;
-  if (getenv("FXSTATS") && ++frame == 100) { ImDrawData* d = ImGui::GetDrawData(); int cmds = 0; double area = 0;
-    for (int i = 0; i < d->CmdListsCount; ++i) { const ImDrawList* l = d->CmdLists[i]; cmds += l->CmdBuffer.Size;
-      for (int k = 0; k + 2 < l->IdxBuffer.Size; k += 3) { ImVec2 a = l->VtxBuffer[l->IdxBuffer[k]].pos, b = l->VtxBuffer[l->IdxBuffer[k+1]].pos, c = l->VtxBuffer[l->IdxBuffer[k+2]].pos;
-        area += std::fabs((b.x-a.x)*(c.y-a.y)-(c.x-a.x)*(b.y-a.y))/2; } }
-    fprintf(stderr, "imgui: %d lists, %d cmds, %d vtx, %d idx (%d tris), area %.0f px\n", d->CmdListsCount, cmds, d->TotalVtxCount, d->TotalIdxCount, d->TotalIdxCount/3, area); }
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }
 
 void present(Window& window) { glfwSwapBuffers(window.handle); }

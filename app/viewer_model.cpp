@@ -1,0 +1,112 @@
+#include "app/viewer_model.h"
+
+#include "flow/generator.h"
+#include "flow/metrics.h"
+#include "flow/model_file.h"
+
+#include <cctype>
+#include <filesystem>
+
+namespace app {
+namespace {
+
+// One generator and the mask it was last given; shared by the source's two functions.
+struct ModelRun {
+  std::shared_ptr<const flow::FlowModel> model;
+  flow::Generator generator;
+  MarkerMask missing{};
+  Eigen::Vector3f control = Eigen::Vector3f::Zero();
+};
+
+// Mean and standard deviation of each row, the deviation floored so no feature is degenerate.
+void row_stats(const Eigen::MatrixXf& m, float floor, Eigen::VectorXf& mean, Eigen::VectorXf& std) {
+  mean = m.rowwise().mean();
+  std = ((m.colwise() - mean).array().square().rowwise().mean().sqrt()).max(floor).matrix();
+}
+
+}  // namespace
+
+CharacterSource make_model_source(std::shared_ptr<const flow::FlowModel> model, std::string name) {
+  auto run = std::make_shared<ModelRun>();
+  run->model = model;
+  run->generator = flow::make_generator(*model, 1);
+  CharacterSource source;
+  source.name = std::move(name);
+  source.is_model = true;
+  source.model = model;
+  source.bone_lengths = model->bone_lengths;
+  source.reset = [run](std::uint64_t seed, const MarkerMask& missing) {
+    run->missing = missing;
+    flow::set_missing(run->generator, 0, missing);
+    flow::restart(run->generator, 0, seed);
+  };
+  source.step = [run](const CharacterInput& in, CharacterFrame& out) {
+    flow::Generator& gen = run->generator;
+    if (in.missing != run->missing) flow::set_missing(gen, 0, run->missing = in.missing);
+    gen.options.temperature = in.temperature;
+    run->control = in.control;
+    flow::step(gen, run->control);
+    place_pose(gen.pose.col(0).data(), in.root, out.markers.data());
+    out.missing = in.missing;
+    out.diverged = gen.diverged(0);
+    out.log_likelihood = gen.log_likelihood[0];
+  };
+  return source;
+}
+
+CharacterSource make_model_source(const std::string& path) {
+  auto model = std::make_shared<const flow::FlowModel>(flow::load_model(path));
+  // "MG", or "MG (walk_v2)" when the file is not simply named after its variant.
+  std::string name = flow::variant_name(model->variant), stem = std::filesystem::path(path).stem().string();
+  std::string lower = name;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (stem != lower) name += " (" + stem + ")";
+  return make_model_source(model, name);
+}
+
+flow::FlowModel make_development_model(flow::Variant variant, std::uint64_t seed) {
+  flow::FlowModel model = flow::make_random_model(variant, flow::default_hyperparameters(variant), seed);
+  // The walker at three speeds, so the controls vary as well as the poses.
+  Eigen::MatrixXf poses(flow::kPoseDim, 0), controls(flow::kControlDim, 0);
+  for (float speed : {0.6f, 1.4f, 2.4f}) {
+    const flow::Features f = flow::to_features(make_synthetic_clip(80, model.fps, speed));
+    poses.conservativeResize(Eigen::NoChange, poses.cols() + f.frames());
+    controls.conservativeResize(Eigen::NoChange, controls.cols() + f.frames());
+    poses.rightCols(f.frames()) = f.poses;
+    controls.rightCols(f.frames()) = f.controls;
+  }
+  row_stats(poses, 0.01f, model.norm.pose_mean, model.norm.pose_std);
+  row_stats(controls, 0.002f, model.norm.control_mean, model.norm.control_std);
+  // Random flows at these sizes give standardized poses of up to ~16: with the walk's own deviations
+  // a short bone would break the divergence guard within frames. 2.5 mm keeps the body whole (the
+  // mean pose with a visible tremor) for thousands of frames.
+  model.norm.pose_std.setConstant(0.0025f);
+  model.bone_lengths = flow::bone_lengths(poses).rowwise().mean();
+  const int seed_frames = model.history() + 10;
+  model.seed_poses = poses.middleCols(80, seed_frames);  // from the 1.4 m/s walk
+  model.seed_controls = controls.middleCols(80, seed_frames);
+  return model;
+}
+
+CharacterSource make_development_source(flow::Variant variant) {
+  const std::uint64_t seed = 7 + static_cast<std::uint64_t>(variant);
+  auto model = std::make_shared<const flow::FlowModel>(make_development_model(variant, seed));
+  return make_model_source(model, std::string(flow::variant_name(variant)) + " (random weights)");
+}
+
+std::vector<ModelChoice> bundled_models() {
+  std::vector<ModelChoice> out;
+  for (flow::Variant v : {flow::Variant::STMG, flow::Variant::MG, flow::Variant::SMG}) {
+    std::string stem = flow::variant_name(v);
+    for (char& c : stem) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const std::string path = std::string(FLOWSTEP_ASSET_DIR) + "/models/" + stem + ".safetensors";
+    if (std::filesystem::exists(path)) out.push_back({flow::variant_name(v), path, v});
+  }
+  return out;
+}
+
+CharacterSource make_source(const ModelChoice& choice) {
+  return choice.path.empty() ? make_development_source(choice.variant) : make_model_source(choice.path);
+}
+
+}  // namespace app
