@@ -183,8 +183,7 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
   work.coupling = Buffer::Zero(coupling * max_batch);
   for (const FlowStep& step : model.steps) {  // steps differ in their split, so take the largest
     SgcnScratch sgcn = make_sgcn_scratch(step.cond.sgcn, max_batch);
-    if (sgcn.mixed.size() > work.sgcn.mixed.size()) work.sgcn.mixed = sgcn.mixed;
-    if (sgcn.ping.size() > work.sgcn.ping.size()) work.sgcn.ping = work.sgcn.pong = sgcn.ping;
+    if (sgcn.ping.size() > work.sgcn.ping.size()) work.sgcn = sgcn;
   }
   if (!model.steps.empty()) work.stgcn = make_stgcn_scratch(model.steps[0].cond.stgcn, max_batch);
   return work;

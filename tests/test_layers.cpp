@@ -223,8 +223,8 @@ TEST_CASE("graph convolution matches the dense ST-GCN formula with edge importan
   CHECK(g.edges.size() == 21 + 2 * 20);  // self, centripetal, centrifugal: A_p's sparsity
 
   const Eigen::MatrixXf x = randn(3, 21 * 4);  // four frames
-  Eigen::MatrixXf mixed(9, x.cols()), y(5, x.cols());
-  flow::forward(g, x, mixed, y);
+  Eigen::MatrixXf y(5, x.cols());
+  flow::forward(g, x, y);
   CHECK(rel_error(y, dense_gconv(g, a, x)) < 1e-5f);
 
   flow::Sgcn net = flow::make_sgcn(2, 4, 2, 3, 21);

@@ -19,13 +19,10 @@ void list_parameters(Sgcn& net, const std::string& prefix, Parameters& out) {
 }
 
 SgcnScratch make_sgcn_scratch(const Sgcn& net, int max_frames) {
-  Eigen::Index mixed = 0, features = 0;
-  for (const GConv& layer : net.layers) {
-    mixed = std::max<Eigen::Index>(mixed, layer.parts * layer.inputs);
-    features = std::max<Eigen::Index>(features, layer.outputs);
-  }
+  Eigen::Index features = 0;
+  for (const GConv& layer : net.layers) features = std::max<Eigen::Index>(features, layer.outputs);
   const Eigen::Index columns = Eigen::Index(max_frames) * (net.layers.empty() ? 0 : net.layers[0].nodes);
-  return {Buffer::Zero(mixed * columns), Buffer::Zero(features * columns), Buffer::Zero(features * columns)};
+  return {Buffer::Zero(features * columns), Buffer::Zero(features * columns)};
 }
 
 BufferView forward(const Sgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, SgcnScratch& scratch) {
@@ -34,12 +31,10 @@ BufferView forward(const Sgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, 
   for (size_t l = 0; l < net.layers.size(); ++l) {
     const GConv& layer = net.layers[l];
     BufferView y = view(*buffers[l % 2], layer.outputs, columns);
-    BufferView mixed = view(scratch.mixed, layer.parts * layer.inputs, columns);
     if (l == 0)
-      forward(layer, x, mixed, y);
+      forward(layer, x, y, Activation::Relu);
     else
-      forward(layer, view(*buffers[(l - 1) % 2], layer.inputs, columns), mixed, y);
-    y = y.cwiseMax(0.0f);
+      forward(layer, view(*buffers[(l - 1) % 2], layer.inputs, columns), y, Activation::Relu);
   }
   return view(*buffers[(net.layers.size() + 1) % 2], net.outputs(), columns);
 }

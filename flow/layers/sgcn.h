@@ -14,7 +14,7 @@ struct Sgcn {
 };
 
 struct SgcnScratch {
-  Buffer mixed, ping, pong;
+  Buffer ping, pong;  // layer outputs, alternately
 };
 
 Sgcn make_sgcn(int inputs, int channels, int layers, int parts, int nodes);

@@ -4,6 +4,9 @@
 //
 // Layout: a batch of B windows of T frames is C x (N * T * B), column n + N * (tau + T * b): exactly
 // the memory of the flattened history (frame-major, node-major), so the input needs no reshuffle.
+// Each stage (graph convolution; temporal convolution + residual + ReLU; readout) is one pass over
+// the columns with compile-time channel counts, writing every output column once: no GEMM set-up,
+// no im2col or stacked copies, and the same code at B = 1 and batched.
 #pragma once
 #include "flow/layers/gconv.h"
 #include "flow/layers/linear.h"
@@ -30,7 +33,7 @@ struct Stgcn {
 };
 
 struct StgcnScratch {
-  Buffer mixed, gcn, ping, pong, stacked;
+  Buffer gcn, ping, pong;  // the graph convolution's output, the blocks' outputs alternately
 };
 
 Stgcn make_stgcn(int inputs, int channels, int blocks, int frames, int parts, int nodes);
