@@ -307,10 +307,18 @@ std::string report_markdown(const Evaluation& eval) {
      << "seeds. Best per column and input block in **bold** (footsteps: closest to GT).\n\n"
      << "Run: " << eval.threads << " thread(s), " << fixed(eval.run_seconds, 1) << " s (loading "
      << fixed(eval.load_seconds, 1) << " s), " << eval.generated_frames << " frames generated or reconstructed.\n\n"
-     << "| model | file | parameters | T_h | training |\n|---|---|--:|--:|---|\n";
-  for (const EvalModel& m : eval.models)
+     << "| model | file | parameters | T_h | training steps | validation NLL | training time |\n"
+     << "|---|---|--:|--:|--:|--:|--:|\n";
+  for (const EvalModel& m : eval.models) {
+    const nlohmann::json t = nlohmann::json::parse(m.model.training, nullptr, false);
+    const auto field = [&](const char* key, int digits) {
+      return t.is_object() && t.contains(key) && t[key].is_number() ? fixed(t[key].get<double>(), digits)
+                                                                     : std::string("—");
+    };
     md << "| " << m.name << " | `" << std::filesystem::path(m.path).filename().string() << "` | "
-       << parameter_count(m.model) << " | " << m.model.history() << " | `" << m.model.training << "` |\n";
+       << parameter_count(m.model) << " | " << m.model.history() << " | " << field("steps", 0) << " | "
+       << field("validation_nll", 2) << " | " << field("wall_time_s", 0) << " s |\n";
+  }
   md << "\n| input | missing markers |\n|---|---|\n";
   for (const MissingConfig& c : eval.configs)
     md << "| " << c.name << " | " << (count_missing(c.mask) ? format_markers(c.mask) : "none") << " |\n";

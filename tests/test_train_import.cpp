@@ -1,0 +1,96 @@
+// test_train_import.cpp — a model file into libtorch and back (flow/train/import.h): an engine model
+// imported and exported again is the same file tensor for tensor, the imported net generates what
+// the engine generates, and a broken file is an error naming the tensor.
+#include "flow/error.h"
+#include "flow/flow_model.h"
+#include "flow/model_file.h"
+#include "flow/train/export.h"
+#include "flow/train/import.h"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+
+using namespace flow::train;
+using flow::Variant;
+
+namespace {
+
+const flow::Hyperparameters kTiny{3, 12, 4, 2, 4, 2, 5};
+
+}  // namespace
+
+TEST_CASE("train import: engine model -> torch -> export gives back identical tensors", "[train][import]") {
+  uint64_t seed = 11;
+  for (auto variant : {Variant::MG, Variant::SMG, Variant::STMG}) {
+    INFO(flow::variant_name(variant));
+    const flow::FlowModel original = flow::make_random_model(variant, kTiny, seed++);
+    const flow::SafeTensors file = flow::model_to_safetensors(original);
+    ImportedModel imported = import_model(file, "random model");
+    CHECK(imported.net->config.variant == variant);
+    CHECK(imported.net->config.hyper.hidden == kTiny.hidden);
+
+    const flow::SafeTensors again = model_file(*imported.net, imported.checkpoint);
+    REQUIRE(again.tensors.size() == file.tensors.size());
+    for (const auto& [name, tensor] : file.tensors) {
+      INFO(name);
+      REQUIRE(again.tensors.count(name) == 1);
+      const flow::Tensor& copy = again.tensors.at(name);
+      CHECK(copy.dtype == tensor.dtype);
+      CHECK(copy.shape == tensor.shape);
+      CHECK(copy.bytes == tensor.bytes);  // bit-exact, not merely close
+    }
+    const flow::FlowModel reloaded = flow::model_from_safetensors(again, "re-exported model");
+    CHECK(reloaded.variant == variant);
+    CHECK(reloaded.hyper.stgcn_channels == kTiny.stgcn_channels);
+    CHECK(reloaded.fps == original.fps);
+    CHECK(reloaded.bone_lengths == original.bone_lengths);
+  }
+}
+
+TEST_CASE("train import: the imported net generates the engine's frames with the LSTM state carried",
+          "[train][import]") {
+  for (auto variant : {Variant::MG, Variant::STMG}) {
+    INFO(flow::variant_name(variant));
+    const flow::FlowModel engine = flow::make_random_model(variant, kTiny, 5);
+    ImportedModel imported = import_model(flow::model_to_safetensors(engine), "random model");
+    torch::manual_seed(2);
+    torch::InferenceMode inference;
+    LstmStates states;
+    flow::FlowState engine_state = flow::make_flow_state(engine, 1);
+    flow::FlowWorkspace work = flow::make_flow_workspace(engine, 1);
+    Eigen::MatrixXf x(flow::kPoseDim, 1);
+    Eigen::VectorXf ll(1);
+    double worst = 0;
+    for (int frame = 0; frame < 5; ++frame) {
+      const Context ctx{torch::randn({1, kTiny.history, flow::kPoseDim}),
+                        torch::randn({1, flow::kControlDim * (kTiny.history + 1)}), 1};
+      const torch::Tensor z = 0.8 * torch::randn({1, flow::kPoseDim});
+      const torch::Tensor torch_x = imported.net->inverse(z, ctx, &states).contiguous();
+      using Map = Eigen::Map<const Eigen::MatrixXf>;
+      flow::inverse(engine, Map(z.data_ptr<float>(), flow::kPoseDim, 1),
+                    Map(ctx.history.data_ptr<float>(), engine.history_rows(), 1),
+                    Map(ctx.controls.data_ptr<float>(), engine.control_rows(), 1), engine_state, work, x, ll);
+      worst = std::max(worst, double((x - Map(torch_x.data_ptr<float>(), flow::kPoseDim, 1)).cwiseAbs().maxCoeff()));
+    }
+    CHECK(worst < 1e-4);
+    CHECK(states.size() == size_t(kTiny.steps));
+  }
+}
+
+TEST_CASE("train import: a broken model file is an error naming the tensor", "[train][import]") {
+  flow::SafeTensors file = flow::model_to_safetensors(flow::make_random_model(Variant::SMG, kTiny, 3));
+  SECTION("missing tensor") {
+    file.tensors.erase("steps.1.cond.lstm.weight_hh_l0");
+    CHECK_THROWS_WITH(import_model(file, "bad.safetensors"),
+                      Catch::Contains("bad.safetensors") && Catch::Contains("steps.1.cond.lstm.weight_hh_l0"));
+  }
+  SECTION("wrong shape") {
+    flow::Tensor& t = file.tensors.at("steps.0.actnorm.bias");
+    t.shape = {int64_t(t.size() / 3), 3};
+    CHECK_THROWS_WITH(import_model(file, "bad.safetensors"), Catch::Contains("steps.0.actnorm.bias"));
+  }
+  SECTION("not a file") {
+    CHECK_THROWS_AS(import_model("/nonexistent/model.safetensors"), flow::Error);
+  }
+}
