@@ -139,6 +139,7 @@ TEST_CASE("flowstep eval: bad input is an error naming it", "[eval]") {
 TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree with flowstep metrics", "[eval]") {
   REQUIRE_SHARED_DATA();
   const std::string tmp = testdata::temp_dir() + "/eval";
+  fs::create_directories(tmp);
   const TestModels models = models_for_test(tmp + "/models");
   const std::string report = tmp + "/report";
   const std::string exe = FLOWSTEP_EXE, data = testdata::bandai_dir();
