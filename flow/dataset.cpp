@@ -56,20 +56,8 @@ std::vector<Source> find_clips(const std::string& data_dir) {
 
 // The relative paths listed in the split file.
 std::set<std::string> read_split(const std::string& split_file, const std::string& data_dir) {
-  std::istringstream in(read_file(split_file));
-  std::set<std::string> listed;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    line = line.substr(0, line.find('#'));
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos) continue;
-    line = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
-    const std::string relative = fs::path(line).lexically_normal().string();
-    if (!fs::is_regular_file(fs::path(data_dir) / relative))
-      throw file_error(split_file, number, "listed clip '" + line + "' does not exist in " + data_dir);
-    if (!listed.insert(relative).second) throw file_error(split_file, number, "clip '" + line + "' listed twice");
-  }
-  return listed;
+  const std::vector<std::string> listed = read_split_file(split_file, data_dir);
+  return {listed.begin(), listed.end()};
 }
 
 // ---------------------------------------------------------------- per-clip work (threads)
@@ -313,6 +301,26 @@ DatasetCache load_dataset_cache(const std::string& path) {
   cache.control_std = matrix_from(a, "control_std", 0, path, kControlDim);
   cache.bone_lengths = matrix_from(a, "bone_lengths", 0, path, kBones);
   return cache;
+}
+
+
+std::vector<std::string> read_split_file(const std::string& split_file, const std::string& data_dir) {
+  std::istringstream in(read_file(split_file));
+  std::vector<std::string> listed;
+  std::set<std::string> seen;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    line = line.substr(0, line.find('#'));
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    line = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+    const std::string relative = fs::path(line).lexically_normal().string();
+    if (!fs::is_regular_file(fs::path(data_dir) / relative))
+      throw file_error(split_file, number, "listed clip '" + line + "' does not exist in " + data_dir);
+    if (!seen.insert(relative).second) throw file_error(split_file, number, "clip '" + line + "' listed twice");
+    listed.push_back(relative);
+  }
+  return listed;
 }
 
 }  // namespace flow

@@ -54,6 +54,10 @@ struct DatasetOptions {
 };
 
 DatasetCache build_dataset(const DatasetOptions& options);
+
+// The clips a split file lists, as normalized paths relative to data_dir, in file order ('#'
+// comments and blank lines allowed). A clip that does not exist or is listed twice is an error.
+std::vector<std::string> read_split_file(const std::string& split_file, const std::string& data_dir);
 void save_dataset_cache(const std::string& path, const DatasetCache& cache);  // atomic
 DatasetCache load_dataset_cache(const std::string& path);
 

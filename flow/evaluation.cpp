@@ -6,6 +6,7 @@
 
 #include "flow/atomic_write.h"
 #include "flow/clip_io.h"
+#include "flow/dataset.h"
 #include "flow/error.h"
 #include "flow/generator.h"
 #include "flow/model_file.h"
@@ -61,21 +62,10 @@ void parallel_for(int n, int threads, const Body& body) {
 uint64_t stream_seed(int seed, int clip) { return (uint64_t(seed) << 32) ^ uint64_t(clip) ^ 0x5eedf10e0000ull; }
 
 // ---------------------------------------------------------------- loading
-// The split file's clip paths, relative to data_dir, in file order ('#' comments, blank lines).
+// The split file's clips as full paths, in file order.
 std::vector<std::string> read_test_split(const std::string& split_file, const std::string& data_dir) {
-  std::istringstream in(read_file(split_file));
-  std::vector<std::string> paths;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    line = line.substr(0, line.find('#'));
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos) continue;
-    line = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
-    const fs::path path = fs::path(data_dir) / fs::path(line).lexically_normal();
-    if (!fs::is_regular_file(path))
-      throw file_error(split_file, number, "listed clip '" + line + "' does not exist in " + data_dir);
-    paths.push_back(path.string());
-  }
+  std::vector<std::string> paths = read_split_file(split_file, data_dir);
+  for (std::string& path : paths) path = (fs::path(data_dir) / path).string();
   if (paths.empty()) throw file_error(split_file, 0, "lists no clips");
   return paths;
 }
