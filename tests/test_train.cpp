@@ -278,3 +278,42 @@ TEST_CASE("train cli: bad input exits non-zero with a one-line reason", "[train]
   CHECK(std::system((exe + " train --cache " + dir + "/cache.npz --variant XG 2> " + err).c_str()) != 0);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("train init: training goes on from a model file's weights, and refuses foreign normalization",
+          "[train]") {
+  const std::string dir = testdata::temp_dir();
+  testdata::write_synthetic_cache(dir + "/cache.npz");
+  TrainOptions first = tiny_training(dir, flow::Variant::SMG, 40);
+  const TrainSummary trained = train(first);
+  const std::string model_path = dir + "/first.safetensors";
+  export_model(first.checkpoint, model_path, "test export");
+
+  // A near-zero learning rate: the run's validation NLL is the file's, not a fresh model's.
+  TrainOptions more = tiny_training(dir, flow::Variant::MG, 10);  // the file's variant wins
+  more.checkpoint = dir + "/more.ckpt";
+  more.init = model_path;
+  more.lr = 1e-9;
+  const TrainSummary continued = train(more);
+  CHECK(continued.val_nll == Approx(trained.val_nll).margin(1e-3));
+  TrainOptions fresh = more;
+  fresh.init.clear();
+  fresh.model = tiny_config(flow::Variant::SMG);
+  fresh.checkpoint = dir + "/fresh.ckpt";
+  CHECK(train(fresh).val_nll > trained.val_nll + 1.0);
+
+  export_model(more.checkpoint, dir + "/more.safetensors", "test export");
+  const flow::SafeTensors file = flow::read_safetensors(dir + "/more.safetensors");
+  CHECK(file.metadata.at("variant") == "SMG");
+  const auto training = nlohmann::json::parse(file.metadata.at("training"));
+  CHECK(training.at("init").at("model").get<std::string>() == model_path);
+  CHECK(training.at("init").at("step").get<int64_t>() == 40);
+
+  // Another cache standardizes differently: the weights would mean nothing there.
+  testdata::write_synthetic_cache(dir + "/other.npz", 8);
+  TrainOptions foreign = more;
+  foreign.cache = dir + "/other.npz";
+  foreign.checkpoint = dir + "/foreign.ckpt";
+  CHECK_THROWS_WITH(train(foreign), Catch::Contains("first.safetensors") && Catch::Contains("differs"));
+  CHECK_FALSE(std::filesystem::exists(foreign.checkpoint));
+  std::filesystem::remove_all(dir);
+}

@@ -59,6 +59,7 @@ SafeTensors model_file(FlowNetImpl& model, const Checkpoint& c, const std::strin
                              {"seed_clip", info.value("seed_clip", std::string())},
                              {"options", info.value("options", nlohmann::json::object())},
                              {"command", info.value("command", std::string())}};
+  if (info.contains("init")) training["init"] = info["init"];  // trained further from an earlier model
   if (data.contains("citation")) training["citation"] = data["citation"];
   if (data.contains("split_file")) training["split_file"] = data["split_file"];
   if (!export_command.empty()) training["export_command"] = export_command;

@@ -5,6 +5,7 @@
 #include "flow/atomic_write.h"
 #include "flow/error.h"
 #include "flow/train/checkpoint.h"
+#include "flow/train/import.h"
 
 #include <chrono>
 #include <cmath>
@@ -95,6 +96,20 @@ torch::Device parse_device(const std::string& name) {
   throw Error("--device must be cpu or cuda, not '" + name + "'");
 }
 
+// A model trained further must see its data standardized as before, or its weights mean nothing.
+void check_same_normalization(const Checkpoint& model, const TrainingData& data, const std::string& where) {
+  const std::pair<const char*, const torch::Tensor*> pairs[] = {{"norm.pose_mean", &data.pose_mean},
+                                                                 {"norm.pose_std", &data.pose_std},
+                                                                 {"norm.control_mean", &data.control_mean},
+                                                                 {"norm.control_std", &data.control_std}};
+  for (const auto& [name, ours] : pairs) {
+    const torch::Tensor& theirs = model.tensors.at(name);
+    if (theirs.sizes() != ours->sizes() || !torch::allclose(theirs, *ours, 1e-4, 1e-5))
+      throw Error(where + ": --init model's " + name + " differs from the cache's (" + data.path +
+                  "): it was trained on differently standardized data");
+  }
+}
+
 Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, const TrainingData& data) {
   Checkpoint c;
   nlohmann::json source = nlohmann::json::object();
@@ -147,12 +162,31 @@ TrainSummary train(const TrainOptions& o) {
     elapsed_before = saved.info.value("elapsed_s", 0.0);
   }
   torch::manual_seed(o.seed);  // the initialization is a function of the seed alone
-  FlowNet model(config);
-  if (resuming) load_weights(o.checkpoint, *model);
+  const bool initializing = !resuming && !o.init.empty();
+  nlohmann::json init_record;  // where the weights came from, when not from the seed
+  FlowNet model{nullptr};
+  if (initializing) {
+    ImportedModel imported = import_model(o.init);
+    check_same_normalization(imported.checkpoint, data, o.init);
+    config = checkpoint_config(imported.checkpoint);  // the file's variant and sizes win
+    model = imported.net;
+    const auto& prior = imported.checkpoint.info;
+    init_record = {{"model", o.init},
+                   {"step", prior.value("step", int64_t{0})},
+                   {"elapsed_s", prior.value("elapsed_s", 0.0)},
+                   {"val_nll", prior.value("val_nll", nlohmann::json())},
+                   {"command", prior.value("command", std::string())}};
+  } else {
+    model = FlowNet(config);
+  }
+  if (resuming) {
+    load_weights(o.checkpoint, *model);
+    init_record = saved.info.value("init", nlohmann::json());
+  }
   model->to(device);
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr));
   if (resuming) load_optimizer(o.checkpoint, optimizer);
-  else model->request_actnorm_init();
+  else if (!initializing) model->request_actnorm_init();
 
   // Data order depends on (seed, step) so a resumed run continues with fresh, reproducible windows.
   torch::manual_seed(o.seed * 7919 + step);
@@ -163,6 +197,7 @@ TrainSummary train(const TrainOptions& o) {
   CsvLog log{o.log_csv.empty() ? std::filesystem::path(o.checkpoint).replace_extension(".csv").string() : o.log_csv, {}};
   if (resuming) log.load(step);
   Checkpoint contents = checkpoint_contents(o, config, data);
+  if (!init_record.is_null()) contents.info["init"] = init_record;
   TrainSummary summary;
   summary.val_nll = std::nan("");
   const auto start = Clock::now();

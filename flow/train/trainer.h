@@ -16,6 +16,7 @@ struct TrainOptions {
   std::string cache;                    // dataset cache (docs/dataset.md)
   std::string checkpoint = "model.ckpt";
   std::string log_csv;                  // default: checkpoint path + ".csv"
+  std::string init;                     // a model file to start from (its weights and sizes), not fresh ones
   FlowConfig model;
   WindowShape window;                   // window.history is taken from model.hyper.history
   int64_t batch = 32;
