@@ -1,6 +1,7 @@
 // cmd_eval.cpp — `flowstep eval --models DIR --data DIR --split FILE -o REPORT_DIR [--missing M]...
 // [--seeds N] [--clips N] [--threads N] [--save-clips]`: the paper's experiment on the held-out test
-// split (flow/evaluation.h), written as a report folder (flow/report.h). A progress bar on stderr.
+// split (flow/evaluation.h) and the walk check (flow/walk_check.h), written as a report folder
+// (flow/report.h). A progress bar on stderr.
 //   D=../shared/data/bandai_namco_motiondataset_2
 //   flowstep eval --models assets/models --data $D --split $D/TEST_SPLIT_proposed.txt -o docs/results
 #include "app/commands.h"
@@ -48,7 +49,12 @@ void run_eval(EvalCommand c) {
   flow::run_evaluation(eval);
   std::fprintf(stderr, "\neval: %lld frames in %.1f s; report in %s\n", eval.generated_frames, eval.run_seconds,
                c.output.c_str());
-  flow::write_report(c.output, eval);
+  const flow::WalkCheck walks = flow::check_walks(eval);
+  for (const flow::ModelWalkCheck& m : walks.models)
+    std::fprintf(stderr, "walk check %s: %d / %zu walk clips, %d / %zu constant commands passed\n",
+                 eval.models[size_t(m.model)].name.c_str(), m.passed_clips(), m.clips.size(), m.passed_constants(),
+                 m.constants.size());
+  flow::write_report(c.output, eval, &walks);
 }
 
 }  // namespace

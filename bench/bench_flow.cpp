@@ -1,6 +1,7 @@
 // bench_flow.cpp — the flow engine's speed at the shipped sizes, one thread.
 //   BM_<variant>_generate   one generated frame: inverse of z, B = 1, LSTM included (the real-time path)
 //   BM_<variant>_forward_batch/B   scoring B frames at once (offline work), time per batch
+// Both slide the history by a frame per call, as generation and scoring do.
 // Each prints the weight bytes one frame reads and the memory-bandwidth bound at ~85 GB/s.
 #include "flow/flow_model.h"
 #include "flow/model_file.h"
@@ -13,13 +14,23 @@ namespace {
 
 constexpr double kBandwidthBytesPerSecond = 85e9;
 
+// The history window slides over a stream of frames, one frame per call, as in generation (STMG
+// reuses most of its ST-GCN work across a slide: flow/layers/stgcn.h), wrapping every kStream frames.
+constexpr int kStream = 256;
+
 struct Fixture {
   flow::FlowModel model;
+  Eigen::MatrixXf stream;  // kPoseDim * (T_h + kStream) x B: frames, oldest first
   Eigen::MatrixXf history, controls, z;
+  int position = 0;
+  void slide() {  // the next window of every column
+    position = (position + 1) % kStream;
+    history = stream.middleRows(flow::kPoseDim * position, history.rows());
+  }
 };
 
 Fixture make_fixture(flow::Variant variant, int batch) {
-  Fixture f{flow::make_random_model(variant, flow::default_hyperparameters(variant), 1), {}, {}, {}};
+  Fixture f{flow::make_random_model(variant, flow::default_hyperparameters(variant), 1), {}, {}, {}, {}};
   std::mt19937 rng(1);
   std::normal_distribution<float> normal;
   const auto randn = [&](int rows) {
@@ -27,7 +38,8 @@ Fixture make_fixture(flow::Variant variant, int batch) {
     for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
     return m;
   };
-  f.history = randn(f.model.history_rows());
+  f.stream = randn(flow::kPoseDim * (f.model.history() + kStream));
+  f.history = f.stream.topRows(f.model.history_rows());
   f.controls = randn(f.model.control_rows());
   f.z = randn(flow::kPoseDim);
   return f;
@@ -42,12 +54,13 @@ void report(benchmark::State& state, const flow::FlowModel& model) {
 
 void generate(benchmark::State& state, flow::Variant variant) {
   Eigen::setNbThreads(1);
-  const Fixture f = make_fixture(variant, 1);
+  Fixture f = make_fixture(variant, 1);
   flow::FlowState flow_state = flow::make_flow_state(f.model, 1);
   flow::FlowWorkspace work = flow::make_flow_workspace(f.model, 1);
   Eigen::MatrixXf x(flow::kPoseDim, 1);
   Eigen::VectorXf log_likelihood(1);
   for (auto _ : state) {
+    f.slide();
     flow::inverse(f.model, f.z, f.history, f.controls, flow_state, work, x, log_likelihood);
     benchmark::DoNotOptimize(x.data());
     benchmark::ClobberMemory();
@@ -59,12 +72,13 @@ void generate(benchmark::State& state, flow::Variant variant) {
 void forward_batch(benchmark::State& state, flow::Variant variant) {
   Eigen::setNbThreads(1);
   const int batch = int(state.range(0));
-  const Fixture f = make_fixture(variant, batch);
+  Fixture f = make_fixture(variant, batch);
   flow::FlowState flow_state = flow::make_flow_state(f.model, batch);
   flow::FlowWorkspace work = flow::make_flow_workspace(f.model, batch);
   Eigen::MatrixXf z(flow::kPoseDim, batch);
   Eigen::VectorXf log_likelihood(batch);
   for (auto _ : state) {
+    f.slide();
     flow::forward(f.model, f.z, f.history, f.controls, flow_state, work, z, log_likelihood);
     benchmark::DoNotOptimize(z.data());
     benchmark::ClobberMemory();

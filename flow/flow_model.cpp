@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 
 namespace flow {
 
@@ -159,11 +160,18 @@ int64_t frame_weight_bytes(const FlowModel& model) {
 FlowState make_flow_state(const FlowModel& model, int batch) {
   FlowState state;
   for (const FlowStep& step : model.steps) state.steps.push_back(make_lstm_state(step.cond.lstm, batch));
+  if (has_stgcn(model.variant)) {
+    for (const FlowStep& step : model.steps) state.stgcn.push_back(make_stgcn_cache(step.cond.stgcn, batch));
+    state.last_history = Eigen::MatrixXf::Zero(model.history_rows(), batch);
+    state.seen.assign(size_t(batch), 0);
+    state.change.assign(size_t(batch), WindowChange::New);
+  }
   return state;
 }
 
 void reset(FlowState& state) {
   for (LstmState& s : state.steps) reset(s);
+  std::fill(state.seen.begin(), state.seen.end(), uint8_t{0});
 }
 
 FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
@@ -193,8 +201,10 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
 namespace {
 
 // h = [raw_s; b] ((2 N c2) x B) of one step, from its pass-through part; advances the step's LSTM.
-BufferView condition(const FlowModel& model, const FlowStep& step, const BufferView& pass_through,
-                     ConstMatrixRef history, ConstMatrixRef controls, LstmState& lstm, FlowWorkspace& work) {
+BufferView condition(const FlowModel& model, size_t step_index, const BufferView& pass_through,
+                     ConstMatrixRef history, ConstMatrixRef controls, FlowState& state, FlowWorkspace& work) {
+  const FlowStep& step = model.steps[step_index];
+  LstmState& lstm = state.steps[step_index];
   const Eigen::Index B = pass_through.cols();
   const InputLayout layout = input_layout(model, step);
   const Conditioner& cond = step.cond;
@@ -210,7 +220,7 @@ BufferView condition(const FlowModel& model, const FlowStep& step, const BufferV
 
   if (has_stgcn(model.variant)) {  // the history is 3 x (N T B) node features already
     const ConstBufferView frames(history.data(), 3, kMarkers * model.history() * B);
-    const BufferView p = forward(cond.stgcn, frames, work.stgcn);
+    const BufferView p = forward(cond.stgcn, frames, work.stgcn, state.stgcn[step_index], state.change);
     input.middleRows(layout.pass_through, layout.history) = ConstBufferView(p.data(), layout.history, B);
   } else {
     input.middleRows(layout.pass_through, layout.history) = history;
@@ -232,6 +242,26 @@ void check_shapes(const FlowModel& model, ConstMatrixRef in, ConstMatrixRef hist
   assert(controls.rows() == model.control_rows() && controls.cols() == in.cols());
 }
 
+// STMG: how each column's window relates to the one it saw last (FlowState::change), then
+// remembers it. A generated frame enters at the end: the last T-1 frames of the old window are the
+// first T-1 of the new one, compared exactly.
+void note_history(const FlowModel& model, ConstMatrixRef history, FlowState& state) {
+  if (!has_stgcn(model.variant)) return;
+  const size_t rows = size_t(history.rows()), frame = kPoseDim;
+  for (Eigen::Index b = 0; b < history.cols(); ++b) {
+    const float* now = history.col(b).data();
+    float* last = state.last_history.col(b).data();
+    WindowChange& change = state.change[size_t(b)];
+    change = WindowChange::New;
+    if (state.seen[size_t(b)]) {
+      if (std::memcmp(now, last, rows * sizeof(float)) == 0) change = WindowChange::Same;
+      else if (std::memcmp(now, last + frame, (rows - frame) * sizeof(float)) == 0) change = WindowChange::Slid;
+    }
+    if (change != WindowChange::Same) std::memcpy(last, now, rows * sizeof(float));
+    state.seen[size_t(b)] = 1;
+  }
+}
+
 // log N(z; 0, I) per column plus the accumulated log-determinant.
 void gaussian_log_likelihood(ConstMatrixRef z, const Eigen::Ref<const Eigen::VectorXf>& logdet,
                              Eigen::Ref<Eigen::VectorXf> out) {
@@ -247,6 +277,7 @@ void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, C
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> z,
              Eigen::Ref<Eigen::VectorXf> log_likelihood) {
   check_shapes(model, x, history, controls, state, work);
+  note_history(model, history, state);
   const Eigen::Index B = x.cols(), C = model.channels, NB = model.nodes * B;
   BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
   BufferView channels(y.data(), C, NB);
@@ -260,7 +291,7 @@ void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, C
     channels = rotated;
     BufferView pass = view(work.pass_through, model.nodes * step.coupling.c1, B);
     pass_through_part(step.coupling, y, pass);
-    const BufferView h = condition(model, step, pass, history, controls, state.steps[k], work);
+    const BufferView h = condition(model, k, pass, history, controls, state, work);
     forward(step.coupling, h, y, logdet);
     logdet.array() += step.actnorm.logdet + float(model.nodes) * step.invconv.logdet_per_node;
   }
@@ -272,6 +303,7 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> x,
              Eigen::Ref<Eigen::VectorXf> log_likelihood) {
   check_shapes(model, z, history, controls, state, work);
+  note_history(model, history, state);
   const Eigen::Index B = z.cols(), C = model.channels, NB = model.nodes * B;
   BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
   BufferView channels(y.data(), C, NB);
@@ -282,7 +314,7 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
     const FlowStep& step = model.steps[k];
     BufferView pass = view(work.pass_through, model.nodes * step.coupling.c1, B);
     pass_through_part(step.coupling, y, pass);
-    const BufferView h = condition(model, step, pass, history, controls, state.steps[k], work);
+    const BufferView h = condition(model, k, pass, history, controls, state, work);
     inverse(step.coupling, h, y, logdet);
     inverse(step.invconv, channels, rotated);
     channels = rotated;

@@ -294,7 +294,7 @@ std::string findings(const Evaluation& eval) {
   return out.str();
 }
 
-std::string report_markdown(const Evaluation& eval) {
+std::string report_markdown(const Evaluation& eval, const WalkCheck* walks) {
   std::ostringstream md;
   const EvalOptions& o = eval.options;
   md << "# flowstep evaluation\n\n"
@@ -315,9 +315,16 @@ std::string report_markdown(const Evaluation& eval) {
       return t.is_object() && t.contains(key) && t[key].is_number() ? fixed(t[key].get<double>(), digits)
                                                                      : std::string("—");
     };
+    // A model trained further from another (flowstep-train --init) shows both runs: "1200 + 7000".
+    const nlohmann::json init = t.is_object() ? t.value("init", nlohmann::json()) : nlohmann::json();
+    const auto earlier = [&](const char* key, const char* unit) {
+      return init.is_object() && init.contains(key) && init[key].is_number() ? fixed(init[key].get<double>(), 0) + unit + " + "
+                                                                              : std::string();
+    };
     md << "| " << m.name << " | `" << std::filesystem::path(m.path).filename().string() << "` | "
-       << parameter_count(m.model) << " | " << m.model.history() << " | " << field("steps", 0) << " | "
-       << field("validation_nll", 2) << " | " << field("wall_time_s", 0) << " s |\n";
+       << parameter_count(m.model) << " | " << m.model.history() << " | " << earlier("step", "") << field("steps", 0)
+       << " | " << field("validation_nll", 2) << " | " << earlier("elapsed_s", " s") << field("wall_time_s", 0)
+       << " s |\n";
   }
   md << "\n| input | missing markers |\n|---|---|\n";
   for (const MissingConfig& c : eval.configs)
@@ -343,6 +350,7 @@ std::string report_markdown(const Evaluation& eval) {
      << table_likelihood(eval)
      << "\nNats per frame in standardized units; the test clips' likelihood is teacher-forced under the same "
         "(complete or masked) history.\n"
+     << (walks ? "\n" + walk_check_markdown(eval, *walks) : std::string())
      << "\n## Figures\n\n"
      << "- ![Fig. 3 (a)](fig3a_footsteps_complete.svg) footstep count against v_tol, complete past\n"
      << "- ![Fig. 3 (b)](fig3b_footsteps_incomplete.svg) the same, incomplete past\n"
@@ -386,7 +394,7 @@ nlohmann::json clip_json(const Evaluation& eval, const ClipScore& c) {
 
 }  // namespace
 
-nlohmann::json tables_json(const Evaluation& eval) {
+nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks) {
   const EvalOptions& o = eval.options;
   nlohmann::json j;
   j["format"] = "flowstep-eval";
@@ -438,6 +446,7 @@ nlohmann::json tables_json(const Evaluation& eval) {
     }
     j["rows"].push_back(r);
   }
+  if (walks) j["walk_check"] = walk_check_json(eval, *walks);
   return j;
 }
 
@@ -459,17 +468,17 @@ std::string curves_csv(const Evaluation& eval) {
 }
 
 // ---------------------------------------------------------------- writing the folder
-void write_report(const std::string& dir, const Evaluation& eval) {
+void write_report(const std::string& dir, const Evaluation& eval, const WalkCheck* walks) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (!std::filesystem::is_directory(dir)) throw file_error(dir, 0, "cannot create the report folder");
   const auto write_text = [&](const std::string& name, const std::string& text) {
     write_file_atomically(dir + "/" + name, [&](std::ostream& out) { out << text; });
   };
-  write_text("tables.json", tables_json(eval).dump(1) + "\n");
+  write_text("tables.json", tables_json(eval, walks).dump(1) + "\n");
   write_text("curves.csv", curves_csv(eval));
   write_figures(dir, eval);
-  write_text("report.md", report_markdown(eval));
+  write_text("report.md", report_markdown(eval, walks));
 }
 
 }  // namespace flow

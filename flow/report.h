@@ -1,7 +1,7 @@
 // report.h — an Evaluation (evaluation.h) as the files of a report folder:
 //   report.md                       Table I (footsteps), Table II (bone lengths, generation and
-//                                   reconstruction), the reconstruction-error and likelihood tables, and
-//                                   the findings, worded from the numbers
+//                                   reconstruction), the reconstruction-error and likelihood tables, the
+//                                   walk check when given, and the findings, worded from the numbers
 //   tables.json                     every number: models, clips, rows with their spread over seeds,
 //                                   curves, and every clip's scores
 //   curves.csv                      f_est against v_tol, one column per row (mean over seeds)
@@ -12,6 +12,7 @@
 // footstep columns closest to the ground truth, errors and divergences lowest, likelihoods highest.
 #pragma once
 #include "flow/evaluation.h"
+#include "flow/walk_check.h"
 
 #include <nlohmann/json.hpp>
 
@@ -19,12 +20,14 @@
 
 namespace flow {
 
-std::string report_markdown(const Evaluation& eval);
-nlohmann::json tables_json(const Evaluation& eval);
+// With `walks`, report.md also has the walk check (walk_check.h) and tables.json its numbers.
+std::string report_markdown(const Evaluation& eval, const WalkCheck* walks = nullptr);
+nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks = nullptr);
 std::string curves_csv(const Evaluation& eval);
 std::string findings(const Evaluation& eval);  // the paragraphs of report.md's "Findings"
 
 void write_figures(const std::string& dir, const Evaluation& eval);  // figures.cpp: the three SVGs
-void write_report(const std::string& dir, const Evaluation& eval);   // all of the above; creates dir
+void write_report(const std::string& dir, const Evaluation& eval,  // all of the above; creates dir
+                  const WalkCheck* walks = nullptr);
 
 }  // namespace flow

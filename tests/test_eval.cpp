@@ -156,12 +156,16 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
   const std::string md = slurp(report + "/report.md");
   for (const char* text : {"## Table I", "## Table II", "## Table III", "## Table IV", "| — | GT |", "| complete | MG |",
                            "| legs | MG |", "| random:0.3 | MG |", "| left-arm | MG |", "| STMG |", "**",
-                           "## Findings", "The paper's claim", "fig3a_footsteps_complete.svg"})
+                           "## Findings", "The paper's claim", "fig3a_footsteps_complete.svg", "## Walk check",
+                           "| STMG | straight (1.3, 0.0, 0°/s) |"})
     CHECK(md.find(text) != std::string::npos);
 
   // tables.json: the keys and every row.
   const json tables = json::parse(slurp(report + "/tables.json"));
-  for (const char* key : {"format", "settings", "timing", "models", "clips", "vtol", "rows"}) CHECK(tables.contains(key));
+  for (const char* key : {"format", "settings", "timing", "models", "clips", "vtol", "rows", "walk_check"})
+    CHECK(tables.contains(key));
+  REQUIRE(tables["walk_check"]["models"].size() == 3);
+  for (const json& m : tables["walk_check"]["models"]) CHECK(m["constants"].size() == 2);  // 1 seed, 2 commands
   REQUIRE(tables["clips"].size() == 2);
   REQUIRE(tables["models"].size() == 3);
   CHECK(tables["rows"].size() == 1 + 3 * 5 + 3 * 8);  // GT; per model 5 generation and 4 x 2 reconstruction rows

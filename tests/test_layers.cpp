@@ -298,3 +298,41 @@ TEST_CASE("ST-GCN matches a loop-by-loop reading of the contract", "[layers]") {
       }
   }
 }
+
+TEST_CASE("ST-GCN over sliding windows: the cache gives exactly the stateless result", "[layers]") {
+  const flow::Partition a = flow::spatial_partition();
+  for (int layers : {1, 2, 3}) {
+    INFO("blocks " << layers);
+    const int T = 10, F = 8, N = 21, B = 3;
+    flow::Stgcn net = flow::make_stgcn(3, F, layers, T, 3, N);
+    flow::Parameters params;
+    flow::list_parameters(net, "stgcn", params);
+    fill(params, 0.4f);
+    flow::prepare(net, a);
+    flow::StgcnScratch scratch = flow::make_stgcn_scratch(net, B), fresh = flow::make_stgcn_scratch(net, B);
+    flow::StgcnCache cache = flow::make_stgcn_cache(net, B);
+
+    // Column 0 slides along a stream of frames, column 1 gets unrelated windows, column 2 repeats one.
+    const Eigen::MatrixXf stream = randn(63, T + 40);
+    Eigen::MatrixXf history(63 * T, B);
+    const Eigen::MatrixXf fixed = randn(63 * T, 1);
+    std::vector<flow::WindowChange> change(B, flow::WindowChange::New);
+    for (int t = 0; t < 40; ++t) {
+      for (int tau = 0; tau < T; ++tau) history.col(0).segment(63 * tau, 63) = stream.col(t + tau);
+      history.col(1) = randn(63 * T, 1);
+      history.col(2) = fixed;
+      const Eigen::Map<const Eigen::MatrixXf> x(history.data(), 3, N * T * B);
+      const Eigen::MatrixXf cached = flow::forward(net, x, scratch, cache, change);
+      const Eigen::MatrixXf stateless = flow::forward(net, x, fresh);
+      REQUIRE(cached.cols() == stateless.cols());
+      CHECK((cached - stateless).cwiseAbs().maxCoeff() == 0.0f);  // the same arithmetic, frame by frame
+      change = {flow::WindowChange::Slid, flow::WindowChange::New, flow::WindowChange::Same};
+    }
+    // A window wrongly marked slid gives a different answer: the cache really is read.
+    history.col(0) = randn(63 * T, 1);
+    const Eigen::Map<const Eigen::MatrixXf> x(history.data(), 3, N * T * B);
+    const Eigen::MatrixXf wrong = flow::forward(net, x, scratch, cache, change);
+    const Eigen::MatrixXf right = flow::forward(net, x, fresh);
+    CHECK((wrong.col(0) - right.col(0)).cwiseAbs().maxCoeff() > 1e-3f);
+  }
+}

@@ -1,6 +1,8 @@
 #include "flow/layers/stgcn.h"
 
 #include <algorithm>
+#include <cassert>
+#include <cstring>
 
 namespace flow {
 
@@ -50,50 +52,125 @@ StgcnScratch make_stgcn_scratch(const Stgcn& net, int max_batch) {
 
 namespace {
 
-// out = ReLU(temporal conv of u + residual of `in`), column by column. The kernel-3 convolution of
-// every node, zero-padded at each window's ends: out[tau] = bias + W_0 u[tau-1] + W_1 u[tau] + W_2 u[tau+1].
+// out[:, frame tau of window b] = ReLU(temporal conv of u + residual of `in`): the kernel-3
+// convolution of every node, zero-padded at the window's ends:
+//   out[tau] = bias + W_0 u[tau-1] + W_1 u[tau] + W_2 u[tau+1].
 template <int F>
-void temporal_block(const StgcnBlock& block, const Eigen::Ref<const Eigen::MatrixXf>& in, const BufferView& u,
-                    Eigen::Index N, Eigen::Index T, BufferView& out) {
+void temporal_frame(const StgcnBlock& block, const Eigen::Ref<const Eigen::MatrixXf>& in, const BufferView& u,
+                    Eigen::Index N, Eigen::Index T, Eigen::Index b, Eigen::Index tau, BufferView& out) {
   using Features = Eigen::Matrix<float, F, 1>;
   const int features = int(u.rows()), inputs = int(in.rows());
-  const Eigen::Index windows = u.cols() / (N * T);
   SmallVector<F> sum(features);
-  for (Eigen::Index b = 0; b < windows; ++b)
-    for (Eigen::Index tau = 0; tau < T; ++tau)
-      for (Eigen::Index n = 0; n < N; ++n) {
-        const Eigen::Index j = n + N * (tau + T * b);
-        sum = block.tcn_bias;
-        for (int d = 0; d < 3; ++d) {
-          const Eigen::Index source = tau + d - 1;
-          if (source < 0 || source >= T) continue;
-          multiply_add<F>(block.tcn_weight.col(d * features).data(), features, u.col(j + (d - 1) * N).data(),
-                          features, sum);
-        }
-        if (block.has_residual_weights) {
-          sum += block.residual.bias;
-          multiply_add<F>(block.residual.weight.data(), features, in.col(j).data(), inputs, sum);
-        } else {
-          sum += Features::Map(in.col(j).data(), features);
-        }
-        column<F>(out, j) = sum.cwiseMax(0.0f);
-      }
+  for (Eigen::Index n = 0; n < N; ++n) {
+    const Eigen::Index j = n + N * (tau + T * b);
+    sum = block.tcn_bias;
+    for (int d = 0; d < 3; ++d) {
+      const Eigen::Index source = tau + d - 1;
+      if (source < 0 || source >= T) continue;
+      multiply_add<F>(block.tcn_weight.col(d * features).data(), features, u.col(j + (d - 1) * N).data(), features,
+                      sum);
+    }
+    if (block.has_residual_weights) {
+      sum += block.residual.bias;
+      multiply_add<F>(block.residual.weight.data(), features, in.col(j).data(), inputs, sum);
+    } else {
+      sum += Features::Map(in.col(j).data(), features);
+    }
+    column<F>(out, j) = sum.cwiseMax(0.0f);
+  }
 }
 
 // result[:, n + N b] = bias + sum over tau of R_tau last[:, n + N (tau + T b)]: the readout
-// convolution over all T frames, read in place instead of stacking the frames.
+// convolution over all T frames of window b, read in place instead of stacking the frames.
 template <int F>
-void readout(const Stgcn& net, const BufferView& last, Eigen::Index N, BufferView& result) {
+void readout_window(const Stgcn& net, const BufferView& last, Eigen::Index N, Eigen::Index b, BufferView& result) {
   const int features = net.outputs(), T = net.frames;
   SmallVector<F> sum(features);
-  for (Eigen::Index j = 0; j < result.cols(); ++j) {
-    const Eigen::Index b = j / N, n = j % N;
+  for (Eigen::Index n = 0; n < N; ++n) {
     sum = net.readout_bias;
     for (int tau = 0; tau < T; ++tau)
       multiply_add<F>(net.readout_weight.col(tau * features).data(), features, last.col(n + N * (tau + T * b)).data(),
                       features, sum);
-    column<F>(result, j) = sum;
+    column<F>(result, n + N * b) = sum;
   }
+}
+
+// Bit tau: frame tau of a window is (re)computed. Windows longer than 64 frames are always computed
+// in full.
+using FrameMask = uint64_t;
+constexpr int kMaxMaskFrames = 64;
+constexpr int kMaxBlocks = 16;  // flow_model.cpp's bound on stgcn_layers
+
+FrameMask all_frames(int T) { return T >= kMaxMaskFrames ? ~FrameMask{0} : (FrameMask{1} << T) - 1; }
+
+// The frames each stage recomputes after a one-frame slide. Block l's graph convolution is per frame,
+// so it reruns where its input changed; its temporal convolution also reads the neighbours, and the
+// padding moved off frame T-2 (it has a right neighbour now) and onto frame 0.
+struct SlideMasks {
+  FrameMask gcn[kMaxBlocks], out[kMaxBlocks];
+};
+
+SlideMasks slide_masks(int blocks, int T) {
+  SlideMasks m{};
+  const FrameMask all = all_frames(T), last = FrameMask{1} << (T - 1);
+  const FrameMask padding = 1 | (T >= 2 ? FrameMask{1} << (T - 2) : 0);
+  FrameMask input = last;  // block 0 reads the history: only its new frame differs
+  for (int l = 0; l < blocks; ++l) {
+    m.gcn[l] = input;
+    m.out[l] = ((input | input << 1 | input >> 1) | padding | input) & all;
+    input = m.out[l];
+  }
+  return m;
+}
+
+// Drops frame 0 of window b: frame tau + 1 moves to tau.
+void shift_window(Buffer& buffer, Eigen::Index F, Eigen::Index N, Eigen::Index T, Eigen::Index b) {
+  float* window = buffer.data() + F * N * T * b;
+  std::memmove(window, window + F * N, sizeof(float) * size_t(F * N * (T - 1)));
+}
+
+template <int F>
+BufferView forward_cached(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch,
+                          StgcnCache& cache, const WindowChange* change) {
+  const Eigen::Index channels = net.outputs(), T = net.frames, columns = x.cols();
+  const Eigen::Index N = net.blocks[0].gcn.nodes, windows = columns / (N * T);
+  const int blocks = int(net.blocks.size());
+  const bool incremental = T <= kMaxMaskFrames && blocks <= kMaxBlocks;
+  const SlideMasks masks = incremental ? slide_masks(blocks, int(T)) : SlideMasks{};
+  BufferView result = view(scratch.gcn, channels, N * windows);
+  for (Eigen::Index b = 0; b < windows; ++b) {
+    const WindowChange how = change ? change[b] : WindowChange::New;
+    const bool reuse = incremental && how == WindowChange::Slid, same = how == WindowChange::Same;
+    for (int l = 0; l < blocks; ++l) {
+      const StgcnBlock& block = net.blocks[size_t(l)];
+      const Eigen::Ref<const Eigen::MatrixXf> in =
+          l == 0 ? x : Eigen::Ref<const Eigen::MatrixXf>(view(cache.out[size_t(l - 1)], channels, columns));
+      BufferView u = view(cache.gcn[size_t(l)], channels, columns);
+      BufferView out = view(cache.out[size_t(l)], channels, columns);
+      FrameMask gcn = same ? 0 : all_frames(int(T)), temporal = gcn;
+      if (reuse) {
+        shift_window(cache.gcn[size_t(l)], channels, N, T, b);
+        shift_window(cache.out[size_t(l)], channels, N, T, b);
+        gcn = masks.gcn[l];
+        temporal = masks.out[l];
+      }
+      for (Eigen::Index tau = 0; tau < T;) {  // runs of frames: one graph-convolution call each
+        if (!(gcn >> tau & 1)) {
+          ++tau;
+          continue;
+        }
+        Eigen::Index end = tau;
+        while (end < T && (gcn >> end & 1)) ++end;
+        const Eigen::Index first = N * (tau + T * b), count = N * (end - tau);
+        forward(block.gcn, in.middleCols(first, count), u.middleCols(first, count), Activation::Relu);
+        tau = end;
+      }
+      for (Eigen::Index tau = 0; tau < T; ++tau)
+        if (temporal >> tau & 1) temporal_frame<F>(block, in, u, N, T, b, tau, out);
+    }
+    readout_window<F>(net, view(cache.out[size_t(blocks - 1)], channels, columns), N, b, result);
+  }
+  return result;
 }
 
 template <int F>
@@ -108,11 +185,12 @@ BufferView forward_fixed(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixX
     BufferView u = view(scratch.gcn, channels, columns);
     BufferView out = view(*buffers[l % 2], channels, columns);
     forward(block.gcn, in, u, Activation::Relu);
-    temporal_block<F>(block, in, u, N, T, out);
+    for (Eigen::Index b = 0; b < windows; ++b)
+      for (Eigen::Index tau = 0; tau < T; ++tau) temporal_frame<F>(block, in, u, N, T, b, tau, out);
   }
   const BufferView last = view(*buffers[(net.blocks.size() - 1) % 2], channels, columns);
   BufferView result = view(scratch.gcn, channels, N * windows);  // the gcn buffer is free again
-  readout<F>(net, last, N, result);
+  for (Eigen::Index b = 0; b < windows; ++b) readout_window<F>(net, last, N, b, result);
   return result;
 }
 
@@ -123,6 +201,26 @@ BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x,
     case 8: return forward_fixed<8>(net, x, scratch);
     case 16: return forward_fixed<16>(net, x, scratch);
     default: return forward_fixed<Eigen::Dynamic>(net, x, scratch);
+  }
+}
+
+StgcnCache make_stgcn_cache(const Stgcn& net, int batch) {
+  StgcnCache cache;
+  if (net.blocks.empty()) return cache;
+  const Eigen::Index size = net.outputs() * net.blocks[0].gcn.nodes * net.frames * batch;
+  cache.gcn.assign(net.blocks.size(), Buffer::Zero(size));
+  cache.out.assign(net.blocks.size(), Buffer::Zero(size));
+  return cache;
+}
+
+BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch,
+                   StgcnCache& cache, const std::vector<WindowChange>& change) {
+  assert(!cache.out.empty() && x.cols() * net.outputs() <= cache.out[0].size());
+  const WindowChange* flags = change.empty() ? nullptr : change.data();
+  switch (net.outputs()) {
+    case 8: return forward_cached<8>(net, x, scratch, cache, flags);
+    case 16: return forward_cached<16>(net, x, scratch, cache, flags);
+    default: return forward_cached<Eigen::Dynamic>(net, x, scratch, cache, flags);
   }
 }
 

@@ -12,6 +12,7 @@
 #include "flow/layers/linear.h"
 #include "flow/layers/scratch.h"
 
+#include <cstdint>
 #include <vector>
 
 namespace flow {
@@ -43,5 +44,21 @@ StgcnScratch make_stgcn_scratch(const Stgcn& net, int max_batch);
 
 // x: C_in x (N * T * B) -> returns a view of F x (N * B) inside the scratch (node-major per column).
 BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch);
+
+// Sliding windows. Generation moves each window on by one frame per call, and a frame's graph
+// convolution and its temporal convolution away from the window's ends do not change when it does.
+// The cache keeps every block's results of the last call, per window; for a window marked `slid`
+// (the last call's window of that column shifted by one frame, one new frame at the end) only the
+// frames whose inputs changed are recomputed: the new frame, and the ends where the zero padding
+// moved (at T_h = 10: graph convolutions 1 + 3 of 20 frames, temporal 3 + 5 of 20). Other windows
+// are computed in full; a window marked `same` (exactly the last call's) reuses every block and
+// reruns only the readout. Either way the result is exactly the stateless forward's.
+struct StgcnCache {
+  std::vector<Buffer> gcn, out;  // per block: F x (N * T * B), the layout of the scratch
+};
+StgcnCache make_stgcn_cache(const Stgcn& net, int batch);
+enum class WindowChange : uint8_t { New, Slid, Same };
+BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch,
+                   StgcnCache& cache, const std::vector<WindowChange>& change);
 
 }  // namespace flow
