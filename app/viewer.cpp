@@ -201,7 +201,8 @@ int run_viewer(const ViewerOptions& options) {
   const std::string renderer_name = window.renderer;
   const int samples = window.samples;
   engine::Renderer renderer = engine::create_renderer();
-  engine::Scene scene;
+  engine::Scene scenes[engine::kMaxViews];  // one per view, reused frame to frame
+  engine::View scene_views[engine::kMaxViews];
   std::vector<double> frame_times;
   auto last = std::chrono::steady_clock::now();
 
@@ -238,17 +239,18 @@ int run_viewer(const ViewerOptions& options) {
     engine::camera_follow(state.camera, follow_subject(state, alpha), static_cast<float>(dt));
     engine::camera_fly(state.camera, engine::read_fly_keys(window.handle, 3.0f), static_cast<float>(dt));
 
-    for (std::size_t v = 0; v < views.size(); ++v) {
-      scene.clear();
-      build_slot_scene(state, static_cast<int>(v), alpha, scene);
-      engine::View view;
-      view.viewport = views[v];
+    const int view_count = std::min(static_cast<int>(views.size()), engine::kMaxViews);
+    for (int v = 0; v < view_count; ++v) {
+      scenes[v].clear();
+      build_slot_scene(state, v, alpha, scenes[v]);
+      engine::View& view = scene_views[v];
+      view.viewport = views[size_t(v)];
       view.view = engine::camera_view(state.camera);
-      view.projection = engine::camera_projection(state.camera, views[v].aspect());
+      view.projection = engine::camera_projection(state.camera, views[size_t(v)].aspect());
       view.eye = engine::camera_eye(state.camera);
       view.focus = state.camera.mode == engine::CameraMode::Free ? view.eye : state.camera.target;
-      engine::draw_scene(renderer, scene, view, window.framebuffer_height);
     }
+    engine::draw_scenes(renderer, scenes, scene_views, view_count, window.framebuffer_height);
     if (state.show_ui) {
       draw_sidebar(state, layout.sidebar);
       draw_plots_panel(state, layout.plots);

@@ -58,10 +58,11 @@ void draw_sky(const Renderer& r, const View& view) {
   glDepthMask(GL_TRUE);
 }
 
-// Splats every solid bone's soft shadow into the mask (GL_MAX keeps the darkest) and returns the
-// floor box it covers. A 256² mask drawn by ~20 small quads replaces a per-pixel loop over every
-// bone in the floor shader, which under llvmpipe cost more than the rest of the floor.
-glm::vec4 draw_shadow_mask(Renderer& r, const Scene& scene) {
+// Splats every solid bone's soft shadow into atlas tile `tile` (GL_MAX keeps the darkest) and
+// returns the floor box it covers; the shadow framebuffer is bound. A 256² mask drawn by ~20 small
+// quads replaces a per-pixel loop over every bone in the floor shader, which under llvmpipe cost
+// more than the rest of the floor.
+glm::vec4 draw_shadow_mask(Renderer& r, const Scene& scene, int tile) {
   r.casters.clear();
   glm::vec4 box(1e9f, 1e9f, -1e9f, -1e9f);
   const glm::vec2 slope = glm::vec2(r.light_direction.x, r.light_direction.z) / r.light_direction.y;
@@ -77,10 +78,7 @@ glm::vec4 draw_shadow_mask(Renderer& r, const Scene& scene) {
   }
   if (r.casters.empty()) return glm::vec4(0.0f, 0.0f, -1.0f, -1.0f);  // an empty box: no pixel is inside
 
-  glBindFramebuffer(GL_FRAMEBUFFER, r.shadow_framebuffer);
-  glViewport(0, 0, kShadowMaskSize, kShadowMaskSize);
-  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
-  glClear(GL_COLOR_BUFFER_BIT);
+  glViewport(tile * kShadowMaskSize, 0, kShadowMaskSize, kShadowMaskSize);
   glEnable(GL_BLEND);
   glBlendEquation(GL_MAX);
   glUseProgram(r.shadow_program);
@@ -91,11 +89,10 @@ glm::vec4 draw_shadow_mask(Renderer& r, const Scene& scene) {
   glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(r.casters.size()));
   glBlendEquation(GL_FUNC_ADD);
   glDisable(GL_BLEND);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
   return box;
 }
 
-void draw_ground(const Renderer& r, const View& view, const glm::vec4& shadow_box) {
+void draw_ground(const Renderer& r, const View& view, const glm::vec4& shadow_box, int tile) {
   const GLuint p = r.ground_program;
   glUseProgram(p);
   set_matrix(p, "u_view_projection", view.projection * view.view);
@@ -107,6 +104,7 @@ void draw_ground(const Renderer& r, const View& view, const glm::vec4& shadow_bo
   glBindTexture(GL_TEXTURE_2D, r.shadow_texture);
   glUniform1i(uniform(p, "u_shadow_mask"), 0);
   glUniform4fv(uniform(p, "u_shadow_box"), 1, glm::value_ptr(shadow_box));
+  glUniform2f(uniform(p, "u_shadow_tile"), float(tile) / kMaxViews, 1.0f / kMaxViews);
   glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
 }
 
@@ -196,7 +194,8 @@ Renderer create_renderer() {
                             {{0, 4, offsetof(ShadowCaster, segment)}, {1, 4, offsetof(ShadowCaster, shape)}});
   glGenTextures(1, &r.shadow_texture);
   glBindTexture(GL_TEXTURE_2D, r.shadow_texture);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, kShadowMaskSize, kShadowMaskSize, 0, GL_RED, GL_UNSIGNED_BYTE, nullptr);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, kShadowMaskSize * kMaxViews, kShadowMaskSize, 0, GL_RED, GL_UNSIGNED_BYTE,
+               nullptr);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -224,8 +223,10 @@ void destroy_renderer(Renderer& r) {
   r = {};
 }
 
-void draw_scene(Renderer& renderer, const Scene& scene, const View& view, int framebuffer_height) {
-  const glm::vec4 shadow_box = draw_shadow_mask(renderer, scene);
+namespace {
+
+void draw_view(Renderer& renderer, const Scene& scene, const View& view, const glm::vec4& shadow_box, int tile,
+               int framebuffer_height) {
   const Viewport& v = view.viewport;
   const int gl_y = framebuffer_height - v.y - v.height;
   glViewport(v.x, gl_y, v.width, v.height);
@@ -241,7 +242,7 @@ void draw_scene(Renderer& renderer, const Scene& scene, const View& view, int fr
 
   glBindVertexArray(renderer.empty_vertex_array);
   glDisable(GL_CULL_FACE);
-  draw_ground(renderer, view, shadow_box);
+  draw_ground(renderer, view, shadow_box, tile);
   draw_sky(renderer, view);  // after the floor: early depth rejects the pixels the floor covers
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
@@ -254,6 +255,20 @@ void draw_scene(Renderer& renderer, const Scene& scene, const View& view, int fr
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_SCISSOR_TEST);
   glBindVertexArray(0);
+}
+
+}  // namespace
+
+void draw_scenes(Renderer& renderer, const Scene* scenes, const View* views, int count, int framebuffer_height) {
+  count = std::min(count, kMaxViews);
+  glm::vec4 boxes[kMaxViews];
+  glBindFramebuffer(GL_FRAMEBUFFER, renderer.shadow_framebuffer);
+  glViewport(0, 0, kShadowMaskSize * kMaxViews, kShadowMaskSize);
+  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  for (int i = 0; i < count; ++i) boxes[i] = draw_shadow_mask(renderer, scenes[i], i);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  for (int i = 0; i < count; ++i) draw_view(renderer, scenes[i], views[i], boxes[i], i, framebuffer_height);
 }
 
 }  // namespace engine

@@ -67,7 +67,8 @@ struct ShadowCaster {    // one bone's shadow on the floor (shaders/shadow.vert)
 struct Renderer {
   GLuint capsule_program = 0, ground_program = 0, sky_program = 0, ribbon_program = 0, shadow_program = 0;
   Mesh capsule_mesh, ribbon_mesh, shadow_mesh;
-  GLuint shadow_texture = 0, shadow_framebuffer = 0;  // the soft-shadow mask under the characters
+  // The soft-shadow masks under the characters: one atlas, a kShadowMaskSize² tile per view.
+  GLuint shadow_texture = 0, shadow_framebuffer = 0;
   std::vector<ShadowCaster> casters;
   GLuint empty_vertex_array = 0;  // for the passes that make their vertices from gl_VertexID
   std::vector<Capsule> scratch;   // opaque first, then translucent
@@ -77,6 +78,10 @@ struct Renderer {
 
 Renderer create_renderer();  // needs a current OpenGL 3.3 context
 void destroy_renderer(Renderer& renderer);
-void draw_scene(Renderer& renderer, const Scene& scene, const View& view, int framebuffer_height);
+constexpr int kMaxViews = 4;  // views drawn in one frame (compare mode uses two)
+// Draws `count` (<= kMaxViews) scenes, each into its view. Every view's shadow mask is drawn first,
+// in one off-screen pass: a software rasterizer must finish all queued work whenever the render
+// target changes, and switching per view stalled the frame twice more (4.6 ms of 23 under llvmpipe).
+void draw_scenes(Renderer& renderer, const Scene* scenes, const View* views, int count, int framebuffer_height);
 
 }  // namespace engine

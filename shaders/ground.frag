@@ -10,6 +10,7 @@ uniform vec3 u_eye;
 uniform vec3 u_horizon_srgb;
 uniform sampler2D u_shadow_mask;  // darkness of the bones' shadows over u_shadow_box (engine/renderer.cpp)
 uniform vec4 u_shadow_box;        // min x, min z, max x, max z
+uniform vec2 u_shadow_tile;       // this view's tile of the mask atlas: u offset, u scale
 
 out vec4 frag_color;
 
@@ -21,7 +22,7 @@ float filtered_checker(vec2 p, vec2 w) {  // box-filtered over a pixel of w (Ini
 float shadow_at(vec2 p) {
   vec2 uv = (p - u_shadow_box.xy) / (u_shadow_box.zw - u_shadow_box.xy);
   if (uv.x < 0.0 || uv.y < 0.0 || uv.x > 1.0 || uv.y > 1.0) return 0.0;
-  return texture(u_shadow_mask, uv).r;
+  return texture(u_shadow_mask, vec2(u_shadow_tile.x + uv.x * u_shadow_tile.y, uv.y)).r;
 }
 
 void main() {
