@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 namespace {
 
@@ -301,9 +302,10 @@ TEST_CASE("ST-GCN matches a loop-by-loop reading of the contract", "[layers]") {
 
 TEST_CASE("ST-GCN over sliding windows: the cache gives exactly the stateless result", "[layers]") {
   const flow::Partition a = flow::spatial_partition();
-  for (int layers : {1, 2, 3}) {
-    INFO("blocks " << layers);
-    const int T = 10, F = 8, N = 21, B = 3;
+  // T_h = 70 is beyond the frame masks: every slid window is then computed in full.
+  for (auto [layers, T] : {std::pair{1, 10}, {2, 10}, {3, 10}, {2, 70}}) {
+    INFO("blocks " << layers << ", T " << T);
+    const int F = 8, N = 21, B = 3;
     flow::Stgcn net = flow::make_stgcn(3, F, layers, T, 3, N);
     flow::Parameters params;
     flow::list_parameters(net, "stgcn", params);
@@ -328,6 +330,7 @@ TEST_CASE("ST-GCN over sliding windows: the cache gives exactly the stateless re
       CHECK((cached - stateless).cwiseAbs().maxCoeff() == 0.0f);  // the same arithmetic, frame by frame
       change = {flow::WindowChange::Slid, flow::WindowChange::New, flow::WindowChange::Same};
     }
+    if (T > 64) continue;
     // A window wrongly marked slid gives a different answer: the cache really is read.
     history.col(0) = randn(63 * T, 1);
     const Eigen::Map<const Eigen::MatrixXf> x(history.data(), 3, N * T * B);

@@ -101,7 +101,7 @@ using FrameMask = uint64_t;
 constexpr int kMaxMaskFrames = 64;
 constexpr int kMaxBlocks = 16;  // flow_model.cpp's bound on stgcn_layers
 
-FrameMask all_frames(int T) { return T >= kMaxMaskFrames ? ~FrameMask{0} : (FrameMask{1} << T) - 1; }
+FrameMask all_frames(int T) { return T >= kMaxMaskFrames ? ~FrameMask{0} : (FrameMask{1} << T) - 1; }  // T <= 64
 
 // The frames each stage recomputes after a one-frame slide. Block l's graph convolution is per frame,
 // so it reruns where its input changed; its temporal convolution also reads the neighbours, and the
@@ -147,26 +147,30 @@ BufferView forward_cached(const Stgcn& net, const Eigen::Ref<const Eigen::Matrix
           l == 0 ? x : Eigen::Ref<const Eigen::MatrixXf>(view(cache.out[size_t(l - 1)], channels, columns));
       BufferView u = view(cache.gcn[size_t(l)], channels, columns);
       BufferView out = view(cache.out[size_t(l)], channels, columns);
-      FrameMask gcn = same ? 0 : all_frames(int(T)), temporal = gcn;
+      FrameMask gcn = 0, temporal = 0;  // for a window that is the same as last time
       if (reuse) {
         shift_window(cache.gcn[size_t(l)], channels, N, T, b);
         shift_window(cache.out[size_t(l)], channels, N, T, b);
         gcn = masks.gcn[l];
         temporal = masks.out[l];
       }
+      const bool full = !reuse && !same;  // a new window, or one too long for the masks
+      const auto rerun = [full](FrameMask mask, Eigen::Index tau) {
+        return full || (tau < kMaxMaskFrames && (mask >> tau & 1));
+      };
       for (Eigen::Index tau = 0; tau < T;) {  // runs of frames: one graph-convolution call each
-        if (!(gcn >> tau & 1)) {
+        if (!rerun(gcn, tau)) {
           ++tau;
           continue;
         }
         Eigen::Index end = tau;
-        while (end < T && (gcn >> end & 1)) ++end;
+        while (end < T && rerun(gcn, end)) ++end;
         const Eigen::Index first = N * (tau + T * b), count = N * (end - tau);
         forward(block.gcn, in.middleCols(first, count), u.middleCols(first, count), Activation::Relu);
         tau = end;
       }
       for (Eigen::Index tau = 0; tau < T; ++tau)
-        if (temporal >> tau & 1) temporal_frame<F>(block, in, u, N, T, b, tau, out);
+        if (rerun(temporal, tau)) temporal_frame<F>(block, in, u, N, T, b, tau, out);
     }
     readout_window<F>(net, view(cache.out[size_t(blocks - 1)], channels, columns), N, b, result);
   }
