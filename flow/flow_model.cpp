@@ -161,17 +161,18 @@ FlowState make_flow_state(const FlowModel& model, int batch) {
   FlowState state;
   for (const FlowStep& step : model.steps) state.steps.push_back(make_lstm_state(step.cond.lstm, batch));
   if (has_stgcn(model.variant)) {
-    for (const FlowStep& step : model.steps) state.stgcn.push_back(make_stgcn_cache(step.cond.stgcn, batch));
-    state.last_history = Eigen::MatrixXf::Zero(model.history_rows(), batch);
-    state.seen.assign(size_t(batch), 0);
-    state.change.assign(size_t(batch), WindowChange::New);
+    HistoryWindows& w = state.windows;
+    for (const FlowStep& step : model.steps) w.steps.push_back(make_stgcn_cache(step.cond.stgcn, batch));
+    w.last = Eigen::MatrixXf::Zero(model.history_rows(), batch);
+    w.seen.assign(size_t(batch), 0);
+    w.change.assign(size_t(batch), WindowChange::New);
   }
   return state;
 }
 
 void reset(FlowState& state) {
   for (LstmState& s : state.steps) reset(s);
-  std::fill(state.seen.begin(), state.seen.end(), uint8_t{0});
+  std::fill(state.windows.seen.begin(), state.windows.seen.end(), uint8_t{0});
 }
 
 FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
@@ -220,7 +221,7 @@ BufferView condition(const FlowModel& model, size_t step_index, const BufferView
 
   if (has_stgcn(model.variant)) {  // the history is 3 x (N T B) node features already
     const ConstBufferView frames(history.data(), 3, kMarkers * model.history() * B);
-    const BufferView p = forward(cond.stgcn, frames, work.stgcn, state.stgcn[step_index], state.change);
+    const BufferView p = forward(cond.stgcn, frames, work.stgcn, state.windows.steps[step_index], state.windows.change);
     input.middleRows(layout.pass_through, layout.history) = ConstBufferView(p.data(), layout.history, B);
   } else {
     input.middleRows(layout.pass_through, layout.history) = history;
@@ -242,23 +243,23 @@ void check_shapes(const FlowModel& model, ConstMatrixRef in, ConstMatrixRef hist
   assert(controls.rows() == model.control_rows() && controls.cols() == in.cols());
 }
 
-// STMG: how each column's window relates to the one it saw last (FlowState::change), then
+// STMG: how each column's window relates to the one it saw last (HistoryWindows::change), then
 // remembers it. A generated frame enters at the end: the last T-1 frames of the old window are the
 // first T-1 of the new one, compared exactly.
-void note_history(const FlowModel& model, ConstMatrixRef history, FlowState& state) {
+void note_history(const FlowModel& model, ConstMatrixRef history, HistoryWindows& windows) {
   if (!has_stgcn(model.variant)) return;
   const size_t rows = size_t(history.rows()), frame = kPoseDim;
   for (Eigen::Index b = 0; b < history.cols(); ++b) {
     const float* now = history.col(b).data();
-    float* last = state.last_history.col(b).data();
-    WindowChange& change = state.change[size_t(b)];
+    float* last = windows.last.col(b).data();
+    WindowChange& change = windows.change[size_t(b)];
     change = WindowChange::New;
-    if (state.seen[size_t(b)]) {
+    if (windows.seen[size_t(b)]) {
       if (std::memcmp(now, last, rows * sizeof(float)) == 0) change = WindowChange::Same;
       else if (std::memcmp(now, last + frame, (rows - frame) * sizeof(float)) == 0) change = WindowChange::Slid;
     }
     if (change != WindowChange::Same) std::memcpy(last, now, rows * sizeof(float));
-    state.seen[size_t(b)] = 1;
+    windows.seen[size_t(b)] = 1;
   }
 }
 
@@ -277,7 +278,7 @@ void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, C
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> z,
              Eigen::Ref<Eigen::VectorXf> log_likelihood) {
   check_shapes(model, x, history, controls, state, work);
-  note_history(model, history, state);
+  note_history(model, history, state.windows);
   const Eigen::Index B = x.cols(), C = model.channels, NB = model.nodes * B;
   BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
   BufferView channels(y.data(), C, NB);
@@ -303,7 +304,7 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> x,
              Eigen::Ref<Eigen::VectorXf> log_likelihood) {
   check_shapes(model, z, history, controls, state, work);
-  note_history(model, history, state);
+  note_history(model, history, state.windows);
   const Eigen::Index B = z.cols(), C = model.channels, NB = model.nodes * B;
   BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
   BufferView channels(y.data(), C, NB);

@@ -104,15 +104,19 @@ int64_t parameter_count(const FlowModel& model);
 int64_t frame_weight_bytes(const FlowModel& model);  // bytes of weights one frame reads, either way
 
 // ---------------------------------------------------------------- state and workspace
+// STMG: each step's ST-GCN results for the window each column saw last, and that window, so that
+// the next window, slid by one frame, costs a fraction of a new one (stgcn.h, StgcnCache). Only an
+// optimization: a column's window is compared with the last one on every call.
+struct HistoryWindows {
+  std::vector<StgcnCache> steps;     // one per flow step
+  Eigen::MatrixXf last;              // history_rows x B
+  std::vector<uint8_t> seen;         // per column: `last` holds its last window
+  std::vector<WindowChange> change;  // per column, this call's window against the last
+};
+
 struct FlowState {
   std::vector<LstmState> steps;  // one per flow step, H x B
-  // STMG: each step's ST-GCN results for the window each column saw last, and that window, so that
-  // the next window, slid by one frame, costs a fraction of a new one (stgcn.h, StgcnCache). Only
-  // an optimization: a column's window is compared with the last one on every call.
-  std::vector<StgcnCache> stgcn;       // one per flow step
-  Eigen::MatrixXf last_history;        // history_rows x B
-  std::vector<uint8_t> seen;           // per column: last_history holds its last window
-  std::vector<WindowChange> change;    // per column, this call's window against the last
+  HistoryWindows windows;        // STMG only
   int batch() const { return steps.empty() ? 0 : int(steps[0].h.cols()); }
 };
 FlowState make_flow_state(const FlowModel& model, int batch);

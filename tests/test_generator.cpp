@@ -230,10 +230,10 @@ TEST_CASE("generator: STMG's sliding-window cache changes nothing but the time",
   for (flow::Generator* g : {&cached, &fresh})
     for (int b = 0; b < 2; ++b) flow::start_from_model_seed(*g, b, 21 + b);
   for (int t = 0; t < 60; ++t) {
-    std::fill(fresh.state.seen.begin(), fresh.state.seen.end(), uint8_t{0});  // every window new
+    std::fill(fresh.state.windows.seen.begin(), fresh.state.windows.seen.end(), uint8_t{0});  // every window new
     flow::step(cached, walk_controls(2, t));
     flow::step(fresh, walk_controls(2, t));
-    if (t > 0) CHECK(cached.state.change[0] == flow::WindowChange::Slid);  // the cache was used
+    if (t > 0) CHECK(cached.state.windows.change[0] == flow::WindowChange::Slid);  // the cache was used
     REQUIRE(cached.pose == fresh.pose);
     REQUIRE(cached.log_likelihood == fresh.log_likelihood);
   }
