@@ -80,8 +80,9 @@ Renderer create_renderer();  // needs a current OpenGL 3.3 context
 void destroy_renderer(Renderer& renderer);
 constexpr int kMaxViews = 4;  // views drawn in one frame (compare mode uses two)
 // Draws `count` (<= kMaxViews) scenes, each into its view. Every view's shadow mask is drawn first,
-// in one off-screen pass: a software rasterizer must finish all queued work whenever the render
-// target changes, and switching per view stalled the frame twice more (4.6 ms of 23 under llvmpipe).
+// in one off-screen pass, so the frame changes render target once rather than twice per view (a
+// software rasterizer finishes all queued work at each change; no gain was measurable above the
+// run-to-run spread of llvmpipe on our 2-core machine).
 void draw_scenes(Renderer& renderer, const Scene* scenes, const View* views, int count, int framebuffer_height);
 
 }  // namespace engine
