@@ -1,7 +1,7 @@
 // report.cpp — report.md, tables.json and curves.csv from an Evaluation (see report.h).
 //
 // Contents:  row lookup and number formatting · markdown tables with bold bests · the tables ·
-//            findings · tables.json · curves.csv · writing the folder
+//            findings · the walk check · tables.json · curves.csv · writing the folder
 #include "flow/report.h"
 
 #include "flow/atomic_write.h"
@@ -32,6 +32,12 @@ std::string fixed(double v, int decimals) {
   std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
   return buffer;
 }
+
+bool has_number(const nlohmann::json& object, const char* key) {
+  return object.is_object() && object.contains(key) && object[key].is_number();
+}
+
+std::string yes_no(bool ok) { return ok ? "yes" : "**no**"; }
 
 double rounded(double v, int decimals) { return std::round(v * std::pow(10.0, decimals)) / std::pow(10.0, decimals); }
 
@@ -312,14 +318,12 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks) {
   for (const EvalModel& m : eval.models) {
     const nlohmann::json t = nlohmann::json::parse(m.model.training, nullptr, false);
     const auto field = [&](const char* key, int digits) {
-      return t.is_object() && t.contains(key) && t[key].is_number() ? fixed(t[key].get<double>(), digits)
-                                                                     : std::string("—");
+      return has_number(t, key) ? fixed(t[key].get<double>(), digits) : std::string("—");
     };
     // A model trained further from another (flowstep-train --init) shows both runs: "1200 + 7000".
     const nlohmann::json init = t.is_object() ? t.value("init", nlohmann::json()) : nlohmann::json();
     const auto earlier = [&](const char* key, const char* unit) {
-      return init.is_object() && init.contains(key) && init[key].is_number() ? fixed(init[key].get<double>(), 0) + unit + " + "
-                                                                              : std::string();
+      return has_number(init, key) ? fixed(init[key].get<double>(), 0) + unit + " + " : std::string();
     };
     md << "| " << m.name << " | `" << std::filesystem::path(m.path).filename().string() << "` | "
        << parameter_count(m.model) << " | " << m.model.history() << " | " << earlier("step", "") << field("steps", 0)
@@ -360,7 +364,84 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks) {
   return md.str();
 }
 
+// ---------------------------------------------------------------- the walk check
+std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check) {
+  const WalkLimits& l = check.limits;
+  std::string md = "## Walk check — do the models walk?\n\n";
+  md += "Every test-split walk clip (" + std::to_string(check.walk_clips.size()) +
+        " clips), generated from its own first frames with a complete past and driven by its own controls, at "
+        "temperature " + fixed(eval.options.temperature, 2) + ", " + std::to_string(eval.options.seeds) +
+        " seed(s): a clip passes with bone-length RMSE under " + fixed(l.bone_rmse_m * 100, 1) +
+        " cm, footsteps per second within ±" + fixed(l.footstep_ratio * 100, 0) +
+        " % of the clip's own, and no divergence. Constant commands: " + fixed(l.constant_seconds, 0) +
+        " s from the model's seed; the hips' speed over the ground (1 s chords) within ±" +
+        fixed(l.speed_ratio * 100, 0) + " % of the command.\n\n";
+  md += "| model | walk clips passed | bone RMSE < limit | footsteps within limit | diverged | worst bone RMSE (mm) | "
+        "footstep ratio range |\n|---|--:|--:|--:|--:|--:|--:|\n";
+  for (const ModelWalkCheck& m : check.models) {
+    int bones = 0, steps = 0, diverged = 0;
+    double worst = 0, low = INFINITY, high = -INFINITY;
+    for (const WalkClipCheck& c : m.clips) {
+      bones += c.bones_ok, steps += c.steps_ok, diverged += c.diverged;
+      worst = std::max(worst, c.bone_rmse_m);
+      if (c.truth_steps_per_s > 0) {
+        low = std::min(low, c.steps_per_s / c.truth_steps_per_s);
+        high = std::max(high, c.steps_per_s / c.truth_steps_per_s);
+      }
+    }
+    const std::string n = std::to_string(m.clips.size());
+    md += "| " + eval.models[size_t(m.model)].name + " | " + std::to_string(m.passed_clips()) + " / " + n + " | " +
+          std::to_string(bones) + " / " + n + " | " + std::to_string(steps) + " / " + n + " | " +
+          std::to_string(diverged) + " | " + fixed(worst * 1000, 1) + " | " +
+          (std::isfinite(low) ? fixed(low, 2) + " – " + fixed(high, 2) : "—") + " |\n";
+  }
+  md += "\n| model | command | seed | hips speed (m/s) | commanded (m/s) | within limit | diverged at |\n"
+        "|---|---|--:|--:|--:|--:|--:|\n";
+  for (const ModelWalkCheck& m : check.models)
+    for (const ConstantRun& r : m.constants)
+      md += "| " + eval.models[size_t(m.model)].name + " | " + r.command.name + " (" + fixed(r.command.forward_mps, 1) +
+            ", " + fixed(r.command.sideways_mps, 1) + ", " + fixed(r.command.turn_dps, 0) + "°/s) | " +
+            std::to_string(r.seed) + " | " + fixed(r.hips_speed_mps, 2) + " | " +
+            fixed(std::hypot(r.command.forward_mps, r.command.sideways_mps), 2) + " | " + yes_no(r.speed_ok) + " | " +
+            (r.diverged_at >= 0 ? std::to_string(r.diverged_at) : "—") + " |\n";
+  std::vector<std::string> failing;
+  for (const ModelWalkCheck& m : check.models)
+    for (const WalkClipCheck& c : m.clips)
+      if (!c.passed())
+        failing.push_back(eval.models[size_t(m.model)].name + " `" + eval.clips[size_t(c.clip)].name + "` seed " +
+                          std::to_string(c.seed) + ": " + fixed(c.bone_rmse_m * 1000, 1) + " mm, " +
+                          fixed(c.steps_per_s, 2) + " vs " + fixed(c.truth_steps_per_s, 2) + " steps/s" +
+                          (c.diverged ? ", diverged" : ""));
+  md += "\n" + std::string(check.all_passed() ? "Every check passed.\n" : "Failing clips:\n\n");
+  for (const std::string& f : failing) md += "- " + f + "\n";
+  return md + "\n";
+}
+
 // ---------------------------------------------------------------- tables.json
+nlohmann::json walk_check_json(const Evaluation& eval, const WalkCheck& check) {
+  const WalkLimits& l = check.limits;
+  nlohmann::json j = {{"limits",
+                       {{"bone_rmse_m", l.bone_rmse_m}, {"footstep_ratio", l.footstep_ratio},
+                        {"speed_ratio", l.speed_ratio}, {"constant_seconds", l.constant_seconds}}},
+                      {"all_passed", check.all_passed()},
+                      {"models", nlohmann::json::array()}};
+  for (const ModelWalkCheck& m : check.models) {
+    nlohmann::json clips = nlohmann::json::array(), constants = nlohmann::json::array();
+    for (const WalkClipCheck& c : m.clips)
+      clips.push_back({{"clip", eval.clips[size_t(c.clip)].name}, {"seed", c.seed}, {"bone_rmse_m", c.bone_rmse_m},
+                       {"steps_per_s", c.steps_per_s}, {"truth_steps_per_s", c.truth_steps_per_s},
+                       {"diverged", c.diverged}, {"passed", c.passed()}});
+    for (const ConstantRun& r : m.constants)
+      constants.push_back({{"command", r.command.name}, {"forward_mps", r.command.forward_mps},
+                           {"sideways_mps", r.command.sideways_mps}, {"turn_dps", r.command.turn_dps},
+                           {"seed", r.seed}, {"hips_speed_mps", r.hips_speed_mps}, {"diverged_at", r.diverged_at},
+                           {"passed", r.passed()}});
+    j["models"].push_back({{"name", eval.models[size_t(m.model)].name}, {"passed_clips", m.passed_clips()},
+                           {"clips", clips}, {"passed_constants", m.passed_constants()}, {"constants", constants}});
+  }
+  return j;
+}
+
 namespace {
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }

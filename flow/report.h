@@ -25,6 +25,8 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks = nul
 nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks = nullptr);
 std::string curves_csv(const Evaluation& eval);
 std::string findings(const Evaluation& eval);  // the paragraphs of report.md's "Findings"
+std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check);  // report.md's section
+nlohmann::json walk_check_json(const Evaluation& eval, const WalkCheck& check);   // tables.json's "walk_check"
 
 void write_figures(const std::string& dir, const Evaluation& eval);  // figures.cpp: the three SVGs
 void write_report(const std::string& dir, const Evaluation& eval,  // all of the above; creates dir

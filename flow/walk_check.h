@@ -10,11 +10,11 @@
 // The hips are a marker the model generates (relative to its root), so their speed measures the
 // motion, not just the integrated controls.
 //
-// Contents:  limits · results · running · report section
+// Its report section and JSON are written by report.h.
+//
+// Contents:  limits · results · running
 #pragma once
 #include "flow/evaluation.h"
-
-#include <nlohmann/json.hpp>
 
 #include <string>
 #include <vector>
@@ -80,9 +80,5 @@ ConstantRun run_constant(const FlowModel& model, const ConstantCommand& command,
 
 // The hips' mean horizontal speed over chords of one second (sway averages out), m/s.
 double hips_ground_speed(const Eigen::MatrixXf& world_markers, float fps);
-
-// ---------------------------------------------------------------- report section
-std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check);
-nlohmann::json walk_check_json(const Evaluation& eval, const WalkCheck& check);  // tables.json's "walk_check"
 
 }  // namespace flow

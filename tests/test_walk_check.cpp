@@ -1,5 +1,6 @@
 // test_walk_check.cpp — the walk check (flow/walk_check.h): the hips' ground speed, constant-command
 // runs, and the pass/fail bookkeeping over an evaluation's complete-generation rows.
+#include "flow/report.h"
 #include "flow/walk_check.h"
 #include "tests/walking_model.h"
 
