@@ -1,5 +1,6 @@
 // bench_flow.cpp — the flow engine's speed at the shipped sizes, one thread.
 //   BM_<variant>_generate   one generated frame: inverse of z, B = 1, LSTM included (the real-time path)
+//   BM_<variant>_matvec_floor   only the LSTM and output matrix-vector products of a frame
 //   BM_<variant>_forward_batch/B   scoring B frames at once (offline work), time per batch
 // Both slide the history by a frame per call, as generation and scoring do.
 // Each prints the weight bytes one frame reads and the memory-bandwidth bound at ~85 GB/s.
@@ -29,8 +30,9 @@ struct Fixture {
   }
 };
 
-Fixture make_fixture(flow::Variant variant, int batch) {
+Fixture make_fixture(flow::Variant variant, int batch, bool half = true) {
   Fixture f{flow::make_random_model(variant, flow::default_hyperparameters(variant), 1), {}, {}, {}, {}};
+  flow::set_half_weights(f.model, half);
   std::mt19937 rng(1);
   std::normal_distribution<float> normal;
   const auto randn = [&](int rows) {
@@ -52,9 +54,9 @@ void report(benchmark::State& state, const flow::FlowModel& model) {
   state.counters["bound_us"] = bytes / kBandwidthBytesPerSecond * 1e6;
 }
 
-void generate(benchmark::State& state, flow::Variant variant) {
+void generate(benchmark::State& state, flow::Variant variant, bool half) {
   Eigen::setNbThreads(1);
-  Fixture f = make_fixture(variant, 1);
+  Fixture f = make_fixture(variant, 1, half);
   flow::FlowState flow_state = flow::make_flow_state(f.model, 1);
   flow::FlowWorkspace work = flow::make_flow_workspace(f.model, 1);
   Eigen::MatrixXf x(flow::kPoseDim, 1);
@@ -90,9 +92,9 @@ void forward_batch(benchmark::State& state, flow::Variant variant) {
 
 // The floor on the same machine and load: just the matrix-vector products over the LSTM and output
 // weights (nearly all the bytes), with no flow around them.
-void matvec_floor(benchmark::State& state, flow::Variant variant) {
+void matvec_floor(benchmark::State& state, flow::Variant variant, bool half) {
   Eigen::setNbThreads(1);
-  const Fixture f = make_fixture(variant, 1);
+  const Fixture f = make_fixture(variant, 1, half);
   std::vector<Eigen::VectorXf> inputs, gates, outputs;
   for (const flow::FlowStep& step : f.model.steps) {
     inputs.push_back(Eigen::VectorXf::Ones(step.cond.lstm.weight.cols()));
@@ -101,8 +103,14 @@ void matvec_floor(benchmark::State& state, flow::Variant variant) {
   }
   for (auto _ : state) {
     for (size_t k = 0; k < f.model.steps.size(); ++k) {
-      gates[k].noalias() = f.model.steps[k].cond.lstm.weight * inputs[k];
-      outputs[k].noalias() = f.model.steps[k].cond.out.weight * gates[k].head(f.model.hyper.hidden);
+      const flow::Conditioner& cond = f.model.steps[k].cond;
+      if (half) {
+        flow::multiply(cond.lstm.packed, inputs[k].data(), gates[k].data());
+        flow::multiply(cond.out.packed, gates[k].data(), outputs[k].data());
+      } else {
+        gates[k].noalias() = cond.lstm.weight * inputs[k];
+        outputs[k].noalias() = cond.out.weight * gates[k].head(f.model.hyper.hidden);
+      }
     }
     benchmark::DoNotOptimize(outputs.back().data());
     benchmark::ClobberMemory();
@@ -110,26 +118,28 @@ void matvec_floor(benchmark::State& state, flow::Variant variant) {
   report(state, f.model);
 }
 
-void BM_MG_generate(benchmark::State& s) { generate(s, flow::Variant::MG); }
-void BM_SMG_generate(benchmark::State& s) { generate(s, flow::Variant::SMG); }
-void BM_STMG_generate(benchmark::State& s) { generate(s, flow::Variant::STMG); }
-void BM_MG_matvec_floor(benchmark::State& s) { matvec_floor(s, flow::Variant::MG); }
-void BM_SMG_matvec_floor(benchmark::State& s) { matvec_floor(s, flow::Variant::SMG); }
-void BM_STMG_matvec_floor(benchmark::State& s) { matvec_floor(s, flow::Variant::STMG); }
-void BM_MG_forward_batch(benchmark::State& s) { forward_batch(s, flow::Variant::MG); }
-void BM_SMG_forward_batch(benchmark::State& s) { forward_batch(s, flow::Variant::SMG); }
-void BM_STMG_forward_batch(benchmark::State& s) { forward_batch(s, flow::Variant::STMG); }
-
 }  // namespace
 
-BENCHMARK(BM_MG_generate)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_SMG_generate)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_STMG_generate)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_MG_matvec_floor)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_SMG_matvec_floor)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_STMG_matvec_floor)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_MG_forward_batch)->Arg(64)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_SMG_forward_batch)->Arg(64)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_STMG_forward_batch)->Arg(64)->Unit(benchmark::kMicrosecond);
-
-BENCHMARK_MAIN();
+// The shipped models store their LSTM and output matrices as float16 (generate, matvec_floor);
+// the _f32 rows are the same sizes with float32 weights.
+int main(int argc, char** argv) {
+  using flow::Variant;
+  for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
+    const std::string name = std::string("BM_") + flow::variant_name(v);
+    for (bool half : {true, false}) {
+      const std::string suffix = half ? "" : "_f32";
+      benchmark::RegisterBenchmark((name + "_generate" + suffix).c_str(), generate, v, half)
+          ->Unit(benchmark::kMicrosecond);
+      benchmark::RegisterBenchmark((name + "_matvec_floor" + suffix).c_str(), matvec_floor, v, half)
+          ->Unit(benchmark::kMicrosecond);
+    }
+    benchmark::RegisterBenchmark((name + "_forward_batch").c_str(), forward_batch, v)
+        ->Arg(64)
+        ->Unit(benchmark::kMicrosecond);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -116,7 +116,19 @@ void prepare(FlowModel& model) {
     prepare(step.cond.sgcn, model.partition);
     prepare(step.cond.stgcn, model.partition);
     prepare(step.cond.lstm);
+    prepare(step.cond.out);
   }
+}
+
+void set_half_weights(FlowModel& model, bool half) {
+  for (FlowStep& step : model.steps) step.cond.lstm.half = step.cond.out.half = half;
+  prepare(model);
+}
+
+bool has_half_weights(const FlowModel& model) {
+  for (const FlowStep& step : model.steps)
+    if (!step.cond.lstm.half || !step.cond.out.half) return false;
+  return !model.steps.empty();
 }
 
 // ---------------------------------------------------------------- parameters
@@ -142,7 +154,7 @@ int64_t parameter_count(const FlowModel& model) {
 }
 
 int64_t frame_weight_bytes(const FlowModel& model) {
-  int64_t floats = 0;
+  int64_t floats = 0, halves = 0;  // the LSTM and output matrices in 2-byte units
   for (const FlowStep& step : model.steps) {
     floats += 2 * step.actnorm.bias.size() + step.invconv.W.size();
     for (const GConv& g : step.cond.sgcn.layers) floats += g.weight.size() + g.bias.size() + 2 * g.edges.size();
@@ -150,10 +162,11 @@ int64_t frame_weight_bytes(const FlowModel& model) {
       floats += b.gcn.weight.size() + b.gcn.bias.size() + 2 * b.gcn.edges.size() + b.tcn_weight.size() +
                 b.tcn_bias.size() + b.residual.weight.size() + b.residual.bias.size();
     floats += step.cond.stgcn.readout_weight.size() + step.cond.stgcn.readout_bias.size();
-    floats += step.cond.lstm.weight.size() + step.cond.lstm.bias.size();
-    floats += step.cond.out.weight.size() + step.cond.out.bias.size();
+    floats += step.cond.lstm.bias.size() + step.cond.out.bias.size();
+    halves += step.cond.lstm.weight.size() * (step.cond.lstm.half ? 1 : 2);
+    halves += step.cond.out.weight.size() * (step.cond.out.half ? 1 : 2);
   }
-  return floats * int64_t(sizeof(float));
+  return floats * int64_t(sizeof(float)) + halves * 2;
 }
 
 // ---------------------------------------------------------------- state and workspace

@@ -103,6 +103,12 @@ Parameters list_parameters(FlowModel& model);
 int64_t parameter_count(const FlowModel& model);
 int64_t frame_weight_bytes(const FlowModel& model);  // bytes of weights one frame reads, either way
 
+// Float16 weights in every conditioner's LSTM and output layer, ~96 % of a frame's bytes (or back to
+// float32, keeping the rounded values). A single column then reads their packed float16 copies, half
+// the bytes; batches read the float32 matrices, which hold the same values.
+void set_half_weights(FlowModel& model, bool half);
+bool has_half_weights(const FlowModel& model);
+
 // ---------------------------------------------------------------- state and workspace
 // STMG: each step's ST-GCN results for the window each column saw last, and that window, so that
 // the next window, slid by one frame, costs a fraction of a new one (stgcn.h, StgcnCache). Only an

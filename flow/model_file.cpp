@@ -164,10 +164,15 @@ FlowModel model_from_safetensors(const SafeTensors& file, const std::string& whe
     throw file_error(where, 0, e.what());
   }
 
+  // A layer whose weight matrices are all stored as F16 stays a float16 layer (flow_model.h).
   std::set<std::string> expected;
-  for (const ParameterView& p : list_parameters(model)) {
+  const Parameters parameters = list_parameters(model);
+  for (const ParameterView& p : parameters)
+    if (p.half) *p.half = true;
+  for (const ParameterView& p : parameters) {
     const std::vector<float> values = read_tensor(file, where, p.name, p.shape);
     for_each_element(p, [&](int64_t i, int64_t offset) { p.data[offset] = values[size_t(i)]; });
+    if (p.half) *p.half = *p.half && file.tensors.at(p.name).dtype == DType::F16;
     expected.insert(p.name);
   }
 
@@ -209,7 +214,7 @@ FlowModel model_from_safetensors(const SafeTensors& file, const std::string& whe
 FlowModel load_model(const std::string& path) { return model_from_safetensors(read_safetensors(path), path); }
 
 // ---------------------------------------------------------------- save
-SafeTensors model_to_safetensors(const FlowModel& model, DType dtype) {
+SafeTensors model_to_safetensors(const FlowModel& model) {
   SafeTensors file;
   file.metadata = {{"format", kFormat},
                    {"format_version", kFormatVersion},
@@ -223,7 +228,7 @@ SafeTensors model_to_safetensors(const FlowModel& model, DType dtype) {
   for (const ParameterView& p : list_parameters(const_cast<FlowModel&>(model))) {
     std::vector<float> values(size_t(p.size()));
     for_each_element(p, [&](int64_t i, int64_t offset) { values[size_t(i)] = p.data[offset]; });
-    file.tensors[p.name] = tensor_from_floats(p.shape, values.data(), dtype);
+    file.tensors[p.name] = tensor_from_floats(p.shape, values.data(), p.half && *p.half ? DType::F16 : DType::F32);
   }
   const auto add = [&](const std::string& name, std::vector<int64_t> shape, const float* data) {
     file.tensors[name] = tensor_from_floats(std::move(shape), data, DType::F32);  // small; keep exact
@@ -237,10 +242,10 @@ SafeTensors model_to_safetensors(const FlowModel& model, DType dtype) {
   return file;
 }
 
-void save_model(const std::string& path, const FlowModel& model, DType dtype) {
+void save_model(const std::string& path, const FlowModel& model) {
   if (model.seed_poses.cols() < model.history() || model.seed_controls.cols() != model.seed_poses.cols())
     throw file_error(path, 0, "the model has no seed of at least T_h poses and controls to save");
-  write_safetensors(path, model_to_safetensors(model, dtype));
+  write_safetensors(path, model_to_safetensors(model));
 }
 
 // ---------------------------------------------------------------- random models

@@ -3,7 +3,8 @@
 // Loading checks everything: the format and version, the variant and hyperparameters, every tensor
 // the variant needs (name, shape, a floating dtype, finite values) and no tensor it does not, the
 // normalization, skeleton and seed; any problem is a flow::Error naming the file and the tensor.
-// F16 / BF16 / F64 tensors are widened to float32.
+// F16 / BF16 / F64 tensors are widened to float32. A layer whose weight matrices are all F16 stays a
+// float16 layer (set_half_weights, flow_model.h), and is saved so; every other tensor is saved as F32.
 #pragma once
 #include "flow/flow_model.h"
 #include "flow/safetensors.h"
@@ -14,11 +15,11 @@
 namespace flow {
 
 FlowModel load_model(const std::string& path);
-void save_model(const std::string& path, const FlowModel& model, DType dtype = DType::F32);  // atomic
+void save_model(const std::string& path, const FlowModel& model);  // atomic
 
 // The same, without the file system; `where` names the source in errors.
 FlowModel model_from_safetensors(const SafeTensors& file, const std::string& where);
-SafeTensors model_to_safetensors(const FlowModel& model, DType dtype = DType::F32);
+SafeTensors model_to_safetensors(const FlowModel& model);
 
 // A valid model with random but well-conditioned, non-trivial weights (random permutations and LU
 // factors, non-zero output layers, perturbed edge importance), random normalization and seed.

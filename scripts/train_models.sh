@@ -30,7 +30,7 @@ for v in mg smg stmg; do
 done
 wait
 for v in mg smg stmg; do
-  [[ -f "$work/$v.stage1.safetensors" ]] || ./build/flowstep-train export "$work/$v.stage1.ckpt" -o "$work/$v.stage1.safetensors"
+  [[ -f "$work/$v.stage1.safetensors" ]] || ./build/flowstep-train export --weights f32 "$work/$v.stage1.ckpt" -o "$work/$v.stage1.safetensors"
 done
 
 # Stage 2. MG and SMG are niced so that the kernel gives STMG a core of its own.

@@ -33,13 +33,16 @@ struct Case {
   Variant variant;
   flow::Hyperparameters hyper;
   std::string label;
+  bool half = false;  // float16 LSTM and output weights: one column reads the packed copies
 };
 
-// Every variant at its shipped size (T_h = 10) and at a small size (T_h = 2, odd widths).
+// Every variant at its shipped size (T_h = 10) in float32 and float16, and at a small size (T_h = 2,
+// odd widths).
 std::vector<Case> cases() {
   std::vector<Case> out;
   for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
     out.push_back({v, flow::default_hyperparameters(v), std::string(flow::variant_name(v)) + " default"});
+    out.push_back({v, flow::default_hyperparameters(v), std::string(flow::variant_name(v)) + " default, half", true});
     flow::Hyperparameters small;
     small.steps = 3;
     small.hidden = 11;
@@ -51,6 +54,12 @@ std::vector<Case> cases() {
     out.push_back({v, small, std::string(flow::variant_name(v)) + " small"});
   }
   return out;
+}
+
+flow::FlowModel random_model(const Case& c, uint64_t seed) {
+  flow::FlowModel model = flow::make_random_model(c.variant, c.hyper, seed);
+  if (c.half) flow::set_half_weights(model, true);
+  return model;
 }
 
 Eigen::MatrixXf randn(Eigen::Index rows, Eigen::Index cols, std::mt19937& rng, float scale = 1.0f) {
@@ -119,7 +128,7 @@ TEST_CASE("a zero-weight flow scales the coupled half by sigmoid(2) and nothing 
 TEST_CASE("inverse(forward(x)) = x and forward(inverse(z)) = z for every variant", "[flow]") {
   for (const Case& c : cases()) {
     INFO(c.label);
-    const flow::FlowModel model = flow::make_random_model(c.variant, c.hyper, 11);
+    const flow::FlowModel model = random_model(c, 11);
     std::mt19937 rng(3);
     const int B = 4;
     const flow::FlowState start = warm_state(model, B, rng);
@@ -149,7 +158,7 @@ TEST_CASE("inverse(forward(x)) = x and forward(inverse(z)) = z for every variant
 TEST_CASE("the summed log-determinant equals log|det J| of a finite-difference Jacobian", "[flow]") {
   for (const Case& c : cases()) {
     INFO(c.label);
-    const flow::FlowModel model = flow::make_random_model(c.variant, c.hyper, 5);
+    const flow::FlowModel model = random_model(c, 5);
     std::mt19937 rng(9);
     const flow::FlowState start = warm_state(model, 1, rng);
     const Context context = random_context(model, 1, rng);
@@ -178,7 +187,7 @@ TEST_CASE("the summed log-determinant equals log|det J| of a finite-difference J
 TEST_CASE("the LSTM state carries across frames and reset starts over", "[flow]") {
   for (const Case& c : cases()) {
     INFO(c.label);
-    const flow::FlowModel model = flow::make_random_model(c.variant, c.hyper, 2);
+    const flow::FlowModel model = random_model(c, 2);
     std::mt19937 rng(4);
     const Context context = random_context(model, 1, rng);
     const Eigen::MatrixXf z = randn(63, 1, rng);
@@ -195,7 +204,7 @@ TEST_CASE("the LSTM state carries across frames and reset starts over", "[flow]"
 TEST_CASE("a batch of B equals B separate runs, frame after frame", "[flow]") {
   for (const Case& c : cases()) {
     INFO(c.label);
-    const flow::FlowModel model = flow::make_random_model(c.variant, c.hyper, 8);
+    const flow::FlowModel model = random_model(c, 8);
     std::mt19937 rng(6);
     const int B = 5;
     flow::FlowState batch = flow::make_flow_state(model, B);
@@ -237,8 +246,10 @@ TEST_CASE("masked markers are ordinary inputs: the flow stays exact and sees the
 }
 
 TEST_CASE("after setup, a B = 1 frame allocates nothing; a batch only in matrix products", "[flow]") {
-  for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
-    const flow::FlowModel model = flow::make_random_model(v, flow::default_hyperparameters(v), 1);
+  for (const Case& c : cases()) {
+    if (c.label.find("default") == std::string::npos) continue;
+    INFO(c.label);
+    const flow::FlowModel model = random_model(c, 1);
     std::mt19937 rng(2);
     const Context context = random_context(model, 4, rng);
     const Eigen::MatrixXf x = randn(63, 4, rng);

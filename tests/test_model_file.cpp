@@ -77,9 +77,21 @@ TEST_CASE("a saved model loads back with identical weights, metadata and outputs
     CHECK(max_parameter_difference(model, back) == 0.0f);
     CHECK(back.steps[1].invconv.W == model.steps[1].invconv.W);  // derived buffers rebuilt
 
-    const flow::FlowModel half = flow::load_model((flow::save_model(path, model, flow::DType::F16), path));
+    flow::FlowModel half = model;
+    flow::set_half_weights(half, true);
     CHECK(half.steps[0].cond.lstm.weight.isApprox(model.steps[0].cond.lstm.weight, 1e-3f));
-    CHECK(half.seed_poses == model.seed_poses);  // normalization and seed stay float32
+    flow::save_model(path, half);
+    const flow::SafeTensors file = flow::read_safetensors(path);
+    for (const auto& [name, tensor] : file.tensors) {  // the LSTM and output matrices, and only they
+      const bool matrix = name.find(".lstm.weight_") != std::string::npos || name.find(".out.weight") != std::string::npos;
+      INFO(name);
+      CHECK((tensor.dtype == flow::DType::F16) == matrix);
+    }
+    flow::FlowModel back16 = flow::load_model(path);
+    CHECK(flow::has_half_weights(back16));
+    CHECK(max_parameter_difference(half, back16) == 0.0f);
+    CHECK(back16.seed_poses == model.seed_poses);  // normalization and seed stay float32
+    CHECK(!flow::has_half_weights(back));
   }
 }
 

@@ -1,6 +1,7 @@
 // test_train.cpp — the libtorch trainer: the flow's invertibility and exact log-determinant for each
 // variant, the model file's tensor names against docs/model.md, the training windows, and a smoke
 // test that trains tiny models on a synthetic cache, resumes, and exports.
+#include "flow/model_file.h"
 #include "flow/safetensors.h"
 #include "flow/train/export.h"
 #include "flow/train/trainer.h"
@@ -245,7 +246,7 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
     }
 
     const std::string model_path = dir + "/model.safetensors";
-    export_model(o.checkpoint, model_path, "test export");
+    export_model(o.checkpoint, model_path, false, "test export");
     const flow::SafeTensors file = flow::read_safetensors(model_path);
     std::set<std::string> names;
     for (const auto& [name, tensor] : file.tensors) names.insert(name);
@@ -260,6 +261,18 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
     CHECK(training.at("steps").get<int64_t>() == o.steps);
     CHECK(training.at("license").get<std::string>() == "CC0 (synthetic test data)");
     CHECK(nlohmann::json::parse(file.metadata.at("hyperparameters")) == hyperparameters_json(o.model.hyper));
+
+    // --weights f16 (the default of the CLI): the same model with float16 LSTM and output matrices.
+    const std::string half_path = dir + "/half.safetensors";
+    export_model(o.checkpoint, half_path, true, "test export");
+    const flow::SafeTensors half_file = flow::read_safetensors(half_path);
+    CHECK(half_file.tensors.size() == file.tensors.size());
+    CHECK(half_file.tensors.at("steps.0.cond.lstm.weight_ih_l0").dtype == flow::DType::F16);
+    CHECK(half_file.tensors.at("steps.0.invconv.L").dtype == flow::DType::F32);
+    CHECK(half_file.metadata.at("training") == file.metadata.at("training"));
+    flow::FlowModel full = flow::load_model(model_path), half = flow::load_model(half_path);
+    CHECK(flow::has_half_weights(half));
+    CHECK(half.steps[0].cond.lstm.weight.isApprox(full.steps[0].cond.lstm.weight, 1e-3f));
   }
   std::filesystem::remove_all(dir);
 }
@@ -286,7 +299,7 @@ TEST_CASE("train init: training goes on from a model file's weights, and refuses
   TrainOptions first = tiny_training(dir, flow::Variant::SMG, 40);
   const TrainSummary trained = train(first);
   const std::string model_path = dir + "/first.safetensors";
-  export_model(first.checkpoint, model_path, "test export");
+  export_model(first.checkpoint, model_path, false, "test export");
 
   // A near-zero learning rate: the run's validation NLL is the file's, not a fresh model's.
   TrainOptions more = tiny_training(dir, flow::Variant::MG, 10);  // the file's variant wins
@@ -301,7 +314,7 @@ TEST_CASE("train init: training goes on from a model file's weights, and refuses
   fresh.checkpoint = dir + "/fresh.ckpt";
   CHECK(train(fresh).val_nll > trained.val_nll + 1.0);
 
-  export_model(more.checkpoint, dir + "/more.safetensors", "test export");
+  export_model(more.checkpoint, dir + "/more.safetensors", false, "test export");
   const flow::SafeTensors file = flow::read_safetensors(dir + "/more.safetensors");
   CHECK(file.metadata.at("variant") == "SMG");
   const auto training = nlohmann::json::parse(file.metadata.at("training"));

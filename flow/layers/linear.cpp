@@ -1,19 +1,30 @@
 #include "flow/layers/linear.h"
 
+#include "flow/half.h"
+
 namespace flow {
 
 Linear make_linear(int inputs, int outputs) {
-  return {Eigen::MatrixXf::Zero(outputs, inputs), Eigen::VectorXf::Zero(outputs)};
+  Linear layer;
+  layer.weight = Eigen::MatrixXf::Zero(outputs, inputs);
+  layer.bias = Eigen::VectorXf::Zero(outputs);
+  return layer;
+}
+
+void prepare(Linear& layer) {
+  if (layer.half) layer.weight = layer.weight.unaryExpr(&round_to_half);
+  layer.packed = layer.half ? pack_half(layer.weight) : HalfMatrix{};
 }
 
 void list_parameters(Linear& layer, const std::string& prefix, Parameters& out) {
   const int64_t rows = layer.weight.rows(), cols = layer.weight.cols();
-  out.push_back({prefix + ".weight", {rows, cols}, {1, rows}, layer.weight.data()});
+  out.push_back({prefix + ".weight", {rows, cols}, {1, rows}, layer.weight.data(), &layer.half});
   out.push_back(contiguous_view(prefix + ".bias", {rows}, layer.bias.data()));
 }
 
 void forward(const Linear& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> y) {
-  y.noalias() = layer.weight * x;
+  if (x.cols() == 1 && !layer.packed.empty()) multiply(layer.packed, x.data(), y.data());
+  else y.noalias() = layer.weight * x;
   y.colwise() += layer.bias;
 }
 

@@ -1,5 +1,7 @@
 #include "flow/layers/lstm.h"
 
+#include "flow/half.h"
+
 #include <cassert>
 
 namespace flow {
@@ -14,12 +16,16 @@ Lstm make_lstm(int inputs, int hidden) {
   return layer;
 }
 
-void prepare(Lstm& layer) { layer.bias = layer.bias_ih + layer.bias_hh; }
+void prepare(Lstm& layer) {
+  layer.bias = layer.bias_ih + layer.bias_hh;
+  if (layer.half) layer.weight = layer.weight.unaryExpr(&round_to_half);
+  layer.packed = layer.half ? pack_half(layer.weight) : HalfMatrix{};
+}
 
 void list_parameters(Lstm& layer, const std::string& prefix, Parameters& out) {
   const int64_t rows = 4 * layer.hidden, e = layer.inputs, h = layer.hidden;
-  out.push_back({prefix + ".weight_ih_l0", {rows, e}, {1, rows}, layer.weight.data()});
-  out.push_back({prefix + ".weight_hh_l0", {rows, h}, {1, rows}, layer.weight.data() + rows * e});
+  out.push_back({prefix + ".weight_ih_l0", {rows, e}, {1, rows}, layer.weight.data(), &layer.half});
+  out.push_back({prefix + ".weight_hh_l0", {rows, h}, {1, rows}, layer.weight.data() + rows * e, &layer.half});
   out.push_back(contiguous_view(prefix + ".bias_ih_l0", {rows}, layer.bias_ih.data()));
   out.push_back(contiguous_view(prefix + ".bias_hh_l0", {rows}, layer.bias_hh.data()));
 }
@@ -38,7 +44,8 @@ void forward(const Lstm& layer, Eigen::Ref<Eigen::MatrixXf> input, Eigen::Ref<Ei
   const int H = layer.hidden;
   assert(input.rows() == layer.inputs + H && gates.rows() == 4 * H && state.h.cols() == input.cols());
   input.bottomRows(H) = state.h;
-  gates.noalias() = layer.weight * input;
+  if (input.cols() == 1 && !layer.packed.empty()) multiply(layer.packed, input.data(), gates.data());
+  else gates.noalias() = layer.weight * input;
   gates.colwise() += layer.bias;
   // sigmoid(x) = (1 + tanh(x / 2)) / 2 uses Eigen's vectorized tanh.
   auto sigmoid = [](auto&& a) { return 0.5f * (0.5f * a).tanh() + 0.5f; };

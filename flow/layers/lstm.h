@@ -2,7 +2,9 @@
 //
 // The file's weight_ih [4H, E] and weight_hh [4H, H] are loaded side by side into one [4H, E+H]
 // matrix, so a frame costs a single matrix-vector (or, batched, matrix-matrix) product over [e; h].
+// A half layer's weights are float16 values; a single column then reads their packed float16 copy.
 #pragma once
+#include "flow/layers/half_matrix.h"
 #include "flow/layers/parameter.h"
 
 #include <Eigen/Core>
@@ -14,6 +16,8 @@ struct Lstm {
   Eigen::MatrixXf weight;            // [4H, E + H] = [weight_ih | weight_hh]
   Eigen::VectorXf bias_ih, bias_hh;  // [4H]
   Eigen::VectorXf bias;              // bias_ih + bias_hh, derived by prepare()
+  bool half = false;                 // weight holds float16 values (prepare() rounds it so)
+  HalfMatrix packed;                 // weight as float16, derived by prepare() for a half layer
 };
 
 // The carried state of B independent sequences (one per column).
@@ -22,7 +26,7 @@ struct LstmState {
 };
 
 Lstm make_lstm(int inputs, int hidden);  // zeros
-void prepare(Lstm& layer);
+void prepare(Lstm& layer);  // bias; for a half layer, rounds weight to float16 and packs it
 void list_parameters(Lstm& layer, const std::string& prefix, Parameters& out);
 
 LstmState make_lstm_state(const Lstm& layer, int batch);

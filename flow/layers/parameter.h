@@ -16,6 +16,7 @@ struct ParameterView {
   std::vector<int64_t> shape;    // as in the model file (C order)
   std::vector<int64_t> strides;  // floats between neighbours along each axis of `data`
   float* data = nullptr;
+  bool* half = nullptr;          // the layer's float16 flag, for weights it may keep as float16
 
   int64_t size() const {
     int64_t n = 1;

@@ -1,6 +1,7 @@
 #include "flow/train/export.h"
 
 #include "flow/error.h"
+#include "flow/model_file.h"
 #include "flow/skeleton.h"
 
 #include <sstream>
@@ -75,12 +76,18 @@ SafeTensors model_file(FlowNetImpl& model, const Checkpoint& c, const std::strin
   return file;
 }
 
-void export_model(const std::string& checkpoint_path, const std::string& output_path,
+void export_model(const std::string& checkpoint_path, const std::string& output_path, bool half_weights,
                   const std::string& export_command) {
   const Checkpoint c = read_checkpoint(checkpoint_path);
   FlowNet model(checkpoint_config(c));
   load_weights(checkpoint_path, *model);
-  write_safetensors(output_path, model_file(*model, c, export_command));
+  SafeTensors file = model_file(*model, c, export_command);
+  if (half_weights) {  // through the engine's own model: it decides which layers may be float16
+    FlowModel engine = model_from_safetensors(file, checkpoint_path);
+    set_half_weights(engine, true);
+    file = model_to_safetensors(engine);
+  }
+  write_safetensors(output_path, file);
 }
 
 }  // namespace flow::train

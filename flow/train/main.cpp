@@ -77,12 +77,16 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   });
 }
 
-void add_export_command(CLI::App& root, std::string& checkpoint, std::string& output, const std::string& command) {
+void add_export_command(CLI::App& root, std::string& checkpoint, std::string& output, std::string& weights,
+                        const std::string& command) {
   auto* cmd = root.add_subcommand("export", "Write a checkpoint as the engine's model file (safetensors)");
   cmd->add_option("checkpoint", checkpoint, "Checkpoint from flowstep-train train")->required();
   cmd->add_option("-o,--output", output, "Model file to write")->required();
+  cmd->add_option("--weights", weights, "LSTM and output matrices as f16 (half the bytes per frame) or f32")
+      ->check(CLI::IsMember({"f16", "f32"}))
+      ->capture_default_str();
   cmd->callback([&] {
-    flow::train::export_model(checkpoint, output, command);
+    flow::train::export_model(checkpoint, output, weights == "f16", command);
     std::printf("wrote %s\n", output.c_str());
   });
 }
@@ -100,10 +104,10 @@ int main(int argc, char** argv) {
   root.require_subcommand(1);
   flow::train::TrainOptions options;
   flow::Hyperparameters sizes;
-  std::string variant = "MG", checkpoint, output;
+  std::string variant = "MG", checkpoint, output, weights = "f16";
   options.command = command_line(argc, argv);
   add_train_command(root, options, variant, sizes);
-  add_export_command(root, checkpoint, output, options.command);
+  add_export_command(root, checkpoint, output, weights, options.command);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
