@@ -9,7 +9,7 @@
 namespace engine {
 namespace {
 
-constexpr int kShadowMaskSize = 256;  // texels across the shadow box (a few metres)
+constexpr int kShadowMaskSize = 128;  // texels across the shadow box (1-2 m): the softest penumbra, 4.5 cm, spans 3+
 
 // The unit capsule: rings from the bottom pole to the top; each vertex is a unit direction and
 // the end (0 or 1) it sits on. The two equator rings (one per end) make the cylinder.
@@ -56,40 +56,6 @@ void draw_sky(const Renderer& r, const View& view) {
   glDepthMask(GL_FALSE);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glDepthMask(GL_TRUE);
-}
-
-// Splats every solid bone's soft shadow into atlas tile `tile` (GL_MAX keeps the darkest) and
-// returns the floor box it covers; the shadow framebuffer is bound. A 256² mask drawn by ~20 small
-// quads replaces a per-pixel loop over every bone in the floor shader, which under llvmpipe cost
-// more than the rest of the floor.
-glm::vec4 draw_shadow_mask(Renderer& r, const Scene& scene, int tile) {
-  r.casters.clear();
-  glm::vec4 box(1e9f, 1e9f, -1e9f, -1e9f);
-  const glm::vec2 slope = glm::vec2(r.light_direction.x, r.light_direction.z) / r.light_direction.y;
-  for (const Capsule& c : scene.capsules) {
-    if (c.style != kSolid || c.from == c.to) continue;
-    const glm::vec2 a = glm::vec2(c.from.x, c.from.z) - slope * c.from.y;  // along the light to y = 0
-    const glm::vec2 b = glm::vec2(c.to.x, c.to.z) - slope * c.to.y;
-    r.casters.push_back({glm::vec4(a, b - a), glm::vec4(c.radius, c.from.y, c.to.y - c.from.y,
-                                                         1.0f / std::max(glm::dot(b - a, b - a), 1e-8f))});
-    const float reach = c.radius + 0.03f + 0.22f * std::max(c.from.y, c.to.y);  // as shadow.vert
-    box = glm::vec4(glm::min(glm::vec2(box.x, box.y), glm::min(a, b) - reach),
-                    glm::max(glm::vec2(box.z, box.w), glm::max(a, b) + reach));
-  }
-  if (r.casters.empty()) return glm::vec4(0.0f, 0.0f, -1.0f, -1.0f);  // an empty box: no pixel is inside
-
-  glViewport(tile * kShadowMaskSize, 0, kShadowMaskSize, kShadowMaskSize);
-  glEnable(GL_BLEND);
-  glBlendEquation(GL_MAX);
-  glUseProgram(r.shadow_program);
-  glUniform4fv(uniform(r.shadow_program, "u_box"), 1, glm::value_ptr(box));
-  glBindVertexArray(r.shadow_mesh.vertex_array);
-  upload_stream(GL_ARRAY_BUFFER, r.shadow_mesh.instance_buffer, r.casters.data(),
-                r.casters.size() * sizeof(ShadowCaster));
-  glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(r.casters.size()));
-  glBlendEquation(GL_FUNC_ADD);
-  glDisable(GL_BLEND);
-  return box;
 }
 
 void draw_ground(const Renderer& r, const View& view, const glm::vec4& shadow_box, int tile) {
@@ -189,9 +155,6 @@ Renderer create_renderer() {
   r.ground_program = load_program("ground");
   r.sky_program = load_program("sky");
   r.ribbon_program = load_program("ribbon");
-  r.shadow_program = load_program("shadow");
-  r.shadow_mesh = make_mesh(nullptr, 0, sizeof(ShadowCaster), {}, {}, sizeof(ShadowCaster),
-                            {{0, 4, offsetof(ShadowCaster, segment)}, {1, 4, offsetof(ShadowCaster, shape)}});
   glGenTextures(1, &r.shadow_texture);
   glBindTexture(GL_TEXTURE_2D, r.shadow_texture);
   glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, kShadowMaskSize * kMaxViews, kShadowMaskSize, 0, GL_RED, GL_UNSIGNED_BYTE,
@@ -200,10 +163,8 @@ Renderer create_renderer() {
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glGenFramebuffers(1, &r.shadow_framebuffer);
-  glBindFramebuffer(GL_FRAMEBUFFER, r.shadow_framebuffer);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r.shadow_texture, 0);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  r.shadow_texels.assign(size_t(kShadowMaskSize) * kShadowMaskSize * kMaxViews, 0);
+  r.shadow_darkness.assign(size_t(kShadowMaskSize) * kShadowMaskSize, 0.0f);
   r.capsule_mesh = make_capsule_mesh();
   r.ribbon_mesh = make_mesh(nullptr, 0, sizeof(RibbonVertex),
                             {{0, 3, offsetof(RibbonVertex, position)}, {1, 4, offsetof(RibbonVertex, color)}}, {});
@@ -212,12 +173,9 @@ Renderer create_renderer() {
 }
 
 void destroy_renderer(Renderer& r) {
-  for (GLuint p : {r.capsule_program, r.ground_program, r.sky_program, r.ribbon_program, r.shadow_program})
-    glDeleteProgram(p);
+  for (GLuint p : {r.capsule_program, r.ground_program, r.sky_program, r.ribbon_program}) glDeleteProgram(p);
   destroy_mesh(r.capsule_mesh);
   destroy_mesh(r.ribbon_mesh);
-  destroy_mesh(r.shadow_mesh);
-  glDeleteFramebuffers(1, &r.shadow_framebuffer);
   glDeleteTextures(1, &r.shadow_texture);
   glDeleteVertexArrays(1, &r.empty_vertex_array);
   r = {};
@@ -262,12 +220,26 @@ void draw_view(Renderer& renderer, const Scene& scene, const View& view, const g
 void draw_scenes(Renderer& renderer, const Scene* scenes, const View* views, int count, int framebuffer_height) {
   count = std::min(count, kMaxViews);
   glm::vec4 boxes[kMaxViews];
-  glBindFramebuffer(GL_FRAMEBUFFER, renderer.shadow_framebuffer);
-  glViewport(0, 0, kShadowMaskSize * kMaxViews, kShadowMaskSize);
-  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
-  glClear(GL_COLOR_BUFFER_BIT);
-  for (int i = 0; i < count; ++i) boxes[i] = draw_shadow_mask(renderer, scenes[i], i);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  const int stride = kShadowMaskSize * kMaxViews;
+  for (int i = 0; i < count; ++i) {
+    renderer.casters.clear();
+    for (const Capsule& c : scenes[i].capsules)
+      if (c.style == kSolid && c.from != c.to)
+        renderer.casters.push_back(project_shadow(c.from, c.to, c.radius, renderer.light_direction));
+    boxes[i] = shadow_box(renderer.casters);
+    splat_shadows(renderer.casters, boxes[i], kShadowMaskSize, renderer.shadow_darkness.data());
+    for (int j = 0; j < kShadowMaskSize; ++j)
+      for (int k = 0; k < kShadowMaskSize; ++k)
+        renderer.shadow_texels[size_t(j) * stride + size_t(i) * kShadowMaskSize + k] =
+            uint8_t(255.0f * renderer.shadow_darkness[size_t(j) * kShadowMaskSize + k] + 0.5f);
+  }
+  glBindTexture(GL_TEXTURE_2D, renderer.shadow_texture);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, stride);
+  glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, kShadowMaskSize * count, kShadowMaskSize, GL_RED, GL_UNSIGNED_BYTE,
+                  renderer.shadow_texels.data());
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   for (int i = 0; i < count; ++i) draw_view(renderer, scenes[i], views[i], boxes[i], i, framebuffer_height);
 }
 

@@ -1,10 +1,12 @@
 // renderer.h — draws a Scene (capsules, ground ribbons) into a viewport: sky, checkered floor with
-// soft projected shadows, instanced shaded capsules. Five passes, six draw calls per viewport: the
-// bones' shadows go into a small mask texture first, which the floor then samples once per pixel.
+// soft projected shadows, instanced shaded capsules. Four passes, five draw calls per viewport: the
+// bones' shadows are splatted on the CPU into a small mask texture (engine/shadow_mask.h), which the
+// floor samples once per pixel.
 //
 // Contents: scene records · building helpers (bones, rings, paths) · viewports · the renderer
 #pragma once
 #include "engine/gl.h"
+#include "engine/shadow_mask.h"
 
 #include <glm/glm.hpp>
 #include <vector>
@@ -59,16 +61,14 @@ struct View {
 };
 
 // ---------------------------------------------------------------- the renderer
-struct ShadowCaster {    // one bone's shadow on the floor (shaders/shadow.vert)
-  glm::vec4 segment;     // start.xz, end.xz - start.xz
-  glm::vec4 shape;       // radius, height at the start, height change, 1 / |segment|²
-};
-
 struct Renderer {
-  GLuint capsule_program = 0, ground_program = 0, sky_program = 0, ribbon_program = 0, shadow_program = 0;
-  Mesh capsule_mesh, ribbon_mesh, shadow_mesh;
-  // The soft-shadow masks under the characters: one atlas, a kShadowMaskSize² tile per view.
-  GLuint shadow_texture = 0, shadow_framebuffer = 0;
+  GLuint capsule_program = 0, ground_program = 0, sky_program = 0, ribbon_program = 0;
+  Mesh capsule_mesh, ribbon_mesh;
+  // The soft-shadow masks under the characters: one atlas, a kShadowMaskSize² tile per view, filled
+  // on the CPU (shadow_texels, row-major) and uploaded once per frame.
+  GLuint shadow_texture = 0;
+  std::vector<uint8_t> shadow_texels;
+  std::vector<float> shadow_darkness;  // one view's tile as splat_shadows makes it
   std::vector<ShadowCaster> casters;
   GLuint empty_vertex_array = 0;  // for the passes that make their vertices from gl_VertexID
   std::vector<Capsule> scratch;   // opaque first, then translucent
@@ -79,10 +79,7 @@ struct Renderer {
 Renderer create_renderer();  // needs a current OpenGL 3.3 context
 void destroy_renderer(Renderer& renderer);
 constexpr int kMaxViews = 4;  // views drawn in one frame (compare mode uses two)
-// Draws `count` (<= kMaxViews) scenes, each into its view. Every view's shadow mask is drawn first,
-// in one off-screen pass, so the frame changes render target once rather than twice per view (a
-// software rasterizer finishes all queued work at each change; no gain was measurable above the
-// run-to-run spread of llvmpipe on our 2-core machine).
+// Draws `count` (<= kMaxViews) scenes, each into its view, after uploading every view's shadow mask.
 void draw_scenes(Renderer& renderer, const Scene* scenes, const View* views, int count, int framebuffer_height);
 
 }  // namespace engine

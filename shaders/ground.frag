@@ -1,6 +1,6 @@
 #version 330 core
 // Checkered floor (filtered, so it does not shimmer), a metre grid, the bones' soft shadows (a mask
-// drawn once per frame, engine/renderer.cpp) and distance fog into the sky's horizon colour.
+// splatted on the CPU every frame, engine/shadow_mask.h) and distance fog into the sky's horizon colour.
 // It covers most of the screen, so it is kept cheap for software rasterizers: everything is mixed
 // directly in display (sRGB) space, which for these dark, nearly grey tones looks the same as
 // mixing in linear light and saves the per-pixel pow() of gamma encoding.
@@ -8,7 +8,7 @@ in vec3 v_world;
 
 uniform vec3 u_eye;
 uniform vec3 u_horizon_srgb;
-uniform sampler2D u_shadow_mask;  // darkness of the bones' shadows over u_shadow_box (engine/renderer.cpp)
+uniform sampler2D u_shadow_mask;  // darkness of the bones' shadows over u_shadow_box (engine/shadow_mask.h)
 uniform vec4 u_shadow_box;        // min x, min z, max x, max z
 uniform vec2 u_shadow_tile;       // this view's tile of the mask atlas: u offset, u scale
 
