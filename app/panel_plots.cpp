@@ -103,7 +103,7 @@ void bone_plot(ViewerState& state, ImVec2 size) {
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   const float height = ImGui::GetContentRegionAvail().y;
   ImGui::Dummy(ImVec2(size.x, height));
-  draw->AddRectFilled(origin, {origin.x + size.x, origin.y + height}, IM_COL32(20, 22, 26, 255), 4.0f);
+  engine::fill_background(draw, origin, {origin.x + size.x, origin.y + height}, IM_COL32(20, 22, 26, 255));
   draw->AddText({origin.x + 6, origin.y + 2}, IM_COL32(225, 228, 235, 255), "Per bone (±5 cm)");
   const float mid = origin.y + height * 0.6f, half = height * 0.3f, left = origin.x + 38.0f;
   const float bar = (size.x - 44.0f) / (flow::kBones * slot_count(state));

@@ -1,5 +1,7 @@
 #include "engine/plot.h"
 
+#include "engine/gl.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -43,7 +45,32 @@ void draw_ticks(const PlotFrame& f, bool vertical_axis) {
   }
 }
 
+// Runs while ImGui's draw data is rendered: clears the command's clip rectangle to the colour packed
+// into its user data (ImGui's display coordinates, top-left origin; OpenGL's scissor is bottom-left).
+void clear_clip_rect(const ImDrawList*, const ImDrawCmd* cmd) {
+  const ImDrawData* data = ImGui::GetDrawData();
+  const ImVec2 scale = data->FramebufferScale;
+  const float fb_height = data->DisplaySize.y * scale.y;
+  const ImVec4 r = cmd->ClipRect;
+  const int x0 = int((r.x - data->DisplayPos.x) * scale.x), x1 = int((r.z - data->DisplayPos.x) * scale.x);
+  const int y0 = int((r.y - data->DisplayPos.y) * scale.y), y1 = int((r.w - data->DisplayPos.y) * scale.y);
+  const ImVec4 c = ImGui::ColorConvertU32ToFloat4(ImU32(reinterpret_cast<uintptr_t>(cmd->UserCallbackData)));
+  GLfloat previous[4];
+  glGetFloatv(GL_COLOR_CLEAR_VALUE, previous);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(x0, int(fb_height) - y1, x1 - x0, y1 - y0);
+  glClearColor(c.x, c.y, c.z, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glClearColor(previous[0], previous[1], previous[2], previous[3]);
+}
+
 }  // namespace
+
+void fill_background(ImDrawList* draw, ImVec2 min, ImVec2 max, ImU32 color) {
+  draw->PushClipRect(min, max, true);
+  draw->AddCallback(clear_clip_rect, reinterpret_cast<void*>(uintptr_t(color)));
+  draw->PopClipRect();
+}
 
 ImVec2 PlotFrame::to_screen(float px, float py) const {
   const float u = (px - x.min) / (x.max - x.min), v = (py - y.min) / (y.max - y.min);
@@ -62,7 +89,7 @@ PlotFrame begin_plot(const char* title, ImVec2 size, PlotRange x, PlotRange y, c
   f.inner_max = {origin.x + size.x - kRightMargin, origin.y + size.y - kBottomMargin};
   f.x = x.max > x.min ? x : PlotRange{x.min, x.min + 1.0f};
   f.y = y.max > y.min ? y : PlotRange{y.min, y.min + 1.0f};
-  f.draw->AddRectFilled(origin, {origin.x + size.x, origin.y + size.y}, kBackground, 4.0f);
+  fill_background(f.draw, origin, {origin.x + size.x, origin.y + size.y}, kBackground);
   f.draw->AddText({origin.x + 6.0f, origin.y + 2.0f}, kTitleText, title);
   if (y_unit && *y_unit) {
     const float tw = ImGui::CalcTextSize(title).x;
@@ -141,7 +168,7 @@ void gait_bars(const char* title, ImVec2 size, PlotRange x, const std::vector<Ga
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   if (size.x <= 0.0f) size.x = ImGui::GetContentRegionAvail().x;
   ImGui::Dummy(size);
-  draw->AddRectFilled(origin, {origin.x + size.x, origin.y + size.y}, kBackground, 4.0f);
+  fill_background(draw, origin, {origin.x + size.x, origin.y + size.y}, kBackground);
   draw->AddText({origin.x + 6.0f, origin.y + 2.0f}, kTitleText, title);
   const float top = origin.y + kTopMargin + 2.0f, left = origin.x + kLeftMargin;
   const float right = origin.x + size.x - kRightMargin;

@@ -44,6 +44,11 @@ struct GaitRow {
 };
 void gait_bars(const char* title, ImVec2 size, PlotRange x, const std::vector<GaitRow>& rows);
 
+// An opaque rectangle behind what is drawn next, as a scissored clear when the draw data is rendered
+// (OpenGL 3 backend): under a software rasterizer a clear costs a fraction of a textured, blended
+// ImGui rectangle, and plot backgrounds are a third of the plots' pixels.
+void fill_background(ImDrawList* draw, ImVec2 min, ImVec2 max, ImU32 color);
+
 // A range that fits the values (with a 10% margin), never narrower than min_span.
 PlotRange fit_range(const float* values, int count, float min_span, bool include_zero = true);
 

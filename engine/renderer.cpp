@@ -13,7 +13,7 @@ constexpr int kShadowMaskSize = 128;  // texels across the shadow box (1-2 m): t
 
 // The unit capsule: rings from the bottom pole to the top; each vertex is a unit direction and
 // the end (0 or 1) it sits on. The two equator rings (one per end) make the cylinder.
-// 14 x 4 (192 triangles) is as coarse as a 40-pixel head stays round at; vertex work is
+// 14 x 4 (252 triangles, half of them culled) is as coarse as a 40-pixel head stays round at; vertex work is
 // single-threaded in software rasterizers, and 80 instances of a finer mesh cost more than the floor.
 Mesh make_capsule_mesh() {
   constexpr int kAround = 14, kRings = 4;
