@@ -1,4 +1,4 @@
-// bench_generate.cpp — the generator and reconstruction at the shipped sizes, random weights:
+// bench_generate.cpp — the generator and reconstruction at the shipped sizes and precision, random weights:
 //   BM_<V>_generate_stream        one sequence, one frame per iteration (the viewer's case)
 //   BM_<V>_generate_batch/B       B sequences per iteration (offline generation)
 //   BM_<V>_reconstruct_single     a 30 s clip (600 frames), one at a time
@@ -15,11 +15,16 @@ namespace {
 
 using flow::Variant;
 
+// Float16 LSTM and output weights, as the shipped models store them (flow::set_half_weights).
+flow::FlowModel shipped_like(Variant v) {
+  flow::FlowModel model = testmodel::walking_model(v, 1, flow::default_hyperparameters(v));
+  flow::set_half_weights(model, true);
+  return model;
+}
+
 const flow::FlowModel& model_of(Variant v) {  // built once per variant
-  static const flow::FlowModel models[] = {
-      testmodel::walking_model(Variant::MG, 1, flow::default_hyperparameters(Variant::MG)),
-      testmodel::walking_model(Variant::SMG, 1, flow::default_hyperparameters(Variant::SMG)),
-      testmodel::walking_model(Variant::STMG, 1, flow::default_hyperparameters(Variant::STMG))};
+  static const flow::FlowModel models[] = {shipped_like(Variant::MG), shipped_like(Variant::SMG),
+                                           shipped_like(Variant::STMG)};
   return models[int(v)];
 }
 
