@@ -74,7 +74,7 @@ void generate(benchmark::State& state, flow::Variant variant, bool half) {
 void forward_batch(benchmark::State& state, flow::Variant variant) {
   Eigen::setNbThreads(1);
   const int batch = int(state.range(0));
-  Fixture f = make_fixture(variant, batch);
+  Fixture f = make_fixture(variant, batch, false);  // batches multiply the float32 matrices either way
   flow::FlowState flow_state = flow::make_flow_state(f.model, batch);
   flow::FlowWorkspace work = flow::make_flow_workspace(f.model, batch);
   Eigen::MatrixXf z(flow::kPoseDim, batch);
