@@ -112,6 +112,12 @@ HalfMatrix pack_half(const Eigen::MatrixXf& m) {
   return h;
 }
 
+HalfMatrix prepare_half(Eigen::MatrixXf& weight, bool half) {
+  if (!half) return {};
+  weight = weight.unaryExpr(&round_to_half);
+  return pack_half(weight);
+}
+
 void multiply(const HalfMatrix& m, const float* x, float* y, HalfKernel kernel) {
   const PanelKernel panel = panel_kernel(kernel);
   alignas(64) float tail[kP];

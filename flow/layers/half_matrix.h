@@ -24,6 +24,11 @@ struct HalfMatrix {
 // Each value rounded to the nearest float16 (exact for values that are float16 already).
 HalfMatrix pack_half(const Eigen::MatrixXf& m);
 
+// What a layer's prepare() does with its weight matrix: for a float16 layer (`half`), rounds it in
+// place to float16 values, so that batches multiply the same numbers, and returns the packed copy;
+// otherwise an empty one.
+HalfMatrix prepare_half(Eigen::MatrixXf& weight, bool half);
+
 // y = M x for one column: x holds m.cols floats, y receives m.rows floats (y must not alias x).
 void multiply(const HalfMatrix& m, const float* x, float* y);  // with best_half_kernel()
 

@@ -1,7 +1,5 @@
 #include "flow/layers/linear.h"
 
-#include "flow/half.h"
-
 namespace flow {
 
 Linear make_linear(int inputs, int outputs) {
@@ -12,8 +10,7 @@ Linear make_linear(int inputs, int outputs) {
 }
 
 void prepare(Linear& layer) {
-  if (layer.half) layer.weight = layer.weight.unaryExpr(&round_to_half);
-  layer.packed = layer.half ? pack_half(layer.weight) : HalfMatrix{};
+  layer.packed = prepare_half(layer.weight, layer.half);
 }
 
 void list_parameters(Linear& layer, const std::string& prefix, Parameters& out) {

@@ -1,7 +1,5 @@
 #include "flow/layers/lstm.h"
 
-#include "flow/half.h"
-
 #include <cassert>
 
 namespace flow {
@@ -18,8 +16,7 @@ Lstm make_lstm(int inputs, int hidden) {
 
 void prepare(Lstm& layer) {
   layer.bias = layer.bias_ih + layer.bias_hh;
-  if (layer.half) layer.weight = layer.weight.unaryExpr(&round_to_half);
-  layer.packed = layer.half ? pack_half(layer.weight) : HalfMatrix{};
+  layer.packed = prepare_half(layer.weight, layer.half);
 }
 
 void list_parameters(Lstm& layer, const std::string& prefix, Parameters& out) {
