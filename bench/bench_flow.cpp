@@ -104,7 +104,7 @@ void matvec_floor(benchmark::State& state, flow::Variant variant, bool half) {
   for (auto _ : state) {
     for (size_t k = 0; k < f.model.steps.size(); ++k) {
       const flow::Conditioner& cond = f.model.steps[k].cond;
-      if (half) {
+      if (!cond.lstm.packed.empty()) {
         flow::multiply(cond.lstm.packed, inputs[k].data(), gates[k].data());
         flow::multiply(cond.out.packed, gates[k].data(), outputs[k].data());
       } else {

@@ -163,8 +163,8 @@ int64_t frame_weight_bytes(const FlowModel& model) {
                 b.tcn_bias.size() + b.residual.weight.size() + b.residual.bias.size();
     floats += step.cond.stgcn.readout_weight.size() + step.cond.stgcn.readout_bias.size();
     floats += step.cond.lstm.bias.size() + step.cond.out.bias.size();
-    halves += step.cond.lstm.weight.size() * (step.cond.lstm.half ? 1 : 2);
-    halves += step.cond.out.weight.size() * (step.cond.out.half ? 1 : 2);
+    halves += step.cond.lstm.weight.size() * (step.cond.lstm.packed.empty() ? 2 : 1);
+    halves += step.cond.out.weight.size() * (step.cond.out.packed.empty() ? 2 : 1);
   }
   return floats * int64_t(sizeof(float)) + halves * 2;
 }

@@ -74,15 +74,17 @@ TEST_CASE("a float16 model: one column reads the packed copies and agrees with a
     flow::set_half_weights(half, true);
     CHECK(flow::has_half_weights(half));
     CHECK(!flow::has_half_weights(full));
+    // Packed copies exist where this build has an F16C kernel; the portable one only serves as reference.
+    const bool packs = flow::best_half_kernel() != flow::HalfKernel::Portable;
     for (const flow::FlowStep& step : half.steps) {
-      CHECK(step.cond.lstm.packed.rows == step.cond.lstm.weight.rows());
-      CHECK(step.cond.out.packed.cols == step.cond.out.weight.cols());
+      CHECK(step.cond.lstm.packed.rows == (packs ? step.cond.lstm.weight.rows() : 0));
+      CHECK(step.cond.out.packed.cols == (packs ? step.cond.out.weight.cols() : 0));
       CHECK(step.cond.lstm.weight == step.cond.lstm.weight.unaryExpr(&flow::round_to_half));
     }
     // The LSTM and output matrices are ~96 % of a frame's bytes; float16 halves them.
     const double ratio = double(flow::frame_weight_bytes(half)) / double(flow::frame_weight_bytes(full));
-    CHECK(ratio > 0.5);
-    CHECK(ratio < 0.53);
+    CHECK(ratio > (packs ? 0.5 : 0.99));
+    CHECK(ratio < (packs ? 0.53 : 1.01));
 
     std::mt19937 rng(5);
     const int B = 2;
@@ -95,7 +97,7 @@ TEST_CASE("a float16 model: one column reads the packed copies and agrees with a
     Eigen::VectorXf ll(B), ll1(1), ll_full(1), ll_back(1);
     for (int frame = 0; frame < 4; ++frame) {
       flow::inverse(half, z, history, controls, batch, work, x, ll);            // float32 products
-      flow::inverse(half, z.col(0), history.col(0), controls.col(0), one, work, x1, ll1);  // packed
+      flow::inverse(half, z.col(0), history.col(0), controls.col(0), one, work, x1, ll1);  // packed, one column
       CHECK((x1 - x.col(0)).norm() < 1e-5f * x.col(0).norm());
       CHECK(ll1[0] == Approx(ll[0]).epsilon(1e-5));
       flow::inverse(full, z.col(0), history.col(0), controls.col(0), one_full, work, x_full, ll_full);

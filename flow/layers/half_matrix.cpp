@@ -115,7 +115,8 @@ HalfMatrix pack_half(const Eigen::MatrixXf& m) {
 HalfMatrix prepare_half(Eigen::MatrixXf& weight, bool half) {
   if (!half) return {};
   weight = weight.unaryExpr(&round_to_half);
-  return pack_half(weight);
+  // Without F16C, widening every weight in C++ costs more than reading the float32 matrix.
+  return best_half_kernel() == HalfKernel::Portable ? HalfMatrix{} : pack_half(weight);
 }
 
 void multiply(const HalfMatrix& m, const float* x, float* y, HalfKernel kernel) {

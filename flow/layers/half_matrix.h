@@ -25,8 +25,8 @@ struct HalfMatrix {
 HalfMatrix pack_half(const Eigen::MatrixXf& m);
 
 // What a layer's prepare() does with its weight matrix: for a float16 layer (`half`), rounds it in
-// place to float16 values, so that batches multiply the same numbers, and returns the packed copy;
-// otherwise an empty one.
+// place to float16 values, so that batches multiply the same numbers, and returns the packed copy
+// (none when this build has only the portable kernel); otherwise an empty one.
 HalfMatrix prepare_half(Eigen::MatrixXf& weight, bool half);
 
 // y = M x for one column: x holds m.cols floats, y receives m.rows floats (y must not alias x).
