@@ -1,7 +1,7 @@
 // half_matrix.h — a weight matrix kept as float16 for the one-column (real-time) path.
 //
 // Generating a frame reads every LSTM and output weight once, in one matrix-vector product per
-// layer, so its time is the weights' bytes over the memory bandwidth (docs/performance.md). Float16
+// layer, so its time is the weights' bytes over the memory bandwidth (bench/bench_flow.cpp). Float16
 // halves those bytes. The matrix is packed in panels of kPanelRows rows, each panel column after
 // column, so that the product streams memory strictly in order and keeps a panel's 64 sums in
 // registers; halves are widened in registers (F16C) and accumulated in float32.
