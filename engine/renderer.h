@@ -65,7 +65,9 @@ struct Renderer {
   GLuint capsule_program = 0, ground_program = 0, sky_program = 0, ribbon_program = 0;
   Mesh capsule_mesh, ribbon_mesh;
   // The soft-shadow masks under the characters: one atlas, a kShadowMaskSize² tile per view, filled
-  // on the CPU (shadow_texels, row-major) and uploaded once per frame.
+  // on the CPU (shadow_texels, row-major) and uploaded once per frame before any view samples it;
+  // re-filling one texture between views would make a software rasterizer finish the first view's
+  // draws before the upload (the same kind of wait that the GPU-drawn mask caused).
   GLuint shadow_texture = 0;
   std::vector<uint8_t> shadow_texels;
   std::vector<float> shadow_darkness;  // one view's tile as splat_shadows makes it

@@ -48,7 +48,7 @@ void splat_shadows(const std::vector<ShadowCaster>& casters, const glm::vec4& bo
         const float dx = ox + (float(i) + 0.5f) * tx - c.start.x;
         const float t = std::min(std::max((dx * sx + dz * sz) * inverse_length2, 0.0f), 1.0f);
         const float height = h0 + dh * t;
-        const float soft = 0.03f + 0.22f * height;  // blur_at
+        const float soft = blur_at(height);
         const float ex = dx - sx * t, ez = dz - sz * t;
         const float u = std::min(std::max((std::sqrt(ex * ex + ez * ez) - (radius - 0.5f * soft)) / (1.5f * soft), 0.0f), 1.0f);
         const float s = 1.0f - u * u * (3.0f - 2.0f * u);  // 1 - smoothstep
