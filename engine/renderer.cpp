@@ -11,33 +11,21 @@ namespace {
 
 constexpr int kShadowMaskSize = 128;  // texels across the shadow box (1-2 m): the softest penumbra, 4.5 cm, spans 3+
 
-// The unit capsule: rings from the bottom pole to the top; each vertex is a unit direction and
-// the end (0 or 1) it sits on. The two equator rings (one per end) make the cylinder.
-// 14 x 4 (252 triangles, half of them culled) is as coarse as a 40-pixel head stays round at; vertex work is
-// single-threaded in software rasterizers, and 80 instances of a finer mesh cost more than the floor.
-Mesh make_capsule_mesh() {
-  constexpr int kAround = 14, kRings = 4;
-  std::vector<glm::vec4> vertices;
-  for (int end = 0; end < 2; ++end)
-    for (int r = 0; r <= kRings; ++r) {
-      const float latitude = (end == 0 ? -1.0f : 0.0f) * glm::half_pi<float>() +
-                             glm::half_pi<float>() * static_cast<float>(r) / kRings;
-      for (int a = 0; a < kAround; ++a) {
-        const float longitude = glm::two_pi<float>() * static_cast<float>(a) / kAround;
-        vertices.emplace_back(std::cos(latitude) * std::cos(longitude), std::sin(latitude),
-                              std::cos(latitude) * std::sin(longitude), static_cast<float>(end));
-      }
-    }
-  std::vector<unsigned> indices;
-  const int rings = 2 * (kRings + 1);
-  for (int r = 0; r + 1 < rings; ++r)
-    for (int a = 0; a < kAround; ++a) {
-      const unsigned i0 = r * kAround + a, i1 = r * kAround + (a + 1) % kAround;
-      const unsigned j0 = i0 + kAround, j1 = i1 + kAround;
-      indices.insert(indices.end(), {i0, j0, i1, i1, j0, j1});
-    }
-  return make_mesh(vertices.data(), vertices.size() * sizeof(glm::vec4), sizeof(glm::vec4), {{0, 4, 0}},
-                   indices, sizeof(Capsule),
+// The cube [-1, 1]^3 that capsule.vert stretches around each capsule; faces wound counter-clockwise
+// seen from outside.
+Mesh make_capsule_box_mesh() {
+  std::vector<glm::vec3> corners;
+  for (int i = 0; i < 8; ++i) corners.emplace_back(i & 1 ? 1.0f : -1.0f, i & 2 ? 1.0f : -1.0f, i & 4 ? 1.0f : -1.0f);
+  const std::vector<unsigned> indices = {
+      0, 4, 6, 0, 6, 2,  // -x
+      1, 3, 7, 1, 7, 5,  // +x
+      0, 1, 5, 0, 5, 4,  // -y
+      2, 6, 7, 2, 7, 3,  // +y
+      0, 2, 3, 0, 3, 1,  // -z
+      4, 5, 7, 4, 7, 6,  // +z
+  };
+  return make_mesh(corners.data(), corners.size() * sizeof(glm::vec3), sizeof(glm::vec3), {{0, 3, 0}}, indices,
+                   sizeof(Capsule),
                    {{1, 4, offsetof(Capsule, from)}, {2, 4, offsetof(Capsule, to)}, {3, 4, offsetof(Capsule, color)}});
 }
 
@@ -98,6 +86,7 @@ void draw_capsules(Renderer& r, const Scene& scene, const View& view) {
   set_matrix(r.capsule_program, "u_view_projection", view.projection * view.view);
   set_vec3(r.capsule_program, "u_eye", view.eye);
   set_vec3(r.capsule_program, "u_light_direction", glm::normalize(r.light_direction));
+  glCullFace(GL_FRONT);  // the box's back faces (capsule.vert)
   glBindVertexArray(r.capsule_mesh.vertex_array);
   // Two uploads rather than a base-instance draw, which OpenGL 3.3 lacks; orphaning keeps it cheap.
   upload_stream(GL_ARRAY_BUFFER, r.capsule_mesh.instance_buffer, r.scratch.data(), opaque * sizeof(Capsule));
@@ -109,6 +98,7 @@ void draw_capsules(Renderer& r, const Scene& scene, const View& view) {
     glDrawElementsInstanced(GL_TRIANGLES, r.capsule_mesh.index_count, GL_UNSIGNED_INT, nullptr, total - opaque);
     glDepthMask(GL_TRUE);
   }
+  glCullFace(GL_BACK);
 }
 
 }  // namespace
@@ -165,7 +155,7 @@ Renderer create_renderer() {
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   r.shadow_texels.assign(size_t(kShadowMaskSize) * kShadowMaskSize * kMaxViews, 0);
   r.shadow_darkness.assign(size_t(kShadowMaskSize) * kShadowMaskSize, 0.0f);
-  r.capsule_mesh = make_capsule_mesh();
+  r.capsule_mesh = make_capsule_box_mesh();
   r.ribbon_mesh = make_mesh(nullptr, 0, sizeof(RibbonVertex),
                             {{0, 3, offsetof(RibbonVertex, position)}, {1, 4, offsetof(RibbonVertex, color)}}, {});
   glGenVertexArrays(1, &r.empty_vertex_array);

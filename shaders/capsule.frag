@@ -1,22 +1,63 @@
 #version 330 core
-// Shading: key light + hemisphere ambient + specular + rim, darkened near the floor (contact
-// shading). Styles: 0 solid, 1 hollow (rim only: a missing marker), 2 ghost (ground truth).
+// The capsule itself, ray cast from the eye through this pixel of its box: exact silhouette, normal
+// and depth at any size. Shading: key light + hemisphere ambient + specular + rim, darkened near the
+// floor (contact shading). Styles: 0 solid, 1 hollow (rim only: a missing marker), 2 ghost (ground truth).
 in vec3 v_world;
-in vec3 v_normal;
-in vec4 v_color;
+flat in vec3 v_from;
+flat in vec3 v_to;
+flat in float v_radius;
+flat in vec4 v_color;
 flat in float v_style;
 
+uniform mat4 u_view_projection;
 uniform vec3 u_eye;
 uniform vec3 u_light_direction;  // towards the light
 
 out vec4 frag_color;
 
+// Distance along the unit ray o + t d to the sphere (c, r), or -1 if it misses.
+float hit_sphere(vec3 o, vec3 d, vec3 c, float r) {
+  vec3 co = o - c;
+  float b = dot(co, d);
+  float h = b * b - dot(co, co) + r * r;
+  return h < 0.0 ? -1.0 : -b - sqrt(h);
+}
+
+// Distance to the capsule (segment a-b swept by r), or -1. The capsule lies inside the infinite
+// cylinder around a-b: a ray that misses the cylinder misses it; a cylinder hit beyond either end
+// means the ray meets that end's sphere, if anything.
+float hit_capsule(vec3 o, vec3 d, vec3 a, vec3 b, float r) {
+  vec3 ab = b - a, ao = o - a;
+  float ab2 = dot(ab, ab);
+  if (ab2 < 1e-10) return hit_sphere(o, d, a, r);
+  float abd = dot(ab, d), abo = dot(ab, ao);
+  float qa = ab2 - abd * abd;  // ab2 * |d across the axis|^2
+  if (qa < 1e-10 * ab2) return hit_sphere(o, d, abd > 0.0 ? a : b, r);  // along the axis: the near end
+  float qb = ab2 * dot(ao, d) - abo * abd;
+  float qc = ab2 * dot(ao, ao) - abo * abo - r * r * ab2;
+  float h = qb * qb - qa * qc;
+  if (h < 0.0) return -1.0;
+  float t = (-qb - sqrt(h)) / qa;
+  float along = abo + t * abd;  // ab2 * (position of the hit along a-b)
+  if (along > 0.0 && along < ab2) return t;
+  return hit_sphere(o, d, along <= 0.0 ? a : b, r);
+}
+
 void main() {
-  vec3 n = normalize(v_normal);
-  vec3 v = normalize(u_eye - v_world);
+  vec3 d = normalize(v_world - u_eye);
+  float t = hit_capsule(u_eye, d, v_from, v_to, v_radius);
+  if (t < 0.0) discard;
+  vec3 p = u_eye + t * d;
+  vec3 ab = v_to - v_from;
+  float along = clamp(dot(p - v_from, ab) / max(dot(ab, ab), 1e-10), 0.0, 1.0);
+  vec3 n = normalize(p - v_from - along * ab);
+  vec4 clip = u_view_projection * vec4(p, 1.0);
+  gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
+
+  vec3 v = -d;
   vec3 l = normalize(u_light_direction);
   vec3 albedo = pow(v_color.rgb, vec3(2.2));
-  float facing = max(dot(n, v), 0.0);
+  float facing = clamp(dot(n, v), 0.0, 1.0);  // pow() of a negative 1 - facing would be NaN
   float rim = pow(1.0 - facing, 3.0);
 
   if (v_style > 1.5) {  // ghost: translucent, brightest at the silhouette
@@ -33,7 +74,7 @@ void main() {
   vec3 sky = vec3(0.32, 0.38, 0.48);
   vec3 bounce = vec3(0.16, 0.14, 0.12);
   vec3 ambient = mix(bounce, sky, 0.5 + 0.5 * n.y);
-  float contact = mix(0.45, 1.0, smoothstep(0.0, 0.4, v_world.y));
+  float contact = mix(0.45, 1.0, smoothstep(0.0, 0.4, p.y));
   float diffuse = max(dot(n, l), 0.0);
   vec3 h = normalize(l + v);
   float specular = pow(max(dot(n, h), 0.0), 40.0) * 0.3;

@@ -1,7 +1,10 @@
 #version 330 core
-// One instanced capsule (a bone) or sphere (a joint: from == to). The unit mesh stores a direction
-// on the unit sphere and which end it belongs to; the capsule's own frame has +Y along the bone.
-layout(location = 0) in vec4 a_direction_end;  // xyz unit direction, w: 0 at `from`, 1 at `to`
+// One instanced capsule (a bone) or sphere (a joint: from == to), drawn as the box around it: the
+// fragment shader casts the view ray at the exact capsule (capsule.frag). Eight corners per
+// instance instead of a tessellated mesh: vertex work is single-threaded in software rasterizers.
+// The box's frame has +Y along the bone; only its back faces are drawn (front faces culled), which
+// cover the capsule's silhouette once, also when the eye is inside the box.
+layout(location = 0) in vec3 a_corner;  // a corner of the cube [-1, 1]^3
 layout(location = 1) in vec4 i_from_radius;
 layout(location = 2) in vec4 i_to_style;
 layout(location = 3) in vec4 i_color;
@@ -9,21 +12,25 @@ layout(location = 3) in vec4 i_color;
 uniform mat4 u_view_projection;
 
 out vec3 v_world;
-out vec3 v_normal;
-out vec4 v_color;
+flat out vec3 v_from;
+flat out vec3 v_to;
+flat out float v_radius;
+flat out vec4 v_color;
 flat out float v_style;
 
 void main() {
-  vec3 from = i_from_radius.xyz;
-  vec3 axis = i_to_style.xyz - from;
+  vec3 from = i_from_radius.xyz, to = i_to_style.xyz;
+  float radius = i_from_radius.w;
+  vec3 axis = to - from;
   float len = length(axis);
   vec3 y = len > 1e-6 ? axis / len : vec3(0.0, 1.0, 0.0);
   vec3 helper = abs(y.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
   vec3 x = normalize(cross(helper, y));
   vec3 z = cross(x, y);
-  vec3 n = x * a_direction_end.x + y * a_direction_end.y + z * a_direction_end.z;
-  v_world = from + axis * a_direction_end.w + i_from_radius.w * n;
-  v_normal = n;
+  v_world = 0.5 * (from + to) + radius * (a_corner.x * x + a_corner.z * z) + (0.5 * len + radius) * a_corner.y * y;
+  v_from = from;
+  v_to = to;
+  v_radius = radius;
   v_color = i_color;
   v_style = i_to_style.w;
   gl_Position = u_view_projection * vec4(v_world, 1.0);
