@@ -68,7 +68,8 @@ if(FLOWSTEP_BUILD_VIEWER)
   target_include_directories(engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   # sqrt without errno lets the compiler vectorize per-texel loops (engine/shadow_mask.cpp).
   target_compile_options(engine PRIVATE -fno-math-errno)
-  target_link_libraries(engine PUBLIC glad glfw OpenGL::GL PkgConfig::IMGUI PkgConfig::STB glm::glm)
+  target_link_libraries(engine PUBLIC glad glfw OpenGL::GL $<TARGET_NAME_IF_EXISTS:OpenGL::GLX> PkgConfig::IMGUI
+                               PkgConfig::STB glm::glm)
   find_package(glm REQUIRED)
   target_compile_definitions(engine PUBLIC FLOWSTEP_SHADER_DIR="${CMAKE_CURRENT_SOURCE_DIR}/shaders"
                                            GLM_FORCE_SILENT_WARNINGS)
@@ -136,8 +137,8 @@ if(FLOWSTEP_BUILD_VIEWER)
   file(GLOB VIEWER_TEST_SOURCES CONFIGURE_DEPENDS tests/test_viewer*.cpp tests/catch_main.cpp)
   if(VIEWER_TEST_SOURCES)
     # The GL-free parts of the engine are tested directly; the rest through the viewer's executable.
-    add_executable(flowstep_viewer_tests ${VIEWER_TEST_SOURCES} engine/shadow_mask.cpp)
-    target_link_libraries(flowstep_viewer_tests PRIVATE flow Catch2::Catch2 PkgConfig::STB glm::glm)
+    add_executable(flowstep_viewer_tests ${VIEWER_TEST_SOURCES} engine/shadow_mask.cpp engine/ui_damage.cpp)
+    target_link_libraries(flowstep_viewer_tests PRIVATE flow Catch2::Catch2 PkgConfig::STB PkgConfig::IMGUI glm::glm)
     target_compile_options(flowstep_viewer_tests PRIVATE -fno-math-errno)
     target_compile_definitions(flowstep_viewer_tests PRIVATE
       FLOWSTEP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" FLOWSTEP_BINARY_DIR="${CMAKE_BINARY_DIR}"

@@ -17,7 +17,7 @@ namespace {
 struct ViewArgs {
   std::string model, compare, clip, missing, script, screenshot, record, size = "1280x720";
   int frames = 0, msaa = -1;
-  bool benchmark = false, random_models = false;
+  bool benchmark = false, random_models = false, no_ui_cache = false;
 };
 
 void run(const ViewArgs& a) {
@@ -26,6 +26,7 @@ void run(const ViewArgs& a) {
   o.model = a.model, o.compare_model = a.compare, o.clip = a.clip, o.missing = a.missing;
   o.script = a.script, o.screenshot = a.screenshot, o.record = a.record, o.frames = a.frames;
   o.benchmark = a.benchmark, o.msaa = a.msaa, o.random_models = a.random_models;
+  o.ui_cache = !a.no_ui_cache;
   if (std::sscanf(a.size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
       o.width > 8192 || o.height > 8192)
     throw flow::Error("--size: expected WIDTHxHEIGHT of at least 320x240, got '" + a.size + "'");
@@ -54,6 +55,8 @@ void add_view_command(CLI::App& root) {
   view->add_option("--msaa", args->msaa, "Multisample anti-aliasing samples (default: 4, or 0 under software OpenGL)")
       ->check(CLI::Range(-1, 16));
   view->add_flag("--benchmark", args->benchmark, "Compare mode with plots, 600 frames; print frame-time median and p99");
+  view->add_flag("--no-ui-cache", args->no_ui_cache,
+                 "Draw the panels directly every frame instead of redrawing only what changed");
   // Development only, hidden from --help: models of random weights (labelled so on screen) for
   // working on the viewer before trained models exist.
   view->add_flag("--random-models", args->random_models, "STMG vs MG of random weights")->group("");

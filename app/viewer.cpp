@@ -8,6 +8,7 @@
 #include "app/viewer_scene.h"
 #include "engine/picking.h"
 #include "engine/renderer.h"
+#include "engine/ui_layer.h"
 #include "engine/window.h"
 #include "flow/atomic_write.h"
 #include "flow/clip_io.h"
@@ -17,8 +18,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 namespace app {
 namespace {
@@ -135,6 +139,31 @@ void save_screenshot(ViewerState& state, const engine::Window& window) {
   state.pending_screenshot.clear();
 }
 
+engine::UiRect ui_rect(const engine::Viewport& v) {
+  return {float(v.x), float(v.y), float(v.x + v.width), float(v.y + v.height)};
+}
+
+engine::Viewport pixel_rect(const engine::UiRect& r) {
+  const int x0 = static_cast<int>(std::floor(r.x)), y0 = static_cast<int>(std::floor(r.y));
+  return {x0, y0, static_cast<int>(std::ceil(r.z)) - x0, static_cast<int>(std::ceil(r.w)) - y0};
+}
+
+// The 3D views, what the UI layer drew again and the overlays; everything when the layer is off.
+void present_frame(engine::Window& window, const engine::Viewport& scene, const engine::UiLayer& ui_layer,
+                   std::vector<engine::Viewport>& regions) {
+  if (!ui_layer.enabled) return engine::present(window);
+  regions.assign(1, scene);
+  for (const auto* rects : {&ui_layer.damage, &ui_layer.live_bounds})
+    for (const engine::UiRect& r : *rects) regions.push_back(pixel_rect(r));
+  engine::present_regions(window, regions.data(), static_cast<int>(regions.size()));
+}
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 double percentile(std::vector<double> values, double q) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
@@ -201,9 +230,12 @@ int run_viewer(const ViewerOptions& options) {
   const std::string renderer_name = window.renderer;
   const int samples = window.samples;
   engine::Renderer renderer = engine::create_renderer();
+  engine::UiLayer ui_layer = engine::create_ui_layer(options.ui_cache && window.partial_present);
+  std::vector<engine::Viewport> present_regions;
   engine::Scene scenes[engine::kMaxViews];  // one per view, reused frame to frame
   engine::View scene_views[engine::kMaxViews];
   std::vector<double> frame_times;
+  double cpu_at_first_frame = 0.0;  // process CPU seconds (every thread: the rasterizer's too)
   auto last = std::chrono::steady_clock::now();
 
   while (!engine::window_should_close(window) && !state.quit) {
@@ -212,6 +244,7 @@ int run_viewer(const ViewerOptions& options) {
     const double measured = std::chrono::duration<double>(now - last).count();
     last = now;
     if (state.rendered_frames > 0) frame_times.push_back(measured * 1000.0);
+    else cpu_at_first_frame = process_cpu_seconds();
     state.frame_ms.push_back(static_cast<float>(measured * 1000.0));
     if (state.frame_ms.size() > 60) state.frame_ms.pop_front();
     const double dt = virtual_clock ? 1.0 / 60.0 : std::min(measured, 0.1);
@@ -234,10 +267,29 @@ int run_viewer(const ViewerOptions& options) {
     const float alpha = static_cast<float>(state.accumulator / kModelStep);
 
     const Layout layout = compute_layout(window.framebuffer_width, window.framebuffer_height, state.show_ui);
-    const std::vector<engine::Viewport> views = engine::split_viewports(layout.scene, slot_count(state));
-    handle_mouse(state, views, alpha);
+    handle_mouse(state, engine::split_viewports(layout.scene, slot_count(state)), alpha);
     engine::camera_follow(state.camera, follow_subject(state, alpha), static_cast<float>(dt));
     engine::camera_fly(state.camera, engine::read_fly_keys(window.handle, 3.0f), static_cast<float>(dt));
+
+    // The panels first: what they change shows in this frame's 3D, and the UI layer learns what to
+    // draw again before anything is drawn (engine/ui_layer.h).
+    if (state.show_ui) {
+      draw_sidebar(state, layout.sidebar);
+      draw_plots_panel(state, layout.plots);
+      draw_timeline(state, layout.scene);
+    }
+    const std::vector<engine::Viewport> views = engine::split_viewports(layout.scene, slot_count(state));
+    draw_hud(state, views);
+    ImGui::Render();
+    ++state.rendered_frames;
+    const bool last_frame = frame_limit > 0 && state.rendered_frames >= frame_limit;
+    if (last_frame && !options.screenshot.empty()) request_screenshot(state, options.screenshot);
+
+    if (!ui_layer.enabled) engine::clear_window(window);
+    else for (const engine::Viewport& strip : engine::uncovered_strips(layout.scene, views)) engine::clear_region(window, strip);
+    const engine::UiRect panels[] = {ui_rect(layout.sidebar), ui_rect(layout.plots)};
+    engine::update_ui_layer(ui_layer, *ImGui::GetDrawData(), panels, state.show_ui ? 2 : 0,
+                            ImGui::GetStyle().Colors[ImGuiCol_WindowBg], window.needs_full_present);
 
     const int view_count = std::min(static_cast<int>(views.size()), engine::kMaxViews);
     for (int v = 0; v < view_count; ++v) {
@@ -251,25 +303,18 @@ int run_viewer(const ViewerOptions& options) {
       view.focus = state.camera.mode == engine::CameraMode::Free ? view.eye : state.camera.target;
     }
     engine::draw_scenes(renderer, scenes, scene_views, view_count, window.framebuffer_height);
-    if (state.show_ui) {
-      draw_sidebar(state, layout.sidebar);
-      draw_plots_panel(state, layout.plots);
-      draw_timeline(state, layout.scene);
-    }
-    draw_hud(state, views);
+    engine::draw_ui_layer(ui_layer, *ImGui::GetDrawData());
 
-    ++state.rendered_frames;
-    const bool last_frame = frame_limit > 0 && state.rendered_frames >= frame_limit;
-    if (last_frame && !options.screenshot.empty()) request_screenshot(state, options.screenshot);
-    engine::render_ui(window);
     if (!state.pending_screenshot.empty()) save_screenshot(state, window);
     if (state.video.width > 0)
       engine::add_video_frame(state.video, engine::read_framebuffer(0, 0, window.framebuffer_width,
                                                                    window.framebuffer_height, window.framebuffer_height));
-    engine::present(window);
+    present_frame(window, layout.scene, ui_layer, present_regions);
     if (last_frame) state.quit = true;
   }
   if (state.video.width > 0) engine::finish_video(state.video);
+  const bool ui_cached = ui_layer.enabled;
+  const double ui_redrawn = ui_layer.area_pixels > 0.0 ? ui_layer.redrawn_pixels / ui_layer.area_pixels : 1.0;
   engine::destroy_renderer(renderer);
   engine::close_window(window);
 
@@ -280,6 +325,11 @@ int run_viewer(const ViewerOptions& options) {
                 frame_times.size(), options.width, options.height, renderer_name.c_str(), samples,
                 percentile(frame_times, 0.5), percentile(frame_times, 0.99),
                 1000.0 / std::max(percentile(frame_times, 0.5), 1e-6));
+    std::printf("benchmark: CPU %.2f ms per frame, all threads (%d cores)\n",
+                1000.0 * (process_cpu_seconds() - cpu_at_first_frame) / double(std::max<std::size_t>(frame_times.size(), 1)),
+                int(std::thread::hardware_concurrency()));
+    if (ui_cached) std::printf("benchmark: panels redrawn: %.1f%% of their pixels per frame\n", 100.0 * ui_redrawn);
+    else std::printf("benchmark: panels drawn directly every frame (no UI layer)\n");
     for (int s = 0; s < slot_count(state); ++s)
       std::printf("benchmark: %s: engine %.2f ms per model frame%s\n", state.slots[s].source.name.c_str(),
                   state.slots[s].engine_ms_average, state.slots[s].source.is_model ? "" : " (playback, not a model)");

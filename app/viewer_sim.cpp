@@ -5,10 +5,11 @@
 #include "flow/error.h"
 #include "flow/marker_set.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
+#include <future>
 #include <sstream>
 
 namespace app {
@@ -151,14 +152,23 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
   input.root = {state.drive.position.x, state.drive.position.z, state.drive.heading};
   input.missing = state.missing;
   input.temperature = state.temperature;
-  for (int s = 0; s < slot_count(state); ++s) {
-    Slot& slot = state.slots[s];
+  auto step_slot = [&input](Slot& slot) {
     slot.previous = slot.current;
-    if (slot.frozen || !slot.source.step) continue;
+    if (slot.frozen || !slot.source.step) return;
     const auto start = std::chrono::steady_clock::now();
     slot.source.step(input, slot.current);  // both slots see the same controls, mask and seed
     slot.engine_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     slot.engine_ms_average += (slot.engine_ms - slot.engine_ms_average) * (slot.engine_ms_average > 0.0 ? 0.05 : 1.0);
+  };
+  // Two characters step on two threads: each slot owns its generator (viewer_model.cpp), and
+  // between frames the rasterizer's threads leave the second core idle.
+  std::future<void> second;
+  if (slot_count(state) > 1) second = std::async(std::launch::async, step_slot, std::ref(state.slots[1]));
+  step_slot(state.slots[0]);
+  if (second.valid()) second.get();
+  for (int s = 0; s < slot_count(state); ++s) {
+    Slot& slot = state.slots[s];
+    if (slot.frozen || !slot.source.step) continue;
     if (slot.current.diverged) {
       freeze(state, slot);
       continue;

@@ -29,6 +29,7 @@ struct ViewerOptions {
   int msaa = -1;  // samples; -1: 4 on a GPU, 0 under software OpenGL (llvmpipe)
   bool benchmark = false;
   bool random_models = false;  // development: STMG vs MG of random weights (labelled so)
+  bool ui_cache = true;        // draw the docked panels again only where they change (engine/ui_layer.h)
 };
 
 enum class Mode { Drive, Playback, Reconstruct };

@@ -36,30 +36,48 @@ void set_vec3(GLuint program, const char* name, const glm::vec3& v) {
   glUniform3fv(uniform(program, name), 1, glm::value_ptr(v));
 }
 
-void draw_sky(const Renderer& r, const View& view) {
-  glUseProgram(r.sky_program);
-  set_matrix(r.sky_program, "u_inverse_view_projection", glm::inverse(view.projection * view.view));
-  set_vec3(r.sky_program, "u_horizon", r.horizon);
-  set_vec3(r.sky_program, "u_zenith", r.zenith);
-  glDepthMask(GL_FALSE);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  glDepthMask(GL_TRUE);
+// Window depth of the floor (y = 0) as a x_ndc + b y_ndc + c: a plane's 1 / z_view is affine across the
+// screen, and a perspective depth is affine in 1 / z_view (glm::perspective: no skew, z_ndc = -P22 - P32 / z_view).
+glm::vec3 floor_depth_coefficients(const View& view) {
+  const glm::vec4 plane = glm::transpose(glm::inverse(view.view)) * glm::vec4(0.0f, 1.0f, 0.0f, 0.0f);  // in view space
+  const glm::mat4& p = view.projection;
+  // On the plane, n . (x_ndc z / -P00, y_ndc z / -P11, z) + d = 0  =>  1 / z = (n.x x / P00 + n.y y / P11 - n.z) / d.
+  const glm::vec3 inverse_z(plane.x / (p[0][0] * plane.w), plane.y / (p[1][1] * plane.w), -plane.z / plane.w);
+  const glm::vec3 depth = -0.5f * p[3][2] * inverse_z;
+  return {depth.x, depth.y, depth.z + 0.5f * (1.0f - p[2][2])};
 }
 
-void draw_ground(const Renderer& r, const View& view, const glm::vec4& shadow_box, int tile) {
-  const GLuint p = r.ground_program;
+void draw_backdrop(const Renderer& r, const View& view) {
+  const GLuint p = r.backdrop_program;
   glUseProgram(p);
-  set_matrix(p, "u_view_projection", view.projection * view.view);
+  const glm::mat4 view_projection = view.projection * view.view;
+  set_matrix(p, "u_inverse_view_projection", glm::inverse(view_projection));
+  set_vec3(p, "u_floor_depth", floor_depth_coefficients(view));
+  set_vec3(p, "u_eye", view.eye);
   set_vec3(p, "u_centre", glm::vec3(view.focus.x, 0.0f, view.focus.z));
   glUniform1f(uniform(p, "u_half_size"), 60.0f);
-  set_vec3(p, "u_eye", view.eye);
   set_vec3(p, "u_horizon_srgb", glm::pow(r.horizon, glm::vec3(1.0f / 2.2f)));
+  set_vec3(p, "u_zenith_srgb", glm::pow(r.zenith, glm::vec3(1.0f / 2.2f)));
+  glDepthFunc(GL_ALWAYS);  // it writes every pixel's depth: the view's depth clear
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDepthFunc(GL_LEQUAL);
+}
+
+void draw_shadow(const Renderer& r, const View& view, const glm::vec4& shadow_box, int tile) {
+  const GLuint p = r.shadow_program;
+  glUseProgram(p);
+  set_matrix(p, "u_view_projection", view.projection * view.view);
+  set_vec3(p, "u_eye", view.eye);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, r.shadow_texture);
   glUniform1i(uniform(p, "u_shadow_mask"), 0);
   glUniform4fv(uniform(p, "u_shadow_box"), 1, glm::value_ptr(shadow_box));
   glUniform2f(uniform(p, "u_shadow_tile"), float(tile) / kMaxViews, 1.0f / kMaxViews);
+  glDisable(GL_DEPTH_TEST);  // on the floor, under everything that follows
+  glDepthMask(GL_FALSE);
   glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  glDepthMask(GL_TRUE);
+  glEnable(GL_DEPTH_TEST);
 }
 
 void draw_ribbons(const Renderer& r, const Scene& scene, const View& view) {
@@ -139,11 +157,22 @@ std::vector<Viewport> split_viewports(const Viewport& area, int count, int gap) 
   return out;
 }
 
+std::vector<Viewport> uncovered_strips(const Viewport& area, const std::vector<Viewport>& views) {
+  std::vector<Viewport> out;
+  int x = area.x;
+  for (const Viewport& v : views) {
+    if (v.x > x) out.push_back({x, area.y, v.x - x, area.height});
+    x = std::max(x, v.x + v.width);
+  }
+  if (area.x + area.width > x) out.push_back({x, area.y, area.x + area.width - x, area.height});
+  return out;
+}
+
 Renderer create_renderer() {
   Renderer r;
   r.capsule_program = load_program("capsule");
-  r.ground_program = load_program("ground");
-  r.sky_program = load_program("sky");
+  r.backdrop_program = load_program("backdrop");
+  r.shadow_program = load_program("shadow");
   r.ribbon_program = load_program("ribbon");
   glGenTextures(1, &r.shadow_texture);
   glBindTexture(GL_TEXTURE_2D, r.shadow_texture);
@@ -163,7 +192,7 @@ Renderer create_renderer() {
 }
 
 void destroy_renderer(Renderer& r) {
-  for (GLuint p : {r.capsule_program, r.ground_program, r.sky_program, r.ribbon_program}) glDeleteProgram(p);
+  for (GLuint p : {r.capsule_program, r.backdrop_program, r.shadow_program, r.ribbon_program}) glDeleteProgram(p);
   destroy_mesh(r.capsule_mesh);
   destroy_mesh(r.ribbon_mesh);
   glDeleteTextures(1, &r.shadow_texture);
@@ -180,7 +209,6 @@ void draw_view(Renderer& renderer, const Scene& scene, const View& view, const g
   glViewport(v.x, gl_y, v.width, v.height);
   glEnable(GL_SCISSOR_TEST);
   glScissor(v.x, gl_y, v.width, v.height);
-  glClear(GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
   glEnable(GL_CULL_FACE);
@@ -190,10 +218,10 @@ void draw_view(Renderer& renderer, const Scene& scene, const View& view, const g
 
   glBindVertexArray(renderer.empty_vertex_array);
   glDisable(GL_CULL_FACE);
-  draw_ground(renderer, view, shadow_box, tile);
-  draw_sky(renderer, view);  // after the floor: early depth rejects the pixels the floor covers
+  draw_backdrop(renderer, view);
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  if (!scene.capsules.empty()) draw_shadow(renderer, view, shadow_box, tile);
   draw_ribbons(renderer, scene, view);
   glEnable(GL_CULL_FACE);
   draw_capsules(renderer, scene, view);

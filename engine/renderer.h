@@ -1,12 +1,13 @@
-// renderer.h — draws a Scene (capsules, ground ribbons) into a viewport: sky, checkered floor with
-// soft projected shadows, instanced shaded capsules. Four passes, five draw calls per viewport: the
-// bones' shadows are splatted on the CPU into a small mask texture (engine/shadow_mask.h), which the
-// floor samples once per pixel.
+// renderer.h — draws a Scene (capsules, ground ribbons) into a viewport: the checkered floor and
+// the sky in one pass (which also writes the view's depth), the bones' soft shadows on the floor,
+// ribbons, and instanced capsules ray cast in their boxes. Four passes, five draw calls per view;
+// the shadows are splatted on the CPU into a small mask texture (engine/shadow_mask.h).
 //
 // Contents: scene records · building helpers (bones, rings, paths) · viewports · the renderer
 #pragma once
 #include "engine/gl.h"
 #include "engine/shadow_mask.h"
+#include "engine/viewport.h"
 
 #include <glm/glm.hpp>
 #include <vector>
@@ -44,14 +45,10 @@ void add_ground_path(Scene& scene, const glm::vec3* points, int count, const glm
 void add_ground_ring(Scene& scene, const glm::vec3& centre, float radius, float width, const glm::vec4& color);
 
 // ---------------------------------------------------------------- viewports
-// Pixels, origin at the framebuffer's top-left (as ImGui measures).
-struct Viewport {
-  int x = 0, y = 0, width = 1, height = 1;
-  float aspect() const { return static_cast<float>(width) / static_cast<float>(height > 0 ? height : 1); }
-};
-
 // `count` side-by-side viewports filling `area`, separated by `gap` pixels.
 std::vector<Viewport> split_viewports(const Viewport& area, int count, int gap = 2);
+// The strips of `area` that none of its side-by-side `views` covers (the gaps, a rounding remainder).
+std::vector<Viewport> uncovered_strips(const Viewport& area, const std::vector<Viewport>& views);
 
 struct View {
   glm::mat4 view{1.0f}, projection{1.0f};
@@ -62,7 +59,7 @@ struct View {
 
 // ---------------------------------------------------------------- the renderer
 struct Renderer {
-  GLuint capsule_program = 0, ground_program = 0, sky_program = 0, ribbon_program = 0;
+  GLuint capsule_program = 0, backdrop_program = 0, shadow_program = 0, ribbon_program = 0;
   Mesh capsule_mesh, ribbon_mesh;
   // The soft-shadow masks under the characters: one atlas, a kShadowMaskSize² tile per view, filled
   // on the CPU (shadow_texels, row-major) and uploaded once per frame before any view samples it;

@@ -1,5 +1,5 @@
 // shadow_mask.h — the bones' soft shadows on the floor, splatted on the CPU into a small darkness
-// mask that the floor shader samples once per pixel (shaders/ground.frag).
+// mask that darkens the floor under the characters (shaders/shadow.frag).
 //
 // Why the CPU: ~20 bones into 256² texels is a few tens of thousands of cheap evaluations (well
 // under a millisecond), and an upload. Drawing the mask on the GPU instead made the floor wait for

@@ -1,5 +1,7 @@
 #include "engine/window.h"
 
+#include "engine/copy_sub_buffer.h"
+
 #include <glad/gl.h>
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
@@ -8,11 +10,22 @@
 
 #include <filesystem>
 #include <stdexcept>
+#include <thread>
 
 namespace engine {
 namespace {
 
 std::string last_glfw_error;
+bool exposed = false;  // one window per process: the refresh callback has nothing else to reach
+
+void remember_expose(GLFWwindow*) { exposed = true; }
+
+// Waits until a refresh interval has passed since the last present (a no-op without pacing).
+void pace(Window& window) {
+  if (window.paced_interval.count() == 0) return;
+  std::this_thread::sleep_until(window.last_present + window.paced_interval);
+  window.last_present = std::chrono::steady_clock::now();
+}
 
 void remember_glfw_error(int, const char* description) { last_glfw_error = description; }
 
@@ -33,6 +46,8 @@ GLFWwindow* create_gl_window(const WindowOptions& options, int samples) {
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_SAMPLES, samples);
+  // No stencil: with one, llvmpipe clears depth alone by masking every depth word (4x slower).
+  glfwWindowHint(GLFW_STENCIL_BITS, 0);
   GLFWwindow* handle = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
   if (!handle) {
     glfwTerminate();
@@ -70,6 +85,13 @@ Window open_window(const WindowOptions& options) {
     window.handle = create_gl_window(options, 0);
   }
   if (window.samples > 0) glEnable(GL_MULTISAMPLE);
+  window.partial_present = window.software && window.samples == 0 && copy_sub_buffer_available();
+  if (window.partial_present && options.vsync) {
+    const GLFWvidmode* mode = glfwGetVideoMode(glfwGetPrimaryMonitor());
+    const int hz = mode && mode->refreshRate > 0 ? mode->refreshRate : 60;
+    window.paced_interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / hz));
+  }
+  glfwSetWindowRefreshCallback(window.handle, remember_expose);
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -98,30 +120,55 @@ void request_close(Window& window) { glfwSetWindowShouldClose(window.handle, GLF
 
 void begin_frame(Window& window) {
   glfwPollEvents();
+  const int width = window.framebuffer_width, height = window.framebuffer_height;
   glfwGetFramebufferSize(window.handle, &window.framebuffer_width, &window.framebuffer_height);
+  if (exposed || width != window.framebuffer_width || height != window.framebuffer_height)
+    window.needs_full_present = true;
+  exposed = false;
   ImGui_ImplOpenGL3_NewFrame();
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();
   glViewport(0, 0, window.framebuffer_width, window.framebuffer_height);
-  // Cleared to the panels' colour, so that panels docked to the window's edges can leave their
-  // background out: under a software rasterizer (llvmpipe) a translucent, textured full-height quad
-  // costs more than the whole 3D view. The 3D viewports paint every pixel of their own.
+}
+
+// Cleared to the panels' colour, so that panels docked to the window's edges can leave their
+// background out: under a software rasterizer (llvmpipe) a translucent, textured full-height quad
+// costs more than the whole 3D view.
+void clear_window(const Window&) {
   const ImVec4 panel = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
   glClearColor(panel.x, panel.y, panel.z, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 
-void render_ui(Window& window) {
-  ImGui::Render();
-  glViewport(0, 0, window.framebuffer_width, window.framebuffer_height);
-  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+void clear_region(const Window& window, const Viewport& region) {
+  const ImVec4 panel = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(region.x, window.framebuffer_height - region.y - region.height, region.width, region.height);
+  glClearColor(panel.x, panel.y, panel.z, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glDisable(GL_SCISSOR_TEST);
 }
 
-void present(Window& window) { glfwSwapBuffers(window.handle); }
+// With partial presentation even a whole frame is copied, not swapped: a swap leaves the back buffer
+// undefined, a copy leaves it as it was, so the back buffer always holds the picture on screen (the
+// next frame draws only what changed, and screenshots read it as it is).
+void present(Window& window) {
+  if (window.partial_present) {
+    pace(window);
+    copy_sub_buffer(0, 0, window.framebuffer_width, window.framebuffer_height);
+  } else {
+    glfwSwapBuffers(window.handle);
+  }
+  window.needs_full_present = false;
+}
 
-void end_frame(Window& window) {
-  render_ui(window);
-  present(window);
+void present_regions(Window& window, const Viewport* regions, int count) {
+  if (!window.partial_present || window.needs_full_present) return present(window);
+  pace(window);
+  for (int i = 0; i < count; ++i) {
+    const Viewport& r = regions[i];
+    copy_sub_buffer(r.x, window.framebuffer_height - r.y - r.height, r.width, r.height);
+  }
 }
 
 void apply_dark_theme(float scale) {

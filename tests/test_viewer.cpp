@@ -274,3 +274,29 @@ TEST_CASE("reconstruct mode fills knocked-out markers of a clip", "[viewer][mode
     }
   CHECK(green > 150);
 }
+
+TEST_CASE("the UI layer's partial frames show what drawing everything shows", "[viewer]") {
+  // The benchmark drives both characters and scrolls every plot; 150 frames of it, screenshots of
+  // the last, once with the docked panels drawn again only where they changed, once drawn in full.
+  const std::string partial = testdata::temp_dir() + "/partial.png", full = testdata::temp_dir() + "/full.png";
+  const std::string log = testdata::temp_dir() + "/partial.log";
+  REQUIRE(run_view("--size 1280x720 --benchmark --frames 150 --screenshot " + partial, log) == 0);
+  REQUIRE(run_view("--size 1280x720 --benchmark --frames 150 --no-ui-cache --screenshot " + full) == 0);
+  const std::string report = read_text(log);
+  const auto at = report.find("panels redrawn: ");
+  if (at == std::string::npos) {
+    WARN("no partial presentation on this display (GLX_MESA_copy_sub_buffer under llvmpipe): not tested");
+    return;
+  }
+  CHECK(std::stod(report.substr(at + 16)) < 30.0);  // percent of the panels' pixels drawn per frame
+  const Png a = load_png(partial), b = load_png(full);
+  REQUIRE(a.width == b.width);
+  REQUIRE(a.height == b.height);
+  int differing = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      if (x >= 336 && y < 110) continue;  // the HUD boxes show measured times
+      for (int c = 0; c < 3; ++c) differing += std::abs(a.at(x, y)[c] - b.at(x, y)[c]) > 1;
+    }
+  CHECK(differing == 0);
+}

@@ -1,0 +1,64 @@
+// ui_layer.cpp — drawing the damaged rectangles that ui_damage.cpp finds, and the live lists.
+#include "engine/ui_layer.h"
+
+#include <glad/gl.h>
+#include <backends/imgui_impl_opengl3.h>
+
+namespace engine {
+namespace {
+
+ImDrawData draw_data_of(const ImDrawData& frame, ImDrawList** lists, int count) {
+  ImDrawData d = frame;  // same display position, size and scale
+  d.CmdLists = lists;
+  d.CmdListsCount = count;
+  d.TotalVtxCount = d.TotalIdxCount = 0;
+  for (int i = 0; i < count; ++i) d.TotalVtxCount += lists[i]->VtxBuffer.Size, d.TotalIdxCount += lists[i]->IdxBuffer.Size;
+  return d;
+}
+
+// Draws what the shown lists have inside `rect`, each command clipped to it, over a cleared rect.
+void redraw(UiLayer& layer, const ImDrawData& frame, const UiRect& rect, const ImVec4& clear_colour) {
+  const ImVec2 scale = frame.FramebufferScale;
+  const int framebuffer_height = int(frame.DisplaySize.y * scale.y);
+  const int x0 = int((rect.x - frame.DisplayPos.x) * scale.x), x1 = int((rect.z - frame.DisplayPos.x) * scale.x);
+  const int y0 = int((rect.y - frame.DisplayPos.y) * scale.y), y1 = int((rect.w - frame.DisplayPos.y) * scale.y);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(x0, framebuffer_height - y1, x1 - x0, y1 - y0);
+  glClearColor(clear_colour.x, clear_colour.y, clear_colour.z, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glDisable(GL_SCISSOR_TEST);
+
+  std::vector<ImDrawList*>& lists = layer.drawn;
+  lists.clear();
+  layer.saved_clips.clear();
+  for (std::size_t i = 0; i < layer.shown.size(); ++i) {
+    if (!overlaps(layer.shown_bounds[i], rect)) continue;
+    lists.push_back(layer.shown[i].get());
+    for (ImDrawCmd& cmd : lists.back()->CmdBuffer)
+      layer.saved_clips.push_back(cmd.ClipRect), cmd.ClipRect = intersect(cmd.ClipRect, rect);
+  }
+  ImDrawData data = draw_data_of(frame, lists.data(), int(lists.size()));
+  ImGui_ImplOpenGL3_RenderDrawData(&data);
+  std::size_t k = 0;
+  for (ImDrawList* list : lists)
+    for (ImDrawCmd& cmd : list->CmdBuffer) cmd.ClipRect = layer.saved_clips[k++];
+}
+
+}  // namespace
+
+void update_ui_layer(UiLayer& layer, const ImDrawData& data, const UiRect* areas, int area_count,
+                     const ImVec4& clear_colour, bool redraw_all) {
+  find_ui_damage(layer, data, areas, area_count, redraw_all);
+  if (layer.damage.empty()) return;
+  GLfloat previous_clear[4];
+  glGetFloatv(GL_COLOR_CLEAR_VALUE, previous_clear);
+  for (const UiRect& rect : layer.damage) redraw(layer, data, rect, clear_colour);
+  glClearColor(previous_clear[0], previous_clear[1], previous_clear[2], previous_clear[3]);
+}
+
+void draw_ui_layer(UiLayer& layer, const ImDrawData& data) {
+  ImDrawData live = draw_data_of(data, layer.live.data(), int(layer.live.size()));
+  ImGui_ImplOpenGL3_RenderDrawData(&live);
+}
+
+}  // namespace engine
