@@ -22,6 +22,7 @@
 #include <ctime>
 #include <cstdio>
 #include <filesystem>
+#include <numeric>
 #include <thread>
 
 namespace app {
@@ -320,11 +321,12 @@ int run_viewer(const ViewerOptions& options) {
 
   if (!options.record.empty()) export_take_npz(state.slots[0].take, options.record);
   if (options.benchmark) {
+    const double mean = std::accumulate(frame_times.begin(), frame_times.end(), 0.0) / double(std::max<std::size_t>(frame_times.size(), 1));
     std::printf("benchmark: %zu frames at %dx%d on %s, msaa %d, compare mode with plots: frame median %.2f ms, "
-                "p99 %.2f ms (%.0f fps median)\n",
+                "p99 %.2f ms, mean %.2f ms (%.0f fps median, %.0f fps mean)\n",
                 frame_times.size(), options.width, options.height, renderer_name.c_str(), samples,
-                percentile(frame_times, 0.5), percentile(frame_times, 0.99),
-                1000.0 / std::max(percentile(frame_times, 0.5), 1e-6));
+                percentile(frame_times, 0.5), percentile(frame_times, 0.99), mean,
+                1000.0 / std::max(percentile(frame_times, 0.5), 1e-6), 1000.0 / std::max(mean, 1e-6));
     std::printf("benchmark: CPU %.2f ms per frame, all threads (%d cores)\n",
                 1000.0 * (process_cpu_seconds() - cpu_at_first_frame) / double(std::max<std::size_t>(frame_times.size(), 1)),
                 int(std::thread::hardware_concurrency()));
