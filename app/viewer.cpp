@@ -19,8 +19,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <numeric>
 #include <thread>
@@ -287,7 +287,9 @@ int run_viewer(const ViewerOptions& options) {
     if (last_frame && !options.screenshot.empty()) request_screenshot(state, options.screenshot);
 
     if (!ui_layer.enabled) engine::clear_window(window);
-    else for (const engine::Viewport& strip : engine::uncovered_strips(layout.scene, views)) engine::clear_region(window, strip);
+    else
+      for (const engine::Viewport& strip : engine::uncovered_strips(layout.scene, views))
+        engine::clear_region(window, strip);  // the gaps between views; the views paint their own pixels
     const engine::UiRect panels[] = {ui_rect(layout.sidebar), ui_rect(layout.plots)};
     engine::update_ui_layer(ui_layer, *ImGui::GetDrawData(), panels, state.show_ui ? 2 : 0,
                             ImGui::GetStyle().Colors[ImGuiCol_WindowBg], window.needs_full_present);
@@ -321,14 +323,15 @@ int run_viewer(const ViewerOptions& options) {
 
   if (!options.record.empty()) export_take_npz(state.slots[0].take, options.record);
   if (options.benchmark) {
-    const double mean = std::accumulate(frame_times.begin(), frame_times.end(), 0.0) / double(std::max<std::size_t>(frame_times.size(), 1));
+    const double frames = static_cast<double>(std::max<std::size_t>(frame_times.size(), 1));
+    const double mean = std::accumulate(frame_times.begin(), frame_times.end(), 0.0) / frames;
     std::printf("benchmark: %zu frames at %dx%d on %s, msaa %d, compare mode with plots: frame median %.2f ms, "
                 "p99 %.2f ms, mean %.2f ms (%.0f fps median, %.0f fps mean)\n",
                 frame_times.size(), options.width, options.height, renderer_name.c_str(), samples,
                 percentile(frame_times, 0.5), percentile(frame_times, 0.99), mean,
                 1000.0 / std::max(percentile(frame_times, 0.5), 1e-6), 1000.0 / std::max(mean, 1e-6));
     std::printf("benchmark: CPU %.2f ms per frame, all threads (%d cores)\n",
-                1000.0 * (process_cpu_seconds() - cpu_at_first_frame) / double(std::max<std::size_t>(frame_times.size(), 1)),
+                1000.0 * (process_cpu_seconds() - cpu_at_first_frame) / frames,
                 int(std::thread::hardware_concurrency()));
     if (ui_cached) std::printf("benchmark: panels redrawn: %.1f%% of their pixels per frame\n", 100.0 * ui_redrawn);
     else std::printf("benchmark: panels drawn directly every frame (no UI layer)\n");

@@ -30,7 +30,7 @@ PlotFrame begin_plot(const char* title, ImVec2 size, PlotRange x, PlotRange y, c
 void end_plot(PlotFrame& frame);
 
 void plot_line(const PlotFrame& frame, const float* xs, const float* ys, int count, ImU32 color,
-               float thickness = 2.0f);  // whole pixels take ImGui's textured anti-aliased lines: 2 triangles a segment, not 6
+               float thickness = 2.0f);  // whole pixels: ImGui's textured lines, 2 triangles a segment, not 6
 void plot_hline(const PlotFrame& frame, float y, ImU32 color, const char* label = nullptr);
 void plot_vline(const PlotFrame& frame, float x, ImU32 color, const char* label = nullptr);
 void plot_point(const PlotFrame& frame, float x, float y, ImU32 color, const char* label = nullptr);

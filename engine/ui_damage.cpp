@@ -19,7 +19,8 @@ double area(const UiRect& r) { return is_empty(r) ? 0.0 : double(r.z - r.x) * do
 
 // Whole pixels covering r (a triangle touches only pixels inside its vertices' bounds), within `clip`.
 UiRect snap(const UiRect& r, const UiRect& clip) {
-  return intersect({std::floor(r.x) - 1.0f, std::floor(r.y) - 1.0f, std::ceil(r.z) + 1.0f, std::ceil(r.w) + 1.0f}, clip);
+  const UiRect pixels{std::floor(r.x) - 1.0f, std::floor(r.y) - 1.0f, std::ceil(r.z) + 1.0f, std::ceil(r.w) + 1.0f};
+  return intersect(pixels, clip);
 }
 
 // Where a list draws: for each command, the bounds of the vertices it uses within its clip rect (a
@@ -111,7 +112,8 @@ UiRect vertex_damage(const ImDrawVert* before, int before_count, const ImDrawVer
   while (suffix < before_count - prefix && suffix < after_count - prefix &&
          same_vertex(before[before_count - 1 - suffix], after[after_count - 1 - suffix]))
     ++suffix;
-  return unite(vertex_bounds(before, prefix, before_count - suffix), vertex_bounds(after, prefix, after_count - suffix));
+  return unite(vertex_bounds(before, prefix, before_count - suffix),
+               vertex_bounds(after, prefix, after_count - suffix));
 }
 
 UiLayer create_ui_layer(bool enabled) {
@@ -140,14 +142,16 @@ void find_ui_damage(UiLayer& layer, const ImDrawData& data, const UiRect* areas,
   if (!layer.enabled) return;
 
   // The same windows in the same order: damage where each changed. Anything else: everything.
-  bool same_windows = !redraw_all && layer.areas.size() == new_areas.size() && layer.shown.size() == layer.cached.size();
+  bool same_windows =
+      !redraw_all && layer.areas.size() == new_areas.size() && layer.shown.size() == layer.cached.size();
   for (std::size_t i = 0; same_windows && i < new_areas.size(); ++i)
     same_windows = std::memcmp(&layer.areas[i], &new_areas[i], sizeof(UiRect)) == 0;
   for (std::size_t i = 0; same_windows && i < layer.cached.size(); ++i)
     same_windows = layer.shown[i]->_OwnerName == layer.cached[i]->_OwnerName;
   if (same_windows) {
     for (std::size_t i = 0; i < layer.cached.size(); ++i) {
-      const UiRect d = list_damage(*layer.shown[i], *layer.cached[i], unite(layer.shown_bounds[i], layer.cached_bounds[i]));
+      const UiRect either = unite(layer.shown_bounds[i], layer.cached_bounds[i]);
+      const UiRect d = list_damage(*layer.shown[i], *layer.cached[i], either);
       if (is_none(d)) continue;
       layer.damage.push_back(snap(d, screen));
       copy_list(*layer.shown[i], *layer.cached[i]);

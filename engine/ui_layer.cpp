@@ -12,7 +12,10 @@ ImDrawData draw_data_of(const ImDrawData& frame, ImDrawList** lists, int count) 
   d.CmdLists = lists;
   d.CmdListsCount = count;
   d.TotalVtxCount = d.TotalIdxCount = 0;
-  for (int i = 0; i < count; ++i) d.TotalVtxCount += lists[i]->VtxBuffer.Size, d.TotalIdxCount += lists[i]->IdxBuffer.Size;
+  for (int i = 0; i < count; ++i) {
+    d.TotalVtxCount += lists[i]->VtxBuffer.Size;
+    d.TotalIdxCount += lists[i]->IdxBuffer.Size;
+  }
   return d;
 }
 

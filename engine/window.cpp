@@ -89,7 +89,8 @@ Window open_window(const WindowOptions& options) {
   if (window.partial_present && options.vsync) {
     const GLFWvidmode* mode = glfwGetVideoMode(glfwGetPrimaryMonitor());
     const int hz = mode && mode->refreshRate > 0 ? mode->refreshRate : 60;
-    window.paced_interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / hz));
+    window.paced_interval =
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / hz));
   }
   glfwSetWindowRefreshCallback(window.handle, remember_expose);
 

@@ -30,7 +30,8 @@ float fog_at(vec3 d) {  // 1 - exp(-x) to ~1e-3, x growing with the squared dist
 void main() {
   float t = -u_eye.y / min(v_ray.y, -1e-6);  // to the floor plane (far away at and above the horizon)
   vec3 p = u_eye + t * v_ray;
-  vec2 w = max(fwidth(p.xz), vec2(1e-4));  // one pixel, in metres (computed for sky pixels too: derivatives need the whole quad)
+  // One pixel, in metres; computed for sky pixels too, as derivatives need the whole 2x2 quad.
+  vec2 w = max(fwidth(p.xz), vec2(1e-4));
   bool on_floor = v_ray.y < 0.0 && max(abs(p.x - u_centre.x), abs(p.z - u_centre.z)) < u_half_size;
 
   float checker = filtered_checker(p.xz * 2.0, 2.0 * w);  // 0.5 m tiles

@@ -1,6 +1,6 @@
 #version 330 core
-// One triangle that covers the viewport (gl_VertexID 0..2). The view ray is affine across the
-// screen, so it is computed per vertex and interpolated: the fragment shader only normalizes.
+// One triangle that covers the viewport (gl_VertexID 0..2). The view ray and the floor plane's
+// window depth are affine across the screen, so they are computed per vertex and interpolated.
 uniform mat4 u_inverse_view_projection;
 uniform vec3 u_floor_depth;  // window depth of the floor plane = dot(u_floor_depth, (ndc.x, ndc.y, 1))
 out vec3 v_ray;
