@@ -6,9 +6,11 @@ cd "$(dirname "$0")/.."
 build="${1:-build}"
 data="${FLOWSTEP_DATA:-../shared/data}/bandai_namco_motiondataset_2/data"
 view() { xvfb-run -a -s "-screen 0 1920x1080x24" "$build/flowstep" view --size 1280x720 "$@"; }
-clip=$(mktemp --suffix .npz)
-trap 'rm -f "$clip"' EXIT
-"$build/flowstep" import "$data/dataset-2_walk_normal_024.bvh" -o "$clip"   # a test-split clip
+clip=$(mktemp --suffix .npz) walk=$(mktemp --suffix .npz)
+trap 'rm -f "$clip" "$walk"' EXIT
+"$build/flowstep" import "$data/dataset-2_walk_normal_024.bvh" -o "$clip"   # test-split clips
+"$build/flowstep" import "$data/dataset-2_walk_feminine_025.bvh" -o "$walk"
 view --script docs/scripts/drive.txt
 view --script docs/scripts/compare.txt
 view --clip "$clip" --script docs/scripts/reconstruct.txt
+view --clip "$walk" --script docs/scripts/playback.txt
