@@ -100,15 +100,22 @@ void draw_capsules(Renderer& r, const Scene& scene, const View& view) {
   const GLsizei opaque = static_cast<GLsizei>(translucent_begin - r.scratch.begin());
   const GLsizei total = static_cast<GLsizei>(r.scratch.size());
 
-  glUseProgram(r.capsule_program);
-  set_matrix(r.capsule_program, "u_view_projection", view.projection * view.view);
-  set_vec3(r.capsule_program, "u_eye", view.eye);
-  set_vec3(r.capsule_program, "u_light_direction", glm::normalize(r.light_direction));
+  const GLuint p = r.capsule_program;
+  glUseProgram(p);
+  set_matrix(p, "u_view_projection", view.projection * view.view);
+  set_vec3(p, "u_eye", view.eye);
+  set_vec3(p, "u_light_direction", glm::normalize(r.light_direction));
+  glUniform1i(uniform(p, "u_coverage"), r.multisampled);
+  glUniform1f(uniform(p, "u_pixel_size"), 2.0f / (view.projection[1][1] * float(view.viewport.height)));
   glCullFace(GL_FRONT);  // the box's back faces (capsule.vert)
   glBindVertexArray(r.capsule_mesh.vertex_array);
   // Two uploads rather than a base-instance draw, which OpenGL 3.3 lacks; orphaning keeps it cheap.
   upload_stream(GL_ARRAY_BUFFER, r.capsule_mesh.instance_buffer, r.scratch.data(), opaque * sizeof(Capsule));
-  if (opaque > 0) glDrawElementsInstanced(GL_TRIANGLES, r.capsule_mesh.index_count, GL_UNSIGNED_INT, nullptr, opaque);
+  if (opaque > 0) {  // multisampled, the silhouettes' coverage goes to the samples, not to blending
+    if (r.multisampled) glDisable(GL_BLEND), glEnable(GL_SAMPLE_ALPHA_TO_COVERAGE);
+    glDrawElementsInstanced(GL_TRIANGLES, r.capsule_mesh.index_count, GL_UNSIGNED_INT, nullptr, opaque);
+    if (r.multisampled) glDisable(GL_SAMPLE_ALPHA_TO_COVERAGE), glEnable(GL_BLEND);
+  }
   if (total > opaque) {
     upload_stream(GL_ARRAY_BUFFER, r.capsule_mesh.instance_buffer, r.scratch.data() + opaque,
                   (total - opaque) * sizeof(Capsule));
@@ -171,6 +178,9 @@ std::vector<Viewport> uncovered_strips(const Viewport& area, const std::vector<V
 Renderer create_renderer() {
   Renderer r;
   r.capsule_program = load_program("capsule");
+  GLint samples = 0;
+  glGetIntegerv(GL_SAMPLES, &samples);  // of the window's framebuffer
+  r.multisampled = samples > 0;
   r.backdrop_program = load_program("backdrop");
   r.shadow_program = load_program("shadow");
   r.ribbon_program = load_program("ribbon");

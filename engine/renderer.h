@@ -70,6 +70,7 @@ struct Renderer {
   std::vector<float> shadow_darkness;  // one view's tile as splat_shadows makes it
   std::vector<ShadowCaster> casters;
   GLuint empty_vertex_array = 0;  // for the passes that make their vertices from gl_VertexID
+  bool multisampled = false;      // capsules then anti-alias their ray-cast silhouettes (alpha to coverage)
   std::vector<Capsule> scratch;   // opaque first, then translucent
   glm::vec3 light_direction{0.45f, 1.0f, 0.3f};
   glm::vec3 horizon{0.030f, 0.034f, 0.042f}, zenith{0.006f, 0.008f, 0.013f};  // linear

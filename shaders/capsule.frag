@@ -12,6 +12,8 @@ flat in float v_style;
 uniform mat4 u_view_projection;
 uniform vec3 u_eye;
 uniform vec3 u_light_direction;  // towards the light
+uniform bool u_coverage;         // multisampling: silhouette pixels give their coverage as alpha (alpha to coverage)
+uniform float u_pixel_size;      // a pixel's width at unit distance: 2 tan(fov_y / 2) / viewport height
 
 out vec4 frag_color;
 
@@ -43,14 +45,40 @@ float hit_capsule(vec3 o, vec3 d, vec3 a, vec3 b, float r) {
   return hit_sphere(o, d, along <= 0.0 ? a : b, r);
 }
 
+// Where the ray o + t d (t >= 0) passes closest to the segment a-b: the point on each; their distance.
+float closest_approach(vec3 o, vec3 d, vec3 a, vec3 b, out vec3 on_ray, out vec3 on_axis) {
+  vec3 ab = b - a, ao = o - a;
+  float ab2 = dot(ab, ab), abd = dot(ab, d), abo = dot(ab, ao), dao = dot(d, ao);
+  float across = ab2 - abd * abd;
+  float s = across > 1e-10 * ab2 ? clamp((abo - dao * abd) / across, 0.0, 1.0) : 0.0;
+  float t = max(s * abd - dao, 0.0);
+  s = ab2 > 1e-10 ? clamp((abo + t * abd) / ab2, 0.0, 1.0) : 0.0;
+  on_ray = o + t * d;
+  on_axis = a + s * ab;
+  return distance(on_ray, on_axis);
+}
+
 void main() {
   vec3 d = normalize(v_world - u_eye);
   float t = hit_capsule(u_eye, d, v_from, v_to, v_radius);
-  if (t < 0.0) discard;
-  vec3 p = u_eye + t * d;
-  vec3 ab = v_to - v_from;
-  float along = clamp(dot(p - v_from, ab) / max(dot(ab, ab), 1e-10), 0.0, 1.0);
-  vec3 n = normalize(p - v_from - along * ab);
+  vec3 p, n;
+  float coverage = 1.0;
+  if (u_coverage) {  // how far inside the silhouette, in pixels: 0.5 at the edge
+    vec3 on_ray, on_axis;
+    float outside = closest_approach(u_eye, d, v_from, v_to, on_ray, on_axis) - v_radius;
+    coverage = clamp(0.5 - outside / (u_pixel_size * distance(u_eye, on_ray)), 0.0, 1.0);
+    if (t < 0.0 && coverage <= 0.0) discard;
+    n = normalize(on_ray - on_axis);  // a near miss is shaded as the silhouette it just misses
+    p = on_axis + v_radius * n;
+  } else if (t < 0.0) {
+    discard;
+  }
+  if (t >= 0.0) {
+    p = u_eye + t * d;
+    vec3 ab = v_to - v_from;
+    float along = clamp(dot(p - v_from, ab) / max(dot(ab, ab), 1e-10), 0.0, 1.0);
+    n = normalize(p - v_from - along * ab);
+  }
   vec4 clip = u_view_projection * vec4(p, 1.0);
   gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
 
@@ -62,13 +90,13 @@ void main() {
 
   if (v_style > 1.5) {  // ghost: translucent, brightest at the silhouette
     vec3 c = albedo * (0.6 + 0.4 * n.y) + 0.25 * rim;
-    frag_color = vec4(pow(c, vec3(1.0 / 2.2)), v_color.a * (0.4 + 0.6 * rim));
+    frag_color = vec4(pow(c, vec3(1.0 / 2.2)), coverage * v_color.a * (0.4 + 0.6 * rim));
     return;
   }
   if (v_style > 0.5) {  // hollow: only a ring at the silhouette survives
     float a = smoothstep(0.45, 0.75, 1.0 - facing);
     if (a < 0.02) discard;
-    frag_color = vec4(pow(albedo * 1.3, vec3(1.0 / 2.2)), a);
+    frag_color = vec4(pow(albedo * 1.3, vec3(1.0 / 2.2)), coverage * a);
     return;
   }
   vec3 sky = vec3(0.32, 0.38, 0.48);
@@ -80,5 +108,5 @@ void main() {
   float specular = pow(max(dot(n, h), 0.0), 40.0) * 0.3;
   vec3 c = albedo * (ambient * contact + vec3(1.0, 0.95, 0.88) * diffuse * 1.05) + specular + rim * 0.2 * sky;
   c = c / (1.0 + 0.25 * c);  // gentle tone curve keeps highlights from clipping
-  frag_color = vec4(pow(c, vec3(1.0 / 2.2)), 1.0);
+  frag_color = vec4(pow(c, vec3(1.0 / 2.2)), coverage);
 }

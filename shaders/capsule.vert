@@ -10,6 +10,7 @@ layout(location = 2) in vec4 i_to_style;
 layout(location = 3) in vec4 i_color;
 
 uniform mat4 u_view_projection;
+uniform bool u_coverage;  // multisampling: the box grows a little for the silhouette's outer half pixel
 
 out vec3 v_world;
 flat out vec3 v_from;
@@ -21,13 +22,14 @@ flat out float v_style;
 void main() {
   vec3 from = i_from_radius.xyz, to = i_to_style.xyz;
   float radius = i_from_radius.w;
+  float reach = u_coverage ? 1.15 * radius : radius;
   vec3 axis = to - from;
   float len = length(axis);
   vec3 y = len > 1e-6 ? axis / len : vec3(0.0, 1.0, 0.0);
   vec3 helper = abs(y.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
   vec3 x = normalize(cross(helper, y));
   vec3 z = cross(x, y);
-  v_world = 0.5 * (from + to) + radius * (a_corner.x * x + a_corner.z * z) + (0.5 * len + radius) * a_corner.y * y;
+  v_world = 0.5 * (from + to) + reach * (a_corner.x * x + a_corner.z * z) + (0.5 * len + reach) * a_corner.y * y;
   v_from = from;
   v_to = to;
   v_radius = radius;
