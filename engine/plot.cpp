@@ -1,6 +1,6 @@
 #include "engine/plot.h"
 
-#include "engine/gl.h"
+#include "engine/ui_layer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -46,22 +46,10 @@ void draw_ticks(const PlotFrame& f, bool vertical_axis) {
 }
 
 // Runs while ImGui's draw data is rendered: clears the command's clip rectangle to the colour packed
-// into its user data (ImGui's display coordinates, top-left origin; OpenGL's scissor is bottom-left).
+// into its user data.
 void clear_clip_rect(const ImDrawList*, const ImDrawCmd* cmd) {
-  const ImDrawData* data = ImGui::GetDrawData();
-  const ImVec2 scale = data->FramebufferScale;
-  const float fb_height = data->DisplaySize.y * scale.y;
-  const ImVec4 r = cmd->ClipRect;
-  const int x0 = int((r.x - data->DisplayPos.x) * scale.x), x1 = int((r.z - data->DisplayPos.x) * scale.x);
-  const int y0 = int((r.y - data->DisplayPos.y) * scale.y), y1 = int((r.w - data->DisplayPos.y) * scale.y);
-  const ImVec4 c = ImGui::ColorConvertU32ToFloat4(ImU32(reinterpret_cast<uintptr_t>(cmd->UserCallbackData)));
-  GLfloat previous[4];
-  glGetFloatv(GL_COLOR_CLEAR_VALUE, previous);
-  glEnable(GL_SCISSOR_TEST);
-  glScissor(x0, int(fb_height) - y1, x1 - x0, y1 - y0);
-  glClearColor(c.x, c.y, c.z, 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT);
-  glClearColor(previous[0], previous[1], previous[2], previous[3]);
+  const ImVec4 colour = ImGui::ColorConvertU32ToFloat4(ImU32(reinterpret_cast<uintptr_t>(cmd->UserCallbackData)));
+  clear_ui_rect(*ImGui::GetDrawData(), cmd->ClipRect, colour);
 }
 
 }  // namespace

@@ -21,15 +21,7 @@ ImDrawData draw_data_of(const ImDrawData& frame, ImDrawList** lists, int count) 
 
 // Draws what the shown lists have inside `rect`, each command clipped to it, over a cleared rect.
 void redraw(UiLayer& layer, const ImDrawData& frame, const UiRect& rect, const ImVec4& clear_colour) {
-  const ImVec2 scale = frame.FramebufferScale;
-  const int framebuffer_height = int(frame.DisplaySize.y * scale.y);
-  const int x0 = int((rect.x - frame.DisplayPos.x) * scale.x), x1 = int((rect.z - frame.DisplayPos.x) * scale.x);
-  const int y0 = int((rect.y - frame.DisplayPos.y) * scale.y), y1 = int((rect.w - frame.DisplayPos.y) * scale.y);
-  glEnable(GL_SCISSOR_TEST);
-  glScissor(x0, framebuffer_height - y1, x1 - x0, y1 - y0);
-  glClearColor(clear_colour.x, clear_colour.y, clear_colour.z, 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT);
-  glDisable(GL_SCISSOR_TEST);
+  clear_ui_rect(frame, rect, clear_colour);
 
   std::vector<ImDrawList*>& lists = layer.drawn;
   lists.clear();
@@ -52,11 +44,23 @@ void redraw(UiLayer& layer, const ImDrawData& frame, const UiRect& rect, const I
 void update_ui_layer(UiLayer& layer, const ImDrawData& data, const UiRect* areas, int area_count,
                      const ImVec4& clear_colour, bool redraw_all) {
   find_ui_damage(layer, data, areas, area_count, redraw_all);
-  if (layer.damage.empty()) return;
-  GLfloat previous_clear[4];
-  glGetFloatv(GL_COLOR_CLEAR_VALUE, previous_clear);
   for (const UiRect& rect : layer.damage) redraw(layer, data, rect, clear_colour);
-  glClearColor(previous_clear[0], previous_clear[1], previous_clear[2], previous_clear[3]);
+}
+
+void clear_ui_rect(const ImDrawData& data, const UiRect& rect, const ImVec4& colour) {
+  const ImVec2 scale = data.FramebufferScale;
+  const int framebuffer_height = int(data.DisplaySize.y * scale.y);
+  const int x0 = int((rect.x - data.DisplayPos.x) * scale.x), x1 = int((rect.z - data.DisplayPos.x) * scale.x);
+  const int y0 = int((rect.y - data.DisplayPos.y) * scale.y), y1 = int((rect.w - data.DisplayPos.y) * scale.y);
+  GLfloat previous[4];
+  glGetFloatv(GL_COLOR_CLEAR_VALUE, previous);
+  const GLboolean scissored = glIsEnabled(GL_SCISSOR_TEST);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(x0, framebuffer_height - y1, x1 - x0, y1 - y0);  // OpenGL's origin is bottom-left
+  glClearColor(colour.x, colour.y, colour.z, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glClearColor(previous[0], previous[1], previous[2], previous[3]);
+  if (!scissored) glDisable(GL_SCISSOR_TEST);
 }
 
 void draw_ui_layer(UiLayer& layer, const ImDrawData& data) {

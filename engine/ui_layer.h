@@ -67,6 +67,11 @@ void update_ui_layer(UiLayer& layer, const ImDrawData& data, const UiRect* areas
 // Draws the lists that are not cached (all of them when the layer is disabled).
 void draw_ui_layer(UiLayer& layer, const ImDrawData& data);
 
+// Clears `rect` (display coordinates of the frame `data` describes) to `colour` with a scissored
+// clear; the clear colour and the scissor test are left as they were (it also runs inside ImGui's
+// rendering, as a draw callback: engine/plot.h's fill_background).
+void clear_ui_rect(const ImDrawData& data, const UiRect& rect, const ImVec4& colour);
+
 // The part of a list that differs between two frames: the bounds of the vertices of either that are
 // not in their common prefix or suffix (so text that grows damages itself, not what follows it).
 // None (min > max) when the vertices are equal; a single differing vertex gives a point. Exposed for tests.
