@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   app::add_generate_command(root);
   app::add_reconstruct_command(root);
   app::add_score_command(root);
+  app::add_convert_command(root);
 
   try {
     root.parse(argc, argv);

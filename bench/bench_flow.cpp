@@ -30,9 +30,9 @@ struct Fixture {
   }
 };
 
-Fixture make_fixture(flow::Variant variant, int batch, bool half = true) {
+Fixture make_fixture(flow::Variant variant, int batch, flow::WeightFormat weights) {
   Fixture f{flow::make_random_model(variant, flow::default_hyperparameters(variant), 1), {}, {}, {}, {}};
-  flow::set_half_weights(f.model, half);
+  flow::set_weight_format(f.model, weights);
   std::mt19937 rng(1);
   std::normal_distribution<float> normal;
   const auto randn = [&](int rows) {
@@ -54,9 +54,9 @@ void report(benchmark::State& state, const flow::FlowModel& model) {
   state.counters["bound_us"] = bytes / kBandwidthBytesPerSecond * 1e6;
 }
 
-void generate(benchmark::State& state, flow::Variant variant, bool half) {
+void generate(benchmark::State& state, flow::Variant variant, flow::WeightFormat weights) {
   Eigen::setNbThreads(1);
-  Fixture f = make_fixture(variant, 1, half);
+  Fixture f = make_fixture(variant, 1, weights);
   flow::FlowState flow_state = flow::make_flow_state(f.model, 1);
   flow::FlowWorkspace work = flow::make_flow_workspace(f.model, 1);
   Eigen::MatrixXf x(flow::kPoseDim, 1);
@@ -74,7 +74,8 @@ void generate(benchmark::State& state, flow::Variant variant, bool half) {
 void forward_batch(benchmark::State& state, flow::Variant variant) {
   Eigen::setNbThreads(1);
   const int batch = int(state.range(0));
-  Fixture f = make_fixture(variant, batch, false);  // batches multiply the float32 matrices either way
+  // Batches multiply the float32 matrices, whatever the format.
+  Fixture f = make_fixture(variant, batch, flow::WeightFormat::F32);
   flow::FlowState flow_state = flow::make_flow_state(f.model, batch);
   flow::FlowWorkspace work = flow::make_flow_workspace(f.model, batch);
   Eigen::MatrixXf z(flow::kPoseDim, batch);
@@ -92,9 +93,9 @@ void forward_batch(benchmark::State& state, flow::Variant variant) {
 
 // The floor on the same machine and load: just the matrix-vector products over the LSTM and output
 // weights (nearly all the bytes), with no flow around them.
-void matvec_floor(benchmark::State& state, flow::Variant variant, bool half) {
+void matvec_floor(benchmark::State& state, flow::Variant variant, flow::WeightFormat weights) {
   Eigen::setNbThreads(1);
-  const Fixture f = make_fixture(variant, 1, half);
+  const Fixture f = make_fixture(variant, 1, weights);
   std::vector<Eigen::VectorXf> inputs, gates, outputs;
   for (const flow::FlowStep& step : f.model.steps) {
     inputs.push_back(Eigen::VectorXf::Ones(step.cond.lstm.weight.cols()));
@@ -104,7 +105,10 @@ void matvec_floor(benchmark::State& state, flow::Variant variant, bool half) {
   for (auto _ : state) {
     for (size_t k = 0; k < f.model.steps.size(); ++k) {
       const flow::Conditioner& cond = f.model.steps[k].cond;
-      if (!cond.lstm.packed.empty()) {
+      if (!cond.lstm.packed8.empty()) {
+        flow::multiply(cond.lstm.packed8, inputs[k].data(), gates[k].data());
+        flow::multiply(cond.out.packed, gates[k].data(), outputs[k].data());
+      } else if (!cond.lstm.packed.empty()) {
         flow::multiply(cond.lstm.packed, inputs[k].data(), gates[k].data());
         flow::multiply(cond.out.packed, gates[k].data(), outputs[k].data());
       } else {
@@ -120,17 +124,18 @@ void matvec_floor(benchmark::State& state, flow::Variant variant, bool half) {
 
 }  // namespace
 
-// The shipped models store their LSTM and output matrices as float16 (generate, matvec_floor);
-// the _f32 rows are the same sizes with float32 weights.
+// The shipped models store their LSTMs as int8 and output matrices as float16 (generate,
+// matvec_floor); the _f16 and _f32 rows are the same sizes with float16 or float32 weights.
 int main(int argc, char** argv) {
   using flow::Variant;
+  using flow::WeightFormat;
   for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
     const std::string name = std::string("BM_") + flow::variant_name(v);
-    for (bool half : {true, false}) {
-      const std::string suffix = half ? "" : "_f32";
-      benchmark::RegisterBenchmark((name + "_generate" + suffix).c_str(), generate, v, half)
+    for (WeightFormat weights : {WeightFormat::I8, WeightFormat::F16, WeightFormat::F32}) {
+      const std::string suffix = weights == WeightFormat::I8 ? "" : std::string("_") + flow::weight_format_name(weights);
+      benchmark::RegisterBenchmark((name + "_generate" + suffix).c_str(), generate, v, weights)
           ->Unit(benchmark::kMicrosecond);
-      benchmark::RegisterBenchmark((name + "_matvec_floor" + suffix).c_str(), matvec_floor, v, half)
+      benchmark::RegisterBenchmark((name + "_matvec_floor" + suffix).c_str(), matvec_floor, v, weights)
           ->Unit(benchmark::kMicrosecond);
     }
     benchmark::RegisterBenchmark((name + "_forward_batch").c_str(), forward_batch, v)

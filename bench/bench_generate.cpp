@@ -18,7 +18,7 @@ using flow::Variant;
 // Float16 LSTM and output weights, as the shipped models store them (flow::set_half_weights).
 flow::FlowModel shipped_like(Variant v) {
   flow::FlowModel model = testmodel::walking_model(v, 1, flow::default_hyperparameters(v));
-  flow::set_half_weights(model, true);
+  flow::set_weight_format(model, flow::WeightFormat::F16);
   return model;
 }
 

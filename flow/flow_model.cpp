@@ -120,15 +120,25 @@ void prepare(FlowModel& model) {
   }
 }
 
-void set_half_weights(FlowModel& model, bool half) {
-  for (FlowStep& step : model.steps) step.cond.lstm.half = step.cond.out.half = half;
-  prepare(model);
+void set_weight_format(FlowModel& model, WeightFormat format) {
+  for (FlowStep& step : model.steps) {
+    set_format(step.cond.lstm, format);
+    set_format(step.cond.out, format == WeightFormat::I8 ? WeightFormat::F16 : format);
+  }
 }
 
-bool has_half_weights(const FlowModel& model) {
+WeightFormat weight_format(const FlowModel& model) {
+  if (model.steps.empty()) return WeightFormat::F32;
+  const WeightFormat format = model.steps.front().cond.lstm.format;
   for (const FlowStep& step : model.steps)
-    if (!step.cond.lstm.half || !step.cond.out.half) return false;
-  return !model.steps.empty();
+    if (step.cond.lstm.format != format) return WeightFormat::F32;
+  return format;
+}
+
+std::optional<WeightFormat> parse_weight_format(std::string_view name) {
+  for (WeightFormat f : {WeightFormat::F32, WeightFormat::F16, WeightFormat::I8})
+    if (name == weight_format_name(f)) return f;
+  return std::nullopt;
 }
 
 // ---------------------------------------------------------------- parameters
@@ -154,7 +164,7 @@ int64_t parameter_count(const FlowModel& model) {
 }
 
 int64_t frame_weight_bytes(const FlowModel& model) {
-  int64_t floats = 0, halves = 0;  // the LSTM and output matrices in 2-byte units
+  int64_t floats = 0, halves = 0, bytes = 0;  // the LSTM and output matrices in 2-byte units, or int8
   for (const FlowStep& step : model.steps) {
     floats += 2 * step.actnorm.bias.size() + step.invconv.W.size();
     for (const GConv& g : step.cond.sgcn.layers) floats += g.weight.size() + g.bias.size() + 2 * g.edges.size();
@@ -163,10 +173,12 @@ int64_t frame_weight_bytes(const FlowModel& model) {
                 b.tcn_bias.size() + b.residual.weight.size() + b.residual.bias.size();
     floats += step.cond.stgcn.readout_weight.size() + step.cond.stgcn.readout_bias.size();
     floats += step.cond.lstm.bias.size() + step.cond.out.bias.size();
-    halves += step.cond.lstm.weight.size() * (step.cond.lstm.packed.empty() ? 2 : 1);
+    const Lstm& lstm = step.cond.lstm;
+    if (!lstm.packed8.empty()) bytes += lstm.weight.size() + int64_t(lstm.packed8.scales.size() * sizeof(float));
+    else halves += lstm.weight.size() * (lstm.packed.empty() ? 2 : 1);
     halves += step.cond.out.weight.size() * (step.cond.out.packed.empty() ? 2 : 1);
   }
-  return floats * int64_t(sizeof(float)) + halves * 2;
+  return floats * int64_t(sizeof(float)) + halves * 2 + bytes;
 }
 
 // ---------------------------------------------------------------- state and workspace

@@ -103,11 +103,16 @@ Parameters list_parameters(FlowModel& model);
 int64_t parameter_count(const FlowModel& model);
 int64_t frame_weight_bytes(const FlowModel& model);  // bytes of weights one frame reads, either way
 
-// Float16 weights in every conditioner's LSTM and output layer, ~96 % of a frame's bytes (or back to
-// float32, keeping the rounded values). A single column then reads their packed float16 copies, half
-// the bytes; batches read the float32 matrices, which hold the same values.
-void set_half_weights(FlowModel& model, bool half);
-bool has_half_weights(const FlowModel& model);
+// The format of every conditioner's LSTM and output weights, ~96 % of a frame's bytes: rounds them
+// to its grid (back to F32 keeps the rounded values). A single column then reads their packed copies;
+// batches read the float32 matrices, which hold the same values.
+//   F16   both float16: half the bytes of F32
+//   I8    the LSTM int8 with per-row scales, the output layer float16: ~0.27 of F32. The output layer
+//         makes the couplings' scale and bias directly; as int8 it cost the shipped STMG 0.46 nats per
+//         frame of likelihood instead of 0.03 (on training-split clips), for 2 % of the bytes.
+void set_weight_format(FlowModel& model, WeightFormat format);
+WeightFormat weight_format(const FlowModel& model);  // the LSTMs' (F32 when they differ or no steps)
+std::optional<WeightFormat> parse_weight_format(std::string_view name);  // "f32", "f16", "int8"
 
 // ---------------------------------------------------------------- state and workspace
 // STMG: each step's ST-GCN results for the window each column saw last, and that window, so that

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 
@@ -144,6 +145,30 @@ void read_positive(const SafeTensors& file, const std::string& where, const std:
   if ((v.array() <= 0).any()) throw file_error(where, 0, "tensor '" + name + "' must be positive");
 }
 
+// An int8 weight matrix: integers q of the view's shape and a positive row scale beside them
+// ('<name>.scale', float32 [rows]) that lands in the layer; the values are q * scale of the row.
+std::vector<float> read_int8_tensor(const SafeTensors& file, const std::string& where, const ParameterView& p,
+                                    std::set<std::string>& expected) {
+  const Tensor& tensor = file.tensors.at(p.name);
+  if (!p.scale)
+    throw file_error(where, 0, "tensor '" + p.name + "' is I8, but only LSTM weight matrices may be int8");
+  if (*p.format != WeightFormat::I8)
+    throw file_error(where, 0, "tensor '" + p.name + "' is I8 but its layer's other weight matrix is not "
+                               "(a layer is int8 as a whole)");
+  if (tensor.shape != p.shape)
+    throw file_error(where, 0, "tensor '" + p.name + "' has shape " + shape_text(tensor.shape) + ", expected " +
+                                   shape_text(p.shape));
+  const std::string scale_name = p.name + ".scale";
+  const int64_t rows = p.shape[0], per_row = p.size() / rows;
+  read_into(file, where, scale_name, {rows}, p.scale);
+  for (int64_t r = 0; r < rows; ++r)
+    if (!(p.scale[r] > 0)) throw file_error(where, 0, "tensor '" + scale_name + "' must be positive");
+  expected.insert(scale_name);
+  std::vector<float> values = tensor_to_floats(tensor, where + ": tensor '" + p.name + "'");
+  for (size_t i = 0; i < values.size(); ++i) values[i] *= p.scale[int64_t(i) / per_row];
+  return values;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- load
@@ -164,15 +189,24 @@ FlowModel model_from_safetensors(const SafeTensors& file, const std::string& whe
     throw file_error(where, 0, e.what());
   }
 
-  // A layer whose weight matrices are all stored as F16 stays a float16 layer (flow_model.h).
+  // A layer keeps the format its weight matrices share in the file (flow_model.h set_weight_format):
+  // F16 when all are F16, int8 when all are I8, else F32 with the stored values.
   std::set<std::string> expected;
   const Parameters parameters = list_parameters(model);
-  for (const ParameterView& p : parameters)
-    if (p.half) *p.half = true;
+  std::map<WeightFormat*, std::set<DType>> stored;
   for (const ParameterView& p : parameters) {
-    const std::vector<float> values = read_tensor(file, where, p.name, p.shape);
+    const auto it = file.tensors.find(p.name);
+    if (p.format && it != file.tensors.end()) stored[p.format].insert(it->second.dtype);
+  }
+  for (const auto& [format, dtypes] : stored)
+    *format = dtypes == std::set{DType::F16} ? WeightFormat::F16
+              : dtypes == std::set{DType::I8} ? WeightFormat::I8 : WeightFormat::F32;
+  for (const ParameterView& p : parameters) {
+    const auto it = file.tensors.find(p.name);
+    const bool int8 = it != file.tensors.end() && it->second.dtype == DType::I8;
+    const std::vector<float> values = int8 ? read_int8_tensor(file, where, p, expected)
+                                           : read_tensor(file, where, p.name, p.shape);
     for_each_element(p, [&](int64_t i, int64_t offset) { p.data[offset] = values[size_t(i)]; });
-    if (p.half) *p.half = *p.half && file.tensors.at(p.name).dtype == DType::F16;
     expected.insert(p.name);
   }
 
@@ -228,7 +262,15 @@ SafeTensors model_to_safetensors(const FlowModel& model) {
   for (const ParameterView& p : list_parameters(const_cast<FlowModel&>(model))) {
     std::vector<float> values(size_t(p.size()));
     for_each_element(p, [&](int64_t i, int64_t offset) { values[size_t(i)] = p.data[offset]; });
-    file.tensors[p.name] = tensor_from_floats(p.shape, values.data(), p.half && *p.half ? DType::F16 : DType::F32);
+    const WeightFormat format = p.format ? *p.format : WeightFormat::F32;
+    if (format == WeightFormat::I8) {  // the integers, and their row scales beside them
+      const int64_t rows = p.shape[0], per_row = p.size() / rows;
+      for (size_t i = 0; i < values.size(); ++i)
+        values[i] = std::clamp(std::round(values[i] / p.scale[int64_t(i) / per_row]), -127.0f, 127.0f);
+      file.tensors[p.name + ".scale"] = tensor_from_floats({rows}, p.scale, DType::F32);
+    }
+    const DType dtype = format == WeightFormat::I8 ? DType::I8 : format == WeightFormat::F16 ? DType::F16 : DType::F32;
+    file.tensors[p.name] = tensor_from_floats(p.shape, values.data(), dtype);
   }
   const auto add = [&](const std::string& name, std::vector<int64_t> shape, const float* data) {
     file.tensors[name] = tensor_from_floats(std::move(shape), data, DType::F32);  // small; keep exact

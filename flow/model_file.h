@@ -4,7 +4,9 @@
 // the variant needs (name, shape, a floating dtype, finite values) and no tensor it does not, the
 // normalization, skeleton and seed; any problem is a flow::Error naming the file and the tensor.
 // F16 / BF16 / F64 tensors are widened to float32. A layer whose weight matrices are all F16 stays a
-// float16 layer (set_half_weights, flow_model.h), and is saved so; every other tensor is saved as F32.
+// float16 layer (set_weight_format, flow_model.h), and is saved so; an LSTM whose matrices are all I8
+// is an int8 layer, each matrix with its float32 row scales as '<name>.scale' [rows] (value = q * scale
+// of the row). Every other tensor is saved as F32.
 #pragma once
 #include "flow/flow_model.h"
 #include "flow/safetensors.h"

@@ -28,7 +28,7 @@ int dtype_bytes(DType dtype) {
     case DType::F64: case DType::I64: return 8;
     case DType::F32: case DType::I32: return 4;
     case DType::F16: case DType::BF16: return 2;
-    case DType::U8: return 1;
+    case DType::I8: case DType::U8: return 1;
   }
   return 1;
 }
@@ -36,7 +36,7 @@ int dtype_bytes(DType dtype) {
 bool parse_dtype(const std::string& name, DType& dtype) {
   static const std::pair<const char*, DType> kNames[] = {
       {"F32", DType::F32}, {"F16", DType::F16}, {"BF16", DType::BF16}, {"F64", DType::F64},
-      {"I64", DType::I64}, {"I32", DType::I32}, {"U8", DType::U8}};
+      {"I64", DType::I64}, {"I32", DType::I32}, {"I8", DType::I8}, {"U8", DType::U8}};
   for (const auto& [text, value] : kNames)
     if (name == text) { dtype = value; return true; }
   return false;
@@ -108,6 +108,7 @@ const char* dtype_name(DType dtype) {
     case DType::F64: return "F64";
     case DType::I64: return "I64";
     case DType::I32: return "I32";
+    case DType::I8: return "I8";
     case DType::U8: return "U8";
   }
   return "?";
@@ -197,6 +198,7 @@ std::vector<float> tensor_to_floats(const Tensor& tensor, const std::string& whe
       case DType::F64: { double v; std::memcpy(&v, p + 8 * i, 8); out[i] = float(v); break; }
       case DType::F16: out[i] = half_to_float(uint16_t(p[2 * i] | p[2 * i + 1] << 8)); break;
       case DType::BF16: out[i] = bits_to_float(uint32_t(p[2 * i] | p[2 * i + 1] << 8) << 16); break;
+      case DType::I8: out[i] = float(int8_t(p[i])); break;
       default: throw Error(where + ": dtype " + dtype_name(tensor.dtype) + " is not a floating-point type");
     }
   }
@@ -220,6 +222,11 @@ Tensor tensor_from_floats(std::vector<int64_t> shape, const float* data, DType d
         p[2 * i + 1] = uint8_t(h >> 8);
         break;
       }
+      case DType::I8:
+        if (!(data[i] >= -128 && data[i] <= 127 && data[i] == std::round(data[i])))
+          throw Error("cannot store " + std::to_string(data[i]) + " as I8 (not an integer in [-128, 127])");
+        p[i] = uint8_t(int8_t(data[i]));
+        break;
       default: throw Error(std::string("cannot store floats as ") + dtype_name(dtype));
     }
   }

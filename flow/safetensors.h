@@ -13,7 +13,7 @@
 
 namespace flow {
 
-enum class DType { F32, F16, BF16, F64, I64, I32, U8 };
+enum class DType { F32, F16, BF16, F64, I64, I32, I8, U8 };
 
 struct Tensor {
   DType dtype = DType::F32;
@@ -30,8 +30,9 @@ struct SafeTensors {
 SafeTensors read_safetensors(const std::string& path);
 void write_safetensors(const std::string& path, const SafeTensors& file);
 
-// F32 values of a tensor, widening F16/BF16/F64; `where` names it in errors.
+// F32 values of a tensor, widening F16/BF16/F64 and I8 (integers); `where` names it in errors.
 std::vector<float> tensor_to_floats(const Tensor& tensor, const std::string& where);
+// As `dtype`; I8 takes integer values in [-128, 127] (it throws flow::Error for any other).
 Tensor tensor_from_floats(std::vector<int64_t> shape, const float* data, DType dtype = DType::F32);
 
 const char* dtype_name(DType dtype);  // "F32", "F16", ...

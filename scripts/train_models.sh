@@ -41,7 +41,7 @@ for spec in mg:7000:3 smg:5500:3 stmg:2200:0; do
 done
 wait
 for v in mg smg stmg; do
-  ./build/flowstep-train export "$work/$v.ckpt" -o "assets/models/$v.safetensors"
+  ./build/flowstep-train export --weights int8 "$work/$v.ckpt" -o "assets/models/$v.safetensors"
   cp "$work/$v.csv" "assets/models/$v.train.csv"
   cp "$work/$v.stage1.csv" "assets/models/$v.stage1.train.csv" 2>/dev/null || true
 done

@@ -197,3 +197,38 @@ TEST_CASE("cli score: JSON with the mean and per-frame log-likelihood", "[cli][s
   CHECK(j.at("mean").get<double>() == Approx(sum / (frames - history)));
   CHECK(one_line_error(flowstep("score --model " + f.model + " --clip " + f.dir + "/nothing.npz")));
 }
+
+TEST_CASE("cli convert: an int8 model that scores like its source, and back to f32", "[cli][convert]") {
+  const Files& f = files();
+  const std::string int8 = f.dir + "/stmg.int8.safetensors", f32 = f.dir + "/stmg.f32.safetensors";
+  const Run r = flowstep("convert " + f.model + " --weights int8 -o " + int8);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const flow::FlowModel source = flow::load_model(f.model), converted = flow::load_model(int8);
+  CHECK(flow::weight_format(converted) == flow::WeightFormat::I8);
+  CHECK(flow::frame_weight_bytes(converted) < flow::frame_weight_bytes(source) * 0.6);
+  const auto training = nlohmann::json::parse(converted.training);
+  CHECK(training.at("converted").at("weights") == "int8");
+  CHECK(training.at("converted").at("from") == "stmg.safetensors");
+  CHECK(training.at("data") == nlohmann::json::parse(source.training).at("data"));  // the record is kept
+
+  const auto mean_score = [&](const std::string& model) {
+    const Run s = flowstep("score --model " + model + " --clip " + f.clip);
+    REQUIRE(s.status == 0);
+    return nlohmann::json::parse(s.out).at("mean").get<double>();
+  };
+  const double before = mean_score(f.model), after = mean_score(int8);
+  CHECK(after != before);
+  CHECK(std::abs(after - before) < 0.02 * std::abs(before) + 0.5);
+
+  REQUIRE(flowstep("convert " + int8 + " --weights f32 -o " + f32).status == 0);  // widening keeps the values
+  flow::FlowModel wide = flow::load_model(f32), narrow = converted;
+  CHECK(flow::weight_format(wide) == flow::WeightFormat::F32);
+  CHECK(wide.steps[0].cond.lstm.weight == narrow.steps[0].cond.lstm.weight);
+
+  CHECK(one_line_error(flowstep("convert " + f.model + " --weights int4 -o " + f.dir + "/x.safetensors")));
+  CHECK(one_line_error(flowstep("convert " + f.model + " --weights int8 -o " + f.model)));  // never over its input
+  CHECK(flow::weight_format(flow::load_model(f.model)) == flow::weight_format(source));
+  CHECK(one_line_error(flowstep("convert " + f.dir + "/nothing.safetensors -o " + f.dir + "/x.safetensors")));
+  CHECK(!fs::exists(f.dir + "/x.safetensors"));
+}

@@ -33,16 +33,19 @@ struct Case {
   Variant variant;
   flow::Hyperparameters hyper;
   std::string label;
-  bool half = false;  // float16 LSTM and output weights: one column reads the packed copies
+  flow::WeightFormat weights = flow::WeightFormat::F32;  // narrower: one column reads the packed copies
 };
 
-// Every variant at its shipped size (T_h = 10) in float32 and float16, and at a small size (T_h = 2,
-// odd widths).
+// Every variant at its shipped size (T_h = 10) in float32, float16 and int8, and at a small size
+// (T_h = 2, odd widths).
 std::vector<Case> cases() {
   std::vector<Case> out;
   for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
     out.push_back({v, flow::default_hyperparameters(v), std::string(flow::variant_name(v)) + " default"});
-    out.push_back({v, flow::default_hyperparameters(v), std::string(flow::variant_name(v)) + " default, half", true});
+    out.push_back({v, flow::default_hyperparameters(v), std::string(flow::variant_name(v)) + " default, f16",
+                   flow::WeightFormat::F16});
+    out.push_back({v, flow::default_hyperparameters(v), std::string(flow::variant_name(v)) + " default, int8",
+                   flow::WeightFormat::I8});
     flow::Hyperparameters small;
     small.steps = 3;
     small.hidden = 11;
@@ -58,7 +61,7 @@ std::vector<Case> cases() {
 
 flow::FlowModel random_model(const Case& c, uint64_t seed) {
   flow::FlowModel model = flow::make_random_model(c.variant, c.hyper, seed);
-  if (c.half) flow::set_half_weights(model, true);
+  flow::set_weight_format(model, c.weights);
   return model;
 }
 
@@ -158,6 +161,10 @@ TEST_CASE("inverse(forward(x)) = x and forward(inverse(z)) = z for every variant
 TEST_CASE("the summed log-determinant equals log|det J| of a finite-difference Jacobian", "[flow]") {
   for (const Case& c : cases()) {
     INFO(c.label);
+    // An int8 model's one-column products round x to 16 bits (int8_matrix.h): a staircase 2^-15 fine
+    // that differences of h = 0.01 would measure. Its log-determinant is the float32 code, on
+    // conditioning that agrees with a batch's (below).
+    if (c.weights == flow::WeightFormat::I8) continue;
     const flow::FlowModel model = random_model(c, 5);
     std::mt19937 rng(9);
     const flow::FlowState start = warm_state(model, 1, rng);
@@ -217,8 +224,10 @@ TEST_CASE("a batch of B equals B separate runs, frame after frame", "[flow]") {
       for (int j = 0; j < B; ++j) {
         const Context one{context.history.col(j), context.controls.col(j)};
         const Result r = run(model, forward, x.col(j), one, single[j]);
-        CHECK(rel_error(r.out, all.out.col(j)) < 1e-5f);
-        CHECK(r.log_likelihood[0] == Approx(all.log_likelihood[j]).epsilon(1e-5));
+        // Int8: one column rounds x to 16 bits, a batch multiplies float32 (int8_matrix.h).
+        const float tolerance = c.weights == flow::WeightFormat::I8 ? 1e-4f : 1e-5f;
+        CHECK(rel_error(r.out, all.out.col(j)) < tolerance);
+        CHECK(r.log_likelihood[0] == Approx(all.log_likelihood[j]).epsilon(tolerance));
       }
     }
   }

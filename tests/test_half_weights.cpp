@@ -71,9 +71,9 @@ TEST_CASE("a float16 model: one column reads the packed copies and agrees with a
     INFO(flow::variant_name(v));
     const flow::FlowModel full = flow::make_random_model(v, flow::default_hyperparameters(v), 12);
     flow::FlowModel half = full;
-    flow::set_half_weights(half, true);
-    CHECK(flow::has_half_weights(half));
-    CHECK(!flow::has_half_weights(full));
+    flow::set_weight_format(half, flow::WeightFormat::F16);
+    CHECK(flow::weight_format(half) == flow::WeightFormat::F16);
+    CHECK(flow::weight_format(full) == flow::WeightFormat::F32);
     // Packed copies exist where this build has an F16C kernel; the portable one only serves as reference.
     const bool packs = flow::best_half_kernel() != flow::HalfKernel::Portable;
     for (const flow::FlowStep& step : half.steps) {
@@ -111,7 +111,7 @@ TEST_CASE("a float16 model: one column reads the packed copies and agrees with a
     CHECK((back - z.col(1)).norm() < 1e-5f * z.col(1).norm());
     CHECK(ll_back[0] == Approx(ll1[0]).epsilon(1e-5));
 
-    flow::set_half_weights(half, false);  // back to float32 products, keeping the rounded values
+    flow::set_weight_format(half, flow::WeightFormat::F32);  // back to float32 products, keeping the rounded values
     CHECK(half.steps[0].cond.lstm.packed.empty());
     CHECK(flow::frame_weight_bytes(half) == flow::frame_weight_bytes(full));
   }

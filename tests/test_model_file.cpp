@@ -78,7 +78,7 @@ TEST_CASE("a saved model loads back with identical weights, metadata and outputs
     CHECK(back.steps[1].invconv.W == model.steps[1].invconv.W);  // derived buffers rebuilt
 
     flow::FlowModel half = model;
-    flow::set_half_weights(half, true);
+    flow::set_weight_format(half, flow::WeightFormat::F16);
     CHECK(half.steps[0].cond.lstm.weight.isApprox(model.steps[0].cond.lstm.weight, 1e-3f));
     flow::save_model(path, half);
     const flow::SafeTensors file = flow::read_safetensors(path);
@@ -88,10 +88,10 @@ TEST_CASE("a saved model loads back with identical weights, metadata and outputs
       CHECK((tensor.dtype == flow::DType::F16) == matrix);
     }
     flow::FlowModel back16 = flow::load_model(path);
-    CHECK(flow::has_half_weights(back16));
+    CHECK(flow::weight_format(back16) == flow::WeightFormat::F16);
     CHECK(max_parameter_difference(half, back16) == 0.0f);
     CHECK(back16.seed_poses == model.seed_poses);  // normalization and seed stay float32
-    CHECK(!flow::has_half_weights(back));
+    CHECK(flow::weight_format(back) == flow::WeightFormat::F32);
   }
 }
 

@@ -246,7 +246,7 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
     }
 
     const std::string model_path = dir + "/model.safetensors";
-    export_model(o.checkpoint, model_path, false, "test export");
+    export_model(o.checkpoint, model_path, flow::WeightFormat::F32, "test export");
     const flow::SafeTensors file = flow::read_safetensors(model_path);
     std::set<std::string> names;
     for (const auto& [name, tensor] : file.tensors) names.insert(name);
@@ -264,14 +264,14 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
 
     // --weights f16 (the default of the CLI): the same model with float16 LSTM and output matrices.
     const std::string half_path = dir + "/half.safetensors";
-    export_model(o.checkpoint, half_path, true, "test export");
+    export_model(o.checkpoint, half_path, flow::WeightFormat::F16, "test export");
     const flow::SafeTensors half_file = flow::read_safetensors(half_path);
     CHECK(half_file.tensors.size() == file.tensors.size());
     CHECK(half_file.tensors.at("steps.0.cond.lstm.weight_ih_l0").dtype == flow::DType::F16);
     CHECK(half_file.tensors.at("steps.0.invconv.L").dtype == flow::DType::F32);
     CHECK(half_file.metadata.at("training") == file.metadata.at("training"));
     flow::FlowModel full = flow::load_model(model_path), half = flow::load_model(half_path);
-    CHECK(flow::has_half_weights(half));
+    CHECK(flow::weight_format(half) == flow::WeightFormat::F16);
     CHECK(half.steps[0].cond.lstm.weight.isApprox(full.steps[0].cond.lstm.weight, 1e-3f));
   }
   std::filesystem::remove_all(dir);
@@ -299,7 +299,7 @@ TEST_CASE("train init: training goes on from a model file's weights, and refuses
   TrainOptions first = tiny_training(dir, flow::Variant::SMG, 40);
   const TrainSummary trained = train(first);
   const std::string model_path = dir + "/first.safetensors";
-  export_model(first.checkpoint, model_path, false, "test export");
+  export_model(first.checkpoint, model_path, flow::WeightFormat::F32, "test export");
 
   // A near-zero learning rate: the run's validation NLL is the file's, not a fresh model's.
   TrainOptions more = tiny_training(dir, flow::Variant::MG, 10);  // the file's variant wins
@@ -314,7 +314,7 @@ TEST_CASE("train init: training goes on from a model file's weights, and refuses
   fresh.checkpoint = dir + "/fresh.ckpt";
   CHECK(train(fresh).val_nll > trained.val_nll + 1.0);
 
-  export_model(more.checkpoint, dir + "/more.safetensors", false, "test export");
+  export_model(more.checkpoint, dir + "/more.safetensors", flow::WeightFormat::F32, "test export");
   const flow::SafeTensors file = flow::read_safetensors(dir + "/more.safetensors");
   CHECK(file.metadata.at("variant") == "SMG");
   const auto training = nlohmann::json::parse(file.metadata.at("training"));

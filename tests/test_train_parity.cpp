@@ -57,7 +57,7 @@ TEST_CASE("train parity: the engine and libtorch agree on log-likelihoods and on
     }
     save_checkpoint(o.checkpoint, *model, nullptr, checkpoint);
     const std::string path = dir + "/parity.safetensors";
-    export_model(o.checkpoint, path, false);
+    export_model(o.checkpoint, path, flow::WeightFormat::F32);
     const flow::FlowModel engine = flow::load_model(path);
 
     const TrainingData data = load_training_data(o.cache);

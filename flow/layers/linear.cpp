@@ -1,5 +1,7 @@
 #include "flow/layers/linear.h"
 
+#include <cassert>
+
 namespace flow {
 
 Linear make_linear(int inputs, int outputs) {
@@ -10,12 +12,18 @@ Linear make_linear(int inputs, int outputs) {
 }
 
 void prepare(Linear& layer) {
-  layer.packed = prepare_half(layer.weight, layer.half);
+  layer.packed = prepare_half(layer.weight, layer.format == WeightFormat::F16);
+}
+
+void set_format(Linear& layer, WeightFormat format) {
+  assert(format != WeightFormat::I8);
+  layer.format = format;
+  prepare(layer);
 }
 
 void list_parameters(Linear& layer, const std::string& prefix, Parameters& out) {
   const int64_t rows = layer.weight.rows(), cols = layer.weight.cols();
-  out.push_back({prefix + ".weight", {rows, cols}, {1, rows}, layer.weight.data(), &layer.half});
+  out.push_back({prefix + ".weight", {rows, cols}, {1, rows}, layer.weight.data(), &layer.format});
   out.push_back(contiguous_view(prefix + ".bias", {rows}, layer.bias.data()));
 }
 

@@ -1,5 +1,6 @@
 // linear.h — a fully connected layer, y = W x + b (torch.nn.Linear: weight [out, in], bias [out]).
-// A half layer's weights are float16 values; a single column then reads their packed float16 copy.
+// A float16 layer's weights are float16 values (set_format); a single column then reads their packed
+// copy, and batches the float32 matrix of the same values. (Int8 is the LSTM's alone: flow_model.h.)
 #pragma once
 #include "flow/layers/half_matrix.h"
 #include "flow/layers/parameter.h"
@@ -11,12 +12,13 @@ namespace flow {
 struct Linear {
   Eigen::MatrixXf weight;  // [out, in]
   Eigen::VectorXf bias;    // [out]
-  bool half = false;       // weight holds float16 values (prepare() rounds it so)
-  HalfMatrix packed;       // weight as float16, derived by prepare() for a half layer
+  WeightFormat format = WeightFormat::F32;  // F32 or F16: the values weight holds
+  HalfMatrix packed;       // float16: weight packed, derived by prepare()
 };
 
 Linear make_linear(int inputs, int outputs);  // zeros
-void prepare(Linear& layer);  // for a half layer, rounds weight to float16 and packs it
+void prepare(Linear& layer);  // for a float16 layer, rounds weight to float16 and packs it
+void set_format(Linear& layer, WeightFormat format);  // F32 or F16; back to F32 keeps the rounded values
 void list_parameters(Linear& layer, const std::string& prefix, Parameters& out);
 
 // x: in x B, y: out x B.

@@ -10,19 +10,34 @@ Lstm make_lstm(int inputs, int hidden) {
   layer.hidden = hidden;
   layer.weight = Eigen::MatrixXf::Zero(4 * hidden, inputs + hidden);
   layer.bias_ih = layer.bias_hh = Eigen::VectorXf::Zero(4 * hidden);
+  layer.scales = Eigen::MatrixXf::Ones(4 * hidden, 2);
   prepare(layer);
   return layer;
 }
 
 void prepare(Lstm& layer) {
   layer.bias = layer.bias_ih + layer.bias_hh;
-  layer.packed = prepare_half(layer.weight, layer.half);
+  layer.packed = prepare_half(layer.weight, layer.format == WeightFormat::F16);
+  layer.packed8 = layer.format == WeightFormat::I8 ? pack_int8(layer.weight, {0, layer.inputs}, layer.scales)
+                                                   : Int8Matrix{};
+}
+
+void set_format(Lstm& layer, WeightFormat format) {
+  layer.format = format;
+  if (format == WeightFormat::I8) {
+    quantize_rows(layer.weight.leftCols(layer.inputs), layer.scales.col(0));
+    quantize_rows(layer.weight.rightCols(layer.hidden), layer.scales.col(1));
+  }
+  prepare(layer);
 }
 
 void list_parameters(Lstm& layer, const std::string& prefix, Parameters& out) {
   const int64_t rows = 4 * layer.hidden, e = layer.inputs, h = layer.hidden;
-  out.push_back({prefix + ".weight_ih_l0", {rows, e}, {1, rows}, layer.weight.data(), &layer.half});
-  out.push_back({prefix + ".weight_hh_l0", {rows, h}, {1, rows}, layer.weight.data() + rows * e, &layer.half});
+  assert(layer.scales.rows() == rows && layer.scales.cols() == 2);
+  float* scales = layer.scales.data();
+  out.push_back({prefix + ".weight_ih_l0", {rows, e}, {1, rows}, layer.weight.data(), &layer.format, scales});
+  out.push_back({prefix + ".weight_hh_l0", {rows, h}, {1, rows}, layer.weight.data() + rows * e, &layer.format,
+                 scales + rows});
   out.push_back(contiguous_view(prefix + ".bias_ih_l0", {rows}, layer.bias_ih.data()));
   out.push_back(contiguous_view(prefix + ".bias_hh_l0", {rows}, layer.bias_hh.data()));
 }
@@ -41,7 +56,8 @@ void forward(const Lstm& layer, Eigen::Ref<Eigen::MatrixXf> input, Eigen::Ref<Ei
   const int H = layer.hidden;
   assert(input.rows() == layer.inputs + H && gates.rows() == 4 * H && state.h.cols() == input.cols());
   input.bottomRows(H) = state.h;
-  if (input.cols() == 1 && !layer.packed.empty()) multiply(layer.packed, input.data(), gates.data());
+  if (input.cols() == 1 && !layer.packed8.empty()) multiply(layer.packed8, input.data(), gates.data());
+  else if (input.cols() == 1 && !layer.packed.empty()) multiply(layer.packed, input.data(), gates.data());
   else gates.noalias() = layer.weight * input;
   gates.colwise() += layer.bias;
   // sigmoid(x) = (1 + tanh(x / 2)) / 2 uses Eigen's vectorized tanh.

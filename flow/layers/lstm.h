@@ -2,9 +2,11 @@
 //
 // The file's weight_ih [4H, E] and weight_hh [4H, H] are loaded side by side into one [4H, E+H]
 // matrix, so a frame costs a single matrix-vector (or, batched, matrix-matrix) product over [e; h].
-// A half layer's weights are float16 values; a single column then reads their packed float16 copy.
+// A narrow layer's weights are float16 or int8 values (set_format); a single column then reads their
+// packed copy, and batches the float32 matrix of the same values.
 #pragma once
 #include "flow/layers/half_matrix.h"
+#include "flow/layers/int8_matrix.h"
 #include "flow/layers/parameter.h"
 
 #include <Eigen/Core>
@@ -16,8 +18,10 @@ struct Lstm {
   Eigen::MatrixXf weight;            // [4H, E + H] = [weight_ih | weight_hh]
   Eigen::VectorXf bias_ih, bias_hh;  // [4H]
   Eigen::VectorXf bias;              // bias_ih + bias_hh, derived by prepare()
-  bool half = false;                 // weight holds float16 values (prepare() rounds it so)
-  HalfMatrix packed;                 // weight as float16, derived by prepare() for a half layer
+  WeightFormat format = WeightFormat::F32;  // the values weight holds
+  Eigen::MatrixXf scales;            // int8: [4H, 2] row scales of weight_ih (col 0) and weight_hh (col 1)
+  HalfMatrix packed;                 // float16: weight packed, derived by prepare()
+  Int8Matrix packed8;                // int8: weight packed, derived by prepare()
 };
 
 // The carried state of B independent sequences (one per column).
@@ -26,7 +30,10 @@ struct LstmState {
 };
 
 Lstm make_lstm(int inputs, int hidden);  // zeros
-void prepare(Lstm& layer);  // bias; for a half layer, rounds weight to float16 and packs it
+void prepare(Lstm& layer);  // bias, and the packed copy of a narrow layer's weight (on its grid)
+// Rounds weight to the grid of `format` (int8: new row scales, the largest weight of a row at ±127)
+// and prepares. Back to F32 keeps the rounded values.
+void set_format(Lstm& layer, WeightFormat format);
 void list_parameters(Lstm& layer, const std::string& prefix, Parameters& out);
 
 LstmState make_lstm_state(const Lstm& layer, int batch);

@@ -11,12 +11,20 @@
 
 namespace flow {
 
+// How a layer keeps a weight matrix, in memory and in the model file: float32, float16, or int8 with
+// a float32 scale per row (int8_matrix.h). The hot path reads the packed narrow copy.
+enum class WeightFormat : uint8_t { F32, F16, I8 };
+inline const char* weight_format_name(WeightFormat format) {
+  return format == WeightFormat::F16 ? "f16" : format == WeightFormat::I8 ? "int8" : "f32";
+}
+
 struct ParameterView {
   std::string name;              // e.g. "steps.3.cond.lstm.weight_ih_l0"
   std::vector<int64_t> shape;    // as in the model file (C order)
   std::vector<int64_t> strides;  // floats between neighbours along each axis of `data`
   float* data = nullptr;
-  bool* half = nullptr;          // the layer's float16 flag, for weights it may keep as float16
+  WeightFormat* format = nullptr;  // the layer's format, for weights it may keep narrower than float32
+  float* scale = nullptr;          // int8: the tensor's shape[0] row scales, for weights it may keep as int8
 
   int64_t size() const {
     int64_t n = 1;

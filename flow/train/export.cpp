@@ -76,15 +76,15 @@ SafeTensors model_file(FlowNetImpl& model, const Checkpoint& c, const std::strin
   return file;
 }
 
-void export_model(const std::string& checkpoint_path, const std::string& output_path, bool half_weights,
+void export_model(const std::string& checkpoint_path, const std::string& output_path, WeightFormat weights,
                   const std::string& export_command) {
   const Checkpoint c = read_checkpoint(checkpoint_path);
   FlowNet model(checkpoint_config(c));
   load_weights(checkpoint_path, *model);
   SafeTensors file = model_file(*model, c, export_command);
-  if (half_weights) {  // through the engine's own model: it decides which layers may be float16
+  if (weights != WeightFormat::F32) {  // through the engine's own model: it decides which layers narrow
     FlowModel engine = model_from_safetensors(file, checkpoint_path);
-    set_half_weights(engine, true);
+    set_weight_format(engine, weights);
     file = model_to_safetensors(engine);
   }
   write_safetensors(output_path, file);

@@ -82,11 +82,12 @@ void add_export_command(CLI::App& root, std::string& checkpoint, std::string& ou
   auto* cmd = root.add_subcommand("export", "Write a checkpoint as the engine's model file (safetensors)");
   cmd->add_option("checkpoint", checkpoint, "Checkpoint from flowstep-train train")->required();
   cmd->add_option("-o,--output", output, "Model file to write")->required();
-  cmd->add_option("--weights", weights, "LSTM and output matrices as f16 (half the bytes per frame) or f32")
-      ->check(CLI::IsMember({"f16", "f32"}))
+  cmd->add_option("--weights", weights,
+                  "LSTM and output matrices as f16 (half the bytes per frame), int8 (LSTM int8, output f16) or f32")
+      ->check(CLI::IsMember({"f16", "int8", "f32"}))
       ->capture_default_str();
   cmd->callback([&] {
-    flow::train::export_model(checkpoint, output, weights == "f16", command);
+    flow::train::export_model(checkpoint, output, *flow::parse_weight_format(weights), command);
     std::printf("wrote %s\n", output.c_str());
   });
 }

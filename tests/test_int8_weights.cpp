@@ -1,0 +1,290 @@
+// test_int8_weights.cpp — int8 LSTM weights: row quantization, every packed kernel this build has
+// against the float32 product (and each other, bit for bit), an int8 model against its batched
+// float32 path and its float32 original, and int8 model files (round trip and bad files).
+#include "flow/error.h"
+#include "flow/flow_model.h"
+#include "flow/layers/int8_matrix.h"
+#include "flow/model_file.h"
+#include "test_data.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace {
+
+Eigen::MatrixXf randn(Eigen::Index rows, Eigen::Index cols, std::mt19937& rng, float scale = 1.0f) {
+  std::normal_distribution<float> normal(0.0f, scale);
+  Eigen::MatrixXf m(rows, cols);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
+  return m;
+}
+
+// m rounded to row scales per column block, as an LSTM's [W_ih | W_hh].
+struct Quantized {
+  Eigen::MatrixXf values, scales;
+  flow::Int8Matrix packed;
+};
+Quantized quantize(Eigen::MatrixXf m, const std::vector<int>& starts) {
+  Eigen::MatrixXf scales(m.rows(), Eigen::Index(starts.size()));
+  for (size_t b = 0; b < starts.size(); ++b) {
+    const int end = b + 1 < starts.size() ? starts[b + 1] : int(m.cols());
+    flow::quantize_rows(m.middleCols(starts[b], end - starts[b]), scales.col(Eigen::Index(b)));
+  }
+  flow::Int8Matrix packed = flow::pack_int8(m, starts, scales);
+  return {std::move(m), std::move(scales), std::move(packed)};
+}
+
+std::vector<flow::Int8Kernel> kernels() {
+  std::vector<flow::Int8Kernel> out;
+  for (flow::Int8Kernel k : {flow::Int8Kernel::Portable, flow::Int8Kernel::Avx2, flow::Int8Kernel::Avx512Vnni})
+    if (flow::available(k)) out.push_back(k);
+  return out;
+}
+
+float rel_error(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b) { return (a - b).norm() / b.norm(); }
+
+flow::Hyperparameters small_hyper() {
+  flow::Hyperparameters h;
+  h.steps = 2;
+  h.hidden = 7;
+  h.history = 3;
+  h.sgcn_layers = 1;
+  h.sgcn_channels = 4;
+  h.stgcn_layers = 1;
+  h.stgcn_channels = 5;
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("row quantization: the largest weight of a row at +-127 levels, every weight within half a level", "[int8]") {
+  std::mt19937 rng(2);
+  const Eigen::MatrixXf m = randn(9, 40, rng);
+  Eigen::MatrixXf q = m;
+  Eigen::VectorXf scale(9);
+  flow::quantize_rows(q, scale);
+  for (int r = 0; r < 9; ++r) {
+    CHECK(scale[r] == Approx(m.row(r).cwiseAbs().maxCoeff() / 127.0f));
+    for (int j = 0; j < 40; ++j) {
+      const float level = q(r, j) / scale[r];
+      CHECK(std::abs(level - std::round(level)) < 1e-4f);
+      CHECK(std::abs(level) <= 127.0f + 1e-4f);
+      CHECK(std::abs(q(r, j) - m(r, j)) <= 0.5f * scale[r] * (1 + 1e-5f));
+    }
+  }
+  Eigen::MatrixXf again = q;  // idempotent on its own grid
+  Eigen::VectorXf scale2(9);
+  flow::quantize_rows(again, scale2);
+  CHECK((again - q).cwiseAbs().maxCoeff() <= 1e-6f * q.cwiseAbs().maxCoeff());
+  Eigen::MatrixXf zero = Eigen::MatrixXf::Zero(2, 5);
+  flow::quantize_rows(zero, scale.head(2));
+  CHECK(scale.head(2) == Eigen::Vector2f(1, 1));
+  CHECK(zero.isZero());
+}
+
+TEST_CASE("each int8 kernel equals the float32 product of the quantized matrix, and the others bit for bit", "[int8]") {
+  std::mt19937 rng(9);
+  REQUIRE(!kernels().empty());
+  CHECK(flow::available(flow::best_int8_kernel()));
+  struct Shape {
+    int rows;
+    std::vector<int> starts;
+    int cols;
+  };
+  // Odd column blocks (padding pairs), partial last panels, and a block longer than one segment.
+  const Shape shapes[] = {{1, {0}, 1},       {63, {0}, 2},          {64, {0, 3}, 7},     {65, {0, 537}, 681},
+                          {576, {0, 537}, 681}, {130, {0}, 1},        {70, {0, 2500}, 2600}};
+  for (const Shape& s : shapes) {
+    INFO(s.rows << " x " << s.cols << ", blocks " << s.starts.size());
+    const Eigen::MatrixXf m = randn(s.rows, s.cols, rng);
+    const Quantized q = quantize(m, s.starts);
+    // x with a wide range of magnitudes: rounding it to 16 bits is relative to each segment's largest.
+    Eigen::VectorXf x = randn(s.cols, 1, rng);
+    x.head(std::min(s.cols, 5)) *= 20.0f;
+    const Eigen::VectorXf expected = (q.values.cast<double>() * x.cast<double>()).cast<float>();
+    Eigen::VectorXf first;
+    for (flow::Int8Kernel kernel : kernels()) {
+      INFO(flow::int8_kernel_name(kernel));
+      Eigen::VectorXf y = Eigen::VectorXf::Constant(s.rows + 1, 42.0f);  // one guard value past the end
+      flow::multiply(q.packed, x.data(), y.data(), kernel);
+      // Rounding x to 16 bits moves each x_j by at most half a level of its segment, a level being at
+      // most max|x| / 16513 (int8_matrix.h); beyond that only float32 rounding.
+      const Eigen::ArrayXf bound = 0.5f * (x.cwiseAbs().maxCoeff() / 16513.0f) * q.values.cwiseAbs().rowwise().sum().array() +
+                                   1e-5f * (q.values.cwiseAbs() * x.cwiseAbs()).array() + 1e-6f;
+      CHECK(((y.head(s.rows) - expected).cwiseAbs().array() <= bound).all());
+      CHECK((y.head(s.rows) - expected).norm() <= 1e-3f * expected.norm());
+      CHECK(y[s.rows] == 42.0f);  // a partial last panel writes only its own rows
+      if (first.size() == 0) first = y;
+      CHECK(y == first);  // exact integer sums: every kernel gives the same bits
+    }
+    // The packed integers really are int8: the matrix before rounding gives a visibly different product.
+    const Eigen::VectorXf unrounded = m * x;
+    if (s.cols > 8) CHECK((first - unrounded).norm() > 1e-3f * unrounded.norm());  // (one column rounds exactly)
+  }
+}
+
+TEST_CASE("an int8 product of a zero vector is zero, and NaN or infinity in x makes NaN", "[int8]") {
+  std::mt19937 rng(4);
+  const Quantized q = quantize(randn(70, 30, rng), {0, 11});
+  for (flow::Int8Kernel kernel : kernels()) {
+    INFO(flow::int8_kernel_name(kernel));
+    Eigen::VectorXf x = Eigen::VectorXf::Zero(30), y = Eigen::VectorXf::Constant(70, 3.0f);
+    flow::multiply(q.packed, x.data(), y.data(), kernel);
+    CHECK(y.isZero());
+    x[13] = std::numeric_limits<float>::quiet_NaN();
+    flow::multiply(q.packed, x.data(), y.data(), kernel);
+    CHECK(y.array().isNaN().all());
+    x[13] = std::numeric_limits<float>::infinity();
+    y.setZero();
+    flow::multiply(q.packed, x.data(), y.data(), kernel);
+    CHECK(y.array().isNaN().all());
+  }
+}
+
+TEST_CASE("an int8 model: LSTMs int8, output layers float16, exact both ways, near its float32 original", "[int8]") {
+  for (flow::Variant v : {flow::Variant::MG, flow::Variant::SMG, flow::Variant::STMG}) {
+    INFO(flow::variant_name(v));
+    const flow::FlowModel full = flow::make_random_model(v, flow::default_hyperparameters(v), 12);
+    flow::FlowModel int8 = full;
+    flow::set_weight_format(int8, flow::WeightFormat::I8);
+    CHECK(flow::weight_format(int8) == flow::WeightFormat::I8);
+    for (const flow::FlowStep& step : int8.steps) {
+      CHECK(step.cond.lstm.packed8.rows == step.cond.lstm.weight.rows());
+      CHECK(step.cond.lstm.packed.empty());
+      CHECK(step.cond.out.format == flow::WeightFormat::F16);
+    }
+    // A quarter of float32's bytes for the LSTMs; the output layers and the rest stay wider.
+    const double ratio = double(flow::frame_weight_bytes(int8)) / double(flow::frame_weight_bytes(full));
+    CHECK(ratio > 0.25);
+    CHECK(ratio < 0.30);
+
+    std::mt19937 rng(5);
+    const int B = 2;
+    const Eigen::MatrixXf history = randn(int8.history_rows(), B, rng), controls = randn(int8.control_rows(), B, rng);
+    const Eigen::MatrixXf z = randn(flow::kPoseDim, B, rng) * 0.8f;
+    flow::FlowWorkspace work = flow::make_flow_workspace(int8, B);
+    flow::FlowState batch = flow::make_flow_state(int8, B), one = flow::make_flow_state(int8, 1);
+    flow::FlowState one_full = flow::make_flow_state(full, 1);
+    Eigen::MatrixXf x(flow::kPoseDim, B), x1(flow::kPoseDim, 1), x_full(flow::kPoseDim, 1), back(flow::kPoseDim, 1);
+    Eigen::VectorXf ll(B), ll1(1), ll_full(1), ll_back(1);
+    for (int frame = 0; frame < 4; ++frame) {
+      flow::inverse(int8, z, history, controls, batch, work, x, ll);                       // float32 products
+      flow::inverse(int8, z.col(0), history.col(0), controls.col(0), one, work, x1, ll1);  // packed, one column
+      CHECK(rel_error(x1, x.col(0)) < 1e-4f);
+      CHECK(ll1[0] == Approx(ll[0]).epsilon(1e-4));
+      flow::inverse(full, z.col(0), history.col(0), controls.col(0), one_full, work, x_full, ll_full);
+      CHECK(rel_error(x1, x_full) > 1e-4f);  // quantizing the weights is a (small) change of model
+      CHECK(rel_error(x1, x_full) < 5e-2f);
+    }
+    // Exact in both directions through the packed path: the conditioning sees the same x_b1 either way.
+    flow::FlowState a = flow::make_flow_state(int8, 1), b = flow::make_flow_state(int8, 1);
+    flow::inverse(int8, z.col(1), history.col(1), controls.col(1), a, work, x1, ll1);
+    flow::forward(int8, x1, history.col(1), controls.col(1), b, work, back, ll_back);
+    CHECK(rel_error(back, z.col(1)) < 1e-5f);
+    CHECK(ll_back[0] == Approx(ll1[0]).epsilon(1e-5));
+
+    flow::set_weight_format(int8, flow::WeightFormat::F32);  // back to float32 products, keeping the values
+    CHECK(int8.steps[0].cond.lstm.packed8.empty());
+    const Eigen::MatrixXf& w = int8.steps[0].cond.lstm.weight;
+    CHECK(w != full.steps[0].cond.lstm.weight);
+    CHECK((w - full.steps[0].cond.lstm.weight).cwiseAbs().maxCoeff() < 0.01f * full.steps[0].cond.lstm.weight.cwiseAbs().maxCoeff());
+  }
+}
+
+TEST_CASE("an int8 model file: I8 matrices with row scales, loaded back exactly", "[int8][model_file]") {
+  flow::FlowModel model = flow::make_random_model(flow::Variant::STMG, small_hyper(), 3);
+  flow::set_weight_format(model, flow::WeightFormat::I8);
+  const std::string path = testdata::temp_dir() + "/int8.safetensors";
+  flow::save_model(path, model);
+  const flow::SafeTensors file = flow::read_safetensors(path);
+  const flow::Tensor& ih = file.tensors.at("steps.1.cond.lstm.weight_ih_l0");
+  CHECK(ih.dtype == flow::DType::I8);
+  CHECK(file.tensors.at("steps.1.cond.lstm.weight_hh_l0").dtype == flow::DType::I8);
+  CHECK(file.tensors.at("steps.1.cond.lstm.weight_ih_l0.scale").shape == std::vector<int64_t>{28});
+  CHECK(file.tensors.at("steps.1.cond.out.weight").dtype == flow::DType::F16);
+  CHECK(file.tensors.at("steps.1.cond.lstm.bias_ih_l0").dtype == flow::DType::F32);
+  const std::vector<float> levels = flow::tensor_to_floats(ih, "ih");
+  CHECK(*std::max_element(levels.begin(), levels.end()) == 127.0f);  // some row's largest weight
+
+  flow::FlowModel back = flow::load_model(path);
+  CHECK(flow::weight_format(back) == flow::WeightFormat::I8);
+  CHECK(back.steps[1].cond.out.format == flow::WeightFormat::F16);
+  for (size_t k = 0; k < model.steps.size(); ++k) {
+    CHECK(back.steps[k].cond.lstm.weight == model.steps[k].cond.lstm.weight);
+    CHECK(back.steps[k].cond.lstm.scales == model.steps[k].cond.lstm.scales);
+    CHECK(back.steps[k].cond.lstm.packed8.panels == model.steps[k].cond.lstm.packed8.panels);
+  }
+  flow::save_model(path, back);  // and saved again, the same file
+  CHECK(flow::read_safetensors(path).tensors.at("steps.0.cond.lstm.weight_hh_l0").bytes ==
+        file.tensors.at("steps.0.cond.lstm.weight_hh_l0").bytes);
+}
+
+TEST_CASE("int8 model files that are not what they claim give clear errors", "[int8][model_file]") {
+  flow::FlowModel model = flow::make_random_model(flow::Variant::SMG, small_hyper(), 3);
+  flow::set_weight_format(model, flow::WeightFormat::I8);
+  const flow::SafeTensors good = flow::model_to_safetensors(model);
+  const std::string path = testdata::temp_dir() + "/int8-edited.safetensors";
+  const auto load_error = [&](const flow::SafeTensors& file) -> std::string {
+    flow::write_safetensors(path, file);
+    try {
+      flow::load_model(path);
+    } catch (const flow::Error& e) {
+      const std::string what = e.what();
+      CHECK(what.find(path) != std::string::npos);
+      return what;
+    }
+    return "";
+  };
+  CHECK(load_error(good).empty());
+  flow::SafeTensors file = good;
+  const std::string ih = "steps.0.cond.lstm.weight_ih_l0";
+
+  SECTION("missing row scales") {
+    file.tensors.erase(ih + ".scale");
+    CHECK_THAT(load_error(file), Catch::Contains("missing tensor '" + ih + ".scale'"));
+  }
+  SECTION("row scales of the wrong shape or sign") {
+    const std::vector<float> five(5, 1.0f);
+    file.tensors[ih + ".scale"] = flow::tensor_from_floats({5}, five.data());
+    CHECK_THAT(load_error(file), Catch::Contains("'" + ih + ".scale' has shape [5], expected [28]"));
+    std::vector<float> scales(28, 0.01f);
+    scales[7] = -0.01f;
+    file.tensors[ih + ".scale"] = flow::tensor_from_floats({28}, scales.data());
+    CHECK_THAT(load_error(file), Catch::Contains("'" + ih + ".scale' must be positive"));
+  }
+  SECTION("one matrix of the layer int8, the other not") {
+    const std::string hh = "steps.0.cond.lstm.weight_hh_l0";
+    const std::vector<float> values = flow::tensor_to_floats(file.tensors.at(hh), hh);
+    file.tensors[hh] = flow::tensor_from_floats(file.tensors.at(hh).shape, values.data(), flow::DType::F16);
+    file.tensors.erase(hh + ".scale");
+    CHECK_THAT(load_error(file), Catch::Contains("'" + ih + "' is I8 but its layer's other weight matrix is not"));
+  }
+  SECTION("int8 where only float weights may be") {
+    const std::string out = "steps.1.cond.out.weight";
+    const std::vector<int64_t> shape = file.tensors.at(out).shape;
+    const std::vector<float> ones(size_t(shape[0] * shape[1]), 1.0f);
+    file.tensors[out] = flow::tensor_from_floats(shape, ones.data(), flow::DType::I8);
+    CHECK_THAT(load_error(file), Catch::Contains("'" + out + "' is I8, but only LSTM weight matrices may be int8"));
+  }
+  SECTION("row scales beside a float matrix") {
+    flow::FlowModel f16 = model;
+    flow::set_weight_format(f16, flow::WeightFormat::F16);
+    file = flow::model_to_safetensors(f16);
+    file.tensors[ih + ".scale"] = good.tensors.at(ih + ".scale");
+    CHECK_THAT(load_error(file), Catch::Contains("unexpected tensor '" + ih + ".scale'"));
+  }
+}
+
+TEST_CASE("I8 safetensors hold integers in [-128, 127] and nothing else", "[int8][safetensors]") {
+  const float levels[4] = {-128, -1, 0, 127};
+  const flow::Tensor t = flow::tensor_from_floats({4}, levels, flow::DType::I8);
+  CHECK(t.bytes.size() == 4);
+  CHECK(flow::tensor_to_floats(t, "t") == std::vector<float>(levels, levels + 4));
+  CHECK(std::string(flow::dtype_name(flow::DType::I8)) == "I8");
+  const float too_big[1] = {128}, fraction[1] = {0.5f};
+  CHECK_THROWS_AS(flow::tensor_from_floats({1}, too_big, flow::DType::I8), flow::Error);
+  CHECK_THROWS_AS(flow::tensor_from_floats({1}, fraction, flow::DType::I8), flow::Error);
+}
