@@ -15,10 +15,10 @@ namespace {
 
 using flow::Variant;
 
-// Float16 LSTM and output weights, as the shipped models store them (flow::set_half_weights).
+// Int8 LSTMs and float16 output layers, as the shipped models store them (flow::set_weight_format).
 flow::FlowModel shipped_like(Variant v) {
   flow::FlowModel model = testmodel::walking_model(v, 1, flow::default_hyperparameters(v));
-  flow::set_weight_format(model, flow::WeightFormat::F16);
+  flow::set_weight_format(model, flow::WeightFormat::I8);
   return model;
 }
 
