@@ -164,17 +164,12 @@ void multiply(const Int8Matrix& m, const float* x, float* y, Int8Kernel kernel) 
   alignas(64) int32_t acc[kP];
   for (const Int8Matrix::Segment& s : m.segments) {
     const float* xs = x + s.first;
-    float largest = 0.0f;
-    bool finite = true;  // `a <= max` is false for NaN and infinity alike
-    for (int j = 0; j < s.cols; ++j) {
-      const float a = std::abs(xs[j]);
-      finite = finite && a <= std::numeric_limits<float>::max();
-      largest = std::max(largest, a);
-    }
-    if (!finite) {
+    const Eigen::Map<const Eigen::VectorXf> segment(xs, s.cols);
+    if (!segment.allFinite()) {
       std::fill(y, y + m.rows, std::numeric_limits<float>::quiet_NaN());
       return;
     }
+    const float largest = segment.cwiseAbs().maxCoeff();
     if (largest == 0.0f) continue;
     // 16-bit fixed point, x = x_scale * level, rounded half away from zero (a loop that vectorizes).
     const float levels = segment_levels(s.cols), x_scale = largest / levels, to_level = levels / largest;
