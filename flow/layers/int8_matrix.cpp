@@ -14,7 +14,7 @@
 #include <cstring>
 #include <limits>
 
-#if defined(__AVX2__)
+#if defined(__AVX2__) && defined(__FMA__)
 #define FLOWSTEP_INT8_AVX2 1
 #include <immintrin.h>
 #endif
@@ -29,17 +29,20 @@ constexpr int kP = Int8Matrix::kPanelRows;
 constexpr int kPairBytes = 2 * kP;
 constexpr int kMaxPairs = Int8Matrix::kSegmentColumns / 2;
 
-// Each kernel: acc[0 .. kP) = the panel's int32 dot products with one segment's x pairs.
-void panel_portable(const int8_t* w, int pairs, const int32_t* x, int32_t* acc) {
-  std::fill(acc, acc + kP, 0);
+// Each kernel: out[r] = fma(float(acc[r]), scale[r], out[r]) for the panel's kP rows, acc being the
+// int32 dot products with one segment's x pairs. An fma rounds once wherever it runs, so the float
+// step too gives the same bits in every kernel.
+void panel_portable(const int8_t* w, int pairs, const int32_t* x, const float* scale, float* out) {
+  int32_t acc[kP] = {};
   for (int c = 0; c < pairs; ++c, w += kPairBytes) {
     const int32_t x0 = int16_t(x[c] & 0xffff), x1 = int16_t(uint32_t(x[c]) >> 16);
     for (int r = 0; r < kP; ++r) acc[r] += int32_t(w[2 * r]) * x0 + int32_t(w[2 * r + 1]) * x1;
   }
+  for (int r = 0; r < kP; ++r) out[r] = std::fma(float(acc[r]), scale[r], out[r]);
 }
 
 #ifdef FLOWSTEP_INT8_AVX2
-void panel_avx2(const int8_t* w, int pairs, const int32_t* x, int32_t* acc) {
+void panel_avx2(const int8_t* w, int pairs, const int32_t* x, const float* scale, float* out) {
   __m256i sum[8];  // 8 rows each
   for (__m256i& s : sum) s = _mm256_setzero_si256();
   for (int c = 0; c < pairs; ++c, w += kPairBytes) {
@@ -49,12 +52,15 @@ void panel_avx2(const int8_t* w, int pairs, const int32_t* x, int32_t* acc) {
       sum[k] = _mm256_add_epi32(sum[k], _mm256_madd_epi16(q, xc));
     }
   }
-  for (int k = 0; k < 8; ++k) _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + 8 * k), sum[k]);
+  for (int k = 0; k < 8; ++k) {
+    const __m256 v = _mm256_fmadd_ps(_mm256_cvtepi32_ps(sum[k]), _mm256_loadu_ps(scale + 8 * k), _mm256_loadu_ps(out + 8 * k));
+    _mm256_storeu_ps(out + 8 * k, v);
+  }
 }
 #endif
 
 #ifdef FLOWSTEP_INT8_VNNI
-void panel_vnni(const int8_t* w, int pairs, const int32_t* x, int32_t* acc) {
+void panel_vnni(const int8_t* w, int pairs, const int32_t* x, const float* scale, float* out) {
   // Two pairs per iteration into two sets of four accumulators (16 rows each): eight chains.
   __m512i a[4], b[4];
   for (int k = 0; k < 4; ++k) a[k] = b[k] = _mm512_setzero_si512();
@@ -71,11 +77,15 @@ void panel_vnni(const int8_t* w, int pairs, const int32_t* x, int32_t* acc) {
     const __m512i x0 = _mm512_set1_epi32(x[c]);
     for (int k = 0; k < 4; ++k) a[k] = _mm512_dpwssd_epi32(a[k], widen(w + 32 * k), x0);
   }
-  for (int k = 0; k < 4; ++k) _mm512_storeu_si512(acc + 16 * k, _mm512_add_epi32(a[k], b[k]));
+  for (int k = 0; k < 4; ++k) {
+    // (The masked form: GCC 12's plain _mm512_cvtepi32_ps warns of its own undefined source.)
+    const __m512 sums = _mm512_mask_cvtepi32_ps(_mm512_setzero_ps(), 0xffff, _mm512_add_epi32(a[k], b[k]));
+    _mm512_storeu_ps(out + 16 * k, _mm512_fmadd_ps(sums, _mm512_loadu_ps(scale + 16 * k), _mm512_loadu_ps(out + 16 * k)));
+  }
 }
 #endif
 
-using PanelKernel = void (*)(const int8_t*, int, const int32_t*, int32_t*);
+using PanelKernel = void (*)(const int8_t*, int, const int32_t*, const float*, float*);
 
 PanelKernel panel_kernel(Int8Kernel kernel) {
   switch (kernel) {
@@ -161,15 +171,15 @@ void multiply(const Int8Matrix& m, const float* x, float* y, Int8Kernel kernel) 
   std::fill(y, y + m.rows, 0.0f);
   alignas(64) int16_t x_levels[2 * kMaxPairs + 1];
   alignas(64) int32_t x_pairs[kMaxPairs];
-  alignas(64) int32_t acc[kP];
+  alignas(64) float scale[kP], tail[kP];
   for (const Int8Matrix::Segment& s : m.segments) {
     const float* xs = x + s.first;
-    const Eigen::Map<const Eigen::VectorXf> segment(xs, s.cols);
-    if (!segment.allFinite()) {
+    const Eigen::Map<const Eigen::ArrayXf> segment(xs, s.cols);
+    if ((segment * 0.0f).sum() != 0.0f) {  // NaN or infinity: x * 0 is NaN for those alone
       std::fill(y, y + m.rows, std::numeric_limits<float>::quiet_NaN());
       return;
     }
-    const float largest = segment.cwiseAbs().maxCoeff();
+    const float largest = segment.abs().maxCoeff();
     if (largest == 0.0f) continue;
     // 16-bit fixed point, x = x_scale * level, rounded half away from zero (a loop that vectorizes).
     const float levels = segment_levels(s.cols), x_scale = largest / levels, to_level = levels / largest;
@@ -182,10 +192,16 @@ void multiply(const Int8Matrix& m, const float* x, float* y, Int8Kernel kernel) 
     std::memcpy(x_pairs, x_levels, sizeof(int32_t) * size_t(pairs));  // little-endian: column 2c low
     const int8_t* w = m.panels.data() + size_t(s.pair_offset) * panels * kPairBytes;
     for (size_t p = 0; p < panels; ++p, w += size_t(pairs) * kPairBytes) {
-      panel(w, pairs, x_pairs, acc);
       const float* row_scale = m.scales.data() + (p * size_t(m.blocks) + size_t(s.block)) * kP;
+      for (int r = 0; r < kP; ++r) scale[r] = row_scale[r] * x_scale;
       const int row = int(p) * kP, count = std::min(kP, m.rows - row);
-      for (int r = 0; r < count; ++r) y[row + r] += float(acc[r]) * (row_scale[r] * x_scale);
+      if (count == kP) {
+        panel(w, pairs, x_pairs, scale, y + row);
+      } else {  // the last, partial panel: its padding rows must not be written past y's end
+        std::fill(std::copy(y + row, y + row + count, tail), tail + kP, 0.0f);
+        panel(w, pairs, x_pairs, scale, tail);
+        std::copy(tail, tail + count, y + row);
+      }
     }
   }
 }
