@@ -3,13 +3,17 @@
 //   BM_<variant>_matvec_floor   only the LSTM and output matrix-vector products of a frame
 //   BM_<variant>_forward_batch/B   scoring B frames at once (offline work), time per batch
 // Both slide the history by a frame per call, as generation and scoring do.
-// Each prints the weight bytes one frame reads and the memory-bandwidth bound at ~85 GB/s.
+// Each prints the weight bytes one frame reads, the memory-bandwidth bound at ~85 GB/s (bound_us)
+// and the time this machine takes to read as many bytes (host_read_us).
 #include "flow/flow_model.h"
 #include "flow/model_file.h"
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -47,11 +51,26 @@ Fixture make_fixture(flow::Variant variant, int batch, flow::WeightFormat weight
   return f;
 }
 
+// The bound on this machine: the fastest of 50 plain reads of `bytes` (a sum over a buffer of that
+// size, read again and again, so it is as cached as the weights of consecutive frames are).
+double host_read_us(double bytes) {
+  std::vector<float> buffer(size_t(bytes / sizeof(float)), 1.0f);
+  double best = 1e30, sum = 0;
+  for (int i = 0; i < 50; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    sum += Eigen::Map<const Eigen::VectorXf>(buffer.data(), Eigen::Index(buffer.size())).sum();
+    best = std::min(best, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+  }
+  benchmark::DoNotOptimize(sum);
+  return best;
+}
+
 void report(benchmark::State& state, const flow::FlowModel& model) {
   const double bytes = double(flow::frame_weight_bytes(model));
   state.counters["weight_MB"] = bytes / 1e6;
   state.counters["params_M"] = double(flow::parameter_count(model)) / 1e6;
   state.counters["bound_us"] = bytes / kBandwidthBytesPerSecond * 1e6;
+  state.counters["host_read_us"] = host_read_us(bytes);
 }
 
 void generate(benchmark::State& state, flow::Variant variant, flow::WeightFormat weights) {
