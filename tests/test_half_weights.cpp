@@ -4,6 +4,7 @@
 #include "flow/layers/half_matrix.h"
 #include "flow/flow_model.h"
 #include "flow/model_file.h"
+#include "tests/narrow_weights.h"
 
 #include <catch2/catch.hpp>
 
@@ -12,12 +13,7 @@
 
 namespace {
 
-Eigen::MatrixXf randn(Eigen::Index rows, Eigen::Index cols, std::mt19937& rng) {
-  std::normal_distribution<float> normal(0.0f, 1.0f);
-  Eigen::MatrixXf m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
-  return m;
-}
+using testnarrow::randn;
 
 }  // namespace
 
@@ -86,30 +82,7 @@ TEST_CASE("a float16 model: one column reads the packed copies and agrees with a
     CHECK(ratio > (packs ? 0.5 : 0.99));
     CHECK(ratio < (packs ? 0.53 : 1.01));
 
-    std::mt19937 rng(5);
-    const int B = 2;
-    const Eigen::MatrixXf history = randn(half.history_rows(), B, rng), controls = randn(half.control_rows(), B, rng);
-    const Eigen::MatrixXf z = randn(flow::kPoseDim, B, rng) * 0.8f;
-    flow::FlowWorkspace work = flow::make_flow_workspace(half, B);
-    flow::FlowState batch = flow::make_flow_state(half, B), one = flow::make_flow_state(half, 1);
-    flow::FlowState one_full = flow::make_flow_state(full, 1);
-    Eigen::MatrixXf x(flow::kPoseDim, B), x1(flow::kPoseDim, 1), x_full(flow::kPoseDim, 1), back(flow::kPoseDim, 1);
-    Eigen::VectorXf ll(B), ll1(1), ll_full(1), ll_back(1);
-    for (int frame = 0; frame < 4; ++frame) {
-      flow::inverse(half, z, history, controls, batch, work, x, ll);            // float32 products
-      flow::inverse(half, z.col(0), history.col(0), controls.col(0), one, work, x1, ll1);  // packed, one column
-      CHECK((x1 - x.col(0)).norm() < 1e-5f * x.col(0).norm());
-      CHECK(ll1[0] == Approx(ll[0]).epsilon(1e-5));
-      flow::inverse(full, z.col(0), history.col(0), controls.col(0), one_full, work, x_full, ll_full);
-      CHECK((x_full - x1).norm() > 0.0f);  // rounding the weights is a (small) change of model
-      CHECK((x_full - x1).norm() < 1e-2f * x1.norm());
-    }
-    // Exact in both directions through the packed path.
-    flow::FlowState a = flow::make_flow_state(half, 1), b = flow::make_flow_state(half, 1);
-    flow::inverse(half, z.col(1), history.col(1), controls.col(1), a, work, x1, ll1);
-    flow::forward(half, x1, history.col(1), controls.col(1), b, work, back, ll_back);
-    CHECK((back - z.col(1)).norm() < 1e-5f * z.col(1).norm());
-    CHECK(ll_back[0] == Approx(ll1[0]).epsilon(1e-5));
+    testnarrow::check_against_original(half, full, {1e-5f, 1e-2f});
 
     flow::set_weight_format(half, flow::WeightFormat::F32);  // back to float32 products, keeping the rounded values
     CHECK(half.steps[0].cond.lstm.packed.empty());

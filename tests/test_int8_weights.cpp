@@ -5,7 +5,9 @@
 #include "flow/flow_model.h"
 #include "flow/layers/int8_matrix.h"
 #include "flow/model_file.h"
-#include "test_data.h"
+#include "tests/narrow_weights.h"
+#include "tests/test_data.h"
+#include "tests/walking_model.h"
 
 #include <catch2/catch.hpp>
 
@@ -15,12 +17,7 @@
 
 namespace {
 
-Eigen::MatrixXf randn(Eigen::Index rows, Eigen::Index cols, std::mt19937& rng, float scale = 1.0f) {
-  std::normal_distribution<float> normal(0.0f, scale);
-  Eigen::MatrixXf m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
-  return m;
-}
+using testnarrow::randn;
 
 // m rounded to row scales per column block, as an LSTM's [W_ih | W_hh].
 struct Quantized {
@@ -42,20 +39,6 @@ std::vector<flow::Int8Kernel> kernels() {
   for (flow::Int8Kernel k : {flow::Int8Kernel::Portable, flow::Int8Kernel::Avx2, flow::Int8Kernel::Avx512Vnni})
     if (flow::available(k)) out.push_back(k);
   return out;
-}
-
-float rel_error(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b) { return (a - b).norm() / b.norm(); }
-
-flow::Hyperparameters small_hyper() {
-  flow::Hyperparameters h;
-  h.steps = 2;
-  h.hidden = 7;
-  h.history = 3;
-  h.sgcn_layers = 1;
-  h.sgcn_channels = 4;
-  h.stgcn_layers = 1;
-  h.stgcn_channels = 5;
-  return h;
 }
 
 }  // namespace
@@ -161,30 +144,8 @@ TEST_CASE("an int8 model: LSTMs int8, output layers float16, exact both ways, ne
     CHECK(ratio > 0.25);
     CHECK(ratio < 0.30);
 
-    std::mt19937 rng(5);
-    const int B = 2;
-    const Eigen::MatrixXf history = randn(int8.history_rows(), B, rng), controls = randn(int8.control_rows(), B, rng);
-    const Eigen::MatrixXf z = randn(flow::kPoseDim, B, rng) * 0.8f;
-    flow::FlowWorkspace work = flow::make_flow_workspace(int8, B);
-    flow::FlowState batch = flow::make_flow_state(int8, B), one = flow::make_flow_state(int8, 1);
-    flow::FlowState one_full = flow::make_flow_state(full, 1);
-    Eigen::MatrixXf x(flow::kPoseDim, B), x1(flow::kPoseDim, 1), x_full(flow::kPoseDim, 1), back(flow::kPoseDim, 1);
-    Eigen::VectorXf ll(B), ll1(1), ll_full(1), ll_back(1);
-    for (int frame = 0; frame < 4; ++frame) {
-      flow::inverse(int8, z, history, controls, batch, work, x, ll);                       // float32 products
-      flow::inverse(int8, z.col(0), history.col(0), controls.col(0), one, work, x1, ll1);  // packed, one column
-      CHECK(rel_error(x1, x.col(0)) < 1e-4f);
-      CHECK(ll1[0] == Approx(ll[0]).epsilon(1e-4));
-      flow::inverse(full, z.col(0), history.col(0), controls.col(0), one_full, work, x_full, ll_full);
-      CHECK(rel_error(x1, x_full) > 1e-4f);  // quantizing the weights is a (small) change of model
-      CHECK(rel_error(x1, x_full) < 5e-2f);
-    }
-    // Exact in both directions through the packed path: the conditioning sees the same x_b1 either way.
-    flow::FlowState a = flow::make_flow_state(int8, 1), b = flow::make_flow_state(int8, 1);
-    flow::inverse(int8, z.col(1), history.col(1), controls.col(1), a, work, x1, ll1);
-    flow::forward(int8, x1, history.col(1), controls.col(1), b, work, back, ll_back);
-    CHECK(rel_error(back, z.col(1)) < 1e-5f);
-    CHECK(ll_back[0] == Approx(ll1[0]).epsilon(1e-5));
+    // One column rounds x to 16 bits, a batch multiplies float32 (int8_matrix.h): 1e-4, not 1e-5.
+    testnarrow::check_against_original(int8, full, {1e-4f, 5e-2f});
 
     flow::set_weight_format(int8, flow::WeightFormat::F32);  // back to float32 products, keeping the values
     CHECK(int8.steps[0].cond.lstm.packed8.empty());
@@ -195,7 +156,7 @@ TEST_CASE("an int8 model: LSTMs int8, output layers float16, exact both ways, ne
 }
 
 TEST_CASE("an int8 model file: I8 matrices with row scales, loaded back exactly", "[int8][model_file]") {
-  flow::FlowModel model = flow::make_random_model(flow::Variant::STMG, small_hyper(), 3);
+  flow::FlowModel model = flow::make_random_model(flow::Variant::STMG, testmodel::small_hyperparameters(), 3);
   flow::set_weight_format(model, flow::WeightFormat::I8);
   const std::string path = testdata::temp_dir() + "/int8.safetensors";
   flow::save_model(path, model);
@@ -203,7 +164,7 @@ TEST_CASE("an int8 model file: I8 matrices with row scales, loaded back exactly"
   const flow::Tensor& ih = file.tensors.at("steps.1.cond.lstm.weight_ih_l0");
   CHECK(ih.dtype == flow::DType::I8);
   CHECK(file.tensors.at("steps.1.cond.lstm.weight_hh_l0").dtype == flow::DType::I8);
-  CHECK(file.tensors.at("steps.1.cond.lstm.weight_ih_l0.scale").shape == std::vector<int64_t>{28});
+  CHECK(file.tensors.at("steps.1.cond.lstm.weight_ih_l0.scale").shape == std::vector<int64_t>{96});
   CHECK(file.tensors.at("steps.1.cond.out.weight").dtype == flow::DType::F16);
   CHECK(file.tensors.at("steps.1.cond.lstm.bias_ih_l0").dtype == flow::DType::F32);
   const std::vector<float> levels = flow::tensor_to_floats(ih, "ih");
@@ -223,7 +184,7 @@ TEST_CASE("an int8 model file: I8 matrices with row scales, loaded back exactly"
 }
 
 TEST_CASE("int8 model files that are not what they claim give clear errors", "[int8][model_file]") {
-  flow::FlowModel model = flow::make_random_model(flow::Variant::SMG, small_hyper(), 3);
+  flow::FlowModel model = flow::make_random_model(flow::Variant::SMG, testmodel::small_hyperparameters(), 3);
   flow::set_weight_format(model, flow::WeightFormat::I8);
   const flow::SafeTensors good = flow::model_to_safetensors(model);
   const std::string path = testdata::temp_dir() + "/int8-edited.safetensors";
@@ -249,10 +210,10 @@ TEST_CASE("int8 model files that are not what they claim give clear errors", "[i
   SECTION("row scales of the wrong shape or sign") {
     const std::vector<float> five(5, 1.0f);
     file.tensors[ih + ".scale"] = flow::tensor_from_floats({5}, five.data());
-    CHECK_THAT(load_error(file), Catch::Contains("'" + ih + ".scale' has shape [5], expected [28]"));
-    std::vector<float> scales(28, 0.01f);
+    CHECK_THAT(load_error(file), Catch::Contains("'" + ih + ".scale' has shape [5], expected [96]"));
+    std::vector<float> scales(96, 0.01f);
     scales[7] = -0.01f;
-    file.tensors[ih + ".scale"] = flow::tensor_from_floats({28}, scales.data());
+    file.tensors[ih + ".scale"] = flow::tensor_from_floats({96}, scales.data());
     CHECK_THAT(load_error(file), Catch::Contains("'" + ih + ".scale' must be positive"));
   }
   SECTION("one matrix of the layer int8, the other not") {
