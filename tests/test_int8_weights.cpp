@@ -5,6 +5,7 @@
 #include "flow/flow_model.h"
 #include "flow/layers/int8_matrix.h"
 #include "flow/model_file.h"
+#include "tests/load_error.h"
 #include "tests/narrow_weights.h"
 #include "tests/test_data.h"
 #include "tests/walking_model.h"
@@ -187,18 +188,7 @@ TEST_CASE("int8 model files that are not what they claim give clear errors", "[i
   flow::FlowModel model = flow::make_random_model(flow::Variant::SMG, testmodel::small_hyperparameters(), 3);
   flow::set_weight_format(model, flow::WeightFormat::I8);
   const flow::SafeTensors good = flow::model_to_safetensors(model);
-  const std::string path = testdata::temp_dir() + "/int8-edited.safetensors";
-  const auto load_error = [&](const flow::SafeTensors& file) -> std::string {
-    flow::write_safetensors(path, file);
-    try {
-      flow::load_model(path);
-    } catch (const flow::Error& e) {
-      const std::string what = e.what();
-      CHECK(what.find(path) != std::string::npos);
-      return what;
-    }
-    return "";
-  };
+  using testdata::load_error;
   CHECK(load_error(good).empty());
   flow::SafeTensors file = good;
   const std::string ih = "steps.0.cond.lstm.weight_ih_l0";

@@ -2,7 +2,8 @@
 // clear errors for files that are not the model they claim to be.
 #include "flow/error.h"
 #include "flow/model_file.h"
-#include "test_data.h"
+#include "tests/load_error.h"
+#include "tests/test_data.h"
 
 #include <catch2/catch.hpp>
 
@@ -40,19 +41,7 @@ float max_parameter_difference(flow::FlowModel& a, flow::FlowModel& b) {
   return worst;
 }
 
-// The error a file with one change gives (empty when it loads).
-std::string load_error(const flow::SafeTensors& file) {
-  const std::string path = temp_file("edited.safetensors");
-  flow::write_safetensors(path, file);
-  try {
-    flow::load_model(path);
-  } catch (const flow::Error& e) {
-    const std::string what = e.what();
-    CHECK(what.find(path) != std::string::npos);
-    return what;
-  }
-  return "";
-}
+using testdata::load_error;
 
 }  // namespace
 
