@@ -25,16 +25,19 @@ struct Int8Matrix {
   struct Segment {
     int first = 0, cols = 0;  // columns [first, first + cols) of one block
     int block = 0;            // whose row scales apply
-    int pair_offset = 0;      // the segment's first column pair within a panel
+    int pair_offset = 0;      // column pairs of the segments before it (each padded to whole pairs)
   };
-  int rows = 0, cols = 0, pairs = 0;  // pairs: column pairs of a panel, over all segments (each padded)
+  int rows = 0, cols = 0;
+  int pairs = 0;   // column pairs of all segments
+  int blocks = 0;  // column blocks, each with its own row scales
   std::vector<Segment> segments;
-  // Panel p, column pair c, row r of the panel: the int8s of columns 2c, 2c+1 side by side at
-  // [(p * pairs + c) * 2 * kPanelRows + 2 * r]; rows past the end and padding columns are 0.
+  // Segment after segment (segment s at pair_offset * panels * 2 * kPanelRows), each its panels in
+  // turn, each panel its column pairs: pair c of panel p holds the int8s of the segment's columns
+  // 2c, 2c+1 for row r side by side at [(p * segment pairs + c) * 2 * kPanelRows + 2 * r]. Rows past
+  // the end and a padding column are 0.
   std::vector<int8_t, Eigen::aligned_allocator<int8_t>> panels;
   // Panel p, block b, row r at [(p * blocks + b) * kPanelRows + r].
   std::vector<float, Eigen::aligned_allocator<float>> scales;
-  int blocks = 0;
   bool empty() const { return rows == 0; }
 };
 
