@@ -266,7 +266,7 @@ SafeTensors model_to_safetensors(const FlowModel& model) {
     if (format == WeightFormat::I8) {  // the integers, and their row scales beside them
       const int64_t rows = p.shape[0], per_row = p.size() / rows;
       for (size_t i = 0; i < values.size(); ++i)
-        values[i] = std::clamp(std::round(values[i] / p.scale[int64_t(i) / per_row]), -127.0f, 127.0f);
+        values[i] = int8_level(values[i], p.scale[int64_t(i) / per_row]);
       file.tensors[p.name + ".scale"] = tensor_from_floats({rows}, p.scale, DType::F32);
     }
     const DType dtype = format == WeightFormat::I8 ? DType::I8 : format == WeightFormat::F16 ? DType::F16 : DType::F32;

@@ -130,7 +130,7 @@ void quantize_rows(Eigen::Ref<Eigen::MatrixXf> block, Eigen::Ref<Eigen::VectorXf
   for (Eigen::Index r = 0; r < block.rows(); ++r) {
     const float largest = block.cols() ? block.row(r).cwiseAbs().maxCoeff() : 0.0f;
     scale[r] = largest > 0 ? largest / 127.0f : 1.0f;
-    for (Eigen::Index j = 0; j < block.cols(); ++j) block(r, j) = std::round(block(r, j) / scale[r]) * scale[r];
+    for (Eigen::Index j = 0; j < block.cols(); ++j) block(r, j) = int8_level(block(r, j), scale[r]) * scale[r];
   }
 }
 
@@ -157,7 +157,7 @@ Int8Matrix pack_int8(const Eigen::MatrixXf& m, const std::vector<int>& block_sta
       int8_t* segment = q.panels.data() + size_t(s.pair_offset) * panels * kPairBytes;
       const int pairs = (s.cols + 1) / 2;
       for (int j = 0; j < s.cols; ++j) {
-        const float level = std::clamp(std::round(m(row, s.first + j) / scales(row, s.block)), -127.0f, 127.0f);
+        const float level = int8_level(m(row, s.first + j), scales(row, s.block));
         segment[(p * size_t(pairs) + size_t(j / 2)) * kPairBytes + 2 * r + size_t(j % 2)] = int8_t(level);
       }
     }

@@ -14,6 +14,7 @@
 #pragma once
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -40,6 +41,12 @@ struct Int8Matrix {
   std::vector<float, Eigen::aligned_allocator<float>> scales;
   bool empty() const { return rows == 0; }
 };
+
+// The integer level of a weight on the grid of `scale`: round(weight / scale), clamped to [-127, 127].
+inline float int8_level(float weight, float scale) {
+  const float level = std::round(weight / scale);
+  return level < -127.0f ? -127.0f : level > 127.0f ? 127.0f : level;
+}
 
 // Rounds every row of `block` to its int8 grid in place and writes the row scales:
 // scale[r] = max_j |block(r, j)| / 127 (1 for a zero row), block(r, j) = round(block(r, j) / scale[r]) * scale[r].
