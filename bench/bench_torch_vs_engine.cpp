@@ -172,9 +172,15 @@ int main(int argc, char** argv) {
   try {
     for (Variant v : kVariants) {
       Subject& s = subject(v);
-      std::printf("%-4s %s: %lld parameters; torch vs engine over 20 frames: max |dx| = %.2g\n",
+      // The engine's file format as loaded, and widened to float32: the same numbers as torch's.
+      const double as_loaded = parity(s, 20);
+      const flow::WeightFormat format = flow::weight_format(s.engine);
+      flow::set_weight_format(s.engine, flow::WeightFormat::F32);
+      const double widened = parity(s, 20);
+      flow::set_weight_format(s.engine, format);
+      std::printf("%-4s %s: %lld parameters; torch vs engine over 20 frames: max |dx| = %.2g (%s), %.2g (float32)\n",
                   flow::variant_name(v), s.source.c_str(), static_cast<long long>(flow::parameter_count(s.engine)),
-                  parity(s, 20));
+                  as_loaded, flow::weight_format_name(format), widened);
     }
   } catch (const flow::Error& e) {
     std::fprintf(stderr, "bench_torch_vs_engine: %s\n", e.what());

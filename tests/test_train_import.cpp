@@ -50,32 +50,39 @@ TEST_CASE("train import: engine model -> torch -> export gives back identical te
 
 TEST_CASE("train import: the imported net generates the engine's frames with the LSTM state carried",
           "[train][import]") {
-  for (auto variant : {Variant::MG, Variant::STMG}) {
-    INFO(flow::variant_name(variant));
-    const flow::FlowModel engine = flow::make_random_model(variant, kTiny, 5);
-    ImportedModel imported = import_model(flow::model_to_safetensors(engine), "random model");
-    torch::manual_seed(2);
-    torch::InferenceMode inference;
-    LstmStates states;
-    flow::FlowState engine_state = flow::make_flow_state(engine, 1);
-    flow::FlowWorkspace work = flow::make_flow_workspace(engine, 1);
-    Eigen::MatrixXf x(flow::kPoseDim, 1);
-    Eigen::VectorXf ll(1);
-    double worst = 0;
-    for (int frame = 0; frame < 5; ++frame) {
-      const Context ctx{torch::randn({1, kTiny.history, flow::kPoseDim}),
-                        torch::randn({1, flow::kControlDim * (kTiny.history + 1)}), 1};
-      const torch::Tensor z = 0.8 * torch::randn({1, flow::kPoseDim});
-      const torch::Tensor torch_x = imported.net->inverse(z, ctx, &states).contiguous();
-      using Map = Eigen::Map<const Eigen::MatrixXf>;
-      flow::inverse(engine, Map(z.data_ptr<float>(), flow::kPoseDim, 1),
-                    Map(ctx.history.data_ptr<float>(), engine.history_rows(), 1),
-                    Map(ctx.controls.data_ptr<float>(), engine.control_rows(), 1), engine_state, work, x, ll);
-      worst = std::max(worst, double((x - Map(torch_x.data_ptr<float>(), flow::kPoseDim, 1)).cwiseAbs().maxCoeff()));
+  // A float16 or int8 file reaches the net widened, as the engine's batches see it: an int8 level
+  // taken for its value (without the row scale) would be off by two orders of magnitude.
+  for (auto variant : {Variant::MG, Variant::STMG})
+    for (auto format : {flow::WeightFormat::F32, flow::WeightFormat::F16, flow::WeightFormat::I8}) {
+      INFO(flow::variant_name(variant) << ", " << flow::weight_format_name(format) << " file");
+      flow::FlowModel written = flow::make_random_model(variant, kTiny, 5);
+      flow::set_weight_format(written, format);
+      const flow::SafeTensors file = flow::model_to_safetensors(written);
+      ImportedModel imported = import_model(file, "random model");
+      flow::FlowModel engine = flow::model_from_safetensors(file, "random model");
+      flow::set_weight_format(engine, flow::WeightFormat::F32);  // the same numbers as the net's
+      torch::manual_seed(2);
+      torch::InferenceMode inference;
+      LstmStates states;
+      flow::FlowState engine_state = flow::make_flow_state(engine, 1);
+      flow::FlowWorkspace work = flow::make_flow_workspace(engine, 1);
+      Eigen::MatrixXf x(flow::kPoseDim, 1);
+      Eigen::VectorXf ll(1);
+      double worst = 0;
+      for (int frame = 0; frame < 5; ++frame) {
+        const Context ctx{torch::randn({1, kTiny.history, flow::kPoseDim}),
+                          torch::randn({1, flow::kControlDim * (kTiny.history + 1)}), 1};
+        const torch::Tensor z = 0.8 * torch::randn({1, flow::kPoseDim});
+        const torch::Tensor torch_x = imported.net->inverse(z, ctx, &states).contiguous();
+        using Map = Eigen::Map<const Eigen::MatrixXf>;
+        flow::inverse(engine, Map(z.data_ptr<float>(), flow::kPoseDim, 1),
+                      Map(ctx.history.data_ptr<float>(), engine.history_rows(), 1),
+                      Map(ctx.controls.data_ptr<float>(), engine.control_rows(), 1), engine_state, work, x, ll);
+        worst = std::max(worst, double((x - Map(torch_x.data_ptr<float>(), flow::kPoseDim, 1)).cwiseAbs().maxCoeff()));
+      }
+      CHECK(worst < 1e-4);
+      CHECK(states.size() == size_t(kTiny.steps));
     }
-    CHECK(worst < 1e-4);
-    CHECK(states.size() == size_t(kTiny.steps));
-  }
 }
 
 TEST_CASE("train import: a broken model file is an error naming the tensor", "[train][import]") {

@@ -52,8 +52,12 @@ nlohmann::json checkpoint_info(const FlowModel& engine) {
 
 }  // namespace
 
-ImportedModel import_model(const SafeTensors& file, const std::string& where) {
-  const FlowModel engine = model_from_safetensors(file, where);
+ImportedModel import_model(const SafeTensors& narrow_file, const std::string& where) {
+  FlowModel engine = model_from_safetensors(narrow_file, where);
+  // float16 and int8 matrices (q times the row scale beside them) as the engine widens them: the
+  // net gets the float32 values the engine's batches multiply.
+  set_weight_format(engine, WeightFormat::F32);
+  const SafeTensors file = model_to_safetensors(engine);
   ImportedModel imported;
   try {
     imported.net = FlowNet(FlowConfig{engine.variant, engine.hyper});

@@ -16,7 +16,8 @@ struct ImportedModel {
 };
 
 // The file is first checked as the engine loads it (flow::model_from_safetensors), so anything it
-// would reject is a flow::Error naming `where` (or the path) and the tensor.
+// would reject is a flow::Error naming `where` (or the path) and the tensor. Float16 and int8
+// matrices reach the net widened to the engine's float32 values (an int8 level times its row scale).
 ImportedModel import_model(const SafeTensors& file, const std::string& where);
 ImportedModel import_model(const std::string& path);
 
