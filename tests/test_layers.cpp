@@ -57,6 +57,14 @@ Eigen::MatrixXf dense_gconv(const flow::GConv& g, const flow::Partition& a, cons
   return y;
 }
 
+// The ST-GCN on windows it has never seen: a fresh cache, every window new.
+Eigen::MatrixXf stgcn_on_new_windows(const flow::Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x) {
+  const int windows = int(x.cols()) / (net.blocks[0].gcn.nodes * net.frames);
+  flow::StgcnScratch scratch = flow::make_stgcn_scratch(net, windows);
+  flow::StgcnCache cache = flow::make_stgcn_cache(net, windows);
+  return flow::forward(net, x, scratch, cache, {});
+}
+
 }  // namespace
 
 TEST_CASE("parameter views lay C-order tensors into the layers' buffers", "[layers]") {
@@ -253,11 +261,9 @@ TEST_CASE("ST-GCN matches a loop-by-loop reading of the contract", "[layers]") {
   fill(params, 0.4f);
   for (auto& block : net.blocks) block.gcn.importance.array() += 1.0f;
   flow::prepare(net, a);
-  flow::StgcnScratch scratch = flow::make_stgcn_scratch(net, B);
-
   const Eigen::MatrixXf history = randn(63 * T, B);  // frame-major, node-major
   const Eigen::Map<const Eigen::MatrixXf> x(history.data(), 3, N * T * B);
-  const Eigen::MatrixXf out = flow::forward(net, x, scratch);
+  const Eigen::MatrixXf out = stgcn_on_new_windows(net, x);
   REQUIRE(out.rows() == F);
   REQUIRE(out.cols() == N * B);
 
@@ -300,18 +306,22 @@ TEST_CASE("ST-GCN matches a loop-by-loop reading of the contract", "[layers]") {
   }
 }
 
-TEST_CASE("ST-GCN over sliding windows: the cache gives exactly the stateless result", "[layers]") {
+TEST_CASE("ST-GCN over sliding windows: the cache gives exactly a new window's result", "[layers]") {
   const flow::Partition a = flow::spatial_partition();
-  // T_h = 70 is beyond the frame masks: every slid window is then computed in full.
-  for (auto [layers, T] : {std::pair{1, 10}, {2, 10}, {3, 10}, {2, 70}}) {
-    INFO("blocks " << layers << ", T " << T);
-    const int F = 8, N = 21, B = 3;
+  // T_h = 70 is beyond the frame masks: every slid window is then computed in full. F = 5 takes the
+  // kernels of run-time size; T = 1 and 2 have the padding on every frame.
+  struct Case {
+    int layers, T, F;
+  };
+  for (auto [layers, T, F] : {Case{1, 10, 8}, {2, 10, 8}, {3, 10, 8}, {2, 70, 8}, {2, 4, 5}, {2, 1, 16}, {2, 2, 8}}) {
+    INFO("blocks " << layers << ", T " << T << ", F " << F);
+    const int N = 21, B = 3;
     flow::Stgcn net = flow::make_stgcn(3, F, layers, T, 3, N);
     flow::Parameters params;
     flow::list_parameters(net, "stgcn", params);
     fill(params, 0.4f);
     flow::prepare(net, a);
-    flow::StgcnScratch scratch = flow::make_stgcn_scratch(net, B), fresh = flow::make_stgcn_scratch(net, B);
+    flow::StgcnScratch scratch = flow::make_stgcn_scratch(net, B);
     flow::StgcnCache cache = flow::make_stgcn_cache(net, B);
 
     // Column 0 slides along a stream of frames, column 1 gets unrelated windows, column 2 repeats one.
@@ -325,17 +335,17 @@ TEST_CASE("ST-GCN over sliding windows: the cache gives exactly the stateless re
       history.col(2) = fixed;
       const Eigen::Map<const Eigen::MatrixXf> x(history.data(), 3, N * T * B);
       const Eigen::MatrixXf cached = flow::forward(net, x, scratch, cache, change);
-      const Eigen::MatrixXf stateless = flow::forward(net, x, fresh);
+      const Eigen::MatrixXf stateless = stgcn_on_new_windows(net, x);
       REQUIRE(cached.cols() == stateless.cols());
       CHECK((cached - stateless).cwiseAbs().maxCoeff() == 0.0f);  // the same arithmetic, frame by frame
       change = {flow::WindowChange::Slid, flow::WindowChange::New, flow::WindowChange::Same};
     }
-    if (T > 64) continue;
+    if (T > 64 || T == 1) continue;  // (at T = 1 a slide recomputes the whole window anyway)
     // A window wrongly marked slid gives a different answer: the cache really is read.
     history.col(0) = randn(63 * T, 1);
     const Eigen::Map<const Eigen::MatrixXf> x(history.data(), 3, N * T * B);
     const Eigen::MatrixXf wrong = flow::forward(net, x, scratch, cache, change);
-    const Eigen::MatrixXf right = flow::forward(net, x, fresh);
+    const Eigen::MatrixXf right = stgcn_on_new_windows(net, x);
     CHECK((wrong.col(0) - right.col(0)).cwiseAbs().maxCoeff() > 1e-3f);
   }
 }

@@ -78,7 +78,7 @@ void gconv_columns(const GConv& layer, const Eigen::Ref<const Eigen::MatrixXf>& 
           part += layer.edges[size_t(e)].weight * Eigen::Map<const InVector>(frame + layer.edges[size_t(e)].from * stride, C);
       }
       sum = layer.bias;
-      multiply_add<Out>(layer.weight.data(), O, mixed, K, sum);
+      multiply_add(layer.weight.data(), O, mixed, K, sum);
       if (activation == Activation::Relu) sum = sum.cwiseMax(0.0f);
       column<Out>(y, f * N + n) = sum;
     }

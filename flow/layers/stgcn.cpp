@@ -1,11 +1,14 @@
+// stgcn.cpp — the ST-GCN over sliding history windows (see stgcn.h).
+//
+// Contents:  building · the per-frame stages (products, temporal sum, readout) · which frames a
+//            slide recomputes · forward
 #include "flow/layers/stgcn.h"
 
-#include <algorithm>
 #include <cassert>
-#include <cstring>
 
 namespace flow {
 
+// ---------------------------------------------------------------- building
 Stgcn make_stgcn(int inputs, int channels, int blocks, int frames, int parts, int nodes) {
   Stgcn net;
   net.frames = frames;
@@ -13,7 +16,7 @@ Stgcn make_stgcn(int inputs, int channels, int blocks, int frames, int parts, in
     StgcnBlock block;
     const int block_inputs = l == 0 ? inputs : channels;
     block.gcn = make_gconv(block_inputs, channels, parts, nodes);
-    block.tcn_weight = Eigen::MatrixXf::Zero(channels, 3 * channels);
+    block.tcn_weight = Eigen::MatrixXf::Zero(3 * channels, channels);
     block.tcn_bias = Eigen::VectorXf::Zero(channels);
     block.has_residual_weights = block_inputs != channels;
     if (block.has_residual_weights) block.residual = make_linear(block_inputs, channels);
@@ -34,8 +37,8 @@ void list_parameters(Stgcn& net, const std::string& prefix, Parameters& out) {
     StgcnBlock& block = net.blocks[l];
     const std::string name = prefix + "." + std::to_string(l);
     list_parameters(block.gcn, name + ".gcn", out);
-    // C-order (o, i, d) lives at o + F * (d * F + i).
-    out.push_back({name + ".tcn.weight", {F, F, 3}, {1, F, F * F}, block.tcn_weight.data()});
+    // C-order (o, i, d) is row o + F d, column i of the stacked [W_0; W_1; W_2].
+    out.push_back({name + ".tcn.weight", {F, F, 3}, {1, 3 * F, F}, block.tcn_weight.data()});
     out.push_back(contiguous_view(name + ".tcn.bias", {F}, block.tcn_bias.data()));
     if (block.has_residual_weights) list_parameters(block.residual, name + ".res", out);
   }
@@ -45,186 +48,168 @@ void list_parameters(Stgcn& net, const std::string& prefix, Parameters& out) {
 
 StgcnScratch make_stgcn_scratch(const Stgcn& net, int max_batch) {
   if (net.blocks.empty()) return {};
-  const Eigen::Index N = net.blocks[0].gcn.nodes, F = net.outputs(), T = net.frames;
-  const Eigen::Index columns = N * T * max_batch;
-  return {Buffer::Zero(F * columns), Buffer::Zero(F * columns), Buffer::Zero(F * columns)};
-}
-
-namespace {
-
-// out[:, frame tau of window b] = ReLU(temporal conv of u + residual of `in`): the kernel-3
-// convolution of every node, zero-padded at the window's ends:
-//   out[tau] = bias + W_0 u[tau-1] + W_1 u[tau] + W_2 u[tau+1].
-template <int F>
-void temporal_frame(const StgcnBlock& block, const Eigen::Ref<const Eigen::MatrixXf>& in, const BufferView& u,
-                    Eigen::Index N, Eigen::Index T, Eigen::Index b, Eigen::Index tau, BufferView& out) {
-  using Features = Eigen::Matrix<float, F, 1>;
-  const int features = int(u.rows()), inputs = int(in.rows());
-  SmallVector<F> sum(features);
-  for (Eigen::Index n = 0; n < N; ++n) {
-    const Eigen::Index j = n + N * (tau + T * b);
-    sum = block.tcn_bias;
-    for (int d = 0; d < 3; ++d) {
-      const Eigen::Index source = tau + d - 1;
-      if (source < 0 || source >= T) continue;
-      multiply_add<F>(block.tcn_weight.col(d * features).data(), features, u.col(j + (d - 1) * N).data(), features,
-                      sum);
-    }
-    if (block.has_residual_weights) {
-      sum += block.residual.bias;
-      multiply_add<F>(block.residual.weight.data(), features, in.col(j).data(), inputs, sum);
-    } else {
-      sum += Features::Map(in.col(j).data(), features);
-    }
-    column<F>(out, j) = sum.cwiseMax(0.0f);
-  }
-}
-
-// result[:, n + N b] = bias + sum over tau of R_tau last[:, n + N (tau + T b)]: the readout
-// convolution over all T frames of window b, read in place instead of stacking the frames.
-template <int F>
-void readout_window(const Stgcn& net, const BufferView& last, Eigen::Index N, Eigen::Index b, BufferView& result) {
-  const int features = net.outputs(), T = net.frames;
-  SmallVector<F> sum(features);
-  for (Eigen::Index n = 0; n < N; ++n) {
-    sum = net.readout_bias;
-    for (int tau = 0; tau < T; ++tau)
-      multiply_add<F>(net.readout_weight.col(tau * features).data(), features, last.col(n + N * (tau + T * b)).data(),
-                      features, sum);
-    column<F>(result, n + N * b) = sum;
-  }
-}
-
-// Bit tau: frame tau of a window is (re)computed. Windows longer than 64 frames are always computed
-// in full.
-using FrameMask = uint64_t;
-constexpr int kMaxMaskFrames = 64;
-constexpr int kMaxBlocks = 16;  // flow_model.cpp's bound on stgcn_layers
-
-FrameMask all_frames(int T) { return T >= kMaxMaskFrames ? ~FrameMask{0} : (FrameMask{1} << T) - 1; }  // T <= 64
-
-// The frames each stage recomputes after a one-frame slide. Block l's graph convolution is per frame,
-// so it reruns where its input changed; its temporal convolution also reads the neighbours, and the
-// padding moved off frame T-2 (it has a right neighbour now) and onto frame 0.
-struct SlideMasks {
-  FrameMask gcn[kMaxBlocks], out[kMaxBlocks];
-};
-
-SlideMasks slide_masks(int blocks, int T) {
-  SlideMasks m{};
-  const FrameMask all = all_frames(T), last = FrameMask{1} << (T - 1);
-  const FrameMask padding = 1 | (T >= 2 ? FrameMask{1} << (T - 2) : 0);
-  FrameMask input = last;  // block 0 reads the history: only its new frame differs
-  for (int l = 0; l < blocks; ++l) {
-    m.gcn[l] = input;
-    m.out[l] = ((input | input << 1 | input >> 1) | padding | input) & all;
-    input = m.out[l];
-  }
-  return m;
-}
-
-// Drops frame 0 of window b: frame tau + 1 moves to tau.
-void shift_window(Buffer& buffer, Eigen::Index F, Eigen::Index N, Eigen::Index T, Eigen::Index b) {
-  float* window = buffer.data() + F * N * T * b;
-  std::memmove(window, window + F * N, sizeof(float) * size_t(F * N * (T - 1)));
-}
-
-template <int F>
-BufferView forward_cached(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch,
-                          StgcnCache& cache, const WindowChange* change) {
-  const Eigen::Index channels = net.outputs(), T = net.frames, columns = x.cols();
-  const Eigen::Index N = net.blocks[0].gcn.nodes, windows = columns / (N * T);
-  const int blocks = int(net.blocks.size());
-  const bool incremental = T <= kMaxMaskFrames && blocks <= kMaxBlocks;
-  const SlideMasks masks = incremental ? slide_masks(blocks, int(T)) : SlideMasks{};
-  BufferView result = view(scratch.gcn, channels, N * windows);
-  for (Eigen::Index b = 0; b < windows; ++b) {
-    const WindowChange how = change ? change[b] : WindowChange::New;
-    const bool reuse = incremental && how == WindowChange::Slid, same = how == WindowChange::Same;
-    for (int l = 0; l < blocks; ++l) {
-      const StgcnBlock& block = net.blocks[size_t(l)];
-      const Eigen::Ref<const Eigen::MatrixXf> in =
-          l == 0 ? x : Eigen::Ref<const Eigen::MatrixXf>(view(cache.out[size_t(l - 1)], channels, columns));
-      BufferView u = view(cache.gcn[size_t(l)], channels, columns);
-      BufferView out = view(cache.out[size_t(l)], channels, columns);
-      FrameMask gcn = 0, temporal = 0;  // for a window that is the same as last time
-      if (reuse) {
-        shift_window(cache.gcn[size_t(l)], channels, N, T, b);
-        shift_window(cache.out[size_t(l)], channels, N, T, b);
-        gcn = masks.gcn[l];
-        temporal = masks.out[l];
-      }
-      const bool full = !reuse && !same;  // a new window, or one too long for the masks
-      const auto rerun = [full](FrameMask mask, Eigen::Index tau) {
-        return full || (tau < kMaxMaskFrames && (mask >> tau & 1));
-      };
-      for (Eigen::Index tau = 0; tau < T;) {  // runs of frames: one graph-convolution call each
-        if (!rerun(gcn, tau)) {
-          ++tau;
-          continue;
-        }
-        Eigen::Index end = tau;
-        while (end < T && rerun(gcn, end)) ++end;
-        const Eigen::Index first = N * (tau + T * b), count = N * (end - tau);
-        forward(block.gcn, in.middleCols(first, count), u.middleCols(first, count), Activation::Relu);
-        tau = end;
-      }
-      for (Eigen::Index tau = 0; tau < T; ++tau)
-        if (rerun(temporal, tau)) temporal_frame<F>(block, in, u, N, T, b, tau, out);
-    }
-    readout_window<F>(net, view(cache.out[size_t(blocks - 1)], channels, columns), N, b, result);
-  }
-  return result;
-}
-
-template <int F>
-BufferView forward_fixed(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch) {
-  const Eigen::Index channels = net.outputs(), T = net.frames, columns = x.cols();
-  const Eigen::Index N = net.blocks[0].gcn.nodes, windows = columns / (N * T);
-  Buffer* buffers[2] = {&scratch.ping, &scratch.pong};  // block l writes buffers[l % 2]
-  for (size_t l = 0; l < net.blocks.size(); ++l) {
-    const StgcnBlock& block = net.blocks[l];
-    const Eigen::Ref<const Eigen::MatrixXf> in =
-        l == 0 ? x : Eigen::Ref<const Eigen::MatrixXf>(view(*buffers[(l - 1) % 2], channels, columns));
-    BufferView u = view(scratch.gcn, channels, columns);
-    BufferView out = view(*buffers[l % 2], channels, columns);
-    forward(block.gcn, in, u, Activation::Relu);
-    for (Eigen::Index b = 0; b < windows; ++b)
-      for (Eigen::Index tau = 0; tau < T; ++tau) temporal_frame<F>(block, in, u, N, T, b, tau, out);
-  }
-  const BufferView last = view(*buffers[(net.blocks.size() - 1) % 2], channels, columns);
-  BufferView result = view(scratch.gcn, channels, N * windows);  // the gcn buffer is free again
-  for (Eigen::Index b = 0; b < windows; ++b) readout_window<F>(net, last, N, b, result);
-  return result;
-}
-
-}  // namespace
-
-BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch) {
-  switch (net.outputs()) {  // shipped: F_p = 8
-    case 8: return forward_fixed<8>(net, x, scratch);
-    case 16: return forward_fixed<16>(net, x, scratch);
-    default: return forward_fixed<Eigen::Dynamic>(net, x, scratch);
-  }
+  const Eigen::Index N = net.blocks[0].gcn.nodes, F = net.outputs();
+  return {Buffer::Zero(F * N), Buffer::Zero(F * net.frames), Buffer::Zero(F * N * max_batch)};
 }
 
 StgcnCache make_stgcn_cache(const Stgcn& net, int batch) {
   StgcnCache cache;
   if (net.blocks.empty()) return cache;
   const Eigen::Index size = net.outputs() * net.blocks[0].gcn.nodes * net.frames * batch;
-  cache.gcn.assign(net.blocks.size(), Buffer::Zero(size));
+  cache.products.assign(net.blocks.size(), Buffer::Zero(3 * size));
   cache.out.assign(net.blocks.size(), Buffer::Zero(size));
+  cache.head.assign(size_t(batch), 0);
   return cache;
 }
+
+// ---------------------------------------------------------------- the per-frame stages
+namespace {
+
+// F: the channel count when known at compile time (each vector then lives in registers).
+template <int F>
+using Vector = Eigen::Matrix<float, F, 1>;
+template <int F>
+constexpr int kThree = F == Eigen::Dynamic ? Eigen::Dynamic : 3 * F;
+template <int F>  // a frame's three products, 3F
+using Products = Eigen::Matrix<float, kThree<F>, 1, 0, F == Eigen::Dynamic ? 3 * kMaxSmallRows : 3 * F, 1>;
+
+// One frame of a block: u = ReLU(graph convolution of `in`) (C_in x N), then for every node
+// [W_0 u; W_1 u + bias + residual; W_2 u] (3F) into `products`.
+template <int F>
+void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Buffer& u, float* products) {
+  const int features = int(block.tcn_bias.size()), inputs = block.gcn.inputs;
+  forward(block.gcn, ConstBufferView(in, inputs, N), view(u, features, N), Activation::Relu);
+  Products<F> sum(3 * features);
+  SmallVector<F> own(features);
+  for (Eigen::Index n = 0; n < N; ++n) {
+    sum.setZero();
+    multiply_add(block.tcn_weight.data(), 3 * features, u.data() + n * features, features, sum);
+    if (block.has_residual_weights) {
+      own = block.residual.bias;
+      multiply_add(block.residual.weight.data(), features, in + n * inputs, inputs, own);
+    } else {
+      own = Vector<F>::Map(in + n * features, features);
+    }
+    Vector<F>::Map(sum.data() + features, features) += block.tcn_bias + own;
+    Vector<kThree<F>>::Map(products + n * 3 * features, 3 * features) = sum;
+  }
+}
+
+// A block's output at one frame: ReLU(own + from the previous frame + from the next), each null
+// neighbour being the zero padding at a window's end.
+template <int F>
+void temporal_sum(const float* previous, const float* own, const float* next, Eigen::Index N, int features,
+                  float* out) {
+  const Eigen::Index stride = 3 * features;
+  SmallVector<F> sum(features);
+  for (Eigen::Index n = 0; n < N; ++n) {
+    sum = Vector<F>::Map(own + n * stride + features, features);
+    if (previous) sum += Vector<F>::Map(previous + n * stride, features);
+    if (next) sum += Vector<F>::Map(next + n * stride + 2 * features, features);
+    Vector<F>::Map(out + n * features, features) = sum.cwiseMax(0.0f);
+  }
+}
+
+// result[:, n] = bias + sum over tau of R_tau out[:, node n of frame tau], frame tau at `frame[tau]`:
+// node n's T frames are gathered first (T F floats), so the product is one run of multiply-adds.
+template <int F>
+void readout(const Stgcn& net, const float* const* frame, Eigen::Index N, Buffer& stacked, float* result) {
+  const int features = net.outputs(), T = net.frames;
+  SmallVector<F> sum(features);
+  for (Eigen::Index n = 0; n < N; ++n) {
+    for (int tau = 0; tau < T; ++tau)
+      Vector<F>::Map(stacked.data() + tau * features, features) = Vector<F>::Map(frame[tau] + n * features, features);
+    sum = net.readout_bias;
+    multiply_add(net.readout_weight.data(), features, stacked.data(), T * features, sum);
+    Vector<F>::Map(result + n * features, features) = sum;
+  }
+}
+
+// ---------------------------------------------------------------- which frames a slide recomputes
+// Bit tau: frame tau of the window. Windows of more than 64 frames are computed in full.
+using FrameMask = uint64_t;
+constexpr int kMaxMaskFrames = 64;
+constexpr int kMaxBlocks = 16;  // flow_model.cpp's bound on stgcn_layers
+constexpr int kMaxFrames = 256;  // flow_model.cpp's bound on the history
+
+FrameMask all_frames(int T) { return T >= kMaxMaskFrames ? ~FrameMask{0} : (FrameMask{1} << T) - 1; }
+
+// After a one-frame slide, block l's products change where its input did, and its output where
+// the products of a frame or a neighbour did, and where the padding moved: off frame T-2 (it has a
+// next frame now) and onto frame 0.
+struct SlideMasks {
+  FrameMask products[kMaxBlocks], out[kMaxBlocks];
+};
+
+SlideMasks slide_masks(int blocks, int T) {
+  SlideMasks m{};
+  const FrameMask all = all_frames(T), padding = 1 | (T >= 2 ? FrameMask{1} << (T - 2) : 0);
+  FrameMask input = FrameMask{1} << (T - 1);  // block 0 reads the history: only its new frame differs
+  for (int l = 0; l < blocks; ++l) {
+    m.products[l] = input;
+    m.out[l] = (input | input << 1 | input >> 1 | padding) & all;
+    input = m.out[l];
+  }
+  return m;
+}
+
+bool has(FrameMask mask, int tau) { return tau < kMaxMaskFrames && (mask >> tau & 1); }
+
+// ---------------------------------------------------------------- forward
+template <int F>
+BufferView forward_windows(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch,
+                           StgcnCache& cache, const WindowChange* change) {
+  const int features = net.outputs(), T = net.frames, blocks = int(net.blocks.size());
+  const Eigen::Index N = net.blocks[0].gcn.nodes, windows = x.cols() / (N * T);
+  const bool incremental = T <= kMaxMaskFrames && blocks <= kMaxBlocks;
+  const SlideMasks masks = incremental ? slide_masks(blocks, T) : SlideMasks{};
+  BufferView result = view(scratch.result, features, N * windows);
+  for (Eigen::Index b = 0; b < windows; ++b) {
+    WindowChange how = change ? change[b] : WindowChange::New;
+    if (how == WindowChange::Slid && !incremental) how = WindowChange::New;
+    int& head = cache.head[size_t(b)];
+    head = how == WindowChange::New ? 0 : how == WindowChange::Slid ? (head + 1) % T : head;
+    Eigen::Index slot[kMaxFrames];  // frame tau's first column in the cache
+    for (int tau = 0; tau < T; ++tau) slot[tau] = N * ((head + tau) % T + T * Eigen::Index(b));
+
+    for (int l = 0; l < blocks && how != WindowChange::Same; ++l) {
+      const StgcnBlock& block = net.blocks[size_t(l)];
+      const bool all = how == WindowChange::New;
+      float* products = cache.products[size_t(l)].data();
+      float* out = cache.out[size_t(l)].data();
+      for (int tau = 0; tau < T; ++tau) {
+        if (!all && !has(masks.products[l], tau)) continue;
+        const float* in = l == 0 ? x.data() + x.rows() * N * (tau + T * b)  // the history: frames in order
+                                 : cache.out[size_t(l - 1)].data() + features * slot[tau];
+        frame_products<F>(block, in, N, scratch.u, products + 3 * features * slot[tau]);
+      }
+      for (int tau = 0; tau < T; ++tau) {
+        if (!all && !has(masks.out[l], tau)) continue;
+        const float* previous = tau > 0 ? products + 3 * features * slot[tau - 1] : nullptr;
+        const float* next = tau + 1 < T ? products + 3 * features * slot[tau + 1] : nullptr;
+        temporal_sum<F>(previous, products + 3 * features * slot[tau], next, N, features, out + features * slot[tau]);
+      }
+    }
+
+    const float* frame[kMaxFrames];
+    for (int tau = 0; tau < T; ++tau) frame[tau] = cache.out[size_t(blocks - 1)].data() + features * slot[tau];
+    readout<F>(net, frame, N, scratch.stacked, result.data() + features * N * b);
+  }
+  return result;
+}
+
+}  // namespace
 
 BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch,
                    StgcnCache& cache, const std::vector<WindowChange>& change) {
   assert(!cache.out.empty() && x.cols() * net.outputs() <= cache.out[0].size());
+  assert(x.rows() == net.blocks[0].gcn.inputs && x.outerStride() == x.rows());
+  assert(change.empty() || change.size() * size_t(net.blocks[0].gcn.nodes * net.frames) == size_t(x.cols()));
   const WindowChange* flags = change.empty() ? nullptr : change.data();
-  switch (net.outputs()) {
-    case 8: return forward_cached<8>(net, x, scratch, cache, flags);
-    case 16: return forward_cached<16>(net, x, scratch, cache, flags);
-    default: return forward_cached<Eigen::Dynamic>(net, x, scratch, cache, flags);
+  switch (net.outputs()) {  // shipped: F_p = 8
+    case 8: return forward_windows<8>(net, x, scratch, cache, flags);
+    case 16: return forward_windows<16>(net, x, scratch, cache, flags);
+    default: return forward_windows<Eigen::Dynamic>(net, x, scratch, cache, flags);
   }
 }
 

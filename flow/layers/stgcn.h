@@ -2,11 +2,19 @@
 // "STGCN"): L_p blocks of graph convolution + ReLU, temporal convolution (kernel 3, zero padding 1,
 // per node), residual and ReLU; then a readout convolution over all T_h frames, giving F_p x 21.
 //
-// Layout: a batch of B windows of T frames is C x (N * T * B), column n + N * (tau + T * b): exactly
-// the memory of the flattened history (frame-major, node-major), so the input needs no reshuffle.
-// Each stage (graph convolution; temporal convolution + residual + ReLU; readout) is one pass over
-// the columns with compile-time channel counts, writing every output column once: no GEMM set-up,
-// no im2col or stacked copies, and the same code at B = 1 and batched.
+// Sliding windows. Generation moves each window on by one frame per call, so the network keeps
+// what a frame contributes wherever it sits: its graph convolution u, and its temporal-convolution
+// products [W_0 u; W_1 u + bias + residual; W_2 u] (what it sends to the next frame, keeps, and
+// sends to the previous). A block's output at frame tau is then ReLU of three stored vectors
+// added, the missing neighbour at either end being the zero padding. The cache holds these per
+// frame in a ring of T_h slots per window, so a slide moves nothing: it computes the products of
+// the frames whose input changed (block 0: the new frame; block 1 at T_h = 10: 3 of 10, the
+// padding having moved in block 0's output) and re-adds the sums around them; only the readout,
+// whose weights depend on the frame's position, runs over the whole window. A new window runs
+// every frame through the same code, so both give the same bits.
+//
+// Layout: a batch of B windows of T frames is C x (N * T * B), column n + N * (slot + T * b), as
+// the flattened history (frame-major, node-major) is with slot = frame: the input needs no reshuffle.
 #pragma once
 #include "flow/layers/gconv.h"
 #include "flow/layers/linear.h"
@@ -19,7 +27,7 @@ namespace flow {
 
 struct StgcnBlock {
   GConv gcn;
-  Eigen::MatrixXf tcn_weight;  // F x 3F: [W_0 W_1 W_2], W_d multiplies frame tau + d - 1
+  Eigen::MatrixXf tcn_weight;  // 3F x F: [W_0; W_1; W_2], W_d multiplies frame tau + d - 1
   Eigen::VectorXf tcn_bias;    // F
   bool has_residual_weights = false;  // a projection when C_in != F, else the identity
   Linear residual;
@@ -33,31 +41,30 @@ struct Stgcn {
   int outputs() const { return int(readout_bias.size()); }
 };
 
-struct StgcnScratch {
-  Buffer gcn, ping, pong;  // the graph convolution's output, the blocks' outputs alternately
-};
-
 Stgcn make_stgcn(int inputs, int channels, int blocks, int frames, int parts, int nodes);
 void prepare(Stgcn& net, const Partition& partition);
 void list_parameters(Stgcn& net, const std::string& prefix, Parameters& out);
+
+struct StgcnScratch {
+  Buffer u;        // one frame's graph convolution: F x N
+  Buffer stacked;  // one node's T frames for the readout: T F
+  Buffer result;   // the readout: F x (N * B)
+};
 StgcnScratch make_stgcn_scratch(const Stgcn& net, int max_batch);
 
-// x: C_in x (N * T * B) -> returns a view of F x (N * B) inside the scratch (node-major per column).
-BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch);
-
-// Sliding windows. Generation moves each window on by one frame per call, and a frame's graph
-// convolution and its temporal convolution away from the window's ends do not change when it does.
-// The cache keeps every block's results of the last call, per window; for a window marked `slid`
-// (the last call's window of that column shifted by one frame, one new frame at the end) only the
-// frames whose inputs changed are recomputed: the new frame, and the ends where the zero padding
-// moved (at T_h = 10: graph convolutions 1 + 3 of 20 frames, temporal 3 + 5 of 20). Other windows
-// are computed in full; a window marked `same` (exactly the last call's) reuses every block and
-// reruns only the readout. Either way the result is exactly the stateless forward's.
 struct StgcnCache {
-  std::vector<Buffer> gcn, out;  // per block: F x (N * T * B), the layout of the scratch
+  std::vector<Buffer> products;  // per block: 3F x (N * T * B), window b's slot s at column N (s + T b)
+  std::vector<Buffer> out;       // per block: F x (N * T * B), the block's output, same slots
+  std::vector<int> head;         // per window: the slot holding its frame 0
 };
 StgcnCache make_stgcn_cache(const Stgcn& net, int batch);
+
+// How each window relates to the one its column had in the last call: New (computed in full), Slid
+// (the last window shifted by one frame, one new frame at the end) or Same (only the readout reruns).
 enum class WindowChange : uint8_t { New, Slid, Same };
+
+// x: C_in x (N * T * B), contiguous -> returns a view of F x (N * B) inside the scratch (node-major
+// per column). `change` has one entry per window; empty means every window is new.
 BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch,
                    StgcnCache& cache, const std::vector<WindowChange>& change);
 
