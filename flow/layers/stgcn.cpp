@@ -55,9 +55,8 @@ StgcnScratch make_stgcn_scratch(const Stgcn& net, int max_batch) {
 StgcnCache make_stgcn_cache(const Stgcn& net, int batch) {
   StgcnCache cache;
   if (net.blocks.empty()) return cache;
-  const Eigen::Index size = net.outputs() * net.blocks[0].gcn.nodes * net.frames * batch;
-  cache.products.assign(net.blocks.size(), Buffer::Zero(3 * size));
-  cache.out.assign(net.blocks.size(), Buffer::Zero(size));
+  const Buffer zero = Buffer::Zero(net.outputs() * net.blocks[0].gcn.nodes * net.frames * batch);
+  cache.blocks.assign(net.blocks.size(), {zero, zero, zero, zero});
   cache.head.assign(size_t(batch), 0);
   return cache;
 }
@@ -73,10 +72,13 @@ constexpr int kThree = F == Eigen::Dynamic ? Eigen::Dynamic : 3 * F;
 template <int F>  // a frame's three products, 3F
 using Products = Eigen::Matrix<float, kThree<F>, 1, 0, F == Eigen::Dynamic ? 3 * kMaxSmallRows : 3 * F, 1>;
 
-// One frame of a block: u = ReLU(graph convolution of `in`) (C_in x N), then for every node
-// [W_0 u; W_1 u + bias + residual; W_2 u] (3F) into `products`.
+// One frame of a block: u = ReLU(graph convolution of `in`) (C_in x N), then for every node the
+// products [W_0 u; W_1 u + bias + residual; W_2 u] (3F), each into its plane at column `first`.
+// (Planes, not one 3F column per node: a temporal sum then reads a third of the bytes, and these
+// come from L3 after the LSTM weights of a frame have passed through the L2.)
 template <int F>
-void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Buffer& u, float* products) {
+void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Buffer& u, StgcnCache::Block& cache,
+                    Eigen::Index first) {
   const int features = int(block.tcn_bias.size()), inputs = block.gcn.inputs;
   forward(block.gcn, ConstBufferView(in, inputs, N), view(u, features, N), Activation::Relu);
   Products<F> sum(3 * features);
@@ -90,8 +92,11 @@ void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Bu
     } else {
       own = Vector<F>::Map(in + n * features, features);
     }
-    Vector<F>::Map(sum.data() + features, features) += block.tcn_bias + own;
-    Vector<kThree<F>>::Map(products + n * 3 * features, 3 * features) = sum;
+    const Eigen::Index column = features * (first + n);
+    Vector<F>::Map(cache.to_next.data() + column, features) = Vector<F>::Map(sum.data(), features);
+    Vector<F>::Map(cache.own.data() + column, features) =
+        Vector<F>::Map(sum.data() + features, features) + block.tcn_bias + own;
+    Vector<F>::Map(cache.to_previous.data() + column, features) = Vector<F>::Map(sum.data() + 2 * features, features);
   }
 }
 
@@ -100,13 +105,13 @@ void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Bu
 template <int F>
 void temporal_sum(const float* previous, const float* own, const float* next, Eigen::Index N, int features,
                   float* out) {
-  const Eigen::Index stride = 3 * features;
   SmallVector<F> sum(features);
   for (Eigen::Index n = 0; n < N; ++n) {
-    sum = Vector<F>::Map(own + n * stride + features, features);
-    if (previous) sum += Vector<F>::Map(previous + n * stride, features);
-    if (next) sum += Vector<F>::Map(next + n * stride + 2 * features, features);
-    Vector<F>::Map(out + n * features, features) = sum.cwiseMax(0.0f);
+    const Eigen::Index column = n * features;
+    sum = Vector<F>::Map(own + column, features);
+    if (previous) sum += Vector<F>::Map(previous + column, features);
+    if (next) sum += Vector<F>::Map(next + column, features);
+    Vector<F>::Map(out + column, features) = sum.cwiseMax(0.0f);
   }
 }
 
@@ -174,25 +179,24 @@ BufferView forward_windows(const Stgcn& net, const Eigen::Ref<const Eigen::Matri
 
     for (int l = 0; l < blocks && how != WindowChange::Same; ++l) {
       const StgcnBlock& block = net.blocks[size_t(l)];
+      StgcnCache::Block& c = cache.blocks[size_t(l)];
       const bool all = how == WindowChange::New;
-      float* products = cache.products[size_t(l)].data();
-      float* out = cache.out[size_t(l)].data();
       for (int tau = 0; tau < T; ++tau) {
         if (!all && !has(masks.products[l], tau)) continue;
         const float* in = l == 0 ? x.data() + x.rows() * N * (tau + T * b)  // the history: frames in order
-                                 : cache.out[size_t(l - 1)].data() + features * slot[tau];
-        frame_products<F>(block, in, N, scratch.u, products + 3 * features * slot[tau]);
+                                 : cache.blocks[size_t(l - 1)].out.data() + features * slot[tau];
+        frame_products<F>(block, in, N, scratch.u, c, slot[tau]);
       }
       for (int tau = 0; tau < T; ++tau) {
         if (!all && !has(masks.out[l], tau)) continue;
-        const float* previous = tau > 0 ? products + 3 * features * slot[tau - 1] : nullptr;
-        const float* next = tau + 1 < T ? products + 3 * features * slot[tau + 1] : nullptr;
-        temporal_sum<F>(previous, products + 3 * features * slot[tau], next, N, features, out + features * slot[tau]);
+        const float* previous = tau > 0 ? c.to_next.data() + features * slot[tau - 1] : nullptr;
+        const float* next = tau + 1 < T ? c.to_previous.data() + features * slot[tau + 1] : nullptr;
+        temporal_sum<F>(previous, c.own.data() + features * slot[tau], next, N, features, c.out.data() + features * slot[tau]);
       }
     }
 
     const float* frame[kMaxFrames];
-    for (int tau = 0; tau < T; ++tau) frame[tau] = cache.out[size_t(blocks - 1)].data() + features * slot[tau];
+    for (int tau = 0; tau < T; ++tau) frame[tau] = cache.blocks.back().out.data() + features * slot[tau];
     readout<F>(net, frame, N, scratch.stacked, result.data() + features * N * b);
   }
   return result;
@@ -202,7 +206,7 @@ BufferView forward_windows(const Stgcn& net, const Eigen::Ref<const Eigen::Matri
 
 BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x, StgcnScratch& scratch,
                    StgcnCache& cache, const std::vector<WindowChange>& change) {
-  assert(!cache.out.empty() && x.cols() * net.outputs() <= cache.out[0].size());
+  assert(!cache.blocks.empty() && x.cols() * net.outputs() <= cache.blocks[0].out.size());
   assert(x.rows() == net.blocks[0].gcn.inputs && x.outerStride() == x.rows());
   assert(change.empty() || change.size() * size_t(net.blocks[0].gcn.nodes * net.frames) == size_t(x.cols()));
   const WindowChange* flags = change.empty() ? nullptr : change.data();

@@ -53,9 +53,12 @@ struct StgcnScratch {
 StgcnScratch make_stgcn_scratch(const Stgcn& net, int max_batch);
 
 struct StgcnCache {
-  std::vector<Buffer> products;  // per block: 3F x (N * T * B), window b's slot s at column N (s + T b)
-  std::vector<Buffer> out;       // per block: F x (N * T * B), the block's output, same slots
-  std::vector<int> head;         // per window: the slot holding its frame 0
+  struct Block {  // each F x (N * T * B), window b's slot s at columns N (s + T b)
+    Buffer to_next, own, to_previous;  // the products W_0 u; W_1 u + bias + residual; W_2 u
+    Buffer out;                        // the block's output
+  };
+  std::vector<Block> blocks;
+  std::vector<int> head;  // per window: the slot holding its frame 0
 };
 StgcnCache make_stgcn_cache(const Stgcn& net, int batch);
 
