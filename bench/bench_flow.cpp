@@ -2,10 +2,12 @@
 //   BM_<variant>_generate   one generated frame: inverse of z, B = 1, LSTM included (the real-time path)
 //   BM_<variant>_matvec_floor   only the LSTM and output matrix-vector products of a frame
 //   BM_<variant>_forward_batch/B   scoring B frames at once (offline work), time per batch
+//   BM_int8_stream/matrices:n   n int8 LSTM matrices of STMG's shape in turn: GB/s against their size
 // Both slide the history by a frame per call, as generation and scoring do.
 // Each prints the weight bytes one frame reads, the memory-bandwidth bound at ~85 GB/s (bound_us)
 // and the time this machine takes to read as many bytes (host_read_us).
 #include "flow/flow_model.h"
+#include "flow/layers/int8_matrix.h"
 #include "flow/model_file.h"
 
 #include <benchmark/benchmark.h>
@@ -138,6 +140,34 @@ void matvec_floor(benchmark::State& state, flow::Variant variant, flow::WeightFo
   report(state, f.model);
 }
 
+// How fast this machine streams int8 weights through the one-column product, against their total
+// size: `matrices` LSTM matrices of STMG's shape (576 x 681, 392 KB each), multiplied in turn again
+// and again as a frame does. The 85 GB/s of the bound is reached only while they fit the L2.
+void int8_stream(benchmark::State& state) {
+  const int count = int(state.range(0)), rows = 576, ih = 537, cols = ih + 144;
+  std::mt19937 rng(2);
+  std::normal_distribution<float> normal;
+  std::vector<flow::Int8Matrix> matrices;
+  for (int k = 0; k < count; ++k) {
+    Eigen::MatrixXf m(rows, cols);
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
+    Eigen::MatrixXf scales(rows, 2);
+    flow::quantize_rows(m.leftCols(ih), scales.col(0));
+    flow::quantize_rows(m.rightCols(cols - ih), scales.col(1));
+    matrices.push_back(flow::pack_int8(m, {0, ih}, scales));
+  }
+  const Eigen::VectorXf x = Eigen::VectorXf::Random(cols);
+  Eigen::VectorXf y(rows);
+  for (auto _ : state) {
+    for (const flow::Int8Matrix& m : matrices) flow::multiply(m, x.data(), y.data());
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  const double bytes = double(count) * rows * cols;
+  state.counters["weight_MB"] = bytes / 1e6;
+  state.counters["GB_read"] = benchmark::Counter(bytes * double(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 // The shipped models store their LSTMs as int8 and output matrices as float16 (generate,
@@ -158,6 +188,13 @@ int main(int argc, char** argv) {
         ->Arg(64)
         ->Unit(benchmark::kMicrosecond);
   }
+  benchmark::RegisterBenchmark("BM_int8_stream", int8_stream)
+      ->ArgName("matrices")
+      ->Arg(2)
+      ->Arg(4)
+      ->Arg(8)
+      ->Arg(16)
+      ->Unit(benchmark::kMicrosecond);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
