@@ -165,7 +165,8 @@ void int8_stream(benchmark::State& state) {
   }
   const double bytes = double(count) * rows * cols;
   state.counters["weight_MB"] = bytes / 1e6;
-  state.counters["GB_read"] = benchmark::Counter(bytes * double(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
+  state.counters["GB_read"] =
+      benchmark::Counter(bytes * double(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
 }
 
 }  // namespace

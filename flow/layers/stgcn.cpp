@@ -191,7 +191,8 @@ BufferView forward_windows(const Stgcn& net, const Eigen::Ref<const Eigen::Matri
         if (!all && !has(masks.out[l], tau)) continue;
         const float* previous = tau > 0 ? c.to_next.data() + features * slot[tau - 1] : nullptr;
         const float* next = tau + 1 < T ? c.to_previous.data() + features * slot[tau + 1] : nullptr;
-        temporal_sum<F>(previous, c.own.data() + features * slot[tau], next, N, features, c.out.data() + features * slot[tau]);
+        const Eigen::Index column = features * slot[tau];
+        temporal_sum<F>(previous, c.own.data() + column, next, N, features, c.out.data() + column);
       }
     }
 
