@@ -3,9 +3,9 @@
 // per node), residual and ReLU; then a readout convolution over all T_h frames, giving F_p x 21.
 //
 // Sliding windows. Generation moves each window on by one frame per call, so the network keeps
-// what a frame contributes wherever it sits: its graph convolution u, and its temporal-convolution
-// products [W_0 u; W_1 u + bias + residual; W_2 u] (what it sends to the next frame, keeps, and
-// sends to the previous). A block's output at frame tau is then ReLU of three stored vectors
+// what a frame contributes wherever it sits: the temporal kernel's products with its graph
+// convolution u, [W_0 u; W_1 u + bias + residual; W_2 u] (what it sends to the next frame, keeps,
+// and sends to the previous). A block's output at frame tau is then ReLU of three stored vectors
 // added, the missing neighbour at either end being the zero padding. The cache holds these per
 // frame in a ring of T_h slots per window, so a slide moves nothing: it computes the products of
 // the frames whose input changed (block 0: the new frame; block 1 at T_h = 10: 3 of 10, the
