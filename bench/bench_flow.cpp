@@ -126,13 +126,9 @@ void matvec_floor(benchmark::State& state, flow::Variant variant, flow::WeightFo
   for (auto _ : state) {
     for (size_t k = 0; k < f.model.steps.size(); ++k) {
       const flow::Conditioner& cond = f.model.steps[k].cond;
-      // Each product as the layer's forward does it for one column (lstm.cpp, linear.cpp).
-      if (!cond.lstm.packed8.empty()) flow::multiply(cond.lstm.packed8, inputs[k].data(), gates[k].data());
-      else if (!cond.lstm.packed.empty()) flow::multiply(cond.lstm.packed, inputs[k].data(), gates[k].data());
-      else gates[k].noalias() = cond.lstm.weight * inputs[k];
-      const auto hidden = gates[k].head(f.model.hyper.hidden);
-      if (!cond.out.packed.empty()) flow::multiply(cond.out.packed, hidden.data(), outputs[k].data());
-      else outputs[k].noalias() = cond.out.weight * hidden;
+      // The layers' own products, which their forward calls (lstm.h, linear.h).
+      flow::multiply(cond.lstm, inputs[k], gates[k]);
+      flow::multiply(cond.out, gates[k].head(f.model.hyper.hidden), outputs[k]);
     }
     benchmark::DoNotOptimize(outputs.back().data());
     benchmark::ClobberMemory();

@@ -27,9 +27,13 @@ void list_parameters(Linear& layer, const std::string& prefix, Parameters& out) 
   out.push_back(contiguous_view(prefix + ".bias", {rows}, layer.bias.data()));
 }
 
-void forward(const Linear& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> y) {
+void multiply(const Linear& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> y) {
   if (x.cols() == 1 && !layer.packed.empty()) multiply(layer.packed, x.data(), y.data());
   else y.noalias() = layer.weight * x;
+}
+
+void forward(const Linear& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> y) {
+  multiply(layer, x, y);
   y.colwise() += layer.bias;
 }
 

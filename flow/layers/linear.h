@@ -21,6 +21,8 @@ void prepare(Linear& layer);  // for a float16 layer, rounds weight to float16 a
 void set_format(Linear& layer, WeightFormat format);  // F32 or F16; back to F32 keeps the rounded values
 void list_parameters(Linear& layer, const std::string& prefix, Parameters& out);
 
+// y = W x, no bias: one column reads the packed float16 copy when the layer has one.
+void multiply(const Linear& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> y);
 // x: in x B, y: out x B.
 void forward(const Linear& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> y);
 

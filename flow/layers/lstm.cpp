@@ -51,14 +51,18 @@ void reset(LstmState& state) {
   state.c.setZero();
 }
 
+void multiply(const Lstm& layer, const Eigen::Ref<const Eigen::MatrixXf>& input, Eigen::Ref<Eigen::MatrixXf> gates) {
+  if (input.cols() == 1 && !layer.packed8.empty()) multiply(layer.packed8, input.data(), gates.data());
+  else if (input.cols() == 1 && !layer.packed.empty()) multiply(layer.packed, input.data(), gates.data());
+  else gates.noalias() = layer.weight * input;
+}
+
 void forward(const Lstm& layer, Eigen::Ref<Eigen::MatrixXf> input, Eigen::Ref<Eigen::MatrixXf> gates,
              LstmState& state) {
   const int H = layer.hidden;
   assert(input.rows() == layer.inputs + H && gates.rows() == 4 * H && state.h.cols() == input.cols());
   input.bottomRows(H) = state.h;
-  if (input.cols() == 1 && !layer.packed8.empty()) multiply(layer.packed8, input.data(), gates.data());
-  else if (input.cols() == 1 && !layer.packed.empty()) multiply(layer.packed, input.data(), gates.data());
-  else gates.noalias() = layer.weight * input;
+  multiply(layer, input, gates);
   gates.colwise() += layer.bias;
   // sigmoid(x) = (1 + tanh(x / 2)) / 2 uses Eigen's vectorized tanh.
   auto sigmoid = [](auto&& a) { return 0.5f * (0.5f * a).tanh() + 0.5f; };

@@ -39,6 +39,10 @@ void list_parameters(Lstm& layer, const std::string& prefix, Parameters& out);
 LstmState make_lstm_state(const Lstm& layer, int batch);
 void reset(LstmState& state);  // zero h and c: the start of a sequence
 
+// gates = weight [e; h] for a batch (E + H) x B: one column reads the packed int8 or float16 copy
+// when the layer has one, a batch the float32 matrix. No bias.
+void multiply(const Lstm& layer, const Eigen::Ref<const Eigen::MatrixXf>& input, Eigen::Ref<Eigen::MatrixXf> gates);
+
 // One frame. `input` is (E + H) x B: the caller fills the top E rows; the bottom H rows are
 // overwritten with the previous h. `gates` is 4H x B scratch. The new h is state.h.
 void forward(const Lstm& layer, Eigen::Ref<Eigen::MatrixXf> input, Eigen::Ref<Eigen::MatrixXf> gates,
