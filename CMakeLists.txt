@@ -4,7 +4,7 @@
 #   flow          the model and motion library (Eigen; no OpenGL, no libtorch)
 #   engine        the real-time runtime (GLFW, OpenGL 3.3 via glad, ImGui; knows nothing of flows)
 #   flowstep      the application: CLI subcommands and the viewer (app/)
-#   flowstep-train  the libtorch trainer (flow/train/), built only when Torch is found
+#   flowstep-train  the libtorch trainer (trainer/), built only when Torch is found
 #   flowstep_tests  Catch2 tests, registered with ctest;  bench_*  Google Benchmark programs
 cmake_minimum_required(VERSION 3.22)
 project(flowstep LANGUAGES C CXX)
@@ -24,6 +24,13 @@ option(FLOWSTEP_BUILD_VIEWER "Build the OpenGL engine and viewer" ON)
 option(FLOWSTEP_BUILD_TRAINER "Build the libtorch trainer when Torch is found" ON)
 option(FLOWSTEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
+# Rebuilds (and several build folders of one tree) reuse compiled objects where ccache is installed.
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
 add_compile_options(-Wall -Wextra)
 # GCC 12 reports false -Wmaybe-uninitialized inside avx512fintrin.h when Eigen reductions inline.
 if(CMAKE_CXX_COMPILER_ID STREQUAL GNU AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
@@ -39,7 +46,7 @@ find_package(CLI11 REQUIRED)
 find_package(libzip REQUIRED)
 
 # ---------------------------------------------------------------- flow
-file(GLOB FLOW_SOURCES CONFIGURE_DEPENDS flow/*.cpp flow/layers/*.cpp)
+file(GLOB_RECURSE FLOW_SOURCES CONFIGURE_DEPENDS flow/*.cpp)
 add_library(flow STATIC ${FLOW_SOURCES})
 target_include_directories(flow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flow PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE libzip::zip)
@@ -94,12 +101,12 @@ if(FLOWSTEP_BUILD_TRAINER)
   find_package(Torch QUIET)
   if(Torch_FOUND)
     set(FLOWSTEP_HAS_TRAINER ON)
-    file(GLOB TRAIN_SOURCES CONFIGURE_DEPENDS flow/train/*.cpp)
-    list(FILTER TRAIN_SOURCES EXCLUDE REGEX "flow/train/main\\.cpp$")
+    file(GLOB TRAIN_SOURCES CONFIGURE_DEPENDS trainer/*.cpp)
+    list(FILTER TRAIN_SOURCES EXCLUDE REGEX "trainer/main\\.cpp$")
     add_library(flowtrain STATIC ${TRAIN_SOURCES})
     target_link_libraries(flowtrain PUBLIC flow ${TORCH_LIBRARIES})
     target_compile_options(flowtrain PRIVATE -Wno-unused-parameter)
-    add_executable(flowstep-train flow/train/main.cpp)
+    add_executable(flowstep-train trainer/main.cpp)
     target_link_libraries(flowstep-train PRIVATE flowtrain CLI11::CLI11)
   else()
     message(STATUS "Torch not found: flowstep-train is not built")

@@ -3,8 +3,8 @@
 // Narrowing rounds the weights (int8: per-row scales); widening keeps the stored values exactly.
 // The output's `training` record gains a "converted" entry naming the source and the format.
 #include "app/commands.h"
-#include "flow/error.h"
-#include "flow/model_file.h"
+#include "flow/core/error.h"
+#include "flow/model/model_file.h"
 
 #include <nlohmann/json.hpp>
 

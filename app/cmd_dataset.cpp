@@ -1,8 +1,8 @@
 // cmd_dataset.cpp — `flowstep dataset build --data DIR --split FILE -o CACHE [--fps 20] [--threads N]`:
-// the training/test cache of docs/dataset.md (flow/dataset.h).
+// the training/test cache of docs/dataset.md (flow/motion/dataset.h).
 #include "app/commands.h"
-#include "flow/dataset.h"
-#include "flow/error.h"
+#include "flow/motion/dataset.h"
+#include "flow/core/error.h"
 
 #include <chrono>
 #include <cstdio>

@@ -1,13 +1,13 @@
 // cmd_eval.cpp — `flowstep eval --models DIR --data DIR --split FILE -o REPORT_DIR [--missing M]...
 // [--seeds N] [--clips N] [--threads N] [--save-clips]`: the paper's experiment on the held-out test
-// split (flow/evaluation.h) and the walk check (flow/walk_check.h), written as a report folder
-// (flow/report.h). A progress bar on stderr.
+// split (flow/eval/evaluation.h) and the walk check (flow/eval/walk_check.h), written as a report folder
+// (flow/eval/report.h). A progress bar on stderr.
 //   D=../shared/data/bandai_namco_motiondataset_2
 //   flowstep eval --models assets/models --data $D --split $D/TEST_SPLIT_proposed.txt -o docs/results
 #include "app/commands.h"
-#include "flow/error.h"
-#include "flow/evaluation.h"
-#include "flow/report.h"
+#include "flow/core/error.h"
+#include "flow/eval/evaluation.h"
+#include "flow/eval/report.h"
 
 #include <chrono>
 #include <cstdio>

@@ -7,13 +7,13 @@
 // T_h+N-1 of the controls clip (it is aligned with the seed), else the constant rates, else the seed
 // clip's own continuation, else standing still.
 #include "app/commands.h"
-#include "flow/clip_io.h"
-#include "flow/error.h"
-#include "flow/features.h"
-#include "flow/generator.h"
-#include "flow/marker_set.h"
-#include "flow/model_file.h"
-#include "flow/npz.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
+#include "flow/motion/features.h"
+#include "flow/model/generator.h"
+#include "flow/model/marker_set.h"
+#include "flow/model/model_file.h"
+#include "flow/io/npz.h"
 
 #include <cerrno>
 #include <cmath>

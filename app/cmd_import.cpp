@@ -1,8 +1,8 @@
 // cmd_import.cpp — `flowstep import IN.(bvh|npz) -o OUT.npz [--fps 20] [--joint-map MAP.json]`:
 // any supported motion file to a flowstep clip (world-space markers in metres, controls, fps).
 #include "app/commands.h"
-#include "flow/clip_io.h"
-#include "flow/error.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
 
 #include <cstdio>
 #include <memory>
@@ -50,7 +50,7 @@ void add_import_command(CLI::App& root) {
   cmd->add_option("-o,--output", options->output, "Output .npz (written atomically)")->required();
   cmd->add_option("--fps", options->fps, "Resample to this frame rate")->capture_default_str();
   cmd->add_option("--joint-map", options->joint_map,
-                  "JSON joint map for BVH skeletons not recognized built-in (see flow/retarget.h)");
+                  "JSON joint map for BVH skeletons not recognized built-in (see flow/motion/retarget.h)");
   cmd->add_option("--clip", options->clip_index, "Which clip of a multi-clip (Edinburgh) npz")->capture_default_str();
   cmd->callback([options] { run_import(*options); });
 }

@@ -5,9 +5,9 @@
 //    "clip": {"path", "frames", "fps", "seconds"}}
 // Without --reference the bone RMSE is against the clip's own mean bone lengths.
 #include "app/commands.h"
-#include "flow/clip_io.h"
-#include "flow/error.h"
-#include "flow/metrics.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
+#include "flow/motion/metrics.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,16 +1,16 @@
 // cmd_reconstruct.cpp — `flowstep reconstruct --model M --clip CLIP --missing MARKERS [--frames A:B]
 // [--mode reverse|forward] [--temperature T] [--seed S] -o OUT.npz`: fill missing markers with the
-// model (flow/reconstruct.h). MARKERS are missing on frames [A, B) (default: all; either end may be
+// model (flow/model/reconstruct.h). MARKERS are missing on frames [A, B) (default: all; either end may be
 // left out, "A:" or ":B"). Writes
 //   markers (T,21,3) world: observed as given, missing filled; controls (T,3); fps;
 //   missing (T,21) bool, the mask used; log_likelihood (T), NaN for the seed frames;
 //   diverged_frame (int64, -1 if none).
 #include "app/commands.h"
-#include "flow/clip_io.h"
-#include "flow/error.h"
-#include "flow/model_file.h"
-#include "flow/npz.h"
-#include "flow/reconstruct.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
+#include "flow/model/model_file.h"
+#include "flow/io/npz.h"
+#include "flow/model/reconstruct.h"
 
 #include <cmath>
 #include <cstdio>

@@ -4,11 +4,11 @@
 //    "variant", "clip"}
 // per_frame[t] = log p(x_t | x_{t-T_h..t-1}, c_{t-T_h..t}); the first T_h frames are context (null).
 #include "app/commands.h"
-#include "flow/clip_io.h"
-#include "flow/error.h"
-#include "flow/features.h"
-#include "flow/generator.h"
-#include "flow/model_file.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
+#include "flow/motion/features.h"
+#include "flow/model/generator.h"
+#include "flow/model/model_file.h"
 
 #include <nlohmann/json.hpp>
 

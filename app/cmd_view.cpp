@@ -2,7 +2,7 @@
 // (FLOWSTEP_BUILD_VIEWER=OFF) the command still exists and says so.
 #include "app/commands.h"
 
-#include "flow/error.h"
+#include "flow/core/error.h"
 
 #ifdef FLOWSTEP_HAS_VIEWER
 #include "app/viewer.h"

@@ -2,7 +2,7 @@
 //   flowstep                 opens the viewer on the bundled models (same as `flowstep view`)
 //   flowstep <command> ...   see `flowstep --help`
 #include "app/commands.h"
-#include "flow/error.h"
+#include "flow/core/error.h"
 
 #include <cstdio>
 #include <exception>

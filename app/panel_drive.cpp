@@ -3,7 +3,7 @@
 #include "app/panels.h"
 #include "app/viewer.h"
 
-#include "flow/error.h"
+#include "flow/core/error.h"
 
 #include <imgui.h>
 

@@ -3,9 +3,9 @@
 #include "app/panels.h"
 #include "app/viewer.h"
 
-#include "flow/clip_export.h"
-#include "flow/clip_io.h"
-#include "flow/error.h"
+#include "flow/motion/clip_export.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
 
 #include <imgui.h>
 

@@ -2,7 +2,7 @@
 // engine time, frame time, and a divergence warning with a reset button.
 #include "app/panels.h"
 #include "app/viewer_scene.h"
-#include "flow/marker_set.h"
+#include "flow/model/marker_set.h"
 
 #include <imgui.h>
 

@@ -1,7 +1,7 @@
 #include "app/script.h"
 
-#include "flow/atomic_write.h"
-#include "flow/error.h"
+#include "flow/io/atomic_write.h"
+#include "flow/core/error.h"
 
 #include <algorithm>
 #include <sstream>

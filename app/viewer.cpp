@@ -10,9 +10,9 @@
 #include "engine/renderer.h"
 #include "engine/ui_layer.h"
 #include "engine/window.h"
-#include "flow/atomic_write.h"
-#include "flow/clip_io.h"
-#include "flow/error.h"
+#include "flow/io/atomic_write.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
 
 #include <imgui.h>
 

@@ -6,8 +6,8 @@
 // make_playback_source moves real or synthetic poses along the driven root — labelled as
 // playback, never presented as a model.
 #pragma once
-#include "flow/clip.h"
-#include "flow/features.h"
+#include "flow/motion/clip.h"
+#include "flow/motion/features.h"
 
 #include <array>
 #include <cstdint>

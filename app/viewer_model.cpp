@@ -1,8 +1,8 @@
 #include "app/viewer_model.h"
 
-#include "flow/generator.h"
-#include "flow/metrics.h"
-#include "flow/model_file.h"
+#include "flow/model/generator.h"
+#include "flow/motion/metrics.h"
+#include "flow/model/model_file.h"
 
 #include <cctype>
 #include <filesystem>

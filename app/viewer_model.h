@@ -1,4 +1,4 @@
-// viewer_model.h — characters animated by a flow model: the streaming generator (flow/generator.h)
+// viewer_model.h — characters animated by a flow model: the streaming generator (flow/model/generator.h)
 // behind the viewer's CharacterSource, and the models the viewer opens.
 //
 // A model source runs one sequence (B = 1). Each tick it takes the driven control, the mask and the
@@ -11,7 +11,7 @@
 // along the root with a tremor, and are always labelled "random weights".
 #pragma once
 #include "app/viewer_character.h"
-#include "flow/flow_model.h"
+#include "flow/model/flow_model.h"
 
 #include <memory>
 #include <string>

@@ -1,6 +1,6 @@
 #include "app/viewer_reconstruct.h"
 
-#include "flow/error.h"
+#include "flow/core/error.h"
 
 #include <chrono>
 

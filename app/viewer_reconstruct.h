@@ -1,12 +1,12 @@
 // viewer_reconstruct.h — Reconstruct mode's engine side: fill the knocked-out markers of the open
-// clip with a model (flow/reconstruct.h) on a worker thread, and measure the fill against the truth.
+// clip with a model (flow/model/reconstruct.h) on a worker thread, and measure the fill against the truth.
 //
 // A job is keyed by what it was computed from (model, clip, mask, fill mode); when any of them
 // changes, a new job starts and the last result stays on screen until the new one lands. The
 // worker gets its own copies (the clip) and a share of the model, so nothing it reads can change.
 #pragma once
 #include "app/viewer_character.h"
-#include "flow/reconstruct.h"
+#include "flow/model/reconstruct.h"
 
 #include <future>
 #include <memory>

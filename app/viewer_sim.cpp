@@ -2,8 +2,8 @@
 #include "app/viewer_state.h"
 
 #include "engine/spring.h"
-#include "flow/error.h"
-#include "flow/marker_set.h"
+#include "flow/core/error.h"
+#include "flow/model/marker_set.h"
 
 #include <algorithm>
 #include <chrono>
@@ -185,7 +185,7 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
 }
 
 MarkerMask missing_from_text(const std::string& text, std::uint64_t seed) {
-  // flow/marker_set.h's syntax, plus the viewer's older spellings (left_arm, random30).
+  // flow/model/marker_set.h's syntax, plus the viewer's older spellings (left_arm, random30).
   std::string spelled;
   std::istringstream items(text);
   for (std::string item; std::getline(items, item, ',');) {

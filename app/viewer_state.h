@@ -11,7 +11,7 @@
 #include "engine/camera.h"
 #include "engine/capture.h"
 #include "engine/input.h"
-#include "flow/metrics.h"
+#include "flow/motion/metrics.h"
 
 #include <deque>
 #include <string>
@@ -123,7 +123,7 @@ const Eigen::VectorXf& slot_reference_bones(const ViewerState& state, const Slot
 // Reconstruct mode shows the fill when one of the open clip is ready.
 bool showing_reconstruction(const ViewerState& state);
 void simulation_tick(ViewerState& state, const engine::DriveAxes& axes);  // one 1/20 s step
-// Missing markers in flow/marker_set.h's MARKERS syntax (left-arm, legs, random:0.3, LHand, ...;
+// Missing markers in flow/model/marker_set.h's MARKERS syntax (left-arm, legs, random:0.3, LHand, ...;
 // also left_arm and random30, drawn with `seed`); throws flow::Error naming the unknown item.
 MarkerMask missing_from_text(const std::string& text, std::uint64_t seed);
 // The displayed pose of a slot, interpolated between its last two frames (alpha in [0, 1]).

@@ -2,10 +2,10 @@
 // log-likelihood), CSV and BVH. All atomic.
 #include "app/viewer.h"
 
-#include "flow/atomic_write.h"
-#include "flow/clip_export.h"
-#include "flow/error.h"
-#include "flow/npz.h"
+#include "flow/io/atomic_write.h"
+#include "flow/motion/clip_export.h"
+#include "flow/core/error.h"
+#include "flow/io/npz.h"
 
 #include <cmath>
 #include <ostream>

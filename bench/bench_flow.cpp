@@ -6,9 +6,9 @@
 // Both slide the history by a frame per call, as generation and scoring do.
 // Each prints the weight bytes one frame reads, the memory-bandwidth bound at ~85 GB/s (bound_us)
 // and the time this machine takes to read as many bytes (host_read_us).
-#include "flow/flow_model.h"
-#include "flow/layers/int8_matrix.h"
-#include "flow/model_file.h"
+#include "flow/model/flow_model.h"
+#include "flow/model/layers/int8_matrix.h"
+#include "flow/model/model_file.h"
 
 #include <benchmark/benchmark.h>
 
@@ -22,7 +22,7 @@ namespace {
 constexpr double kBandwidthBytesPerSecond = 85e9;
 
 // The history window slides over a stream of frames, one frame per call, as in generation (STMG
-// reuses most of its ST-GCN work across a slide: flow/layers/stgcn.h), wrapping every kStream frames.
+// reuses most of its ST-GCN work across a slide: flow/model/layers/stgcn.h), wrapping every kStream frames.
 constexpr int kStream = 256;
 
 struct Fixture {

@@ -5,8 +5,8 @@
 //   BM_<V>_reconstruct_batch/B    B such clips as columns of one batch
 // Counters: frames_per_s (generated or reconstructed frames), s_per_frame, and for the stream the
 // memory-bandwidth bound, the weight bytes one frame reads at ~85 GB/s.
-#include "flow/generator.h"
-#include "flow/reconstruct.h"
+#include "flow/model/generator.h"
+#include "flow/model/reconstruct.h"
 #include "tests/walking_model.h"
 
 #include <benchmark/benchmark.h>

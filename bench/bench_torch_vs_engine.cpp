@@ -4,14 +4,14 @@
 //   BM_torch_<V>_generate    FlowNet::inverse under torch::InferenceMode, torch::set_num_threads(1)
 //   BM_engine_<V>_generate   flow::inverse, single thread
 // Models: assets/models/{mg,smg,stmg}.safetensors when present, else a random model of the default
-// sizes (flow::make_random_model); either way one file feeds both sides (flow/train/import.h).
+// sizes (flow::make_random_model); either way one file feeds both sides (trainer/import.h).
 // Before timing, both sides generate the same frames and the largest difference is printed, so the
 // ratio compares one computation. At the end a table gives µs per frame (CPU time, the fastest
 // repetition: the machine may be shared) and the engine's speed-up; the target is at least 3×.
-#include "flow/error.h"
-#include "flow/flow_model.h"
-#include "flow/model_file.h"
-#include "flow/train/import.h"
+#include "flow/core/error.h"
+#include "flow/model/flow_model.h"
+#include "flow/model/model_file.h"
+#include "trainer/import.h"
 
 #include <benchmark/benchmark.h>
 

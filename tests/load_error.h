@@ -1,8 +1,8 @@
 // load_error.h — the error a model file with one edit gives when loaded: written to a temporary
 // file and loaded as a user would; the message must name that file. Empty when it loads.
 #pragma once
-#include "flow/error.h"
-#include "flow/model_file.h"
+#include "flow/core/error.h"
+#include "flow/model/model_file.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>

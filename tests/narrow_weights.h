@@ -3,7 +3,7 @@
 // its batched path (the float32 matrices of the same values) and differs a little from the original;
 // and the one-column path is exact in both directions.
 #pragma once
-#include "flow/flow_model.h"
+#include "flow/model/flow_model.h"
 
 #include <catch2/catch.hpp>
 

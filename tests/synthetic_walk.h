@@ -6,7 +6,7 @@
 // the right foot half a cycle after the left, and swings to its next footprint in between; `contact`
 // records the true stance of each heel per frame.
 #pragma once
-#include "flow/features.h"
+#include "flow/motion/features.h"
 
 #include <cmath>
 #include <vector>

@@ -1,8 +1,8 @@
 // test_bvh.cpp — BVH parsing, forward kinematics, joint-space resampling, malformed input.
-#include "flow/atomic_write.h"
-#include "flow/bvh.h"
-#include "flow/error.h"
-#include "flow/resample.h"
+#include "flow/io/atomic_write.h"
+#include "flow/io/bvh.h"
+#include "flow/core/error.h"
+#include "flow/motion/resample.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>

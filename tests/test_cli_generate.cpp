@@ -1,9 +1,9 @@
 // test_cli_generate.cpp — `flowstep generate`, `reconstruct` and `score` run as a user would: the
 // built binary on a random-weight model saved to a temporary directory.
-#include "flow/clip_io.h"
-#include "flow/features.h"
-#include "flow/model_file.h"
-#include "flow/npz.h"
+#include "flow/motion/clip_io.h"
+#include "flow/motion/features.h"
+#include "flow/model/model_file.h"
+#include "flow/io/npz.h"
 #include "tests/test_data.h"
 #include "tests/walking_model.h"
 

@@ -1,11 +1,11 @@
 // test_clip_export.cpp — BVH export (rotations fitted to the markers) re-imported through flowstep's
 // own reader, CSV export, and failures that must leave no file behind.
-#include "flow/atomic_write.h"
-#include "flow/bvh.h"
-#include "flow/clip_export.h"
-#include "flow/clip_io.h"
-#include "flow/error.h"
-#include "flow/retarget.h"
+#include "flow/io/atomic_write.h"
+#include "flow/io/bvh.h"
+#include "flow/motion/clip_export.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
+#include "flow/motion/retarget.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>

@@ -1,8 +1,8 @@
 // test_clip_io.cpp — load_clip / save_clip_npz for every supported format, and `flowstep import`.
-#include "flow/atomic_write.h"
-#include "flow/clip_io.h"
-#include "flow/error.h"
-#include "flow/npz.h"
+#include "flow/io/atomic_write.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
+#include "flow/io/npz.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>

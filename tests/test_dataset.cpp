@@ -1,7 +1,7 @@
 // test_dataset.cpp — the dataset cache: split handling, augmentations, validation slice, statistics,
 // save/load, and the CLI. Built from 22 short Bandai clips; the full 716-clip build is "[.slow]".
-#include "flow/dataset.h"
-#include "flow/error.h"
+#include "flow/motion/dataset.h"
+#include "flow/core/error.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>

@@ -1,10 +1,10 @@
 // test_eval.cpp — `flowstep eval` end to end on 2 test clips, cross-checked against `flowstep metrics`;
 // and the SVG writer.
-#include "flow/clip_io.h"
-#include "flow/features.h"
-#include "flow/metrics.h"
-#include "flow/model_file.h"
-#include "flow/svg_plot.h"
+#include "flow/motion/clip_io.h"
+#include "flow/motion/features.h"
+#include "flow/motion/metrics.h"
+#include "flow/model/model_file.h"
+#include "flow/eval/svg_plot.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>

@@ -1,7 +1,7 @@
 // test_features.cpp — world <-> body-frame features, controls and their integration.
-#include "flow/clip_io.h"
-#include "flow/error.h"
-#include "flow/features.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
+#include "flow/motion/features.h"
 #include "synthetic_walk.h"
 #include "test_data.h"
 

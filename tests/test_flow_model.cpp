@@ -1,7 +1,7 @@
 // test_flow_model.cpp — the flow as a whole, for every variant: exact inverse, the log-determinant
 // against a finite-difference Jacobian, carried LSTM state, batching, and no allocation per frame.
-#include "flow/flow_model.h"
-#include "flow/model_file.h"
+#include "flow/model/flow_model.h"
+#include "flow/model/model_file.h"
 
 #include <catch2/catch.hpp>
 

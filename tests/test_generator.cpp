@@ -1,8 +1,8 @@
 // test_generator.cpp — the streaming generator: determinism, missing markers, memory over a long
 // run, the divergence guard, batching, world placement and teacher-forced scoring.
-#include "flow/augment.h"
-#include "flow/error.h"
-#include "flow/generator.h"
+#include "flow/motion/augment.h"
+#include "flow/core/error.h"
+#include "flow/model/generator.h"
 #include "tests/walking_model.h"
 
 #include <catch2/catch.hpp>

@@ -1,6 +1,6 @@
 // test_graph.cpp — adjacency, hop distances and ST-GCN partitions against hand-computed cases.
-#include "flow/error.h"
-#include "flow/graph.h"
+#include "flow/core/error.h"
+#include "flow/motion/graph.h"
 
 #include <catch2/catch.hpp>
 

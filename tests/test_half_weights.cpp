@@ -1,9 +1,9 @@
 // test_half_weights.cpp — float16 weights: the conversions, every packed matrix-vector kernel this
 // build has against Eigen, and a float16 model's one-column path against its batched float32 path.
-#include "flow/half.h"
-#include "flow/layers/half_matrix.h"
-#include "flow/flow_model.h"
-#include "flow/model_file.h"
+#include "flow/core/half.h"
+#include "flow/model/layers/half_matrix.h"
+#include "flow/model/flow_model.h"
+#include "flow/model/model_file.h"
 #include "tests/narrow_weights.h"
 
 #include <catch2/catch.hpp>

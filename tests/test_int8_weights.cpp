@@ -1,10 +1,10 @@
 // test_int8_weights.cpp — int8 LSTM weights: row quantization, every packed kernel this build has
 // against the float32 product (and each other, bit for bit), an int8 model against its batched
 // float32 path and its float32 original, and int8 model files (round trip and bad files).
-#include "flow/error.h"
-#include "flow/flow_model.h"
-#include "flow/layers/int8_matrix.h"
-#include "flow/model_file.h"
+#include "flow/core/error.h"
+#include "flow/model/flow_model.h"
+#include "flow/model/layers/int8_matrix.h"
+#include "flow/model/model_file.h"
 #include "tests/load_error.h"
 #include "tests/narrow_weights.h"
 #include "tests/test_data.h"

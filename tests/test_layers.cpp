@@ -1,14 +1,14 @@
 // test_layers.cpp — each layer against a direct, loop-by-loop reading of docs/model.md.
-#include "flow/error.h"
-#include "flow/graph.h"
-#include "flow/layers/actnorm.h"
-#include "flow/layers/coupling.h"
-#include "flow/layers/gconv.h"
-#include "flow/layers/invconv.h"
-#include "flow/layers/linear.h"
-#include "flow/layers/lstm.h"
-#include "flow/layers/sgcn.h"
-#include "flow/layers/stgcn.h"
+#include "flow/core/error.h"
+#include "flow/motion/graph.h"
+#include "flow/model/layers/actnorm.h"
+#include "flow/model/layers/coupling.h"
+#include "flow/model/layers/gconv.h"
+#include "flow/model/layers/invconv.h"
+#include "flow/model/layers/linear.h"
+#include "flow/model/layers/lstm.h"
+#include "flow/model/layers/sgcn.h"
+#include "flow/model/layers/stgcn.h"
 
 #include <catch2/catch.hpp>
 

@@ -1,6 +1,6 @@
 // test_marker_set.cpp — the MARKERS syntax: names, indices, presets, random sets and errors.
-#include "flow/error.h"
-#include "flow/marker_set.h"
+#include "flow/core/error.h"
+#include "flow/model/marker_set.h"
 
 #include <catch2/catch.hpp>
 

@@ -1,7 +1,7 @@
 // test_metrics.cpp — footstep and bone-length analysis, the windowed form and `flowstep metrics`.
-#include "flow/clip_io.h"
-#include "flow/error.h"
-#include "flow/metrics.h"
+#include "flow/motion/clip_io.h"
+#include "flow/core/error.h"
+#include "flow/motion/metrics.h"
 #include "synthetic_walk.h"
 #include "test_data.h"
 

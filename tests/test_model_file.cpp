@@ -1,7 +1,7 @@
 // test_model_file.cpp — models to and from safetensors: exact round trips, the shipped sizes, and
 // clear errors for files that are not the model they claim to be.
-#include "flow/error.h"
-#include "flow/model_file.h"
+#include "flow/core/error.h"
+#include "flow/model/model_file.h"
 #include "tests/load_error.h"
 #include "tests/test_data.h"
 

@@ -1,7 +1,7 @@
 // test_npz.cpp — .npy/.npz round trips and rejection of corrupt, truncated or unsupported data.
-#include "flow/atomic_write.h"
-#include "flow/error.h"
-#include "flow/npz.h"
+#include "flow/io/atomic_write.h"
+#include "flow/core/error.h"
+#include "flow/io/npz.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>

@@ -1,7 +1,7 @@
 // test_reconstruct.cpp — filling missing markers: observations untouched, holes filled, both modes,
 // batching and bad input.
-#include "flow/error.h"
-#include "flow/reconstruct.h"
+#include "flow/core/error.h"
+#include "flow/model/reconstruct.h"
 #include "tests/walking_model.h"
 
 #include <catch2/catch.hpp>

@@ -1,6 +1,6 @@
 // test_safetensors.cpp — the model container: round trips, half-precision widening, corrupted files.
-#include "flow/error.h"
-#include "flow/safetensors.h"
+#include "flow/core/error.h"
+#include "flow/io/safetensors.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>

@@ -1,5 +1,5 @@
 // test_skeleton.cpp — the 21-marker layout: order, parents, bones and mirror pairs.
-#include "flow/skeleton.h"
+#include "flow/motion/skeleton.h"
 
 #include <catch2/catch.hpp>
 

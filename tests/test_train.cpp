@@ -1,10 +1,10 @@
 // test_train.cpp — the libtorch trainer: the flow's invertibility and exact log-determinant for each
 // variant, the model file's tensor names against docs/model.md, the training windows, and a smoke
 // test that trains tiny models on a synthetic cache, resumes, and exports.
-#include "flow/model_file.h"
-#include "flow/safetensors.h"
-#include "flow/train/export.h"
-#include "flow/train/trainer.h"
+#include "flow/model/model_file.h"
+#include "flow/io/safetensors.h"
+#include "trainer/export.h"
+#include "trainer/trainer.h"
 #include "tests/test_data.h"
 #include "tests/train_cache.h"
 

@@ -1,11 +1,11 @@
-// test_train_import.cpp — a model file into libtorch and back (flow/train/import.h): an engine model
+// test_train_import.cpp — a model file into libtorch and back (trainer/import.h): an engine model
 // imported and exported again is the same file tensor for tensor, the imported net generates what
 // the engine generates, and a broken file is an error naming the tensor.
-#include "flow/error.h"
-#include "flow/flow_model.h"
-#include "flow/model_file.h"
-#include "flow/train/export.h"
-#include "flow/train/import.h"
+#include "flow/core/error.h"
+#include "flow/model/flow_model.h"
+#include "flow/model/model_file.h"
+#include "trainer/export.h"
+#include "trainer/import.h"
 
 #include <catch2/catch.hpp>
 

@@ -1,11 +1,11 @@
 // test_train_parity.cpp — one model, two implementations: a model trained by flowstep-train and
 // exported must score frames and generate from z exactly as the Eigen engine does (docs/model.md is
 // the contract both implement). Tiny models on a synthetic cache, so it runs in CI.
-#include "flow/flow_model.h"
-#include "flow/model_file.h"
-#include "flow/train/checkpoint.h"
-#include "flow/train/export.h"
-#include "flow/train/trainer.h"
+#include "flow/model/flow_model.h"
+#include "flow/model/model_file.h"
+#include "trainer/checkpoint.h"
+#include "trainer/export.h"
+#include "trainer/trainer.h"
 #include "tests/test_data.h"
 #include "tests/train_cache.h"
 

@@ -3,10 +3,10 @@
 // Until trained models exist, the model tests use random-weight models that speak in body-shaped
 // poses (tests/walking_model.h), saved to a temporary folder: with them the distance walked is the
 // controls integrated, so the tests check the control, mask and divergence paths, not motion quality.
-#include "flow/clip_io.h"
-#include "flow/model_file.h"
-#include "flow/npz.h"
-#include "flow/skeleton.h"
+#include "flow/motion/clip_io.h"
+#include "flow/model/model_file.h"
+#include "flow/io/npz.h"
+#include "flow/motion/skeleton.h"
 #include "test_data.h"
 #include "tests/walking_model.h"
 
@@ -121,7 +121,7 @@ TEST_CASE("a 5 s scripted drive forward moves the root forward", "[viewer]") {
   CHECK(frames <= 101);
   const float* first = &markers[flow::Hip * 3];
   const float* last = &markers[(frames - 1) * flow::kPoseDim + flow::Hip * 3];
-  // Heading 0 faces +z (flow/features.h): forward is +z, sideways is x.
+  // Heading 0 faces +z (flow/motion/features.h): forward is +z, sideways is x.
   CHECK(last[2] - first[2] > 4.0f);
   CHECK(last[2] - first[2] < 9.0f);
   CHECK(std::fabs(last[0] - first[0]) < 0.3f);

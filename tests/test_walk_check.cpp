@@ -1,7 +1,7 @@
-// test_walk_check.cpp — the walk check (flow/walk_check.h): the hips' ground speed, constant-command
+// test_walk_check.cpp — the walk check (flow/eval/walk_check.h): the hips' ground speed, constant-command
 // runs, and the pass/fail bookkeeping over an evaluation's complete-generation rows.
-#include "flow/report.h"
-#include "flow/walk_check.h"
+#include "flow/eval/report.h"
+#include "flow/eval/walk_check.h"
 #include "tests/walking_model.h"
 
 #include <catch2/catch.hpp>

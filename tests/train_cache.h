@@ -2,8 +2,8 @@
 // periodic "motion" whose next frame is predictable from its history, so a few training steps
 // visibly lower the NLL. Clip 5 is validation; clip 6 is shorter than a window (padding).
 #pragma once
-#include "flow/npz.h"
-#include "flow/skeleton.h"
+#include "flow/io/npz.h"
+#include "flow/motion/skeleton.h"
 
 #include <cmath>
 #include <random>

@@ -8,9 +8,9 @@
 // few centimetres (bone ratios stay within about [0.5, 1.8] over 10,000 frames) and the divergence
 // guard only fires when something really blows up.
 #pragma once
-#include "flow/features.h"
-#include "flow/metrics.h"
-#include "flow/model_file.h"
+#include "flow/motion/features.h"
+#include "flow/motion/metrics.h"
+#include "flow/model/model_file.h"
 #include "tests/synthetic_walk.h"
 
 namespace testmodel {

@@ -1,0 +1,565 @@
+// report.cpp — report.md, tables.json and curves.csv from an Evaluation (see report.h).
+//
+// Contents:  row lookup and number formatting · markdown tables with bold bests · the tables ·
+//            findings · the walk check · tables.json · curves.csv · writing the folder
+#include "flow/eval/report.h"
+
+#include "flow/io/atomic_write.h"
+#include "flow/core/error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <sstream>
+
+namespace flow {
+namespace {
+
+// ---------------------------------------------------------------- row lookup and number formatting
+const Row* find_row(const Evaluation& eval, Task task, int model, int config, FillMode fill = FillMode::Reverse) {
+  for (const Row& row : eval.rows)
+    if (row.spec.task == task && (task == Task::GroundTruth ||
+                                  (row.spec.model == model && row.spec.config == config &&
+                                   (task != Task::Reconstruction || row.spec.fill == fill))))
+      return &row;
+  return nullptr;
+}
+
+std::string fixed(double v, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  return buffer;
+}
+
+bool has_number(const nlohmann::json& object, const char* key) {
+  return object.is_object() && object.contains(key) && object[key].is_number();
+}
+
+std::string yes_no(bool ok) { return ok ? "yes" : "**no**"; }
+
+double rounded(double v, int decimals) { return std::round(v * std::pow(10.0, decimals)) / std::pow(10.0, decimals); }
+
+// "12.3 ± 0.4" over several seeds, "12.3" over one, "—" when not applicable.
+std::string format_spread(const Spread& s, int decimals, double scale) {
+  if (!std::isfinite(s.mean)) return "—";
+  std::string text = fixed(s.mean * scale, decimals);
+  if (s.per_seed.size() > 1) text += " ± " + fixed(s.std * scale, decimals);
+  return text;
+}
+
+// ---------------------------------------------------------------- markdown tables with bold bests
+enum class Best { None, Lower, Higher, NearTruth };
+
+struct Column {
+  std::string header;
+  std::function<const Spread*(const Row&)> get;  // nullptr = not applicable to that row
+  int decimals = 2;
+  double scale = 1;
+  Best best = Best::Lower;
+};
+
+struct Line {
+  std::vector<std::string> labels;
+  const Row* row = nullptr;  // null: every number cell is "—"
+  int block = 0;             // bests are picked within a block
+};
+
+double shown_value(const Column& c, const Row* row) {
+  const Spread* s = row ? c.get(*row) : nullptr;
+  return s && std::isfinite(s->mean) ? rounded(s->mean * c.scale, c.decimals) : std::nan("");
+}
+
+std::string markdown_table(const std::vector<std::string>& label_headers, const std::vector<Column>& columns,
+                           const std::vector<Line>& lines, const Row* truth) {
+  std::ostringstream out;
+  out << '|';
+  for (const std::string& h : label_headers) out << ' ' << h << " |";
+  for (const Column& c : columns) out << ' ' << c.header << " |";
+  out << "\n|";
+  for (size_t i = 0; i < label_headers.size(); ++i) out << "---|";
+  for (size_t i = 0; i < columns.size(); ++i) out << "--:|";
+  out << '\n';
+  for (const Line& line : lines) {
+    out << '|';
+    for (const std::string& label : line.labels) out << ' ' << label << " |";
+    for (const Column& c : columns) {
+      const Spread* s = line.row ? c.get(*line.row) : nullptr;
+      const std::string text = s ? format_spread(*s, c.decimals, c.scale) : "—";
+      // Best of its block: compare the values as shown, so equal-looking values are bold together.
+      bool best = false;
+      const double value = shown_value(c, line.row);
+      const double target = shown_value(c, truth);
+      const auto badness = [&](double v) {
+        return c.best == Best::Lower ? v : c.best == Best::Higher ? -v : std::abs(v - target);
+      };
+      // A block where every value is the same has no best.
+      int contenders = 0, winners = 0;
+      double best_badness = INFINITY;
+      for (const Line& other : lines) {
+        const double v = shown_value(c, other.row);
+        if (other.block != line.block || !std::isfinite(v)) continue;
+        ++contenders;
+        best_badness = std::min(best_badness, badness(v));
+      }
+      for (const Line& other : lines) {
+        const double v = shown_value(c, other.row);
+        winners += other.block == line.block && std::isfinite(v) && badness(v) <= best_badness + 1e-12;
+      }
+      if (c.best != Best::None && winners < contenders && std::isfinite(value) &&
+          (c.best != Best::NearTruth || std::isfinite(target)))
+        best = badness(value) <= best_badness + 1e-12;
+      out << ' ' << (best ? "**" + text + "**" : text) << " |";
+    }
+    out << '\n';
+  }
+  return out.str();
+}
+
+// The lines of a table over generation (or reconstruction) rows: one block per configuration.
+std::vector<Line> model_lines(const Evaluation& eval, Task task, bool with_complete, FillMode fill, bool with_truth) {
+  std::vector<Line> lines;
+  if (with_truth) lines.push_back({{"—", "GT"}, find_row(eval, Task::GroundTruth, -1, 0), 0});
+  for (int c = with_complete ? 0 : 1; c < int(eval.configs.size()); ++c)
+    for (int m = 0; m < int(eval.models.size()); ++m)
+      lines.push_back({{m == 0 ? eval.configs[size_t(c)].name : "", eval.models[size_t(m)].name},
+                       find_row(eval, task, m, c, fill), 1 + c});
+  return lines;
+}
+
+// ---------------------------------------------------------------- the tables
+Column footstep_column(const std::string& header, Spread RowSummary::*field, int decimals) {
+  return {header, [field](const Row& r) { return &(r.summary.*field); }, decimals, 1, Best::NearTruth};
+}
+
+std::vector<Column> footstep_columns() {
+  return {footstep_column("f_est", &RowSummary::f_est, 1), footstep_column("v_tol^95 (m/s)", &RowSummary::vtol95, 3),
+          footstep_column("μ (s)", &RowSummary::mu, 3), footstep_column("σ (s)", &RowSummary::sigma, 3),
+          {"diverged", [](const Row& r) { return &r.summary.diverged; }, 1, 1, Best::Lower}};
+}
+
+// Bone RMSE / sigma of the row that `pick` finds for a line's (model, config).
+Column bone_column(const std::string& header, bool rmse, std::function<const Row*(const Row&)> pick) {
+  return {header,
+          [rmse, pick](const Row& r) -> const Spread* {
+            const Row* row = pick(r);
+            return row ? rmse ? &row->summary.bone_rmse : &row->summary.bone_sigma : nullptr;
+          },
+          2, 1000, Best::Lower};
+}
+
+std::string table_bones(const Evaluation& eval) {
+  const auto same = [](const Row& r) { return &r; };
+  const auto reconstruction = [&eval](FillMode fill) {
+    return [&eval, fill](const Row& r) -> const Row* {
+      if (r.spec.task == Task::GroundTruth) return &r;
+      return r.spec.config == 0 ? nullptr : find_row(eval, Task::Reconstruction, r.spec.model, r.spec.config, fill);
+    };
+  };
+  const std::vector<Column> columns = {
+      bone_column("generation RMSE (mm)", true, same), bone_column("generation σ (mm)", false, same),
+      bone_column("reconstruction RMSE (mm)", true, reconstruction(FillMode::Reverse)),
+      bone_column("reconstruction σ (mm)", false, reconstruction(FillMode::Reverse)),
+      bone_column("forward-fill RMSE (mm)", true, reconstruction(FillMode::Forward)),
+      bone_column("forward-fill σ (mm)", false, reconstruction(FillMode::Forward))};
+  return markdown_table({"input", "model"}, columns, model_lines(eval, Task::Generation, true, FillMode::Reverse, true),
+                        nullptr);
+}
+
+std::string table_fill_error(const Evaluation& eval) {
+  const auto of = [&eval](FillMode fill, Spread RowSummary::*field) {
+    return [&eval, fill, field](const Row& r) -> const Spread* {
+      const Row* row = find_row(eval, Task::Reconstruction, r.spec.model, r.spec.config, fill);
+      return row ? &(row->summary.*field) : nullptr;
+    };
+  };
+  const std::vector<Column> columns = {
+      {"reverse: filled-marker error (mm)", of(FillMode::Reverse, &RowSummary::fill_error_mm), 1, 1, Best::Lower},
+      {"forward: filled-marker error (mm)", of(FillMode::Forward, &RowSummary::fill_error_mm), 1, 1, Best::Lower},
+      {"reverse: diverged", of(FillMode::Reverse, &RowSummary::diverged), 1, 1, Best::Lower},
+      {"forward: diverged", of(FillMode::Forward, &RowSummary::diverged), 1, 1, Best::Lower},
+      {"reverse: log-lik.", of(FillMode::Reverse, &RowSummary::log_likelihood), 1, 1, Best::Higher},
+      {"forward: log-lik.", of(FillMode::Forward, &RowSummary::log_likelihood), 1, 1, Best::Higher}};
+  return markdown_table({"missing", "model"}, columns,
+                        model_lines(eval, Task::Reconstruction, false, FillMode::Reverse, false), nullptr);
+}
+
+std::string table_likelihood(const Evaluation& eval) {
+  const std::vector<Column> columns = {
+      {"log-lik. of the test clips (nats/frame)", [](const Row& r) { return &r.summary.truth_log_likelihood; }, 1, 1,
+       Best::Higher},
+      {"log-lik. of its samples (nats/frame)", [](const Row& r) { return &r.summary.log_likelihood; }, 1, 1,
+       Best::None}};
+  return markdown_table({"input", "model"}, columns, model_lines(eval, Task::Generation, true, FillMode::Reverse, false),
+                        nullptr);
+}
+
+// ---------------------------------------------------------------- findings
+// "STMG (4.12; MG 9.80, SMG 5.01)", or "a tie of MG, SMG (4.12; STMG 5.01)": the winner of one
+// comparison over the models of one configuration, judged on the values as shown.
+struct Verdict {
+  std::string text;
+  int winner = -1;  // -1 on a tie or when nothing was measured
+};
+
+Verdict compare_models(const Evaluation& eval, Task task, int config, FillMode fill, Spread RowSummary::*field,
+                       Best best, double scale, int decimals, double target = 0) {
+  std::vector<std::pair<int, double>> values;
+  for (int m = 0; m < int(eval.models.size()); ++m) {
+    const Row* row = find_row(eval, task, m, config, fill);
+    if (row && std::isfinite((row->summary.*field).mean))
+      values.push_back({m, rounded((row->summary.*field).mean * scale, decimals)});
+  }
+  Verdict v;
+  if (values.empty()) {
+    v.text = "not measured";
+    return v;
+  }
+  const auto badness = [&](double value) {
+    return best == Best::Lower ? value : best == Best::Higher ? -value : std::abs(value - target);
+  };
+  double least = INFINITY, best_value = 0;
+  for (const auto& [m, value] : values)
+    if (badness(value) < least) least = badness(value), best_value = value, v.winner = m;
+  std::vector<std::string> winners, others;
+  for (const auto& [m, value] : values) {
+    const std::string& name = eval.models[size_t(m)].name;
+    if (badness(value) <= least + 1e-12) winners.push_back(name);
+    else others.push_back(name + " " + fixed(value, decimals));
+  }
+  const auto join = [](const std::vector<std::string>& items) {
+    std::string out;
+    for (const std::string& item : items) out += (out.empty() ? "" : ", ") + item;
+    return out;
+  };
+  if (winners.size() > 1) v.winner = -1;
+  v.text = (winners.size() > 1 ? "a tie of " : "") + join(winners) + " (" + fixed(best_value, decimals) +
+           (others.empty() ? "" : "; " + join(others)) + ")";
+  return v;
+}
+
+int model_index(const Evaluation& eval, Variant variant) {
+  for (int m = 0; m < int(eval.models.size()); ++m)
+    if (eval.models[size_t(m)].model.variant == variant) return m;
+  return -1;
+}
+
+std::string paper_claim(const Evaluation& eval) {
+  const int stmg = model_index(eval, Variant::STMG), mg = model_index(eval, Variant::MG);
+  if (stmg < 0 || mg < 0) return "The paper's claim (STMG against MG) needs both an MG and an STMG model; not checked.\n";
+  const Row* complete = find_row(eval, Task::Generation, stmg, 0);
+  const double base = complete->summary.bone_rmse.mean;
+  std::ostringstream out;
+  out << "**The paper's claim** — STMG's bone-length RMSE under incomplete input stays within 2× of its "
+         "complete-input value (" << fixed(base * 1000, 2) << " mm) and below MG's:\n\n";
+  int within = 0, below = 0, n = 0;
+  for (int c = 1; c < int(eval.configs.size()); ++c) {
+    const double s = find_row(eval, Task::Generation, stmg, c)->summary.bone_rmse.mean;
+    const double g = find_row(eval, Task::Generation, mg, c)->summary.bone_rmse.mean;
+    const bool is_within = s <= 2 * base, is_below = s < g;
+    within += is_within, below += is_below, ++n;
+    out << "- " << eval.configs[size_t(c)].name << ": STMG " << fixed(s * 1000, 2) << " mm = "
+        << (base > 0 ? fixed(s / base, 2) : std::string("∞")) << "× complete (" << (is_within ? "within" : "over")
+        << " 2×); MG " << fixed(g * 1000, 2) << " mm (STMG " << (is_below ? "below" : "not below") << ")\n";
+  }
+  out << "\nWithin 2× in " << within << " of " << n << " configurations, below MG in " << below << " of " << n
+      << ": the finding is **" << (within == n && below == n ? "reproduced" : "not reproduced")
+      << "** by these models" << (within == n && below == n ? "." : " — the lines above show where it differs.")
+      << "\n";
+  return out.str();
+}
+
+}  // namespace
+
+std::string findings(const Evaluation& eval) {
+  std::ostringstream out;
+  const Row* truth = find_row(eval, Task::GroundTruth, -1, 0);
+  for (int c = 0; c < int(eval.configs.size()); ++c) {
+    const std::string& name = eval.configs[size_t(c)].name;
+    const Verdict steps = compare_models(eval, Task::Generation, c, FillMode::Reverse, &RowSummary::f_est,
+                                         Best::NearTruth, 1, 1, rounded(truth->summary.f_est.mean, 1));
+    const Verdict bones =
+        compare_models(eval, Task::Generation, c, FillMode::Reverse, &RowSummary::bone_rmse, Best::Lower, 1000, 2);
+    const Verdict diverged =
+        compare_models(eval, Task::Generation, c, FillMode::Reverse, &RowSummary::diverged, Best::Lower, 1, 1);
+    out << "- Generation, " << (c == 0 ? "complete past" : name + " missing from the past") << ": footstep count "
+        << "closest to GT (" << fixed(truth->summary.f_est.mean, 1) << ") — " << steps.text << "; lowest bone RMSE (mm) — "
+        << bones.text << "; fewest diverged clips — " << diverged.text << ".\n";
+    if (c == 0) continue;
+    for (FillMode fill : {FillMode::Reverse, FillMode::Forward}) {
+      const Verdict error = compare_models(eval, Task::Reconstruction, c, fill, &RowSummary::fill_error_mm,
+                                           Best::Lower, 1, 1);
+      const Verdict rmse =
+          compare_models(eval, Task::Reconstruction, c, fill, &RowSummary::bone_rmse, Best::Lower, 1000, 2);
+      out << "- Reconstruction of " << name << " (" << fill_mode_name(fill) << "): lowest filled-marker error (mm) — "
+          << error.text << "; lowest bone RMSE (mm) — " << rmse.text << ".\n";
+    }
+  }
+  out << '\n' << paper_claim(eval);
+  return out.str();
+}
+
+std::string report_markdown(const Evaluation& eval, const WalkCheck* walks) {
+  std::ostringstream md;
+  const EvalOptions& o = eval.options;
+  md << "# flowstep evaluation\n\n"
+     << "Generated by `flowstep eval`. " << eval.clips.size() << " test clips (`" << o.split_file << "`), "
+     << o.seeds << " seed(s) per generation row, temperature " << fixed(o.temperature, 2)
+     << ", reconstruction temperature " << fixed(o.fill_temperature, 2)
+     << (o.fill_temperature > 0 ? "" : " (z = 0: deterministic, one run)") << ". Every row is measured over frames "
+     << eval.history << " … T−1 of each clip at " << fixed(eval.fps, 0) << " fps (the span generation produces); "
+     << "bone lengths against each clip's own mean lengths over that span. Values are mean ± sample std over "
+     << "seeds. Best per column and input block in **bold** (footsteps: closest to GT).\n\n"
+     << "Run: " << eval.threads << " thread(s), " << fixed(eval.run_seconds, 1) << " s (loading "
+     << fixed(eval.load_seconds, 1) << " s), " << eval.generated_frames << " frames generated or reconstructed.\n\n"
+     << "| model | file | parameters | T_h | training steps | validation NLL | training time |\n"
+     << "|---|---|--:|--:|--:|--:|--:|\n";
+  for (const EvalModel& m : eval.models) {
+    const nlohmann::json t = nlohmann::json::parse(m.model.training, nullptr, false);
+    const auto field = [&](const char* key, int digits) {
+      return has_number(t, key) ? fixed(t[key].get<double>(), digits) : std::string("—");
+    };
+    // A model trained further from another (flowstep-train --init) shows both runs: "1200 + 7000".
+    const nlohmann::json init = t.is_object() ? t.value("init", nlohmann::json()) : nlohmann::json();
+    const auto earlier = [&](const char* key, const char* unit) {
+      return has_number(init, key) ? fixed(init[key].get<double>(), 0) + unit + " + " : std::string();
+    };
+    md << "| " << m.name << " | `" << std::filesystem::path(m.path).filename().string() << "` | "
+       << parameter_count(m.model) << " | " << m.model.history() << " | " << earlier("step", "") << field("steps", 0)
+       << " | " << field("validation_nll", 2) << " | " << earlier("elapsed_s", " s") << field("wall_time_s", 0)
+       << " s |\n";
+  }
+  md << "\n| input | missing markers |\n|---|---|\n";
+  for (const MissingConfig& c : eval.configs)
+    md << "| " << c.name << " | " << (count_missing(c.mask) ? format_markers(c.mask) : "none") << " |\n";
+
+  const Row* truth = find_row(eval, Task::GroundTruth, -1, 0);
+  md << "\n## Table I — footstep analysis, generation\n\n"
+     << markdown_table({"input", "model"}, footstep_columns(),
+                       model_lines(eval, Task::Generation, true, FillMode::Reverse, true), truth)
+     << "\nf_est: footsteps summed over clips; v_tol^95: the tolerance where the summed count reaches 95 % of it; "
+        "μ, σ: footstep duration at that tolerance, pooled over clips.\n"
+     << "\n### Table I (b) — footstep analysis, reconstruction (time reversal)\n\n"
+     << markdown_table({"missing", "model"}, footstep_columns(),
+                       model_lines(eval, Task::Reconstruction, false, FillMode::Reverse, true), truth)
+     << "\n## Table II — bone lengths, generation and reconstruction\n\n"
+     << table_bones(eval)
+     << "\nRMSE over all frames and bones against each clip's own lengths; σ: the per-bone standard deviation "
+        "over time, averaged over bones and clips. Reconstruction: the markers missing on every frame, filled.\n"
+     << "\n## Table III — reconstruction error\n\n"
+     << table_fill_error(eval)
+     << "\nMean distance of the filled markers to the truth over every frame (the paper has no such column).\n"
+     << "\n## Table IV — likelihood, generation\n\n"
+     << table_likelihood(eval)
+     << "\nNats per frame in standardized units; the test clips' likelihood is teacher-forced under the same "
+        "(complete or masked) history.\n"
+     << (walks ? "\n" + walk_check_markdown(eval, *walks) : std::string())
+     << "\n## Figures\n\n"
+     << "- ![Fig. 3 (a)](fig3a_footsteps_complete.svg) footstep count against v_tol, complete past\n"
+     << "- ![Fig. 3 (b)](fig3b_footsteps_incomplete.svg) the same, incomplete past\n"
+     << "- ![bone RMSE over time](fig_bone_rmse_over_time.svg) bone-length RMSE over generated time, incomplete past\n"
+     << "\n## Findings\n\n"
+     << findings(eval);
+  return md.str();
+}
+
+// ---------------------------------------------------------------- the walk check
+std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check) {
+  const WalkLimits& l = check.limits;
+  std::string md = "## Walk check — do the models walk?\n\n";
+  md += "Every test-split walk clip (" + std::to_string(check.walk_clips.size()) +
+        " clips), generated from its own first frames with a complete past and driven by its own controls, at "
+        "temperature " + fixed(eval.options.temperature, 2) + ", " + std::to_string(eval.options.seeds) +
+        " seed(s): a clip passes with bone-length RMSE under " + fixed(l.bone_rmse_m * 100, 1) +
+        " cm, footsteps per second within ±" + fixed(l.footstep_ratio * 100, 0) +
+        " % of the clip's own, and no divergence. Constant commands: " + fixed(l.constant_seconds, 0) +
+        " s from the model's seed; the hips' speed over the ground (1 s chords) within ±" +
+        fixed(l.speed_ratio * 100, 0) + " % of the command.\n\n";
+  md += "| model | walk clips passed | bone RMSE < limit | footsteps within limit | diverged | worst bone RMSE (mm) | "
+        "footstep ratio range |\n|---|--:|--:|--:|--:|--:|--:|\n";
+  for (const ModelWalkCheck& m : check.models) {
+    int bones = 0, steps = 0, diverged = 0;
+    double worst = 0, low = INFINITY, high = -INFINITY;
+    for (const WalkClipCheck& c : m.clips) {
+      bones += c.bones_ok, steps += c.steps_ok, diverged += c.diverged;
+      worst = std::max(worst, c.bone_rmse_m);
+      if (c.truth_steps_per_s > 0) {
+        low = std::min(low, c.steps_per_s / c.truth_steps_per_s);
+        high = std::max(high, c.steps_per_s / c.truth_steps_per_s);
+      }
+    }
+    const std::string n = std::to_string(m.clips.size());
+    md += "| " + eval.models[size_t(m.model)].name + " | " + std::to_string(m.passed_clips()) + " / " + n + " | " +
+          std::to_string(bones) + " / " + n + " | " + std::to_string(steps) + " / " + n + " | " +
+          std::to_string(diverged) + " | " + fixed(worst * 1000, 1) + " | " +
+          (std::isfinite(low) ? fixed(low, 2) + " – " + fixed(high, 2) : "—") + " |\n";
+  }
+  md += "\n| model | command | seed | hips speed (m/s) | commanded (m/s) | within limit | diverged at |\n"
+        "|---|---|--:|--:|--:|--:|--:|\n";
+  for (const ModelWalkCheck& m : check.models)
+    for (const ConstantRun& r : m.constants)
+      md += "| " + eval.models[size_t(m.model)].name + " | " + r.command.name + " (" + fixed(r.command.forward_mps, 1) +
+            ", " + fixed(r.command.sideways_mps, 1) + ", " + fixed(r.command.turn_dps, 0) + "°/s) | " +
+            std::to_string(r.seed) + " | " + fixed(r.hips_speed_mps, 2) + " | " +
+            fixed(std::hypot(r.command.forward_mps, r.command.sideways_mps), 2) + " | " + yes_no(r.speed_ok) + " | " +
+            (r.diverged_at >= 0 ? std::to_string(r.diverged_at) : "—") + " |\n";
+  std::vector<std::string> failing;
+  for (const ModelWalkCheck& m : check.models)
+    for (const WalkClipCheck& c : m.clips)
+      if (!c.passed())
+        failing.push_back(eval.models[size_t(m.model)].name + " `" + eval.clips[size_t(c.clip)].name + "` seed " +
+                          std::to_string(c.seed) + ": " + fixed(c.bone_rmse_m * 1000, 1) + " mm, " +
+                          fixed(c.steps_per_s, 2) + " vs " + fixed(c.truth_steps_per_s, 2) + " steps/s" +
+                          (c.diverged ? ", diverged" : ""));
+  md += "\n" + std::string(check.all_passed() ? "Every check passed.\n" : "Failing clips:\n\n");
+  for (const std::string& f : failing) md += "- " + f + "\n";
+  return md + "\n";
+}
+
+// ---------------------------------------------------------------- tables.json
+nlohmann::json walk_check_json(const Evaluation& eval, const WalkCheck& check) {
+  const WalkLimits& l = check.limits;
+  nlohmann::json j = {{"limits",
+                       {{"bone_rmse_m", l.bone_rmse_m}, {"footstep_ratio", l.footstep_ratio},
+                        {"speed_ratio", l.speed_ratio}, {"constant_seconds", l.constant_seconds}}},
+                      {"all_passed", check.all_passed()},
+                      {"models", nlohmann::json::array()}};
+  for (const ModelWalkCheck& m : check.models) {
+    nlohmann::json clips = nlohmann::json::array(), constants = nlohmann::json::array();
+    for (const WalkClipCheck& c : m.clips)
+      clips.push_back({{"clip", eval.clips[size_t(c.clip)].name}, {"seed", c.seed}, {"bone_rmse_m", c.bone_rmse_m},
+                       {"steps_per_s", c.steps_per_s}, {"truth_steps_per_s", c.truth_steps_per_s},
+                       {"diverged", c.diverged}, {"passed", c.passed()}});
+    for (const ConstantRun& r : m.constants)
+      constants.push_back({{"command", r.command.name}, {"forward_mps", r.command.forward_mps},
+                           {"sideways_mps", r.command.sideways_mps}, {"turn_dps", r.command.turn_dps},
+                           {"seed", r.seed}, {"hips_speed_mps", r.hips_speed_mps}, {"diverged_at", r.diverged_at},
+                           {"passed", r.passed()}});
+    j["models"].push_back({{"name", eval.models[size_t(m.model)].name}, {"passed_clips", m.passed_clips()},
+                           {"clips", clips}, {"passed_constants", m.passed_constants()}, {"constants", constants}});
+  }
+  return j;
+}
+
+namespace {
+
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json spread_json(const Spread& s) {
+  nlohmann::json per_seed = nlohmann::json::array();
+  for (double v : s.per_seed) per_seed.push_back(number(v));
+  return {{"mean", number(s.mean)}, {"std", number(s.std)}, {"per_seed", per_seed}};
+}
+
+nlohmann::json training_json(const std::string& text) {  // the model's JSON, or the text if it is not JSON
+  nlohmann::json parsed = nlohmann::json::parse(text, nullptr, false);
+  return parsed.is_discarded() ? nlohmann::json(text) : parsed;
+}
+
+nlohmann::json clip_json(const Evaluation& eval, const ClipScore& c) {
+  return {{"clip", eval.clips[size_t(c.clip)].name},
+          {"frames", c.frames},
+          {"f_est", c.steps.f_est},
+          {"vtol95", number(c.steps.vtol95)},
+          {"mu", number(c.steps.mu)},
+          {"sigma", number(c.steps.sigma)},
+          {"bone_rmse", number(c.bones.rmse)},
+          {"bone_sigma", number(c.bones.sigma)},
+          {"log_likelihood", number(c.log_likelihood)},
+          {"truth_log_likelihood", number(c.truth_log_likelihood)},
+          {"diverged_at", c.diverged_at},
+          {"fill_error_mm", number(c.fill_count ? 1000 * c.fill_error_sum / c.fill_count : std::nan(""))},
+          {"file", c.saved_path}};
+}
+
+}  // namespace
+
+nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks) {
+  const EvalOptions& o = eval.options;
+  nlohmann::json j;
+  j["format"] = "flowstep-eval";
+  j["version"] = 1;
+  j["units"] = "metres, seconds, m/s; fill_error_mm in millimetres; log-likelihoods in nats per frame (standardized)";
+  nlohmann::json configs = nlohmann::json::array();
+  for (const MissingConfig& c : eval.configs) configs.push_back({{"name", c.name}, {"markers", format_markers(c.mask)}});
+  j["settings"] = {{"models_dir", o.models_dir},   {"data_dir", o.data_dir},
+                   {"split_file", o.split_file},   {"seeds", o.seeds},
+                   {"temperature", o.temperature}, {"fill_temperature", o.fill_temperature},
+                   {"batch", o.batch},             {"threads", eval.threads},
+                   {"history", eval.history},      {"fps", eval.fps},
+                   {"configs", configs},
+                   {"footsteps", {{"vtol_min", o.footsteps.vtol_min}, {"vtol_max", o.footsteps.vtol_max},
+                                  {"vtol_step", o.footsteps.vtol_step}, {"median_s", o.footsteps.median_s},
+                                  {"min_step_s", o.footsteps.min_step_s}}}};
+  j["timing"] = {{"load_s", eval.load_seconds}, {"run_s", eval.run_seconds}, {"generated_frames", eval.generated_frames}};
+  for (const EvalModel& m : eval.models)
+    j["models"].push_back({{"name", m.name},
+                           {"path", m.path},
+                           {"variant", variant_name(m.model.variant)},
+                           {"parameters", parameter_count(m.model)},
+                           {"history", m.model.history()},
+                           {"training", training_json(m.model.training)}});
+  for (const EvalClip& c : eval.clips) j["clips"].push_back({{"name", c.name}, {"frames", c.world.frames()}});
+  j["vtol"] = eval.vtol;
+  for (const Row& row : eval.rows) {
+    nlohmann::json r = {{"id", row.spec.id}, {"task", task_name(row.spec.task)}, {"seeds", row.seeds.size()}};
+    r["model"] = row.spec.model >= 0 ? nlohmann::json(eval.models[size_t(row.spec.model)].name) : nullptr;
+    r["config"] = eval.configs[size_t(row.spec.config)].name;
+    r["fill"] = row.spec.task == Task::Reconstruction ? nlohmann::json(fill_mode_name(row.spec.fill)) : nullptr;
+    const RowSummary& s = row.summary;
+    r["summary"] = {{"f_est", spread_json(s.f_est)},
+                    {"vtol95", spread_json(s.vtol95)},
+                    {"mu", spread_json(s.mu)},
+                    {"sigma", spread_json(s.sigma)},
+                    {"bone_rmse", spread_json(s.bone_rmse)},
+                    {"bone_sigma", spread_json(s.bone_sigma)},
+                    {"diverged", spread_json(s.diverged)},
+                    {"log_likelihood", spread_json(s.log_likelihood)},
+                    {"truth_log_likelihood", spread_json(s.truth_log_likelihood)},
+                    {"fill_error_mm", spread_json(s.fill_error_mm)}};
+    r["curve"] = s.curve;
+    r["bone_rmse_over_time"] = s.bone_rmse_over_time;
+    for (const std::vector<ClipScore>& seed : row.seeds) {
+      nlohmann::json clips = nlohmann::json::array();
+      for (const ClipScore& c : seed) clips.push_back(clip_json(eval, c));
+      r["clips"].push_back(clips);
+    }
+    j["rows"].push_back(r);
+  }
+  if (walks) j["walk_check"] = walk_check_json(eval, *walks);
+  return j;
+}
+
+// ---------------------------------------------------------------- curves.csv
+std::string curves_csv(const Evaluation& eval) {
+  std::ostringstream csv;
+  csv << "vtol";
+  for (const Row& row : eval.rows) csv << ',' << row.spec.id;
+  csv << '\n';
+  for (size_t i = 0; i < eval.vtol.size(); ++i) {
+    csv << fixed(eval.vtol[i], 4);
+    for (const Row& row : eval.rows) {
+      const double v = i < row.summary.curve.size() ? row.summary.curve[i] : std::nan("");
+      csv << ',' << (std::abs(v - std::round(v)) < 1e-9 ? fixed(v, 0) : fixed(v, 4));
+    }
+    csv << '\n';
+  }
+  return csv.str();
+}
+
+// ---------------------------------------------------------------- writing the folder
+void write_report(const std::string& dir, const Evaluation& eval, const WalkCheck* walks) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (!std::filesystem::is_directory(dir)) throw file_error(dir, 0, "cannot create the report folder");
+  const auto write_text = [&](const std::string& name, const std::string& text) {
+    write_file_atomically(dir + "/" + name, [&](std::ostream& out) { out << text; });
+  };
+  write_text("tables.json", tables_json(eval, walks).dump(1) + "\n");
+  write_text("curves.csv", curves_csv(eval));
+  write_figures(dir, eval);
+  write_text("report.md", report_markdown(eval, walks));
+}
+
+}  // namespace flow

@@ -1,0 +1,277 @@
+// npz.cpp — .npy (format versions 1-3) and .npz (stored zip members) with libzip.
+//   npy header · npy parse/serialize · conversions · zip read/write
+#include "flow/io/npz.h"
+
+#include "flow/io/atomic_write.h"
+#include "flow/core/error.h"
+
+#include <zip.h>
+
+#include <cstring>
+#include <memory>
+
+namespace flow {
+namespace {
+
+constexpr char kMagic[] = "\x93NUMPY";
+constexpr uint64_t kMaxMemberBytes = uint64_t(1) << 34;  // 16 GiB: anything larger is a corrupt header
+
+int item_size(const std::string& dtype) {
+  if (dtype == "<f4" || dtype == "<i4") return 4;
+  if (dtype == "<f8" || dtype == "<i8") return 8;
+  if (dtype == "|u1" || dtype == "|b1") return 1;
+  return 0;
+}
+
+// ---------------------------------------------------------------- npy header
+// The header is a Python dict literal: {'descr': '<f4', 'fortran_order': False, 'shape': (3, 4), }
+struct HeaderParser {
+  std::string_view s;
+  const std::string& where;
+  size_t i = 0;
+
+  Error error(const std::string& what) const { return Error(where + ": bad npy header: " + what); }
+  void space() { while (i < s.size() && (s[i] == ' ' || s[i] == '\n' || s[i] == '\t')) ++i; }
+  bool accept(char c) { space(); if (i < s.size() && s[i] == c) { ++i; return true; } return false; }
+  void expect(char c) { if (!accept(c)) throw error(std::string("expected '") + c + "'"); }
+  std::string quoted() {
+    space();
+    if (i >= s.size() || (s[i] != '\'' && s[i] != '"')) throw error("expected a quoted string");
+    const char q = s[i++];
+    const size_t end = s.find(q, i);
+    if (end == std::string_view::npos) throw error("unterminated string");
+    std::string out(s.substr(i, end - i));
+    i = end + 1;
+    return out;
+  }
+  bool boolean() {
+    space();
+    if (s.substr(i, 4) == "True") { i += 4; return true; }
+    if (s.substr(i, 5) == "False") { i += 5; return false; }
+    throw error("expected True or False");
+  }
+  std::vector<int64_t> shape() {
+    expect('(');
+    std::vector<int64_t> dims;
+    while (!accept(')')) {
+      space();
+      int64_t v = 0;
+      bool any = false;
+      while (i < s.size() && s[i] >= '0' && s[i] <= '9') {
+        if (v > (int64_t(1) << 50)) throw error("dimension too large");
+        v = v * 10 + (s[i++] - '0');
+        any = true;
+      }
+      if (s.substr(i, 1) == "L") ++i;  // Python 2 longs
+      if (!any) throw error("expected a dimension");
+      dims.push_back(v);
+      if (!accept(',')) { expect(')'); break; }
+    }
+    return dims;
+  }
+};
+
+void parse_header(std::string_view text, const std::string& where, NpyArray& array) {
+  HeaderParser p{text, where};
+  bool have_descr = false, have_order = false, have_shape = false;
+  p.expect('{');
+  while (!p.accept('}')) {
+    const std::string key = p.quoted();
+    p.expect(':');
+    if (key == "descr") { array.dtype = p.quoted(); have_descr = true; }
+    else if (key == "fortran_order") {
+      if (p.boolean()) throw Error(where + ": fortran-order arrays are not supported (save in C order)");
+      have_order = true;
+    } else if (key == "shape") { array.shape = p.shape(); have_shape = true; }
+    else throw p.error("unknown key '" + key + "'");
+    if (!p.accept(',')) { p.expect('}'); break; }
+  }
+  if (!have_descr || !have_order || !have_shape) throw p.error("needs descr, fortran_order and shape");
+  if (array.dtype == "<u1") array.dtype = "|u1";
+  if (array.dtype == "<b1") array.dtype = "|b1";
+  if (item_size(array.dtype) == 0)
+    throw Error(where + ": unsupported dtype '" + array.dtype + "' (need <f4 <f8 <i4 <i8 |u1 |b1)");
+}
+
+template <typename T>
+T read_le(const uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);  // the supported platforms are little-endian, as the data
+  return v;
+}
+
+template <typename Out>
+std::vector<Out> convert(const NpyArray& a, const std::string& where) {
+  const int64_t n = a.size();
+  std::vector<Out> out(static_cast<size_t>(n));
+  const uint8_t* p = a.bytes.data();
+  auto each = [&](auto tag) {
+    using In = decltype(tag);
+    for (int64_t k = 0; k < n; ++k) out[k] = static_cast<Out>(read_le<In>(p + k * sizeof(In)));
+  };
+  if (a.dtype == "<f4") each(float{});
+  else if (a.dtype == "<f8") each(double{});
+  else if (a.dtype == "<i4") each(int32_t{});
+  else if (a.dtype == "<i8") each(int64_t{});
+  else if (a.dtype == "|u1" || a.dtype == "|b1") each(uint8_t{});
+  else throw Error(where + ": dtype '" + a.dtype + "' is not numeric");
+  return out;
+}
+
+NpyArray make_array(std::string dtype, std::vector<int64_t> shape, const void* data) {
+  NpyArray a;
+  a.dtype = std::move(dtype);
+  a.shape = std::move(shape);
+  a.bytes.resize(static_cast<size_t>(a.size() * item_size(a.dtype)));
+  if (!a.bytes.empty()) std::memcpy(a.bytes.data(), data, a.bytes.size());
+  return a;
+}
+
+struct ZipCloser {
+  void operator()(zip_t* z) const { zip_discard(z); }
+};
+
+}  // namespace
+
+int64_t NpyArray::size() const {
+  int64_t n = 1;
+  for (int64_t d : shape) n *= d;
+  return n;
+}
+
+// ---------------------------------------------------------------- npy parse/serialize
+NpyArray parse_npy(const std::vector<uint8_t>& file, const std::string& where) {
+  if (file.size() < 10 || std::memcmp(file.data(), kMagic, 6) != 0) throw Error(where + ": not an npy array (bad magic)");
+  const int major = file[6];
+  size_t header_len = 0, header_start = 0;
+  if (major == 1) { header_len = read_le<uint16_t>(&file[8]); header_start = 10; }
+  else if (major == 2 || major == 3) {
+    if (file.size() < 12) throw Error(where + ": truncated npy header");
+    header_len = read_le<uint32_t>(&file[8]);
+    header_start = 12;
+  } else throw Error(where + ": unsupported npy format version " + std::to_string(major));
+  if (header_len > file.size() - header_start) throw Error(where + ": truncated npy header");
+
+  NpyArray array;
+  const std::string_view header(reinterpret_cast<const char*>(&file[header_start]), header_len);
+  parse_header(header, where, array);
+  int64_t count = 1;
+  for (int64_t d : array.shape) {
+    if (d < 0 || (d > 0 && count > (int64_t(1) << 40) / d)) throw Error(where + ": absurd shape");
+    count *= d;
+  }
+  const size_t data_start = header_start + header_len;
+  const uint64_t expected = static_cast<uint64_t>(count) * item_size(array.dtype);
+  if (expected != file.size() - data_start)
+    throw Error(where + ": shape needs " + std::to_string(expected) + " bytes of data, the file has " +
+                std::to_string(file.size() - data_start));
+  array.bytes.assign(file.begin() + data_start, file.end());
+  return array;
+}
+
+std::vector<uint8_t> serialize_npy(const NpyArray& array) {
+  // Python's tuple spelling: (), (3,), (3, 4).
+  std::string shape;
+  for (size_t k = 0; k < array.shape.size(); ++k) shape += (k ? ", " : "") + std::to_string(array.shape[k]);
+  if (array.shape.size() == 1) shape += ",";
+  std::string dict = "{'descr': '" + array.dtype + "', 'fortran_order': False, 'shape': (" + shape + ")";
+  dict += ", }";
+  // Pad so that the data starts on a 64-byte boundary; the header ends with '\n'.
+  const size_t unpadded = 10 + dict.size() + 1;
+  dict.append((64 - unpadded % 64) % 64, ' ');
+  dict += '\n';
+  std::vector<uint8_t> out(10 + dict.size() + array.bytes.size());
+  std::memcpy(out.data(), kMagic, 6);
+  out[6] = 1;  // format version 1.0: a 16-bit header length
+  out[7] = 0;
+  out[8] = static_cast<uint8_t>(dict.size() & 0xff);
+  out[9] = static_cast<uint8_t>(dict.size() >> 8);
+  std::memcpy(out.data() + 10, dict.data(), dict.size());
+  if (!array.bytes.empty()) std::memcpy(out.data() + 10 + dict.size(), array.bytes.data(), array.bytes.size());
+  return out;
+}
+
+// ---------------------------------------------------------------- conversions
+std::vector<float> npy_to_floats(const NpyArray& array, const std::string& where) { return convert<float>(array, where); }
+std::vector<int64_t> npy_to_ints(const NpyArray& array, const std::string& where) { return convert<int64_t>(array, where); }
+NpyArray npy_from_floats(std::vector<int64_t> shape, const float* data) { return make_array("<f4", std::move(shape), data); }
+NpyArray npy_from_ints(std::vector<int64_t> shape, const int64_t* data) { return make_array("<i8", std::move(shape), data); }
+NpyArray npy_from_int32(std::vector<int64_t> shape, const int32_t* data) { return make_array("<i4", std::move(shape), data); }
+NpyArray npy_from_bytes(const std::string& bytes) {
+  return make_array("|u1", {static_cast<int64_t>(bytes.size())}, bytes.data());
+}
+
+const NpyArray& npz_get(const NpzArchive& archive, const std::string& name, const std::string& path) {
+  const auto it = archive.find(name);
+  if (it == archive.end()) throw Error(path + ": missing array '" + name + "'");
+  return it->second;
+}
+
+// ---------------------------------------------------------------- zip read/write
+NpzArchive read_npz(const std::string& path) {
+  int code = 0;
+  std::unique_ptr<zip_t, ZipCloser> zip(zip_open(path.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &code));
+  if (!zip) {
+    zip_error_t error;
+    zip_error_init_with_code(&error, code);
+    const std::string why = zip_error_strerror(&error);
+    zip_error_fini(&error);
+    throw file_error(path, 0, "not a readable npz archive: " + why);
+  }
+  NpzArchive archive;
+  const zip_int64_t entries = zip_get_num_entries(zip.get(), 0);
+  for (zip_int64_t k = 0; k < entries; ++k) {
+    zip_stat_t st;
+    if (zip_stat_index(zip.get(), k, 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE) || !(st.valid & ZIP_STAT_NAME))
+      throw file_error(path, 0, "cannot read the archive directory");
+    std::string name = st.name;
+    const std::string where = path + ": " + name;
+    if (name.size() < 5 || name.compare(name.size() - 4, 4, ".npy") != 0) throw Error(where + ": not an .npy member");
+    if (st.size > kMaxMemberBytes) throw Error(where + ": absurd member size");
+    std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> file(zip_fopen_index(zip.get(), k, 0), zip_fclose);
+    if (!file) throw Error(where + ": cannot open member: " + zip_strerror(zip.get()));
+    std::vector<uint8_t> bytes(static_cast<size_t>(st.size));
+    zip_uint64_t got = 0;
+    while (got < st.size) {
+      const zip_int64_t n = zip_fread(file.get(), bytes.data() + got, st.size - got);
+      if (n <= 0) throw Error(where + ": truncated or corrupt member: " + zip_file_strerror(file.get()));
+      got += static_cast<zip_uint64_t>(n);
+    }
+    char extra;  // the CRC is checked when the end of the member is read
+    if (zip_fread(file.get(), &extra, 1) != 0) throw Error(where + ": corrupt member: " + zip_file_strerror(file.get()));
+    name.resize(name.size() - 4);
+    archive[name] = parse_npy(bytes, where);
+  }
+  return archive;
+}
+
+void write_npz(const std::string& path, const NpzArchive& archive) {
+  const std::string tmp = temporary_path_for(path);
+  int code = 0;
+  zip_t* zip = zip_open(tmp.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
+  if (!zip) throw file_error(path, 0, "cannot create the archive");
+  std::vector<std::vector<uint8_t>> members;  // must outlive zip_close, which does the writing
+  members.reserve(archive.size());
+  for (const auto& [name, array] : archive) {
+    members.push_back(serialize_npy(array));
+    zip_source_t* source = zip_source_buffer(zip, members.back().data(), members.back().size(), 0);
+    const zip_int64_t index = source ? zip_file_add(zip, (name + ".npy").c_str(), source, ZIP_FL_OVERWRITE) : -1;
+    if (index < 0) {
+      if (source) zip_source_free(source);
+      const std::string why = zip_strerror(zip);
+      zip_discard(zip);
+      discard_temporary(tmp);
+      throw file_error(path, 0, "cannot add '" + name + "': " + why);
+    }
+    zip_set_file_compression(zip, static_cast<zip_uint64_t>(index), ZIP_CM_STORE, 0);  // as np.savez
+  }
+  if (zip_close(zip) != 0) {
+    const std::string why = zip_strerror(zip);
+    zip_discard(zip);
+    discard_temporary(tmp);
+    throw file_error(path, 0, "cannot write the archive: " + why);
+  }
+  commit_temporary(tmp, path);
+}
+
+}  // namespace flow

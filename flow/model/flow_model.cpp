@@ -1,0 +1,354 @@
+// flow_model.cpp — building, running and measuring the flow (see flow_model.h).
+//
+// Contents:  variants · building · parameters · state and workspace · the conditioning network ·
+//            forward / inverse
+#include "flow/model/flow_model.h"
+
+#include "flow/core/error.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+
+namespace flow {
+
+// ---------------------------------------------------------------- variants
+const char* variant_name(Variant variant) {
+  switch (variant) {
+    case Variant::MG: return "MG";
+    case Variant::SMG: return "SMG";
+    case Variant::STMG: return "STMG";
+  }
+  return "?";
+}
+
+std::optional<Variant> parse_variant(std::string_view name) {
+  for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG})
+    if (name == variant_name(v)) return v;
+  return std::nullopt;
+}
+
+Hyperparameters default_hyperparameters(Variant variant) {
+  Hyperparameters hyper;
+  if (variant == Variant::SMG) hyper.hidden = 96;
+  if (variant == Variant::STMG) hyper.hidden = 144;
+  return hyper;
+}
+
+// ---------------------------------------------------------------- building
+namespace {
+
+bool has_sgcn(Variant v) { return v != Variant::MG; }
+bool has_stgcn(Variant v) { return v == Variant::STMG; }
+
+void check_range(const char* name, int value, int lo, int hi) {
+  if (value < lo || value > hi)
+    throw Error(std::string("hyperparameter ") + name + " = " + std::to_string(value) + " is outside [" +
+                std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// The LSTM input e_t: the pass-through part (raw or through the SGCN), the history part (raw or
+// through the ST-GCN) and the controls, in that order.
+struct InputLayout {
+  int pass_through, history, controls;
+  int total() const { return pass_through + history + controls; }
+};
+
+InputLayout input_layout(const FlowModel& model, const FlowStep& step) {
+  const int pass = has_sgcn(model.variant) ? model.nodes * step.cond.sgcn.outputs()
+                                           : model.nodes * step.coupling.c1;
+  const int history = has_stgcn(model.variant) ? kMarkers * step.cond.stgcn.outputs() : model.history_rows();
+  return {pass, history, model.control_rows()};
+}
+
+}  // namespace
+
+FlowModel make_flow_model(Variant variant, const Hyperparameters& hyper) {
+  check_range("K", hyper.steps, 1, 64);
+  check_range("hidden", hyper.hidden, 1, 4096);
+  check_range("history", hyper.history, 1, 256);
+  if (has_sgcn(variant)) {
+    check_range("sgcn_layers", hyper.sgcn_layers, 1, 16);
+    check_range("sgcn_channels", hyper.sgcn_channels, 1, 512);
+  }
+  if (has_stgcn(variant)) {
+    check_range("stgcn_layers", hyper.stgcn_layers, 1, 16);
+    check_range("stgcn_channels", hyper.stgcn_channels, 1, 512);
+  }
+
+  FlowModel model;
+  model.variant = variant;
+  model.hyper = hyper;
+  const bool graph = variant != Variant::MG;
+  model.nodes = graph ? kMarkers : 1;
+  model.channels = graph ? 3 : kPoseDim;
+  if (graph) model.partition = spatial_partition();
+  const int parts = int(model.partition.size());
+
+  for (int k = 0; k < hyper.steps; ++k) {
+    FlowStep step;
+    step.actnorm = make_actnorm(kPoseDim);
+    step.invconv = make_invconv(model.channels);
+    step.coupling = make_coupling(model.nodes, model.channels, k);
+    if (has_sgcn(variant))
+      step.cond.sgcn = make_sgcn(step.coupling.c1, hyper.sgcn_channels, hyper.sgcn_layers, parts, kMarkers);
+    if (has_stgcn(variant))
+      step.cond.stgcn = make_stgcn(3, hyper.stgcn_channels, hyper.stgcn_layers, hyper.history, parts, kMarkers);
+    step.cond.lstm = make_lstm(input_layout(model, step).total(), hyper.hidden);
+    step.cond.out = make_linear(hyper.hidden, 2 * model.nodes * step.coupling.c2);
+    model.steps.push_back(std::move(step));
+  }
+
+  model.norm.pose_mean = Eigen::VectorXf::Zero(kPoseDim);
+  model.norm.pose_std = Eigen::VectorXf::Ones(kPoseDim);
+  model.norm.control_mean = Eigen::VectorXf::Zero(kControlDim);
+  model.norm.control_std = Eigen::VectorXf::Ones(kControlDim);
+  model.bone_lengths = Eigen::VectorXf::Zero(kBones);
+  prepare(model);
+  return model;
+}
+
+void prepare(FlowModel& model) {
+  for (FlowStep& step : model.steps) {
+    prepare(step.actnorm);
+    prepare(step.invconv);
+    prepare(step.cond.sgcn, model.partition);
+    prepare(step.cond.stgcn, model.partition);
+    prepare(step.cond.lstm);
+    prepare(step.cond.out);
+  }
+}
+
+void set_weight_format(FlowModel& model, WeightFormat format) {
+  for (FlowStep& step : model.steps) {
+    set_format(step.cond.lstm, format);
+    set_format(step.cond.out, format == WeightFormat::I8 ? WeightFormat::F16 : format);
+  }
+}
+
+WeightFormat weight_format(const FlowModel& model) {
+  if (model.steps.empty()) return WeightFormat::F32;
+  const WeightFormat format = model.steps.front().cond.lstm.format;
+  for (const FlowStep& step : model.steps)
+    if (step.cond.lstm.format != format) return WeightFormat::F32;
+  return format;
+}
+
+std::optional<WeightFormat> parse_weight_format(std::string_view name) {
+  for (WeightFormat f : {WeightFormat::F32, WeightFormat::F16, WeightFormat::I8})
+    if (name == weight_format_name(f)) return f;
+  return std::nullopt;
+}
+
+// ---------------------------------------------------------------- parameters
+Parameters list_parameters(FlowModel& model) {
+  Parameters out;
+  for (size_t k = 0; k < model.steps.size(); ++k) {
+    FlowStep& step = model.steps[k];
+    const std::string prefix = "steps." + std::to_string(k);
+    list_parameters(step.actnorm, prefix + ".actnorm", out);
+    list_parameters(step.invconv, prefix + ".invconv", out);
+    list_parameters(step.cond.sgcn, prefix + ".cond.sgcn", out);
+    if (!step.cond.stgcn.blocks.empty()) list_parameters(step.cond.stgcn, prefix + ".cond.stgcn", out);
+    list_parameters(step.cond.lstm, prefix + ".cond.lstm", out);
+    list_parameters(step.cond.out, prefix + ".cond.out", out);
+  }
+  return out;
+}
+
+int64_t parameter_count(const FlowModel& model) {
+  int64_t n = 0;
+  for (const ParameterView& p : list_parameters(const_cast<FlowModel&>(model))) n += p.size();  // read only
+  return n;
+}
+
+int64_t frame_weight_bytes(const FlowModel& model) {
+  int64_t floats = 0, halves = 0, bytes = 0;  // the LSTM and output matrices in 2-byte units, or int8
+  for (const FlowStep& step : model.steps) {
+    floats += 2 * step.actnorm.bias.size() + step.invconv.W.size();
+    for (const GConv& g : step.cond.sgcn.layers) floats += g.weight.size() + g.bias.size() + 2 * g.edges.size();
+    for (const StgcnBlock& b : step.cond.stgcn.blocks)
+      floats += b.gcn.weight.size() + b.gcn.bias.size() + 2 * b.gcn.edges.size() + b.tcn_weight.size() +
+                b.tcn_bias.size() + b.residual.weight.size() + b.residual.bias.size();
+    floats += step.cond.stgcn.readout_weight.size() + step.cond.stgcn.readout_bias.size();
+    floats += step.cond.lstm.bias.size() + step.cond.out.bias.size();
+    const Lstm& lstm = step.cond.lstm;
+    if (!lstm.packed8.empty()) bytes += lstm.weight.size() + int64_t(lstm.packed8.scales.size() * sizeof(float));
+    else halves += lstm.weight.size() * (lstm.packed.empty() ? 2 : 1);
+    halves += step.cond.out.weight.size() * (step.cond.out.packed.empty() ? 2 : 1);
+  }
+  return floats * int64_t(sizeof(float)) + halves * 2 + bytes;
+}
+
+// ---------------------------------------------------------------- state and workspace
+FlowState make_flow_state(const FlowModel& model, int batch) {
+  FlowState state;
+  for (const FlowStep& step : model.steps) state.steps.push_back(make_lstm_state(step.cond.lstm, batch));
+  if (has_stgcn(model.variant)) {
+    HistoryWindows& w = state.windows;
+    for (const FlowStep& step : model.steps) w.steps.push_back(make_stgcn_cache(step.cond.stgcn, batch));
+    w.last = Eigen::MatrixXf::Zero(model.history_rows(), batch);
+    w.seen.assign(size_t(batch), 0);
+    w.change.assign(size_t(batch), WindowChange::New);
+  }
+  return state;
+}
+
+void reset(FlowState& state) {
+  for (LstmState& s : state.steps) reset(s);
+  std::fill(state.windows.seen.begin(), state.windows.seen.end(), uint8_t{0});
+}
+
+FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
+  assert(max_batch >= 1);
+  FlowWorkspace work;
+  work.max_batch = max_batch;
+  Eigen::Index lstm_input = 0, gates = 0, coupling = 0;
+  for (const FlowStep& step : model.steps) {
+    lstm_input = std::max<Eigen::Index>(lstm_input, step.cond.lstm.weight.cols());
+    gates = std::max<Eigen::Index>(gates, step.cond.lstm.weight.rows());
+    coupling = std::max<Eigen::Index>(coupling, step.cond.out.weight.rows());
+  }
+  work.x = work.rotated = work.pass_through = Buffer::Zero(kPoseDim * max_batch);
+  work.logdet = Buffer::Zero(max_batch);
+  work.lstm_input = Buffer::Zero(lstm_input * max_batch);
+  work.gates = Buffer::Zero(gates * max_batch);
+  work.coupling = Buffer::Zero(coupling * max_batch);
+  for (const FlowStep& step : model.steps) {  // steps differ in their split, so take the largest
+    SgcnScratch sgcn = make_sgcn_scratch(step.cond.sgcn, max_batch);
+    if (sgcn.ping.size() > work.sgcn.ping.size()) work.sgcn = sgcn;
+  }
+  if (!model.steps.empty()) work.stgcn = make_stgcn_scratch(model.steps[0].cond.stgcn, max_batch);
+  return work;
+}
+
+// ---------------------------------------------------------------- the conditioning network
+namespace {
+
+// h = [raw_s; b] ((2 N c2) x B) of one step, from its pass-through part; advances the step's LSTM.
+BufferView condition(const FlowModel& model, size_t step_index, const BufferView& pass_through,
+                     ConstMatrixRef history, ConstMatrixRef controls, FlowState& state, FlowWorkspace& work) {
+  const FlowStep& step = model.steps[step_index];
+  LstmState& lstm = state.steps[step_index];
+  const Eigen::Index B = pass_through.cols();
+  const InputLayout layout = input_layout(model, step);
+  const Conditioner& cond = step.cond;
+  BufferView input = view(work.lstm_input, cond.lstm.weight.cols(), B);
+
+  if (has_sgcn(model.variant)) {  // (c1, N B) node features -> F_g x (N B) = (N F_g) x B
+    const ConstBufferView nodes(pass_through.data(), step.coupling.c1, model.nodes * B);
+    const BufferView g = forward(cond.sgcn, nodes, work.sgcn);
+    input.topRows(layout.pass_through) = ConstBufferView(g.data(), layout.pass_through, B);
+  } else {
+    input.topRows(layout.pass_through) = pass_through;
+  }
+
+  if (has_stgcn(model.variant)) {  // the history is 3 x (N T B) node features already
+    const ConstBufferView frames(history.data(), 3, kMarkers * model.history() * B);
+    const BufferView p = forward(cond.stgcn, frames, work.stgcn, state.windows.steps[step_index], state.windows.change);
+    input.middleRows(layout.pass_through, layout.history) = ConstBufferView(p.data(), layout.history, B);
+  } else {
+    input.middleRows(layout.pass_through, layout.history) = history;
+  }
+  input.middleRows(layout.pass_through + layout.history, layout.controls) = controls;
+
+  forward(cond.lstm, input, view(work.gates, cond.lstm.weight.rows(), B), lstm);
+  BufferView h = view(work.coupling, cond.out.weight.rows(), B);
+  forward(cond.out, lstm.h, h);
+  return h;
+}
+
+void check_shapes(const FlowModel& model, ConstMatrixRef in, ConstMatrixRef history, ConstMatrixRef controls,
+                  const FlowState& state, const FlowWorkspace& work) {
+  (void)model, (void)in, (void)history, (void)controls, (void)state, (void)work;
+  assert(in.rows() == kPoseDim && in.cols() <= work.max_batch && in.cols() == state.batch());
+  assert(history.rows() == model.history_rows() && history.cols() == in.cols());
+  assert(history.outerStride() == history.rows());  // the ST-GCN reads it as one node-feature block
+  assert(controls.rows() == model.control_rows() && controls.cols() == in.cols());
+}
+
+// STMG: how each column's window relates to the one it saw last (HistoryWindows::change), then
+// remembers it. A generated frame enters at the end: the last T-1 frames of the old window are the
+// first T-1 of the new one, compared exactly.
+void note_history(const FlowModel& model, ConstMatrixRef history, HistoryWindows& windows) {
+  if (!has_stgcn(model.variant)) return;
+  const size_t rows = size_t(history.rows()), frame = kPoseDim;
+  for (Eigen::Index b = 0; b < history.cols(); ++b) {
+    const float* now = history.col(b).data();
+    float* last = windows.last.col(b).data();
+    WindowChange& change = windows.change[size_t(b)];
+    change = WindowChange::New;
+    if (windows.seen[size_t(b)]) {
+      if (std::memcmp(now, last, rows * sizeof(float)) == 0) change = WindowChange::Same;
+      else if (std::memcmp(now, last + frame, (rows - frame) * sizeof(float)) == 0) change = WindowChange::Slid;
+    }
+    if (change != WindowChange::Same) std::memcpy(last, now, rows * sizeof(float));
+    windows.seen[size_t(b)] = 1;
+  }
+}
+
+// log N(z; 0, I) per column plus the accumulated log-determinant.
+void gaussian_log_likelihood(ConstMatrixRef z, const Eigen::Ref<const Eigen::VectorXf>& logdet,
+                             Eigen::Ref<Eigen::VectorXf> out) {
+  const float log_2pi = 1.8378770664093453f;
+  out = (-0.5f * z.colwise().squaredNorm()).transpose() + logdet;
+  out.array() -= 0.5f * float(z.rows()) * log_2pi;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- forward / inverse
+void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, ConstMatrixRef controls,
+             FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> z,
+             Eigen::Ref<Eigen::VectorXf> log_likelihood) {
+  check_shapes(model, x, history, controls, state, work);
+  note_history(model, history, state.windows);
+  const Eigen::Index B = x.cols(), C = model.channels, NB = model.nodes * B;
+  BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
+  BufferView channels(y.data(), C, NB);
+  auto logdet = work.logdet.head(B);
+  y = x;
+  logdet.setZero();
+  for (size_t k = 0; k < model.steps.size(); ++k) {
+    const FlowStep& step = model.steps[k];
+    forward(step.actnorm, y);
+    forward(step.invconv, channels, rotated);
+    channels = rotated;
+    BufferView pass = view(work.pass_through, model.nodes * step.coupling.c1, B);
+    pass_through_part(step.coupling, y, pass);
+    const BufferView h = condition(model, k, pass, history, controls, state, work);
+    forward(step.coupling, h, y, logdet);
+    logdet.array() += step.actnorm.logdet + float(model.nodes) * step.invconv.logdet_per_node;
+  }
+  z = y;
+  gaussian_log_likelihood(y, logdet, log_likelihood);
+}
+
+void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, ConstMatrixRef controls,
+             FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> x,
+             Eigen::Ref<Eigen::VectorXf> log_likelihood) {
+  check_shapes(model, z, history, controls, state, work);
+  note_history(model, history, state.windows);
+  const Eigen::Index B = z.cols(), C = model.channels, NB = model.nodes * B;
+  BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
+  BufferView channels(y.data(), C, NB);
+  auto logdet = work.logdet.head(B);
+  y = z;
+  logdet.setZero();
+  for (size_t k = model.steps.size(); k-- > 0;) {
+    const FlowStep& step = model.steps[k];
+    BufferView pass = view(work.pass_through, model.nodes * step.coupling.c1, B);
+    pass_through_part(step.coupling, y, pass);
+    const BufferView h = condition(model, k, pass, history, controls, state, work);
+    inverse(step.coupling, h, y, logdet);
+    inverse(step.invconv, channels, rotated);
+    channels = rotated;
+    inverse(step.actnorm, y);
+    logdet.array() += step.actnorm.logdet + float(model.nodes) * step.invconv.logdet_per_node;
+  }
+  x = y;
+  gaussian_log_likelihood(z, logdet, log_likelihood);
+}
+
+}  // namespace flow

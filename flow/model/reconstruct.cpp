@@ -1,0 +1,171 @@
+// reconstruct.cpp — conditioned generation over a clip (see reconstruct.h).
+#include "flow/model/reconstruct.h"
+
+#include "flow/motion/augment.h"
+#include "flow/core/error.h"
+#include "flow/motion/features.h"
+#include "flow/model/generator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace flow {
+namespace {
+
+// One clip in running order (reversed or not).
+struct Track {
+  Features forward;                // the clip's features
+  Features run;                    // what the generator runs over
+  std::vector<MarkerMask> missing; // per frame of `run`
+  Eigen::MatrixXf filled;          // kPoseDim x T body-frame composites, running order
+  Eigen::VectorXf log_likelihood;  // running order
+  int diverged_at = -1;            // running-order frame
+};
+
+void copy_state(const FlowState& from, FlowState& to) {  // same shapes: no allocation
+  for (size_t k = 0; k < from.steps.size(); ++k) {
+    to.steps[k].h = from.steps[k].h;
+    to.steps[k].c = from.steps[k].c;
+  }
+}
+
+// The observed markers of frame t of `track` over column b of `pose`.
+void keep_observed(const Track& track, int t, Eigen::Ref<Eigen::VectorXf> pose) {
+  const MarkerMask& missing = track.missing[size_t(t)];
+  for (int j = 0; j < kMarkers; ++j)
+    if (!missing[size_t(j)]) pose.segment<3>(3 * j) = track.run.poses.col(t).segment<3>(3 * j);
+}
+
+Track make_track(const FlowModel& model, const Clip& clip, const std::vector<MarkerMask>& missing, FillMode mode) {
+  const int frames = clip.frames();
+  if (clip.markers.rows() != kPoseDim || frames <= model.history())
+    throw Error("reconstruct: a clip of " + std::to_string(frames) + " frames; the model needs more than " +
+                std::to_string(model.history()) + " (its history)");
+  if (std::abs(clip.fps - model.fps) > 1e-3f * model.fps)
+    throw Error("reconstruct: the clip is at " + std::to_string(clip.fps) + " fps, the model at " +
+                std::to_string(model.fps));
+  if (int(missing.size()) != frames)
+    throw Error("reconstruct: " + std::to_string(missing.size()) + " masks for " + std::to_string(frames) + " frames");
+  Track track;
+  track.forward = to_features(clip);
+  track.run = mode == FillMode::Reverse ? time_reverse(track.forward) : track.forward;
+  track.missing = missing;
+  if (mode == FillMode::Reverse) std::reverse(track.missing.begin(), track.missing.end());
+  track.filled = track.run.poses;
+  track.log_likelihood = Eigen::VectorXf::Constant(frames, std::numeric_limits<float>::quiet_NaN());
+  return track;
+}
+
+// Seed frames: masked markers at the body-frame origin, which is what the model was trained on.
+Eigen::MatrixXf masked_seed(const Track& track, int history) {
+  Eigen::MatrixXf seed = track.run.poses.leftCols(history);
+  for (int t = 0; t < history; ++t)
+    for (int j = 0; j < kMarkers; ++j)
+      if (track.missing[size_t(t)][size_t(j)]) seed.col(t).segment<3>(3 * j).setZero();
+  return seed;
+}
+
+Reconstruction finish(const Clip& clip, Track& track, FillMode mode, int history) {
+  const int frames = clip.frames();
+  for (int t = 0; t < history; ++t)  // the seed's holes, held from the first generated frame
+    for (int j = 0; j < kMarkers; ++j)
+      if (track.missing[size_t(t)][size_t(j)])
+        track.filled.col(t).segment<3>(3 * j) = track.filled.col(history).segment<3>(3 * j);
+  if (mode == FillMode::Reverse) {
+    track.filled = track.filled.rowwise().reverse().eval();
+    track.log_likelihood = track.log_likelihood.reverse().eval();
+    std::reverse(track.missing.begin(), track.missing.end());
+  }
+  Features filled = track.forward;
+  filled.poses = track.filled;
+  const Clip world = to_world(filled);
+
+  Reconstruction out;
+  out.clip = clip;
+  out.clip.controls = track.forward.controls;
+  for (int t = 0; t < frames; ++t)
+    for (int j = 0; j < kMarkers; ++j)
+      if (track.missing[size_t(t)][size_t(j)]) out.clip.markers.block<3, 1>(3 * j, t) = world.markers.block<3, 1>(3 * j, t);
+  out.log_likelihood = track.log_likelihood;
+  if (track.diverged_at >= 0)
+    out.diverged_at = mode == FillMode::Reverse ? frames - 1 - track.diverged_at : track.diverged_at;
+  return out;
+}
+
+}  // namespace
+
+const char* fill_mode_name(FillMode mode) { return mode == FillMode::Reverse ? "reverse" : "forward"; }
+
+std::optional<FillMode> parse_fill_mode(std::string_view name) {
+  if (name == "reverse") return FillMode::Reverse;
+  if (name == "forward") return FillMode::Forward;
+  return std::nullopt;
+}
+
+std::vector<MarkerMask> missing_on_frames(const MarkerMask& mask, int frames, int first, int last) {
+  std::vector<MarkerMask> out(size_t(std::max(frames, 0)), MarkerMask{});
+  for (int t = std::max(first, 0); t < std::min(last, frames); ++t) out[size_t(t)] = mask;
+  return out;
+}
+
+std::vector<Reconstruction> reconstruct(const FlowModel& model, const std::vector<Clip>& clips,
+                                        const std::vector<std::vector<MarkerMask>>& missing,
+                                        const ReconstructOptions& options) {
+  if (clips.size() != missing.size())
+    throw Error("reconstruct: " + std::to_string(missing.size()) + " mask lists for " + std::to_string(clips.size()) +
+                " clips");
+  const int batch = int(clips.size()), history = model.history();
+  std::vector<Reconstruction> out;
+  if (batch == 0) return out;
+
+  std::vector<Track> tracks;
+  int longest = 0;
+  for (int b = 0; b < batch; ++b) {
+    tracks.push_back(make_track(model, clips[size_t(b)], missing[size_t(b)], options.mode));
+    longest = std::max(longest, clips[size_t(b)].frames());
+  }
+  GeneratorOptions generator_options;
+  generator_options.temperature = options.temperature;
+  Generator gen = make_generator(model, batch, generator_options);
+  for (int b = 0; b < batch; ++b) {
+    const Track& track = tracks[size_t(b)];
+    start(gen, b, masked_seed(track, history), track.run.controls.leftCols(history), track.run.start,
+          options.seed + uint64_t(b));
+  }
+
+  FlowState before = make_flow_state(model, batch);
+  Eigen::MatrixXf controls = Eigen::MatrixXf::Zero(kControlDim, batch);
+  for (int t = history; t < longest; ++t) {
+    for (int b = 0; b < batch; ++b) {  // a clip that has ended stands still until the longest ends
+      const Track& track = tracks[size_t(b)];
+      if (t < track.run.frames()) controls.col(b) = track.run.controls.col(t);
+      else controls.col(b).setZero();
+    }
+    copy_state(gen.state, before);
+    sample_frame(gen, controls);
+    for (int b = 0; b < batch; ++b)
+      if (t < tracks[size_t(b)].run.frames()) keep_observed(tracks[size_t(b)], t, gen.pose.col(b));
+    // Condition the recurrent state on the composite: rerun the frame forward from the same state.
+    copy_state(before, gen.state);
+    gen.x = ((gen.pose.array().colwise() - model.norm.pose_mean.array()).colwise() / model.norm.pose_std.array());
+    forward(model, gen.x, gen.history, gen.controls, gen.state, gen.work, gen.z, gen.log_likelihood);
+    commit_frame(gen);
+    for (int b = 0; b < batch; ++b) {
+      Track& track = tracks[size_t(b)];
+      if (t >= track.run.frames()) continue;
+      track.filled.col(t) = gen.pose.col(b);
+      track.log_likelihood[t] = gen.log_likelihood[b];
+      if (gen.diverged(b) && track.diverged_at < 0) track.diverged_at = t;
+    }
+  }
+  for (int b = 0; b < batch; ++b) out.push_back(finish(clips[size_t(b)], tracks[size_t(b)], options.mode, history));
+  return out;
+}
+
+Reconstruction reconstruct(const FlowModel& model, const Clip& clip, const std::vector<MarkerMask>& missing,
+                           const ReconstructOptions& options) {
+  return std::move(reconstruct(model, std::vector<Clip>{clip}, {missing}, options).front());
+}
+
+}  // namespace flow

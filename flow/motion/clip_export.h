@@ -1,0 +1,37 @@
+// clip_export.h — a world-space marker clip out to other tools: BVH (rotations fitted) and CSV.
+//
+// BVH: one joint per marker, named like it (skeleton.h's tree), plus a zero-length LClavicle/RClavicle
+// at the Neck above each shoulder, so that the head and the two shoulders each get their own rotation.
+// Centimetres, Y up; every joint rotates "Zrotation Xrotation Yrotation" (R = Rz Rx Ry, degrees), the
+// root ("Hip") also has Xposition Yposition Zposition; leaves end in a zero End Site. Offsets are the
+// clip's mean bone lengths along a rest pose, facing +z: a T-pose (spine up, legs down, arms out
+// sideways) except for the bones under Hip and Neck and the feet, which keep their mean direction in
+// the body frame. Per frame, Hip (three bones of a rigid pelvis) gets the least-squares (Kabsch)
+// rotation of its bones; every other joint the shortest swing from its parent's frame that aims its
+// bone at the observed marker. Each bone is aimed from where its parent was actually placed, so
+// errors do not add up along a chain: a marker is off only by its bone's deviation from the mean
+// length (and, under Hip, by the part of a non-rigid pelvis no rotation explains). Angles are
+// unwrapped over time. flowstep's own reader maps the file back (retarget.h, built-in map "flowstep").
+//
+// CSV: a header `frame,time,Hip_x,Hip_y,Hip_z,...,RHandIndex_z[,forward,sideways,turn]`, then one
+// row per frame (metres, seconds; controls in features.h's per-frame units when the clip has them).
+// Both writers are atomic (atomic_write.h) and throw flow::Error naming the path.
+#pragma once
+#include "flow/io/bvh.h"
+#include "flow/motion/clip.h"
+
+#include <string>
+
+namespace flow {
+
+constexpr double kBvhExportScale = 100.0;  // metres to the file's centimetres
+
+// The fitted hierarchy and motion (file units, cm); its world_positions / 100 are the markers.
+// `name` only names errors (an empty or non-finite clip).
+Bvh fit_clip_bvh(const Clip& clip, const std::string& name = "clip");
+std::string format_bvh(const Bvh& bvh);  // BVH text of any hierarchy that parse_bvh accepts
+
+void write_clip_bvh(const std::string& path, const Clip& clip);
+void write_clip_csv(const std::string& path, const Clip& clip);
+
+}  // namespace flow

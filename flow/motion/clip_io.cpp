@@ -1,0 +1,159 @@
+// clip_io.cpp — load_clip for .bvh and .npz (flowstep and Edinburgh/MoGlow), save_clip_npz.
+#include "flow/motion/clip_io.h"
+
+#include "flow/io/bvh.h"
+#include "flow/core/error.h"
+#include "flow/motion/features.h"
+#include "flow/io/npz.h"
+#include "flow/motion/resample.h"
+#include "flow/motion/retarget.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+namespace flow {
+namespace {
+
+constexpr float kEdinburghFps = 60.0f;
+
+std::string lower_extension(const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  const size_t slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+std::string shape_text(const NpyArray& a) {
+  std::string s = "(";
+  for (size_t k = 0; k < a.shape.size(); ++k) s += (k ? ", " : "") + std::to_string(a.shape[k]);
+  return s + ")";
+}
+
+float read_fps(const NpzArchive& archive, const std::string& path, float fallback) {
+  const auto it = archive.find("fps");
+  if (it == archive.end()) {
+    if (fallback > 0) return fallback;
+    throw file_error(path, 0, "missing array 'fps'");
+  }
+  const std::vector<float> v = npy_to_floats(it->second, path + ": fps");
+  if (v.size() != 1 || !(v[0] > 0 && v[0] <= 1000))
+    throw file_error(path, 0, "'fps' must be one number in (0, 1000]");
+  return v[0];
+}
+
+// Column-major kPoseDim x T from a C-order (T, 63) block of floats.
+Eigen::MatrixXf columns_from(const float* data, int rows, int frames) {
+  return Eigen::Map<const Eigen::MatrixXf>(data, rows, frames);
+}
+
+Clip load_flowstep_npz(const NpzArchive& archive, const std::string& path) {
+  const NpyArray& markers = npz_get(archive, "markers", path);
+  const bool ok = (markers.shape.size() == 3 && markers.shape[1] == kMarkers && markers.shape[2] == 3) ||
+                  (markers.shape.size() == 2 && markers.shape[1] == kPoseDim);
+  if (!ok || markers.shape[0] < 1)
+    throw file_error(path, 0, "'markers' must be (T, 21, 3) or (T, 63) with T >= 1, got " + shape_text(markers));
+  const int frames = static_cast<int>(markers.shape[0]);
+  Clip clip;
+  clip.fps = read_fps(archive, path, 0);
+  const std::vector<float> m = npy_to_floats(markers, path + ": markers");
+  clip.markers = columns_from(m.data(), kPoseDim, frames);
+  if (const auto it = archive.find("controls"); it != archive.end()) {
+    const NpyArray& c = it->second;
+    if (c.shape.size() != 2 || c.shape[0] != frames || c.shape[1] != kControlDim)
+      throw file_error(path, 0, "'controls' must be (" + std::to_string(frames) + ", 3), got " + shape_text(c));
+    const std::vector<float> v = npy_to_floats(c, path + ": controls");
+    clip.controls = columns_from(v.data(), kControlDim, frames);
+  }
+  return clip;
+}
+
+// Edinburgh clips hold root-relative markers and per-frame root velocities. They are placed in the
+// world as Holden's animation_plot does: rotate by the accumulated heading, add the accumulated root
+// translation, then turn by -rvel and step by the rotated (xvel, 0, zvel).
+Clip load_edinburgh_npz(const NpzArchive& archive, const std::string& path, int index) {
+  const NpyArray& clips = npz_get(archive, "clips", path);
+  if (clips.shape.size() != 3 || clips.shape[2] != kPoseDim + 3 || clips.shape[1] < 1)
+    throw file_error(path, 0, "'clips' must be (N, T, 66), got " + shape_text(clips));
+  if (index < 0 || index >= clips.shape[0])
+    throw file_error(path, 0, "clip index " + std::to_string(index) + " out of range (file has " +
+                                  std::to_string(clips.shape[0]) + ")");
+  const int frames = static_cast<int>(clips.shape[1]);
+  const std::vector<float> all = npy_to_floats(clips, path + ": clips");
+  const float* data = all.data() + static_cast<size_t>(index) * frames * (kPoseDim + 3);
+  Clip clip;
+  clip.fps = read_fps(archive, path, kEdinburghFps);
+  clip.markers.resize(kPoseDim, frames);
+  double heading = 0, tx = 0, tz = 0;
+  for (int t = 0; t < frames; ++t) {
+    const float* row = data + static_cast<size_t>(t) * (kPoseDim + 3);
+    const double c = std::cos(heading), s = std::sin(heading);
+    for (int j = 0; j < kMarkers; ++j) {
+      const double x = row[3 * j], y = row[3 * j + 1], z = row[3 * j + 2];
+      clip.markers(3 * j, t) = static_cast<float>(c * x + s * z + tx);
+      clip.markers(3 * j + 1, t) = static_cast<float>(y);
+      clip.markers(3 * j + 2, t) = static_cast<float>(-s * x + c * z + tz);
+    }
+    heading -= row[kPoseDim + 2];
+    const double xv = row[kPoseDim], zv = row[kPoseDim + 1];
+    const double c2 = std::cos(heading), s2 = std::sin(heading);
+    tx += c2 * xv + s2 * zv;
+    tz += -s2 * xv + c2 * zv;
+  }
+  return clip;  // its controls follow another convention: features.h recomputes ours
+}
+
+void check_finite(const Clip& clip, const std::string& path) {
+  if (!clip.markers.allFinite()) throw file_error(path, 0, "markers contain NaN or infinity");
+  if (clip.controls.size() && !clip.controls.allFinite()) throw file_error(path, 0, "controls contain NaN or infinity");
+}
+
+}  // namespace
+
+Clip load_clip(const std::string& path, const LoadOptions& options) {
+  const std::string ext = lower_extension(path);
+  Clip clip;
+  if (ext == ".bvh") {
+    const Bvh bvh = read_bvh(path);
+    JointMap map;
+    if (!options.joint_map.empty()) {
+      map = read_joint_map(options.joint_map);
+    } else if (auto detected = detect_joint_map(bvh)) {
+      map = *detected;
+    } else {
+      throw file_error(path, 0, "unrecognized skeleton (root '" + bvh.joints[0].name +
+                                    "'): pass a JSON joint map (--joint-map), see flow/motion/retarget.h");
+    }
+    clip = retarget(bvh, map, options.fps);
+  } else if (ext == ".npz") {
+    const NpzArchive archive = read_npz(path);
+    if (archive.count("clips")) clip = load_edinburgh_npz(archive, path, options.clip_index);
+    else if (archive.count("markers")) clip = load_flowstep_npz(archive, path);
+    else throw file_error(path, 0, "neither 'markers' (flowstep clip) nor 'clips' (Edinburgh) in the archive");
+    check_finite(clip, path);
+    if (options.fps > 0 && std::abs(options.fps - clip.fps) > 1e-3f * clip.fps) {
+      clip.markers = resample_linear(clip.markers, clip.fps, options.fps);
+      clip.controls.resize(0, 0);  // per-frame units change with the rate: recomputed on demand
+      clip.fps = options.fps;
+    }
+  } else {
+    throw file_error(path, 0, "unsupported file type '" + ext + "' (expected .bvh or .npz)");
+  }
+  return clip;
+}
+
+void save_clip_npz(const std::string& path, const Clip& clip) {
+  const int frames = clip.frames();
+  if (frames < 1 || clip.markers.rows() != kPoseDim) throw file_error(path, 0, "refusing to save an empty clip");
+  Eigen::MatrixXf controls = clip.controls;
+  if (controls.rows() != kControlDim || controls.cols() != frames) controls = to_features(clip).controls;
+  NpzArchive archive;
+  archive["markers"] = npy_from_floats({frames, kMarkers, 3}, clip.markers.data());
+  archive["controls"] = npy_from_floats({frames, kControlDim}, controls.data());
+  archive["fps"] = npy_from_floats({}, &clip.fps);
+  write_npz(path, archive);
+}
+
+}  // namespace flow

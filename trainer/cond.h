@@ -1,0 +1,49 @@
+// cond.h — the conditioning network of one flow step (docs/model.md, "Conditioning network"):
+// e_t = [x_b1 | SGCN(x_b1)] ++ [flatten(H_t) | STGCN(H_t)] ++ flatten(C_t), then an LSTM over the
+// frames of a window, then a zero-initialized linear layer giving the coupling's [raw_s, b].
+#pragma once
+#include "flow/model/flow_model.h"
+#include "trainer/coupling.h"
+#include "trainer/sgcn.h"
+#include "trainer/stgcn.h"
+
+#include <optional>
+
+namespace flow::train {
+
+using flow::Variant;  // the engine's: one list of variants for both sides
+
+// The context of M = T·B frames, time-major (row t·B + b is frame t of sequence b).
+struct Context {
+  torch::Tensor history;   // (M, T_h, 63) standardized poses, oldest first
+  torch::Tensor controls;  // (M, 3·(T_h+1)) standardized controls, frame-major, oldest first
+  int64_t frames = 1;      // T; the batch is M / T
+};
+
+using LstmState = std::tuple<torch::Tensor, torch::Tensor>;  // (h, c), each (1, B, H)
+
+struct CondConfig {
+  Variant variant = Variant::MG;
+  CouplingLayout layout;
+  int64_t history = 10, hidden = 128;
+  int64_t sgcn_layers = 2, sgcn_channels = 16, stgcn_layers = 2, stgcn_channels = 16;
+};
+
+struct CondNetImpl : torch::nn::Module {
+  explicit CondNetImpl(const CondConfig& config);
+
+  int64_t input_size() const;  // E
+
+  // x_b1 (M, G·c1) -> h (M, 2·G·c2). The LSTM runs over the T frames of ctx; `state` is the state
+  // before the first of them (nullopt: zeros) and is replaced by the state after the last.
+  torch::Tensor forward(const torch::Tensor& x_b1, const Context& ctx, std::optional<LstmState>& state);
+
+  CondConfig config;
+  Sgcn sgcn{nullptr};
+  Stgcn stgcn{nullptr};
+  torch::nn::LSTM lstm{nullptr};
+  torch::nn::Linear out{nullptr};
+};
+TORCH_MODULE(CondNet);
+
+}  // namespace flow::train

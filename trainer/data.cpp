@@ -1,0 +1,186 @@
+// data.cpp — the cache reader, window sampling and batch assembly.
+#include "trainer/data.h"
+
+#include "flow/core/error.h"
+#include "flow/io/npz.h"
+#include "flow/motion/skeleton.h"
+
+#include <algorithm>
+
+namespace flow::train {
+namespace {
+
+// A float array of the cache with its shape checked: `dims` with -1 for "any".
+torch::Tensor float_array(const NpzArchive& npz, const std::string& path, const std::string& name,
+                          const std::vector<int64_t>& dims) {
+  const NpyArray& a = npz_get(npz, name, path);
+  bool ok = a.shape.size() == dims.size();
+  for (size_t i = 0; ok && i < dims.size(); ++i) ok = dims[i] < 0 || a.shape[i] == dims[i];
+  if (!ok) throw file_error(path, 0, "array '" + name + "' has an unexpected shape");
+  std::vector<float> values = npy_to_floats(a, path + ": " + name);
+  return torch::from_blob(values.data(), {static_cast<int64_t>(values.size())}, torch::kFloat32)
+      .clone()
+      .view(a.shape);
+}
+
+std::vector<int64_t> int_array(const NpzArchive& npz, const std::string& path, const std::string& name,
+                               int64_t count, int64_t columns) {
+  const NpyArray& a = npz_get(npz, name, path);
+  const bool ok = columns == 1 ? a.shape.size() == 1 && a.shape[0] == count
+                               : a.shape.size() == 2 && a.shape[0] == count && a.shape[1] == columns;
+  if (!ok) throw file_error(path, 0, "array '" + name + "' has an unexpected shape");
+  return npy_to_ints(a, path + ": " + name);
+}
+
+// The seed: the first frames of an original (not augmented) training clip, a normal walk if any.
+void choose_seed(TrainingData& data, const torch::Tensor& raw_poses, const torch::Tensor& raw_controls,
+                 int64_t seed_frames) {
+  const ClipRange* best = nullptr;
+  for (const ClipRange& c : data.train) {
+    if (c.augment != 0) continue;
+    const std::string& name = data.source_names[c.source];
+    const bool walk = name.find("walk_normal") != std::string::npos;
+    if (!best || (walk && data.source_names[best->source].find("walk_normal") == std::string::npos)) best = &c;
+    if (walk) break;
+  }
+  if (!best) best = &data.train.front();
+  const int64_t frames = std::min(best->frames, seed_frames);
+  data.seed_name = data.source_names[best->source];
+  data.seed_poses = raw_poses.narrow(0, best->start, frames).clone();
+  data.seed_controls = raw_controls.narrow(0, best->start, frames).clone();
+}
+
+}  // namespace
+
+TrainingData load_training_data(const std::string& path, int64_t seed_frames) {
+  const NpzArchive npz = read_npz(path);
+  TrainingData data;
+  data.path = path;
+  data.pose_mean = float_array(npz, path, "pose_mean", {kPoseDim});
+  data.pose_std = float_array(npz, path, "pose_std", {kPoseDim});
+  data.control_mean = float_array(npz, path, "control_mean", {kControlDim});
+  data.control_std = float_array(npz, path, "control_std", {kControlDim});
+  data.bone_lengths = float_array(npz, path, "bone_lengths", {kBones});
+  auto raw_poses = float_array(npz, path, "train_poses", {-1, kPoseDim});
+  auto raw_controls = float_array(npz, path, "train_controls", {raw_poses.size(0), kControlDim});
+  if ((data.pose_std <= 0).any().item<bool>() || (data.control_std <= 0).any().item<bool>())
+    throw file_error(path, 0, "pose_std / control_std must be positive");
+
+  const int64_t rows = raw_poses.size(0);
+  const int64_t clips = npz_get(npz, "train_clips", path).shape.empty() ? 0 : npz_get(npz, "train_clips", path).shape[0];
+  auto ranges = int_array(npz, path, "train_clips", clips, 2);
+  auto augment = int_array(npz, path, "train_augment", clips, 1);
+  auto source = int_array(npz, path, "train_source", clips, 1);
+  auto is_val = int_array(npz, path, "train_is_val", clips, 1);
+
+  const NpyArray& meta = npz_get(npz, "meta_json", path);
+  try {
+    data.meta = nlohmann::json::parse(std::string(meta.bytes.begin(), meta.bytes.end()));
+    data.source_names = data.meta.at("names").at("train").get<std::vector<std::string>>();
+    if (data.meta.contains("fps")) data.fps = data.meta.at("fps").get<float>();
+  } catch (const nlohmann::json::exception& e) {
+    throw file_error(path, 0, std::string("meta_json: ") + e.what());
+  }
+
+  for (int64_t i = 0; i < clips; ++i) {
+    ClipRange c{ranges[2 * i], ranges[2 * i + 1], static_cast<int32_t>(source[i]), static_cast<int32_t>(augment[i])};
+    if (c.start < 0 || c.frames < 1 || c.start + c.frames > rows)
+      throw file_error(path, 0, "train_clips row " + std::to_string(i) + " lies outside train_poses");
+    if (c.source < 0 || c.source >= static_cast<int32_t>(data.source_names.size()))
+      throw file_error(path, 0, "train_source row " + std::to_string(i) + " is not a valid name index");
+    (is_val[i] ? data.validation : data.train).push_back(c);
+  }
+  if (data.train.empty()) throw file_error(path, 0, "no training clips (all are validation?)");
+
+  choose_seed(data, raw_poses, raw_controls, seed_frames);
+  data.poses = (raw_poses - data.pose_mean) / data.pose_std;
+  data.controls = (raw_controls - data.control_mean) / data.control_std;
+  data.masked_pose = -data.pose_mean / data.pose_std;
+  return data;
+}
+
+std::vector<Window> sample_windows(const std::vector<ClipRange>& clips, const WindowShape& shape, int64_t count,
+                                   std::mt19937_64& rng) {
+  std::vector<int64_t> cumulative;  // cumulative[i] = valid starts in clips [0, i]
+  int64_t total = 0;
+  for (const ClipRange& c : clips) {
+    if (c.frames > shape.history) total += std::max<int64_t>(1, c.frames - shape.length() + 1);
+    cumulative.push_back(total);
+  }
+  if (total == 0) throw Error("no clip is longer than the history (" + std::to_string(shape.history) + " frames)");
+  std::uniform_int_distribution<int64_t> pick(0, total - 1);
+  std::vector<Window> windows;
+  windows.reserve(count);
+  for (int64_t i = 0; i < count; ++i) {
+    const int64_t r = pick(rng);
+    const auto clip = std::upper_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin();
+    const int64_t before = clip == 0 ? 0 : cumulative[clip - 1];
+    windows.push_back({static_cast<int32_t>(clip), r - before});
+  }
+  return windows;
+}
+
+std::vector<Window> tiled_windows(const std::vector<ClipRange>& clips, const WindowShape& shape, int64_t limit) {
+  std::vector<Window> all;
+  for (size_t i = 0; i < clips.size(); ++i)
+    for (int64_t s = 0; s + shape.history < clips[i].frames; s += shape.frames)
+      all.push_back({static_cast<int32_t>(i), s});
+  if (static_cast<int64_t>(all.size()) <= limit) return all;
+  std::vector<Window> spread;
+  for (int64_t i = 0; i < limit; ++i) spread.push_back(all[i * all.size() / limit]);
+  return spread;
+}
+
+// The history frames' poses after data dropout: whole frames, or a few markers for the whole
+// window, become "missing" (raw position 0, the engine's convention), plus optional noise.
+static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Tensor& masked, const Augmentation& a) {
+  const int64_t batch = poses.size(0), length = poses.size(1);
+  auto missing = torch::zeros({batch, length, kMarkers}, torch::kBool);
+  if (a.frame_dropout > 0)
+    missing |= (torch::rand({batch, length, 1}) < a.frame_dropout).expand({batch, length, kMarkers});
+  if (a.marker_dropout > 0 && a.max_markers > 0) {
+    auto chosen = torch::rand({batch}) < a.marker_dropout;
+    auto count = torch::randint(1, a.max_markers + 1, {batch}, torch::kLong);
+    auto rank = torch::rand({batch, kMarkers}).argsort(int64_t{1}).argsort(int64_t{1});  // a random permutation per window
+    auto knocked = (rank < count.unsqueeze(1)) & chosen.unsqueeze(1);
+    missing |= knocked.unsqueeze(1).expand({batch, length, kMarkers});
+  }
+  auto per_value = missing.unsqueeze(3).expand({batch, length, kMarkers, 3}).reshape({batch, length, kPoseDim});
+  auto out = torch::where(per_value, masked.view({1, 1, kPoseDim}).expand_as(poses), poses);
+  if (a.noise > 0) out = out + a.noise * torch::randn_like(out);
+  return out;
+}
+
+Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, const std::vector<Window>& windows,
+                 const WindowShape& shape, const Augmentation* augment, torch::Device device) {
+  const int64_t batch = static_cast<int64_t>(windows.size()), length = shape.length();
+  const int64_t th = shape.history, frames = shape.frames;
+  auto index = torch::empty({batch, length}, torch::kLong);
+  auto weight = torch::empty({batch, frames});
+  auto idx = index.accessor<int64_t, 2>();
+  auto w = weight.accessor<float, 2>();
+  for (int64_t b = 0; b < batch; ++b) {
+    const ClipRange& c = clips[windows[b].clip];
+    for (int64_t j = 0; j < length; ++j) {
+      const int64_t frame = windows[b].start + j;
+      idx[b][j] = c.start + std::min(frame, c.frames - 1);  // pad with the last frame
+      if (j >= th) w[b][j - th] = frame < c.frames ? 1.0f : 0.0f;
+    }
+  }
+  auto flat = index.view({-1});
+  auto poses = data.poses.index_select(0, flat).view({batch, length, kPoseDim});
+  auto controls = data.controls.index_select(0, flat).view({batch, length, kControlDim});
+  auto past = augment ? augment_history(poses, data.masked_pose, *augment) : poses;
+
+  // Frame t's history is window frames [t, t + T_h), its controls [t, t + T_h]; rows time-major.
+  auto history = past.narrow(1, 0, length - 1).unfold(1, th, 1).permute({1, 0, 3, 2}).reshape({frames * batch, th, kPoseDim});
+  auto ctrl = controls.unfold(1, th + 1, 1).permute({1, 0, 3, 2}).reshape({frames * batch, (th + 1) * kControlDim});
+  auto x = poses.narrow(1, th, frames).transpose(0, 1).reshape({frames * batch, kPoseDim});
+  Batch out;
+  out.x = x.to(device);
+  out.context = {history.to(device), ctrl.to(device), frames};
+  out.weight = weight.t().reshape({frames * batch}).to(device);
+  return out;
+}
+
+}  // namespace flow::train

@@ -1,0 +1,124 @@
+// main.cpp — flowstep-train: libtorch training of the flowstep models, and export to the engine.
+//   flowstep-train train --cache CACHE.npz --variant MG|SMG|STMG -o MODEL.ckpt [options]
+//   flowstep-train export MODEL.ckpt -o MODEL.safetensors
+#include "flow/core/error.h"
+#include "trainer/export.h"
+#include "trainer/trainer.h"
+
+#include <CLI/CLI.hpp>
+
+#include <malloc.h>
+
+#include <cstdio>
+#include <tuple>
+
+namespace {
+
+std::string command_line(int argc, char** argv) {
+  std::string out;
+  for (int i = 0; i < argc; ++i) {
+    if (i) out += ' ';
+    out += argv[i];
+  }
+  return out;
+}
+
+// Model sizes left unset on the command line take the variant's shipped sizes
+// (flow::default_hyperparameters), so `--variant STMG` alone trains the proposed STMG.
+void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string& variant, flow::Hyperparameters& m) {
+  auto* cmd = root.add_subcommand("train", "Train a model by maximum likelihood on a dataset cache");
+  cmd->add_option("--cache", o.cache, "Dataset cache (flowstep dataset build)")->required();
+  cmd->add_option("-o,--checkpoint", o.checkpoint, "Checkpoint to write (and --resume from)")->capture_default_str();
+  cmd->add_option("--log", o.log_csv, "CSV log of training and validation NLL (default: checkpoint with .csv)");
+  cmd->add_option("--variant", variant, "MG, SMG or STMG")->capture_default_str();
+  cmd->add_option("--init", o.init, "Start from this model file's weights (its variant and sizes); fresh Adam state")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--K", m.steps, "Flow steps (default: the variant's shipped size)");
+  cmd->add_option("--hidden", m.hidden, "LSTM units");
+  cmd->add_option("--history", m.history, "History frames T_h");
+  cmd->add_option("--sgcn-layers", m.sgcn_layers, "SGCN layers (SMG, STMG)");
+  cmd->add_option("--sgcn-channels", m.sgcn_channels, "SGCN channels F_g");
+  cmd->add_option("--stgcn-layers", m.stgcn_layers, "ST-GCN blocks (STMG)");
+  cmd->add_option("--stgcn-channels", m.stgcn_channels, "ST-GCN channels F_p");
+  cmd->add_option("--batch", o.batch, "Windows per batch")->capture_default_str();
+  cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")->capture_default_str();
+  cmd->add_option("--steps", o.steps, "Optimizer steps (the schedule's length)")->capture_default_str();
+  cmd->add_option("--minutes", o.minutes, "Wall-time budget in minutes (0: none)")->capture_default_str();
+  cmd->add_option("--lr", o.lr, "Peak learning rate (Adam)")->capture_default_str();
+  cmd->add_option("--lr-final", o.lr_final_fraction, "Final learning rate as a fraction of --lr")->capture_default_str();
+  cmd->add_option("--warmup", o.warmup, "Linear warm-up steps")->capture_default_str();
+  cmd->add_option("--clip", o.clip_norm, "Gradient-norm clipping")->capture_default_str();
+  cmd->add_option("--frame-dropout", o.augment.frame_dropout, "Probability a history frame is dropped")->capture_default_str();
+  cmd->add_option("--marker-dropout", o.augment.marker_dropout, "Probability a window's history loses markers")->capture_default_str();
+  cmd->add_option("--max-markers", o.augment.max_markers, "Most markers knocked out per window")->capture_default_str();
+  cmd->add_option("--noise", o.augment.noise, "Gaussian noise std on the history (standardized)")->capture_default_str();
+  cmd->add_option("--val-every", o.val_every, "Steps between validation / log rows")->capture_default_str();
+  cmd->add_option("--val-windows", o.val_windows, "Validation windows")->capture_default_str();
+  cmd->add_option("--checkpoint-minutes", o.checkpoint_minutes, "Minutes between checkpoints")->capture_default_str();
+  cmd->add_option("--seed", o.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--device", o.device, "cpu or cuda")->capture_default_str();
+  cmd->add_option("--threads", o.threads, "CPU threads (0: libtorch's default)")->capture_default_str();
+  cmd->add_flag("--resume", o.resume, "Continue from the checkpoint if it exists");
+  cmd->add_flag("!--no-progress", o.progress, "No progress line");
+  cmd->callback([&o, &variant, &m, cmd] {
+    o.model.variant = flow::train::variant_from_name(variant);
+    o.model.hyper = flow::default_hyperparameters(o.model.variant);
+    auto& h = o.model.hyper;
+    for (auto [name, from, to] : {std::tuple{"--K", &m.steps, &h.steps}, {"--hidden", &m.hidden, &h.hidden},
+                                 {"--history", &m.history, &h.history}, {"--sgcn-layers", &m.sgcn_layers, &h.sgcn_layers},
+                                 {"--sgcn-channels", &m.sgcn_channels, &h.sgcn_channels},
+                                 {"--stgcn-layers", &m.stgcn_layers, &h.stgcn_layers},
+                                 {"--stgcn-channels", &m.stgcn_channels, &h.stgcn_channels}})
+      if (cmd->count(name) > 0) *to = *from;
+    const auto s = flow::train::train(o);
+    std::printf("trained %lld steps in %.0f s: train NLL %.4f, validation NLL %.4f, %.0f frames/s -> %s\n",
+                static_cast<long long>(s.steps), s.seconds, s.train_nll, s.val_nll, s.frames_per_s,
+                o.checkpoint.c_str());
+  });
+}
+
+void add_export_command(CLI::App& root, std::string& checkpoint, std::string& output, std::string& weights,
+                        const std::string& command) {
+  auto* cmd = root.add_subcommand("export", "Write a checkpoint as the engine's model file (safetensors)");
+  cmd->add_option("checkpoint", checkpoint, "Checkpoint from flowstep-train train")->required();
+  cmd->add_option("-o,--output", output, "Model file to write")->required();
+  cmd->add_option("--weights", weights,
+                  "LSTM and output matrices as f16 (half the bytes per frame), int8 (LSTM int8, output f16) or f32")
+      ->check(CLI::IsMember({"f16", "int8", "f32"}))
+      ->capture_default_str();
+  cmd->callback([&] {
+    flow::train::export_model(checkpoint, output, *flow::parse_weight_format(weights), command);
+    std::printf("wrote %s\n", output.c_str());
+  });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Training allocates and frees the same tens-of-megabyte activations every step. glibc hands
+  // blocks that big back to the kernel at once, so each step page-faults them in again (zeroed):
+  // keeping them in the heap made STMG training 1.5x faster.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 256 << 20);
+  CLI::App root{"flowstep-train — train flowstep's MG, SMG and STMG models (libtorch)"};
+  root.require_subcommand(1);
+  flow::train::TrainOptions options;
+  flow::Hyperparameters sizes;
+  std::string variant = "MG", checkpoint, output, weights = "f16";
+  options.command = command_line(argc, argv);
+  add_train_command(root, options, variant, sizes);
+  add_export_command(root, checkpoint, output, weights, options.command);
+  try {
+    root.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return root.exit(e);
+  } catch (const flow::Error& e) {
+    std::fprintf(stderr, "flowstep-train: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flowstep-train: internal error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,34 @@
+// stgcn.h — STGCN over the history (docs/model.md): L_p blocks of spatial gconv + ReLU, temporal
+// convolution (kernel 3, zero padding 1, per node), residual, ReLU; then a readout convolution with
+// kernel T_h that collapses time. Every frame of a window (M rows) is processed in one call.
+// Names: "stgcn.{l}.gcn.*", "stgcn.{l}.tcn.*", "stgcn.{l}.res.*" (only when C_in != F_p),
+// "stgcn.readout.*".
+#pragma once
+#include "trainer/gconv.h"
+
+namespace flow::train {
+
+struct StgcnBlockImpl : torch::nn::Module {
+  StgcnBlockImpl(int64_t in_channels, int64_t channels);
+  // x (M, T_h, N, C_in) -> (M, T_h, N, F_p).
+  torch::Tensor forward(const torch::Tensor& x);
+
+  int64_t in_channels, channels;
+  GConv gcn{nullptr};
+  torch::nn::Conv1d tcn{nullptr};
+  torch::nn::Linear res{nullptr};  // null when C_in == F_p (identity residual)
+};
+TORCH_MODULE(StgcnBlock);
+
+struct StgcnImpl : torch::nn::Module {
+  StgcnImpl(int64_t history, int64_t channels, int64_t layers);
+  // history (M, T_h, 63), frame-major, marker-major -> p (M, N*F_p) node-major.
+  torch::Tensor forward(const torch::Tensor& history);
+
+  int64_t history, channels;
+  std::vector<StgcnBlock> blocks;
+  torch::nn::Conv1d readout{nullptr};
+};
+TORCH_MODULE(Stgcn);
+
+}  // namespace flow::train

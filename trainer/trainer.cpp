@@ -1,0 +1,280 @@
+// trainer.cpp — the training loop.
+//   schedule · CSV log · progress line · validation · checkpoint contents · train()
+#include "trainer/trainer.h"
+
+#include "flow/io/atomic_write.h"
+#include "flow/core/error.h"
+#include "trainer/checkpoint.h"
+#include "trainer/import.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+namespace flow::train {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// The CSV log: rows kept in memory and the whole file rewritten atomically, so a crash never
+// leaves a torn line. On resume the rows up to the checkpoint's step are kept.
+struct CsvLog {
+  std::string path;
+  std::vector<std::string> rows;
+
+  static constexpr const char* kHeader = "step,elapsed_s,lr,train_nll,val_nll,frames_per_s";
+
+  void load(int64_t up_to_step) {
+    std::ifstream in(path);
+    std::string line;
+    while (std::getline(in, line))
+      if (!line.empty() && line != kHeader && std::stoll(line) <= up_to_step) rows.push_back(line);
+  }
+  void add(int64_t step, double elapsed, double lr, double train_nll, double val_nll, double fps) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%lld,%.1f,%.6g,%.5f,%.5f,%.1f", static_cast<long long>(step), elapsed, lr,
+                  train_nll, val_nll, fps);
+    rows.push_back(buf);
+    write_file_atomically(path, [&](std::ostream& out) {
+      out << kHeader << '\n';
+      for (const auto& r : rows) out << r << '\n';
+    });
+  }
+};
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
+  const long s = std::lround(seconds);
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else std::snprintf(buf, sizeof buf, "%02ld:%02ld", s / 60, s % 60);
+  return buf;
+}
+
+void print_progress(int64_t step, int64_t steps, double nll, double val, double fps, double eta, bool tty) {
+  const int width = 24;
+  const int filled = static_cast<int>(width * std::min(1.0, static_cast<double>(step) / steps));
+  std::string bar(filled, '#');
+  bar.resize(width, '-');
+  std::fprintf(stderr, "%s[%s] step %lld/%lld  nll %.3f  val %.3f  %.0f frames/s  ETA %s%s", tty ? "\r" : "",
+               bar.c_str(), static_cast<long long>(step), static_cast<long long>(steps), nll, val, fps,
+               format_duration(eta).c_str(), tty ? "" : "\n");
+  std::fflush(stderr);
+}
+
+torch::Tensor frame_nll(FlowNetImpl& model, const Batch& batch) {
+  return -(log_likelihood(model.forward(batch.x, batch.context)) * batch.weight).sum() / batch.weight.sum();
+}
+
+// Mean NLL per real frame over a fixed set of validation windows, without augmentation.
+double validate(FlowNetImpl& model, const TrainingData& data, const std::vector<Window>& windows,
+                const WindowShape& shape, int64_t batch_size, torch::Device device) {
+  if (windows.empty()) return std::nan("");
+  torch::NoGradGuard no_grad;
+  double total = 0, frames = 0;
+  for (size_t i = 0; i < windows.size(); i += batch_size) {
+    std::vector<Window> part(windows.begin() + i, windows.begin() + std::min(windows.size(), i + batch_size));
+    Batch b = make_batch(data, data.validation, part, shape, nullptr, device);
+    const double n = b.weight.sum().item<double>();
+    total += frame_nll(model, b).item<double>() * n;
+    frames += n;
+  }
+  return total / frames;
+}
+
+torch::Device parse_device(const std::string& name) {
+  if (name == "cpu") return torch::kCPU;
+  if (name == "cuda") {
+    if (!torch::cuda::is_available()) throw Error("--device cuda: this libtorch has no usable CUDA device");
+    return torch::kCUDA;
+  }
+  throw Error("--device must be cpu or cuda, not '" + name + "'");
+}
+
+// A model trained further must see its data standardized as before, or its weights mean nothing.
+void check_same_normalization(const Checkpoint& model, const TrainingData& data, const std::string& where) {
+  const std::pair<const char*, const torch::Tensor*> pairs[] = {{"norm.pose_mean", &data.pose_mean},
+                                                                 {"norm.pose_std", &data.pose_std},
+                                                                 {"norm.control_mean", &data.control_mean},
+                                                                 {"norm.control_std", &data.control_std}};
+  for (const auto& [name, ours] : pairs) {
+    const torch::Tensor& theirs = model.tensors.at(name);
+    if (theirs.sizes() != ours->sizes() || !torch::allclose(theirs, *ours, 1e-4, 1e-5))
+      throw Error(where + ": --init model's " + name + " differs from the cache's (" + data.path +
+                  "): it was trained on differently standardized data");
+  }
+}
+
+Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, const TrainingData& data) {
+  Checkpoint c;
+  nlohmann::json source = nlohmann::json::object();
+  for (const char* key : {"data_dir", "split_file", "license", "citation", "feature_options"})
+    if (data.meta.contains(key)) source[key] = data.meta[key];
+  c.info = {{"variant", variant_name(config.variant)},
+            {"hyperparameters", hyperparameters_json(config.hyper)},
+            {"fps", data.fps},
+            {"cache", data.path},
+            {"data", source},
+            {"seed_clip", data.seed_name},
+            {"command", o.command},
+            {"options",
+             {{"batch", o.batch}, {"window", o.window.frames}, {"steps", o.steps}, {"lr", o.lr},
+              {"lr_final_fraction", o.lr_final_fraction}, {"warmup", o.warmup}, {"clip_norm", o.clip_norm},
+              {"frame_dropout", o.augment.frame_dropout}, {"marker_dropout", o.augment.marker_dropout},
+              {"max_markers", o.augment.max_markers}, {"noise", o.augment.noise}, {"seed", o.seed}}}};
+  c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
+               {"norm.control_mean", data.control_mean}, {"norm.control_std", data.control_std},
+               {"seed.poses", data.seed_poses},      {"seed.controls", data.seed_controls},
+               {"bone_lengths", data.bone_lengths}};
+  return c;
+}
+
+}  // namespace
+
+double learning_rate(const TrainOptions& o, int64_t step) {
+  if (step < o.warmup) return o.lr * (step + 1) / static_cast<double>(o.warmup);
+  const double span = std::max<int64_t>(1, o.steps - o.warmup);
+  const double progress = std::min(1.0, (step - o.warmup) / span);
+  const double floor = o.lr * o.lr_final_fraction;
+  return floor + (o.lr - floor) * 0.5 * (1.0 + std::cos(M_PI * progress));
+}
+
+TrainSummary train(const TrainOptions& o) {
+  if (o.threads > 0) torch::set_num_threads(o.threads);
+  if (o.batch < 1 || o.window.frames < 1) throw Error("--batch and --window must be at least 1");
+  const torch::Device device = parse_device(o.device);
+  const TrainingData data = load_training_data(o.cache);
+
+  const bool resuming = o.resume && std::filesystem::exists(o.checkpoint);
+  FlowConfig config = o.model;
+  int64_t step = 0;
+  double elapsed_before = 0;
+  Checkpoint saved;
+  if (resuming) {
+    saved = read_checkpoint(o.checkpoint);
+    config = checkpoint_config(saved);
+    step = saved.info.value("step", int64_t{0});
+    elapsed_before = saved.info.value("elapsed_s", 0.0);
+  }
+  torch::manual_seed(o.seed);  // the initialization is a function of the seed alone
+  const bool initializing = !resuming && !o.init.empty();
+  nlohmann::json init_record;  // where the weights came from, when not from the seed
+  FlowNet model{nullptr};
+  if (initializing) {
+    ImportedModel imported = import_model(o.init);
+    check_same_normalization(imported.checkpoint, data, o.init);
+    config = checkpoint_config(imported.checkpoint);  // the file's variant and sizes win
+    model = imported.net;
+    const auto& prior = imported.checkpoint.info;
+    init_record = {{"model", o.init},
+                   {"step", prior.value("step", int64_t{0})},
+                   {"elapsed_s", prior.value("elapsed_s", 0.0)},
+                   {"val_nll", prior.value("val_nll", nlohmann::json())},
+                   {"command", prior.value("command", std::string())}};
+  } else {
+    model = FlowNet(config);
+  }
+  if (resuming) {
+    load_weights(o.checkpoint, *model);
+    init_record = saved.info.value("init", nlohmann::json());
+  }
+  model->to(device);
+  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr));
+  if (resuming) load_optimizer(o.checkpoint, optimizer);
+  else if (!initializing) model->request_actnorm_init();
+
+  // Data order depends on (seed, step) so a resumed run continues with fresh, reproducible windows.
+  torch::manual_seed(o.seed * 7919 + step);
+  std::mt19937_64 rng(o.seed * 1000003 + step);
+  const WindowShape shape{config.hyper.history, o.window.frames};
+  const auto val_windows = tiled_windows(data.validation, shape, o.val_windows);
+
+  CsvLog log{o.log_csv.empty() ? std::filesystem::path(o.checkpoint).replace_extension(".csv").string() : o.log_csv, {}};
+  if (resuming) log.load(step);
+  Checkpoint contents = checkpoint_contents(o, config, data);
+  if (!init_record.is_null()) contents.info["init"] = init_record;
+  TrainSummary summary;
+  summary.val_nll = std::nan("");
+  const auto start = Clock::now();
+  auto last_checkpoint = start, last_print = start;
+  double train_seconds = 0, interval_loss = 0, interval_frames = 0, total_frames = 0, recent_nll = std::nan("");
+  int64_t interval_steps = 0, bad_steps = 0;
+  bool first_interval = true;
+  const bool tty = isatty(fileno(stderr));
+
+  auto save = [&] {
+    contents.info["step"] = step;
+    contents.info["elapsed_s"] = elapsed_before + seconds_since(start);
+    contents.info["train_nll"] = summary.train_nll;
+    contents.info["val_nll"] = std::isfinite(summary.val_nll) ? nlohmann::json(summary.val_nll) : nlohmann::json();
+    contents.info["frames_per_s"] = summary.frames_per_s;
+    save_checkpoint(o.checkpoint, *model, &optimizer, contents);
+    last_checkpoint = Clock::now();
+  };
+  auto out_of_time = [&] { return o.minutes > 0 && seconds_since(start) >= o.minutes * 60; };
+
+  const int64_t first_step = step;
+  model->train();
+  while (step < o.steps && !out_of_time()) {
+    const auto t0 = Clock::now();
+    const double lr = learning_rate(o, step);
+    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    Batch batch = make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
+    auto loss = frame_nll(*model, batch);
+    const double value = loss.item<double>();
+    optimizer.zero_grad();
+    if (!std::isfinite(value)) {  // skip the batch; a run that keeps producing NaN has diverged
+      if (++bad_steps >= 20) throw Error("training diverged: 20 consecutive non-finite losses at step " + std::to_string(step));
+      continue;
+    }
+    bad_steps = 0;
+    loss.backward();
+    torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip_norm);
+    optimizer.step();
+    ++step;
+
+    const double frames = batch.weight.sum().item<double>();
+    train_seconds += seconds_since(t0);
+    total_frames += frames;
+    interval_loss += value * frames;
+    interval_frames += frames;
+    ++interval_steps;
+    summary.frames_per_s = total_frames / train_seconds;
+    recent_nll = std::isfinite(recent_nll) ? 0.95 * recent_nll + 0.05 * value : value;
+
+    const bool last = step >= o.steps || out_of_time();
+    if (step % o.val_every == 0 || last) {
+      summary.train_nll = interval_loss / interval_frames;
+      if (first_interval) summary.first_nll = summary.train_nll;
+      first_interval = false;
+      model->eval();
+      summary.val_nll = validate(*model, data, val_windows, shape, o.batch, device);
+      model->train();
+      log.add(step, elapsed_before + seconds_since(start), lr, summary.train_nll, summary.val_nll, summary.frames_per_s);
+      interval_loss = interval_frames = 0;
+      interval_steps = 0;
+    }
+    if (seconds_since(last_checkpoint) >= o.checkpoint_minutes * 60) save();
+    if (o.progress && (seconds_since(last_print) >= (tty ? 0.5 : 30.0) || last)) {
+      double eta = (o.steps - step) * train_seconds / static_cast<double>(step - first_step);
+      if (o.minutes > 0) eta = std::min(eta, o.minutes * 60 - seconds_since(start));
+      print_progress(step, o.steps, recent_nll, summary.val_nll, summary.frames_per_s, eta, tty);
+      last_print = Clock::now();
+    }
+  }
+  if (interval_steps > 0 || step == 0) {  // stopped by the time budget between log rows
+    summary.train_nll = interval_frames > 0 ? interval_loss / interval_frames : std::nan("");
+  }
+  save();
+  if (o.progress && tty) std::fputc('\n', stderr);
+  summary.steps = step;
+  summary.seconds = seconds_since(start);
+  return summary;
+}
+
+}  // namespace flow::train

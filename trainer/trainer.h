@@ -1,0 +1,51 @@
+// trainer.h — maximum-likelihood training of a FlowNet on the dataset cache.
+//
+// Loss: the mean negative log-likelihood per scored frame (nats, standardized units). Adam with a
+// linear warm-up, then cosine decay to lr·lr_final_fraction at `steps`; gradient-norm clipping.
+// A progress line (loss, frames/s, ETA) on stderr, a CSV log of training and validation NLL, and a
+// checkpoint every few minutes and at the end; `resume` continues from the checkpoint.
+#pragma once
+#include "trainer/data.h"
+#include "trainer/flow.h"
+
+#include <string>
+
+namespace flow::train {
+
+struct TrainOptions {
+  std::string cache;                    // dataset cache (docs/dataset.md)
+  std::string checkpoint = "model.ckpt";
+  std::string log_csv;                  // default: checkpoint path + ".csv"
+  std::string init;                     // a model file to start from (its weights and sizes), not fresh ones
+  FlowConfig model;
+  WindowShape window;                   // window.history is taken from model.hyper.history
+  int64_t batch = 32;
+  int64_t steps = 20000;                // schedule length; training stops here
+  double minutes = 0;                   // wall-time budget (0: none); stops early, checkpointed
+  double lr = 1e-3, lr_final_fraction = 0.05;
+  int64_t warmup = 500;
+  double clip_norm = 5.0;
+  Augmentation augment;
+  int64_t val_every = 500, val_windows = 256;
+  double checkpoint_minutes = 5;
+  uint64_t seed = 1;
+  std::string device = "cpu";           // "cpu" | "cuda"
+  int threads = 0;                      // 0: libtorch's default
+  bool resume = false;
+  bool progress = true;
+  std::string command;                  // the command line, recorded in the checkpoint
+};
+
+struct TrainSummary {
+  int64_t steps = 0;
+  double train_nll = 0, val_nll = 0;  // last logged values (val: NaN without validation clips)
+  double seconds = 0, frames_per_s = 0;
+  double first_nll = 0;               // mean NLL over the first logged interval of this run
+};
+
+TrainSummary train(const TrainOptions& options);
+
+// Learning rate at `step` (0-based) of the schedule.
+double learning_rate(const TrainOptions& options, int64_t step);
+
+}  // namespace flow::train
