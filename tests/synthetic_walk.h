@@ -24,6 +24,7 @@ struct WalkOptions {
   double x0 = 0.5, z0 = -1.0, heading0 = 0.3;  // start of the path
   float sway_m = 0.02f;                         // lateral hip sway amplitude
   float cycle_s = 1.1f;                         // gait cycle (two footsteps)
+  float slide_mps = 0.0f;                       // heels (and toes) slide forward at this speed in stance
 };
 
 inline flow::RootState path_at(const WalkOptions& o, double time) {
@@ -63,14 +64,17 @@ inline Walk synthetic_walk(const WalkOptions& o = {}) {
       const double lateral = side == 0 ? 0.1 : -0.1;
       const double cycle = time / o.cycle_s - 0.5 * side;  // right foot half a cycle later
       const double k = std::floor(cycle), u = cycle - k;
-      auto footprint = [&](double step) {  // heel position of stance `step`, planted at mid-stance
-        return to_world(path_at(o, (step + 0.3 + 0.5 * side) * o.cycle_s), lateral, 0.08, 0);
+      // Heel position of stance `step` at stance phase u in [0, 0.6]: planted at mid-stance, sliding
+      // forward through it at slide_mps.
+      auto footprint = [&](double step, double u) {
+        const RootState at = path_at(o, (step + 0.3 + 0.5 * side) * o.cycle_s);
+        return to_world(at, lateral, 0.08, o.slide_mps * (u - 0.3) * o.cycle_s);
       };
-      Eigen::Vector3d heel = footprint(k);
       const bool stance = u < 0.6;
+      Eigen::Vector3d heel = footprint(k, std::min(u, 0.6));
       if (!stance) {
         const double a = (u - 0.6) / 0.4, smooth = a * a * (3 - 2 * a);
-        heel = (1 - smooth) * footprint(k) + smooth * footprint(k + 1);
+        heel = (1 - smooth) * footprint(k, 0.6) + smooth * footprint(k + 1, 0.0);
         heel.y() += 0.1 * std::sin(M_PI * a);
       }
       walk.contact[side].push_back(stance);
