@@ -253,7 +253,9 @@ TEST_CASE("graph convolution matches the dense ST-GCN formula with edge importan
 TEST_CASE("ST-GCN matches a loop-by-loop reading of the contract", "[layers]") {
   const flow::Partition a = flow::spatial_partition();
   const int T = 4, F = 5, N = 21, B = 2;
-  flow::Stgcn net = flow::make_stgcn(3, F, 2, T, 3, N);
+  const int kernel = GENERATE(3, 1);  // STMG's temporal kernel, and SMG's (frame by frame)
+  INFO("temporal kernel " << kernel);
+  flow::Stgcn net = flow::make_stgcn(3, F, 2, T, 3, N, kernel);
   REQUIRE(net.blocks[0].has_residual_weights);
   REQUIRE(!net.blocks[1].has_residual_weights);
   flow::Parameters params;
@@ -285,8 +287,8 @@ TEST_CASE("ST-GCN matches a loop-by-loop reading of the contract", "[layers]") {
         for (int tau = 0; tau < T; ++tau)
           for (int o = 0; o < F; ++o) {
             float sum = block.tcn_bias[o];
-            for (int d = 0; d < 3; ++d) {
-              const int src = tau + d - 1;
+            for (int d = 0; d < kernel; ++d) {
+              const int src = tau + d - kernel / 2;
               if (src < 0 || src >= T) continue;
               for (int i = 0; i < F; ++i) sum += weight3(name, o, i, d) * u(i, n + N * src);
             }
@@ -310,13 +312,15 @@ TEST_CASE("ST-GCN over sliding windows: the cache gives exactly a new window's r
   const flow::Partition a = flow::spatial_partition();
   // T_h = 70 is beyond the frame masks: every slid window is then computed in full. F = 5 takes the
   // kernels of run-time size; T = 1 and 2 have the padding on every frame.
+  // Kernel 1 (SMG's history encoder) sends nothing to its neighbours: a slide recomputes one frame.
   struct Case {
-    int layers, T, F;
+    int layers, T, F, kernel;
   };
-  for (auto [layers, T, F] : {Case{1, 10, 8}, {2, 10, 8}, {3, 10, 8}, {2, 70, 8}, {2, 4, 5}, {2, 1, 16}, {2, 2, 8}}) {
-    INFO("blocks " << layers << ", T " << T << ", F " << F);
+  for (auto [layers, T, F, kernel] : {Case{1, 10, 8, 3}, {2, 10, 8, 3}, {3, 10, 8, 3}, {2, 70, 8, 3}, {2, 4, 5, 3},
+                                      {2, 1, 16, 3}, {2, 2, 8, 3}, {2, 10, 16, 1}, {3, 4, 5, 1}, {2, 1, 8, 1}}) {
+    INFO("blocks " << layers << ", T " << T << ", F " << F << ", kernel " << kernel);
     const int N = 21, B = 3;
-    flow::Stgcn net = flow::make_stgcn(3, F, layers, T, 3, N);
+    flow::Stgcn net = flow::make_stgcn(3, F, layers, T, 3, N, kernel);
     flow::Parameters params;
     flow::list_parameters(net, "stgcn", params);
     fill(params, 0.4f);

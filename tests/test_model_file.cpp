@@ -135,8 +135,8 @@ TEST_CASE("model files that are not what they claim give clear errors", "[model_
     CHECK_THAT(load_error(file), Catch::Contains("expected a floating-point type"));
   }
   SECTION("variant metadata naming a different model") {
-    file.metadata["variant"] = "STMG";
-    CHECK_THAT(load_error(file), Catch::Contains("missing tensor 'steps.0.cond.stgcn.0.gcn.weight'"));
+    file.metadata["variant"] = "STMG";  // the same blocks, but a temporal kernel of 3 where SMG's is 1
+    CHECK_THAT(load_error(file), Catch::Contains("'encoder.0.tcn.weight' has shape [5, 5, 1], expected [5, 5, 3]"));
     file.metadata["variant"] = "MG";
     CHECK_THAT(load_error(file), Catch::Contains("steps.0.invconv.P' has shape [3, 3], expected [63, 63]"));
     file.metadata["variant"] = "XG";
@@ -144,10 +144,16 @@ TEST_CASE("model files that are not what they claim give clear errors", "[model_
   }
   SECTION("hyperparameters that do not match the tensors") {
     file.metadata["hyperparameters"] = R"({"K": 3, "hidden": 7, "history": 3, "sgcn_layers": 2,
-        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5})";
+        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5, "encoder": "shared", "shift": false})";
     CHECK_THAT(load_error(file), Catch::Contains("missing tensor 'steps.2.actnorm.bias'"));
-    file.metadata["hyperparameters"] = R"({"K": 2})";
+    file.metadata["hyperparameters"] = R"({"K": 2, "encoder": "shared", "shift": false})";
     CHECK_THAT(load_error(file), Catch::Contains("'hidden' is missing"));
+    file.metadata["hyperparameters"] = R"({"K": 2, "hidden": 7, "history": 3, "sgcn_layers": 2,
+        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5, "encoder": "per_step", "shift": false})";
+    CHECK_THAT(load_error(file), Catch::Contains("encoder = per_step is not one SMG has"));
+    file.metadata["hyperparameters"] = R"({"K": 2, "hidden": 7, "history": 3, "sgcn_layers": 2,
+        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5})";
+    CHECK_THAT(load_error(file), Catch::Contains("format_version 2 hyperparameters must name 'encoder' and 'shift'"));
     file.metadata["hyperparameters"] = "{K: 2";
     CHECK_THAT(load_error(file), Catch::Contains("'hyperparameters' is not valid JSON"));
   }
@@ -155,12 +161,20 @@ TEST_CASE("model files that are not what they claim give clear errors", "[model_
     file.tensors["steps.0.cond.stgcn.readout.bias"] = good.tensors.at("norm.control_mean");
     CHECK_THAT(load_error(file), Catch::Contains("unexpected tensor 'steps.0.cond.stgcn.readout.bias'"));
   }
+  SECTION("format 1 metadata on a format-2 model: SMG then reads the raw history") {
+    file.metadata["format_version"] = "1";
+    file.metadata["hyperparameters"] = R"({"K": 2, "hidden": 7, "history": 3, "sgcn_layers": 2,
+        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5})";
+    CHECK_THAT(load_error(file), Catch::Contains("has shape"));  // the LSTM's input is 3 T_h x 21 wider
+    file.metadata["hyperparameters"] = good.metadata.at("hyperparameters");
+    CHECK_THAT(load_error(file), Catch::Contains("format_version 1 hyperparameters cannot name 'encoder'"));
+  }
   SECTION("format and version") {
     file.metadata["format"] = "something-else";
     CHECK_THAT(load_error(file), Catch::Contains("not a flowstep model"));
     file = good;
-    file.metadata["format_version"] = "2";
-    CHECK_THAT(load_error(file), Catch::Contains("format_version '2'"));
+    file.metadata["format_version"] = "3";
+    CHECK_THAT(load_error(file), Catch::Contains("unsupported format_version '3' (this build reads 1 and 2)"));
     file = good;
     file.metadata.erase("skeleton");
     CHECK_THAT(load_error(file), Catch::Contains("no 'skeleton'"));

@@ -36,11 +36,11 @@ void perturb(FlowNetImpl& model, double scale = 0.2) {
 
 Context random_context(int64_t frames, int64_t batch, int64_t history, torch::Dtype dtype = torch::kFloat32) {
   const int64_t rows = frames * batch;
-  return {torch::randn({rows, history, 63}, dtype), torch::randn({rows, 3 * (history + 1)}, dtype), frames};
+  return {torch::randn({rows, history, 63}, dtype), torch::randn({rows, 3 * (history + 1)}, dtype), frames, {}};
 }
 
 Context frame_context(const Context& ctx, int64_t t, int64_t batch) {
-  return {ctx.history.narrow(0, t * batch, batch), ctx.controls.narrow(0, t * batch, batch), 1};
+  return {ctx.history.narrow(0, t * batch, batch), ctx.controls.narrow(0, t * batch, batch), 1, {}};
 }
 
 double max_abs(const torch::Tensor& t) { return t.abs().max().item<double>(); }
@@ -62,16 +62,21 @@ std::set<std::string> contract_names(const FlowConfig& c) {
       names.insert(s + n);
     if (c.variant != flow::Variant::MG)
       for (int l = 0; l < h.sgcn_layers; ++l) gconv(s + "cond.sgcn." + std::to_string(l) + ".");
-    if (c.variant == flow::Variant::STMG) {
-      for (int l = 0; l < h.stgcn_layers; ++l) {
-        const std::string b = s + "cond.stgcn." + std::to_string(l) + ".";
-        gconv(b + "gcn.");
-        names.insert({b + "tcn.weight", b + "tcn.bias"});
-        if ((l == 0 ? 3 : h.stgcn_channels) != h.stgcn_channels) names.insert({b + "res.weight", b + "res.bias"});
-      }
-      names.insert({s + "cond.stgcn.readout.weight", s + "cond.stgcn.readout.bias"});
-    }
   }
+  // The history encoder: the model's one ("encoder.") or, in format-1 STMG, one per step.
+  auto history_net = [&](const std::string& p) {
+    for (int l = 0; l < h.stgcn_layers; ++l) {
+      const std::string b = p + std::to_string(l) + ".";
+      gconv(b + "gcn.");
+      names.insert({b + "tcn.weight", b + "tcn.bias"});
+      if ((l == 0 ? 3 : h.stgcn_channels) != h.stgcn_channels) names.insert({b + "res.weight", b + "res.bias"});
+    }
+    names.insert({p + "readout.weight", p + "readout.bias"});
+  };
+  const flow::HistoryEncoder encoder = flow::history_encoder(c.variant, h);
+  if (encoder == flow::HistoryEncoder::Shared) history_net("encoder.");
+  if (encoder == flow::HistoryEncoder::PerStep)
+    for (int k = 0; k < h.steps; ++k) history_net("steps." + std::to_string(k) + ".cond.stgcn.");
   for (const char* n : {"norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std", "seed.poses",
                         "seed.controls"})
     names.insert(n);
@@ -260,7 +265,7 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
     const auto training = nlohmann::json::parse(file.metadata.at("training"));
     CHECK(training.at("steps").get<int64_t>() == o.steps);
     CHECK(training.at("license").get<std::string>() == "CC0 (synthetic test data)");
-    CHECK(nlohmann::json::parse(file.metadata.at("hyperparameters")) == hyperparameters_json(o.model.hyper));
+    CHECK(nlohmann::json::parse(file.metadata.at("hyperparameters")) == hyperparameters_json(o.model.variant, o.model.hyper));
 
     // --weights f16 (the default of the CLI): the same model with float16 LSTM and output matrices.
     const std::string half_path = dir + "/half.safetensors";

@@ -31,12 +31,27 @@ ConstMap frame_columns(const torch::Tensor& rows, int64_t t, int64_t batch) {
 TEST_CASE("train parity: the engine and libtorch agree on log-likelihoods and on frames from z", "[train][parity]") {
   const std::string dir = testdata::temp_dir();
   testdata::write_synthetic_cache(dir + "/cache.npz");
-  for (auto variant : {flow::Variant::MG, flow::Variant::SMG, flow::Variant::STMG}) {
-    INFO(flow::variant_name(variant));
+  using flow::HistoryEncoder;
+  struct Case {
+    flow::Variant variant;
+    HistoryEncoder encoder;
+    bool shift;
+  };
+  // Every encoder each variant may have, with and without the shift.
+  const Case cases[] = {{flow::Variant::MG, HistoryEncoder::Raw, false},
+                        {flow::Variant::MG, HistoryEncoder::Raw, true},
+                        {flow::Variant::SMG, HistoryEncoder::Shared, false},
+                        {flow::Variant::SMG, HistoryEncoder::Raw, false},
+                        {flow::Variant::STMG, HistoryEncoder::Shared, false},
+                        {flow::Variant::STMG, HistoryEncoder::Shared, true},
+                        {flow::Variant::STMG, HistoryEncoder::PerStep, false}};
+  for (const Case& c : cases) {
+    const flow::Variant variant = c.variant;
+    INFO(flow::variant_name(variant) << " encoder " << flow::encoder_name(c.encoder) << " shift " << c.shift);
     TrainOptions o;
     o.cache = dir + "/cache.npz";
     o.checkpoint = dir + "/parity.ckpt";
-    o.model = {variant, {3, 12, 4, 2, 4, 2, 5}};
+    o.model = {variant, {3, 12, 4, 2, 4, 2, 5, c.encoder, c.shift}};
     o.window.frames = 8;
     o.batch = 8;
     o.steps = 3;
@@ -61,6 +76,7 @@ TEST_CASE("train parity: the engine and libtorch agree on log-likelihoods and on
     const flow::FlowModel engine = flow::load_model(path);
 
     const TrainingData data = load_training_data(o.cache);
+    model->set_normalization({data.pose_mean, data.pose_std, data.control_mean, data.control_std});
     const WindowShape shape{o.model.hyper.history, 8};
     const auto windows = tiled_windows(data.train, shape, 6);
     const int64_t batch = static_cast<int64_t>(windows.size());

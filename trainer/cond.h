@@ -1,6 +1,8 @@
 // cond.h — the conditioning network of one flow step (docs/model.md, "Conditioning network"):
-// e_t = [x_b1 | SGCN(x_b1)] ++ [flatten(H_t) | STGCN(H_t)] ++ flatten(C_t), then an LSTM over the
-// frames of a window, then a zero-initialized linear layer giving the coupling's [raw_s, b].
+// e_t = [x_b1 | SGCN(x_b1)] ++ [flatten(H_t) | E(H_t)] ++ flatten(C_t), then an LSTM over the frames of
+// a window, then a zero-initialized linear layer giving the coupling's [raw_s, b]. E(H_t) is the model's
+// shared history encoder (computed once by the flow, Context::encoded) or, in format-1 STMG models, the
+// step's own ST-GCN.
 #pragma once
 #include "flow/model/flow_model.h"
 #include "trainer/coupling.h"
@@ -18,15 +20,21 @@ struct Context {
   torch::Tensor history;   // (M, T_h, 63) standardized poses, oldest first
   torch::Tensor controls;  // (M, 3·(T_h+1)) standardized controls, frame-major, oldest first
   int64_t frames = 1;      // T; the batch is M / T
+  torch::Tensor encoded;   // (M, 21·F_p): the shared history encoder's output (set by the flow)
+};
+
+// The standardization, which the shift needs to carry raw positions (each a 1-D float tensor).
+struct Normalization {
+  torch::Tensor pose_mean, pose_std, control_mean, control_std;  // (63), (63), (3), (3)
 };
 
 using LstmState = std::tuple<torch::Tensor, torch::Tensor>;  // (h, c), each (1, B, H)
 
 struct CondConfig {
   Variant variant = Variant::MG;
+  Hyperparameters hyper;
+  int step = 0;  // k: its coupling split
   CouplingLayout layout;
-  int64_t history = 10, hidden = 128;
-  int64_t sgcn_layers = 2, sgcn_channels = 16, stgcn_layers = 2, stgcn_channels = 16;
 };
 
 struct CondNetImpl : torch::nn::Module {

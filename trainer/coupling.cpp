@@ -1,10 +1,11 @@
 #include "trainer/coupling.h"
 
+#include "flow/model/contract.h"
+
 namespace flow::train {
 
 CouplingLayout coupling_layout(int64_t nodes, int64_t channels, int step) {
-  int64_t half = channels / 2;
-  return {nodes, channels, step % 2 == 0 ? half : channels - half};
+  return {nodes, channels, coupling_c1(int(channels), step)};
 }
 
 std::pair<torch::Tensor, torch::Tensor> split_channels(const torch::Tensor& x, const CouplingLayout& layout) {

@@ -11,7 +11,7 @@ struct CouplingLayout {
   int64_t c2() const { return channels - c1; }
 };
 
-// c1 = floor(C/2) on even steps, C - floor(C/2) on odd ones, so the split alternates.
+// The split of step `step` (flow/model/contract.h coupling_c1).
 CouplingLayout coupling_layout(int64_t nodes, int64_t channels, int step);
 
 // x (M, G*C) node-major -> {x_b1 (M, G*c1), x_b2 (M, G*c2)}, both node-major; merge is the inverse.

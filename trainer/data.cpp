@@ -178,7 +178,7 @@ Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, 
   auto x = poses.narrow(1, th, frames).transpose(0, 1).reshape({frames * batch, kPoseDim});
   Batch out;
   out.x = x.to(device);
-  out.context = {history.to(device), ctrl.to(device), frames};
+  out.context = {history.to(device), ctrl.to(device), frames, {}};
   out.weight = weight.t().reshape({frames * batch}).to(device);
   return out;
 }

@@ -66,7 +66,7 @@ SafeTensors model_file(FlowNetImpl& model, const Checkpoint& c, const std::strin
   if (!export_command.empty()) training["export_command"] = export_command;
 
   file.metadata = {{"format", "flowstep-model"},
-                   {"format_version", "1"},
+                   {"format_version", "2"},
                    {"variant", info.at("variant").get<std::string>()},
                    {"hyperparameters", info.at("hyperparameters").dump()},
                    {"fps", number_string(info.value("fps", 20.0))},

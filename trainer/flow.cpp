@@ -12,58 +12,30 @@ Variant variant_from_name(const std::string& name) {
   throw Error("unknown variant '" + name + "' (expected MG, SMG or STMG)");
 }
 
-nlohmann::json hyperparameters_json(const Hyperparameters& c) {
-  return {{"K", c.steps},
-          {"hidden", c.hidden},
-          {"history", c.history},
-          {"sgcn_layers", c.sgcn_layers},
-          {"sgcn_channels", c.sgcn_channels},
-          {"stgcn_layers", c.stgcn_layers},
-          {"stgcn_channels", c.stgcn_channels}};
-}
-
 FlowConfig config_from_json(Variant variant, const nlohmann::json& j) {
-  FlowConfig config{variant, {}};
-  Hyperparameters& c = config.hyper;
-  try {
-    c.steps = j.at("K").get<int>();
-    c.hidden = j.at("hidden").get<int>();
-    c.history = j.at("history").get<int>();
-    c.sgcn_layers = j.at("sgcn_layers").get<int>();
-    c.sgcn_channels = j.at("sgcn_channels").get<int>();
-    c.stgcn_layers = j.at("stgcn_layers").get<int>();
-    c.stgcn_channels = j.at("stgcn_channels").get<int>();
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(std::string("hyperparameters: ") + e.what());
-  }
-  validate(config);
-  return config;
+  return {variant, parse_hyperparameters(variant, j)};
 }
 
-void validate(const FlowConfig& config) {
-  const Hyperparameters& c = config.hyper;
-  auto require = [](bool ok, const std::string& what) {
-    if (!ok) throw Error("model hyperparameters: " + what);
-  };
-  require(c.steps >= 1 && c.steps <= 256, "K must be 1..256");
-  require(c.hidden >= 1 && c.hidden <= 8192, "hidden must be 1..8192");
-  require(c.history >= 1 && c.history <= 1000, "history must be 1..1000");
-  if (config.variant != Variant::MG)
-    require(c.sgcn_layers >= 1 && c.sgcn_channels >= 1, "SMG/STMG need sgcn_layers >= 1 and sgcn_channels >= 1");
-  if (config.variant == Variant::STMG)
-    require(c.stgcn_layers >= 1 && c.stgcn_channels >= 1, "STMG needs stgcn_layers >= 1 and stgcn_channels >= 1");
+torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm) {
+  const int64_t rows = ctx.history.size(0);
+  const auto mean = norm.pose_mean.view({kMarkers, 3}), std = norm.pose_std.view({kMarkers, 3});
+  const auto p = ctx.history.select(1, -1).view({rows, kMarkers, 3}) * std + mean;
+  const auto c = ctx.controls.narrow(1, ctx.controls.size(1) - kControlDim, kControlDim) * norm.control_std +
+                 norm.control_mean;
+  const auto forward = c.narrow(1, 0, 1), sideways = c.narrow(1, 1, 1), turn = c.narrow(1, 2, 1);  // (M, 1)
+  const auto mx = p.select(2, 0) - sideways, my = p.select(2, 1), mz = p.select(2, 2) - forward;   // (M, 21)
+  const auto cos_turn = torch::cos(turn), sin_turn = torch::sin(turn);
+  const auto carried = torch::stack({cos_turn * mx - sin_turn * mz, my, sin_turn * mx + cos_turn * mz}, 2);
+  const auto observed = (p.square().sum(2, true) >= kMissingMarkerEpsilon).to(p.dtype());  // (M, 21, 1)
+  return ((carried - mean) / std * observed).reshape({rows, kPoseDim});
 }
 
 StepImpl::StepImpl(const FlowConfig& config, int index) {
-  const bool graph = config.variant != Variant::MG;
-  const int64_t nodes = graph ? kMarkers : 1, channels = graph ? 3 : kPoseDim;
+  const int64_t nodes = graph_nodes(config.variant), channels = node_channels(config.variant);
   layout = coupling_layout(nodes, channels, index);
   actnorm = register_module("actnorm", ActNorm(kPoseDim));
   invconv = register_module("invconv", InvConv(channels, nodes));
-  const Hyperparameters& h = config.hyper;
-  CondConfig cond_config{config.variant, layout, h.history, h.hidden, h.sgcn_layers, h.sgcn_channels,
-                         h.stgcn_layers, h.stgcn_channels};
-  cond = register_module("cond", CondNet(cond_config));
+  cond = register_module("cond", CondNet(CondConfig{config.variant, config.hyper, index, layout}));
 }
 
 torch::Tensor StepImpl::forward(const torch::Tensor& x, const Context& ctx, std::optional<LstmState>& state,
@@ -82,7 +54,11 @@ torch::Tensor StepImpl::inverse(const torch::Tensor& y, const Context& ctx, std:
 }
 
 FlowNetImpl::FlowNetImpl(const FlowConfig& config_) : config(config_) {
-  validate(config);
+  validate(config.variant, config.hyper);
+  const Hyperparameters& h = config.hyper;
+  if (history_encoder(config.variant, h) == HistoryEncoder::Shared)
+    encoder = register_module("encoder",
+                              Stgcn(h.history, h.stgcn_channels, h.stgcn_layers, temporal_kernel(config.variant)));
   auto list = register_module("steps", torch::nn::ModuleList());
   for (int k = 0; k < config.hyper.steps; ++k) {
     steps.push_back(Step(config, k));
@@ -90,23 +66,38 @@ FlowNetImpl::FlowNetImpl(const FlowConfig& config_) : config(config_) {
   }
 }
 
-FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& ctx, LstmStates* states) {
+void FlowNetImpl::set_normalization(const Normalization& n) { norm = n; }
+
+Context FlowNetImpl::encoded(const Context& ctx) {
+  Context out = ctx;
+  if (encoder) out.encoded = encoder->forward(ctx.history);
+  return out;
+}
+
+torch::Tensor FlowNetImpl::shift(const Context& ctx) {
+  if (!norm.pose_std.defined()) throw Error("a model with the shift needs its normalization (set_normalization)");
+  return carried_pose_shift(ctx, norm);
+}
+
+FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& context, LstmStates* states) {
   LstmStates fresh(steps.size());
   LstmStates& s = states ? *states : fresh;
   s.resize(steps.size());
-  auto z = x;
+  const Context ctx = encoded(context);
+  auto z = config.hyper.shift ? x - shift(ctx) : x;  // log-determinant 0
   auto logdet = torch::zeros({x.size(0)}, x.options());
   for (size_t k = 0; k < steps.size(); ++k) z = steps[k]->forward(z, ctx, s[k], logdet);
   return {z, logdet};
 }
 
-torch::Tensor FlowNetImpl::inverse(const torch::Tensor& z, const Context& ctx, LstmStates* states) {
+torch::Tensor FlowNetImpl::inverse(const torch::Tensor& z, const Context& context, LstmStates* states) {
   LstmStates fresh(steps.size());
   LstmStates& s = states ? *states : fresh;
   s.resize(steps.size());
+  const Context ctx = encoded(context);
   auto x = z;
   for (size_t k = steps.size(); k-- > 0;) x = steps[k]->inverse(x, ctx, s[k]);
-  return x;
+  return config.hyper.shift ? x + shift(ctx) : x;
 }
 
 void FlowNetImpl::request_actnorm_init() {

@@ -16,17 +16,19 @@
 
 namespace flow::train {
 
-// The engine's variant and hyperparameters (flow/model/flow_model.h), so both sides share one definition.
+// The engine's variant and hyperparameters (flow/model/contract.h): one definition for both sides.
 struct FlowConfig {
   Variant variant = Variant::MG;
   Hyperparameters hyper = default_hyperparameters(Variant::MG);
 };
 
 Variant variant_from_name(const std::string& name);  // throws flow::Error unless MG, SMG or STMG
-// The model file's `hyperparameters` JSON and back (throws flow::Error on bad values).
-nlohmann::json hyperparameters_json(const Hyperparameters& hyper);
+// The model file's `hyperparameters` JSON (contract.h parse_hyperparameters); throws flow::Error.
 FlowConfig config_from_json(Variant variant, const nlohmann::json& hyperparameters);
-void validate(const FlowConfig& config);  // throws flow::Error naming the bad value
+
+// The last history frame carried into frame t's body frame by c_t, standardized, (M, 63); zero for
+// markers missing there (flow/model/flow_model.h carried_pose_shift, the engine's twin).
+torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm);
 
 using LstmStates = std::vector<std::optional<LstmState>>;  // one per step; nullopt = zeros
 
@@ -47,6 +49,9 @@ TORCH_MODULE(Step);
 struct FlowNetImpl : torch::nn::Module {
   explicit FlowNetImpl(const FlowConfig& config);
 
+  // Needed before forward/inverse when config.hyper.shift (the training data's, or a model file's).
+  void set_normalization(const Normalization& norm);
+
   struct Latent {
     torch::Tensor z;       // (M, 63)
     torch::Tensor logdet;  // (M)
@@ -60,7 +65,13 @@ struct FlowNetImpl : torch::nn::Module {
   void request_actnorm_init();
 
   FlowConfig config;
+  Stgcn encoder{nullptr};  // HistoryEncoder::Shared: "encoder.*"
   std::vector<Step> steps;
+  Normalization norm;
+
+ private:
+  Context encoded(const Context& ctx);  // ctx with the shared encoder's output
+  torch::Tensor shift(const Context& ctx);
 };
 TORCH_MODULE(FlowNet);
 

@@ -31,7 +31,7 @@ void copy_tensor(const SafeTensors& file, const std::string& where, const std::s
 // `training` record (absent or unparsable records leave the defaults export falls back to).
 nlohmann::json checkpoint_info(const FlowModel& engine) {
   nlohmann::json info = {{"variant", variant_name(engine.variant)},
-                         {"hyperparameters", hyperparameters_json(engine.hyper)},
+                         {"hyperparameters", hyperparameters_json(engine.variant, engine.hyper)},
                          {"fps", engine.fps}};
   const nlohmann::json training = nlohmann::json::parse(engine.training, nullptr, false);
   if (!training.is_object()) return info;
@@ -77,6 +77,8 @@ ImportedModel import_model(const SafeTensors& narrow_file, const std::string& wh
   for (const char* name :
        {"norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std", "seed.poses", "seed.controls"})
     c.tensors[name] = to_torch(file.tensors.at(name), where, name);
+  imported.net->set_normalization({c.tensors.at("norm.pose_mean"), c.tensors.at("norm.pose_std"),
+                                    c.tensors.at("norm.control_mean"), c.tensors.at("norm.control_std")});
   c.tensors["bone_lengths"] =
       torch::from_blob(const_cast<float*>(engine.bone_lengths.data()), {engine.bone_lengths.size()}, torch::kFloat32)
           .clone();

@@ -25,7 +25,8 @@ std::string command_line(int argc, char** argv) {
 
 // Model sizes left unset on the command line take the variant's shipped sizes
 // (flow::default_hyperparameters), so `--variant STMG` alone trains the proposed STMG.
-void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string& variant, flow::Hyperparameters& m) {
+void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string& variant, flow::Hyperparameters& m,
+                       std::string& encoder) {
   auto* cmd = root.add_subcommand("train", "Train a model by maximum likelihood on a dataset cache");
   cmd->add_option("--cache", o.cache, "Dataset cache (flowstep dataset build)")->required();
   cmd->add_option("-o,--checkpoint", o.checkpoint, "Checkpoint to write (and --resume from)")->capture_default_str();
@@ -38,8 +39,11 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--history", m.history, "History frames T_h");
   cmd->add_option("--sgcn-layers", m.sgcn_layers, "SGCN layers (SMG, STMG)");
   cmd->add_option("--sgcn-channels", m.sgcn_channels, "SGCN channels F_g");
-  cmd->add_option("--stgcn-layers", m.stgcn_layers, "ST-GCN blocks (STMG)");
-  cmd->add_option("--stgcn-channels", m.stgcn_channels, "ST-GCN channels F_p");
+  cmd->add_option("--stgcn-layers", m.stgcn_layers, "History encoder blocks L_p (SMG, STMG)");
+  cmd->add_option("--stgcn-channels", m.stgcn_channels, "History encoder channels F_p");
+  cmd->add_option("--encoder", encoder, "History encoder: shared (default), per_step (STMG, format 1), raw (SMG, format 1)")
+      ->check(CLI::IsMember({"shared", "per_step", "raw"}));
+  cmd->add_flag("--shift", m.shift, "Model x_t minus the previous pose carried by the controls (beyond the paper)");
   cmd->add_option("--batch", o.batch, "Windows per batch")->capture_default_str();
   cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")->capture_default_str();
   cmd->add_option("--steps", o.steps, "Optimizer steps (the schedule's length)")->capture_default_str();
@@ -60,7 +64,7 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--threads", o.threads, "CPU threads (0: libtorch's default)")->capture_default_str();
   cmd->add_flag("--resume", o.resume, "Continue from the checkpoint if it exists");
   cmd->add_flag("!--no-progress", o.progress, "No progress line");
-  cmd->callback([&o, &variant, &m, cmd] {
+  cmd->callback([&o, &variant, &m, &encoder, cmd] {
     o.model.variant = flow::train::variant_from_name(variant);
     o.model.hyper = flow::default_hyperparameters(o.model.variant);
     auto& h = o.model.hyper;
@@ -70,6 +74,9 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                                  {"--stgcn-layers", &m.stgcn_layers, &h.stgcn_layers},
                                  {"--stgcn-channels", &m.stgcn_channels, &h.stgcn_channels}})
       if (cmd->count(name) > 0) *to = *from;
+    h.shift = m.shift;
+    if (encoder == "per_step") h.encoder = flow::HistoryEncoder::PerStep;
+    if (encoder == "raw") h.encoder = flow::HistoryEncoder::Raw;
     const auto s = flow::train::train(o);
     std::printf("trained %lld steps in %.0f s: train NLL %.4f, validation NLL %.4f, %.0f frames/s -> %s\n",
                 static_cast<long long>(s.steps), s.seconds, s.train_nll, s.val_nll, s.frames_per_s,
@@ -105,9 +112,9 @@ int main(int argc, char** argv) {
   root.require_subcommand(1);
   flow::train::TrainOptions options;
   flow::Hyperparameters sizes;
-  std::string variant = "MG", checkpoint, output, weights = "f16";
+  std::string variant = "MG", checkpoint, output, weights = "f16", encoder;
   options.command = command_line(argc, argv);
-  add_train_command(root, options, variant, sizes);
+  add_train_command(root, options, variant, sizes, encoder);
   add_export_command(root, checkpoint, output, weights, options.command);
   try {
     root.parse(argc, argv);

@@ -116,7 +116,7 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
   for (const char* key : {"data_dir", "split_file", "license", "citation", "feature_options"})
     if (data.meta.contains(key)) source[key] = data.meta[key];
   c.info = {{"variant", variant_name(config.variant)},
-            {"hyperparameters", hyperparameters_json(config.hyper)},
+            {"hyperparameters", hyperparameters_json(config.variant, config.hyper)},
             {"fps", data.fps},
             {"cache", data.path},
             {"data", source},
@@ -184,6 +184,8 @@ TrainSummary train(const TrainOptions& o) {
     init_record = saved.info.value("init", nlohmann::json());
   }
   model->to(device);
+  model->set_normalization({data.pose_mean.to(device), data.pose_std.to(device), data.control_mean.to(device),
+                            data.control_std.to(device)});
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr));
   if (resuming) load_optimizer(o.checkpoint, optimizer);
   else if (!initializing) model->request_actnorm_init();

@@ -13,89 +13,39 @@
 
 namespace flow {
 
-// ---------------------------------------------------------------- variants
-const char* variant_name(Variant variant) {
-  switch (variant) {
-    case Variant::MG: return "MG";
-    case Variant::SMG: return "SMG";
-    case Variant::STMG: return "STMG";
-  }
-  return "?";
-}
-
-std::optional<Variant> parse_variant(std::string_view name) {
-  for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG})
-    if (name == variant_name(v)) return v;
-  return std::nullopt;
-}
-
-Hyperparameters default_hyperparameters(Variant variant) {
-  Hyperparameters hyper;
-  if (variant == Variant::SMG) hyper.hidden = 96;
-  if (variant == Variant::STMG) hyper.hidden = 144;
-  return hyper;
-}
-
 // ---------------------------------------------------------------- building
 namespace {
 
-bool has_sgcn(Variant v) { return v != Variant::MG; }
-bool has_stgcn(Variant v) { return v == Variant::STMG; }
-
-void check_range(const char* name, int value, int lo, int hi) {
-  if (value < lo || value > hi)
-    throw Error(std::string("hyperparameter ") + name + " = " + std::to_string(value) + " is outside [" +
-                std::to_string(lo) + ", " + std::to_string(hi) + "]");
-}
-
-// The LSTM input e_t: the pass-through part (raw or through the SGCN), the history part (raw or
-// through the ST-GCN) and the controls, in that order.
-struct InputLayout {
-  int pass_through, history, controls;
-  int total() const { return pass_through + history + controls; }
-};
-
-InputLayout input_layout(const FlowModel& model, const FlowStep& step) {
-  const int pass = has_sgcn(model.variant) ? model.nodes * step.cond.sgcn.outputs()
-                                           : model.nodes * step.coupling.c1;
-  const int history = has_stgcn(model.variant) ? kMarkers * step.cond.stgcn.outputs() : model.history_rows();
-  return {pass, history, model.control_rows()};
-}
+// What feeds each step's LSTM its history part: the raw window, the step's own ST-GCN or the model's.
+HistoryEncoder encoder_of(const FlowModel& model) { return history_encoder(model.variant, model.hyper); }
 
 }  // namespace
 
 FlowModel make_flow_model(Variant variant, const Hyperparameters& hyper) {
-  check_range("K", hyper.steps, 1, 64);
-  check_range("hidden", hyper.hidden, 1, 4096);
-  check_range("history", hyper.history, 1, 256);
-  if (has_sgcn(variant)) {
-    check_range("sgcn_layers", hyper.sgcn_layers, 1, 16);
-    check_range("sgcn_channels", hyper.sgcn_channels, 1, 512);
-  }
-  if (has_stgcn(variant)) {
-    check_range("stgcn_layers", hyper.stgcn_layers, 1, 16);
-    check_range("stgcn_channels", hyper.stgcn_channels, 1, 512);
-  }
-
+  validate(variant, hyper);
   FlowModel model;
   model.variant = variant;
   model.hyper = hyper;
-  const bool graph = variant != Variant::MG;
-  model.nodes = graph ? kMarkers : 1;
-  model.channels = graph ? 3 : kPoseDim;
-  if (graph) model.partition = spatial_partition();
+  model.nodes = graph_nodes(variant);
+  model.channels = node_channels(variant);
+  if (variant != Variant::MG) model.partition = spatial_partition();
   const int parts = int(model.partition.size());
+  const auto history_network = [&] {
+    return make_stgcn(3, hyper.stgcn_channels, hyper.stgcn_layers, hyper.history, parts, kMarkers,
+                      temporal_kernel(variant));
+  };
+  const HistoryEncoder encoder = history_encoder(variant, hyper);
+  if (encoder == HistoryEncoder::Shared) model.encoder = history_network();
 
   for (int k = 0; k < hyper.steps; ++k) {
     FlowStep step;
     step.actnorm = make_actnorm(kPoseDim);
     step.invconv = make_invconv(model.channels);
     step.coupling = make_coupling(model.nodes, model.channels, k);
-    if (has_sgcn(variant))
+    if (has_pose_sgcn(variant))
       step.cond.sgcn = make_sgcn(step.coupling.c1, hyper.sgcn_channels, hyper.sgcn_layers, parts, kMarkers);
-    if (has_stgcn(variant))
-      step.cond.stgcn = make_stgcn(3, hyper.stgcn_channels, hyper.stgcn_layers, hyper.history, parts, kMarkers);
-    step.cond.lstm = make_lstm(input_layout(model, step).total(), hyper.hidden);
+    if (encoder == HistoryEncoder::PerStep) step.cond.stgcn = history_network();
+    step.cond.lstm = make_lstm(input_layout(variant, hyper, k).total(), hyper.hidden);
     step.cond.out = make_linear(hyper.hidden, 2 * model.nodes * step.coupling.c2);
     model.steps.push_back(std::move(step));
   }
@@ -110,6 +60,7 @@ FlowModel make_flow_model(Variant variant, const Hyperparameters& hyper) {
 }
 
 void prepare(FlowModel& model) {
+  prepare(model.encoder, model.partition);
   for (FlowStep& step : model.steps) {
     prepare(step.actnorm);
     prepare(step.invconv);
@@ -144,6 +95,7 @@ std::optional<WeightFormat> parse_weight_format(std::string_view name) {
 // ---------------------------------------------------------------- parameters
 Parameters list_parameters(FlowModel& model) {
   Parameters out;
+  if (!model.encoder.blocks.empty()) list_parameters(model.encoder, "encoder", out);
   for (size_t k = 0; k < model.steps.size(); ++k) {
     FlowStep& step = model.steps[k];
     const std::string prefix = "steps." + std::to_string(k);
@@ -163,15 +115,25 @@ int64_t parameter_count(const FlowModel& model) {
   return n;
 }
 
+namespace {
+
+int64_t float_count(const Stgcn& net) {
+  int64_t floats = net.readout_weight.size() + net.readout_bias.size();
+  for (const StgcnBlock& b : net.blocks)
+    floats += b.gcn.weight.size() + b.gcn.bias.size() + 2 * b.gcn.edges.size() + b.tcn_weight.size() +
+              b.tcn_bias.size() + b.residual.weight.size() + b.residual.bias.size();
+  return floats;
+}
+
+}  // namespace
+
 int64_t frame_weight_bytes(const FlowModel& model) {
-  int64_t floats = 0, halves = 0, bytes = 0;  // the LSTM and output matrices in 2-byte units, or int8
+  // halves: the LSTM and output matrices in 2-byte units; bytes: int8 ones
+  int64_t floats = float_count(model.encoder), halves = 0, bytes = 0;
   for (const FlowStep& step : model.steps) {
     floats += 2 * step.actnorm.bias.size() + step.invconv.W.size();
     for (const GConv& g : step.cond.sgcn.layers) floats += g.weight.size() + g.bias.size() + 2 * g.edges.size();
-    for (const StgcnBlock& b : step.cond.stgcn.blocks)
-      floats += b.gcn.weight.size() + b.gcn.bias.size() + 2 * b.gcn.edges.size() + b.tcn_weight.size() +
-                b.tcn_bias.size() + b.residual.weight.size() + b.residual.bias.size();
-    floats += step.cond.stgcn.readout_weight.size() + step.cond.stgcn.readout_bias.size();
+    floats += float_count(step.cond.stgcn);
     floats += step.cond.lstm.bias.size() + step.cond.out.bias.size();
     const Lstm& lstm = step.cond.lstm;
     if (!lstm.packed8.empty()) bytes += lstm.weight.size() + int64_t(lstm.packed8.scales.size() * sizeof(float));
@@ -185,9 +147,11 @@ int64_t frame_weight_bytes(const FlowModel& model) {
 FlowState make_flow_state(const FlowModel& model, int batch) {
   FlowState state;
   for (const FlowStep& step : model.steps) state.steps.push_back(make_lstm_state(step.cond.lstm, batch));
-  if (has_stgcn(model.variant)) {
+  if (encoder_of(model) != HistoryEncoder::Raw) {
     HistoryWindows& w = state.windows;
-    for (const FlowStep& step : model.steps) w.steps.push_back(make_stgcn_cache(step.cond.stgcn, batch));
+    if (encoder_of(model) == HistoryEncoder::Shared) w.caches.push_back(make_stgcn_cache(model.encoder, batch));
+    else
+      for (const FlowStep& step : model.steps) w.caches.push_back(make_stgcn_cache(step.cond.stgcn, batch));
     w.last = Eigen::MatrixXf::Zero(model.history_rows(), batch);
     w.seen.assign(size_t(batch), 0);
     w.change.assign(size_t(batch), WindowChange::New);
@@ -219,12 +183,30 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
     SgcnScratch sgcn = make_sgcn_scratch(step.cond.sgcn, max_batch);
     if (sgcn.ping.size() > work.sgcn.ping.size()) work.sgcn = sgcn;
   }
-  if (!model.steps.empty()) work.stgcn = make_stgcn_scratch(model.steps[0].cond.stgcn, max_batch);
+  const Stgcn& history_net = model.steps.empty() || !model.encoder.blocks.empty() ? model.encoder
+                                                                                : model.steps[0].cond.stgcn;
+  work.stgcn = make_stgcn_scratch(history_net, max_batch);
+  work.shift = Buffer::Zero(model.hyper.shift ? kPoseDim * max_batch : 0);
+  work.encoded = Buffer::Zero(model.encoder.blocks.empty() ? 0 : kMarkers * model.encoder.outputs() * max_batch);
   return work;
 }
 
 // ---------------------------------------------------------------- the conditioning network
 namespace {
+
+// The history as 3 x (N T B) node features, the layout the graph networks read.
+ConstBufferView history_nodes(const FlowModel& model, ConstMatrixRef history) {
+  return ConstBufferView(history.data(), 3, kMarkers * model.history() * history.cols());
+}
+
+// The shared encoder's output for this call's windows, once per frame: (N F_p) x B in work.encoded.
+void encode_history(const FlowModel& model, ConstMatrixRef history, FlowState& state, FlowWorkspace& work) {
+  if (encoder_of(model) != HistoryEncoder::Shared) return;
+  const BufferView p = forward(model.encoder, history_nodes(model, history), work.stgcn, state.windows.caches[0],
+                               state.windows.change);
+  const Eigen::Index rows = kMarkers * model.encoder.outputs(), B = history.cols();
+  view(work.encoded, rows, B) = ConstBufferView(p.data(), rows, B);
+}
 
 // h = [raw_s; b] ((2 N c2) x B) of one step, from its pass-through part; advances the step's LSTM.
 BufferView condition(const FlowModel& model, size_t step_index, const BufferView& pass_through,
@@ -232,11 +214,11 @@ BufferView condition(const FlowModel& model, size_t step_index, const BufferView
   const FlowStep& step = model.steps[step_index];
   LstmState& lstm = state.steps[step_index];
   const Eigen::Index B = pass_through.cols();
-  const InputLayout layout = input_layout(model, step);
+  const InputLayout layout = input_layout(model.variant, model.hyper, int(step_index));
   const Conditioner& cond = step.cond;
   BufferView input = view(work.lstm_input, cond.lstm.weight.cols(), B);
 
-  if (has_sgcn(model.variant)) {  // (c1, N B) node features -> F_g x (N B) = (N F_g) x B
+  if (has_pose_sgcn(model.variant)) {  // (c1, N B) node features -> F_g x (N B) = (N F_g) x B
     const ConstBufferView nodes(pass_through.data(), step.coupling.c1, model.nodes * B);
     const BufferView g = forward(cond.sgcn, nodes, work.sgcn);
     input.topRows(layout.pass_through) = ConstBufferView(g.data(), layout.pass_through, B);
@@ -244,12 +226,15 @@ BufferView condition(const FlowModel& model, size_t step_index, const BufferView
     input.topRows(layout.pass_through) = pass_through;
   }
 
-  if (has_stgcn(model.variant)) {  // the history is 3 x (N T B) node features already
-    const ConstBufferView frames(history.data(), 3, kMarkers * model.history() * B);
-    const BufferView p = forward(cond.stgcn, frames, work.stgcn, state.windows.steps[step_index], state.windows.change);
-    input.middleRows(layout.pass_through, layout.history) = ConstBufferView(p.data(), layout.history, B);
-  } else {
-    input.middleRows(layout.pass_through, layout.history) = history;
+  auto history_part = input.middleRows(layout.pass_through, layout.history);
+  switch (encoder_of(model)) {
+    case HistoryEncoder::Raw: history_part = history; break;
+    case HistoryEncoder::Shared: history_part = view(work.encoded, layout.history, B); break;
+    case HistoryEncoder::PerStep: {
+      const BufferView p = forward(cond.stgcn, history_nodes(model, history), work.stgcn,
+                                   state.windows.caches[step_index], state.windows.change);
+      history_part = ConstBufferView(p.data(), layout.history, B);
+    }
   }
   input.middleRows(layout.pass_through + layout.history, layout.controls) = controls;
 
@@ -268,11 +253,11 @@ void check_shapes(const FlowModel& model, ConstMatrixRef in, ConstMatrixRef hist
   assert(controls.rows() == model.control_rows() && controls.cols() == in.cols());
 }
 
-// STMG: how each column's window relates to the one it saw last (HistoryWindows::change), then
-// remembers it. A generated frame enters at the end: the last T-1 frames of the old window are the
+// Graph histories: how each column's window relates to the one it saw last (HistoryWindows::change),
+// then remembers it. A generated frame enters at the end: the last T-1 frames of the old window are the
 // first T-1 of the new one, compared exactly.
 void note_history(const FlowModel& model, ConstMatrixRef history, HistoryWindows& windows) {
-  if (!has_stgcn(model.variant)) return;
+  if (encoder_of(model) == HistoryEncoder::Raw) return;
   const size_t rows = size_t(history.rows()), frame = kPoseDim;
   for (Eigen::Index b = 0; b < history.cols(); ++b) {
     const float* now = history.col(b).data();
@@ -288,6 +273,14 @@ void note_history(const FlowModel& model, ConstMatrixRef history, HistoryWindows
   }
 }
 
+// The shift of the columns (Hyperparameters::shift) into work.shift, if the model has one.
+const float* shift_of(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls, FlowWorkspace& work) {
+  if (!model.hyper.shift) return nullptr;
+  BufferView shift = view(work.shift, kPoseDim, history.cols());
+  carried_pose_shift(model, history, controls, shift);
+  return shift.data();
+}
+
 // log N(z; 0, I) per column plus the accumulated log-determinant.
 void gaussian_log_likelihood(ConstMatrixRef z, const Eigen::Ref<const Eigen::VectorXf>& logdet,
                              Eigen::Ref<Eigen::VectorXf> out) {
@@ -298,17 +291,43 @@ void gaussian_log_likelihood(ConstMatrixRef z, const Eigen::Ref<const Eigen::Vec
 
 }  // namespace
 
+// ---------------------------------------------------------------- the shift
+void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls,
+                        Eigen::Ref<Eigen::MatrixXf> shift) {
+  const Normalization& norm = model.norm;
+  const Eigen::Index last = model.history_rows() - kPoseDim, c_t = model.control_rows() - kControlDim;
+  for (Eigen::Index b = 0; b < history.cols(); ++b) {
+    const Eigen::Vector3f c = controls.col(b).segment<3>(c_t).cwiseProduct(norm.control_std.head<3>()) +
+                              norm.control_mean.head<3>();
+    const float cos_turn = std::cos(c[2]), sin_turn = std::sin(c[2]);
+    for (int j = 0; j < kMarkers; ++j) {
+      const Eigen::Vector3f mean = norm.pose_mean.segment<3>(3 * j), std = norm.pose_std.segment<3>(3 * j);
+      const Eigen::Vector3f p = history.col(b).segment<3>(last + 3 * j).cwiseProduct(std) + mean;
+      if (p.squaredNorm() < kMissingMarkerEpsilon) {  // missing there: nothing to carry
+        shift.col(b).segment<3>(3 * j).setZero();
+        continue;
+      }
+      const Eigen::Vector3f moved = p - Eigen::Vector3f(c[1], 0.0f, c[0]);  // the root's step: sideways, forward
+      const Eigen::Vector3f carried(cos_turn * moved.x() - sin_turn * moved.z(), moved.y(),
+                                    sin_turn * moved.x() + cos_turn * moved.z());  // R_y(-turn)
+      shift.col(b).segment<3>(3 * j) = (carried - mean).cwiseQuotient(std);
+    }
+  }
+}
+
 // ---------------------------------------------------------------- forward / inverse
 void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, ConstMatrixRef controls,
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> z,
              Eigen::Ref<Eigen::VectorXf> log_likelihood) {
   check_shapes(model, x, history, controls, state, work);
   note_history(model, history, state.windows);
+  encode_history(model, history, state, work);
   const Eigen::Index B = x.cols(), C = model.channels, NB = model.nodes * B;
   BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
   BufferView channels(y.data(), C, NB);
   auto logdet = work.logdet.head(B);
   y = x;
+  if (const float* shift = shift_of(model, history, controls, work)) y -= ConstBufferView(shift, kPoseDim, B);
   logdet.setZero();
   for (size_t k = 0; k < model.steps.size(); ++k) {
     const FlowStep& step = model.steps[k];
@@ -330,6 +349,7 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
              Eigen::Ref<Eigen::VectorXf> log_likelihood) {
   check_shapes(model, z, history, controls, state, work);
   note_history(model, history, state.windows);
+  encode_history(model, history, state, work);
   const Eigen::Index B = z.cols(), C = model.channels, NB = model.nodes * B;
   BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
   BufferView channels(y.data(), C, NB);
@@ -347,6 +367,7 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
     inverse(step.actnorm, y);
     logdet.array() += step.actnorm.logdet + float(model.nodes) * step.invconv.logdet_per_node;
   }
+  if (const float* shift = shift_of(model, history, controls, work)) y += ConstBufferView(shift, kPoseDim, B);
   x = y;
   gaussian_log_likelihood(z, logdet, log_likelihood);
 }

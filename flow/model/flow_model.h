@@ -1,10 +1,14 @@
 // flow_model.h — the flowstep normalizing flow: MG, SMG and STMG as one model type (docs/model.md).
 //
-// z = f(x | context) is K steps of ActNorm -> invertible 1x1 -> affine coupling. The variants differ
-// only in which blocks the coupling's conditioning network has (Conditioner below):
-//   MG    LSTM([x_b1, flatten(H_t), flatten(C_t)])           pose = 1 node x 63 channels
-//   SMG   LSTM([SGCN(x_b1), flatten(H_t), flatten(C_t)])      pose = 21 nodes x 3 channels
-//   STMG  LSTM([SGCN(x_b1), STGCN(H_t), flatten(C_t)])
+// z = f(x - shift | context) is K steps of ActNorm -> invertible 1x1 -> affine coupling. The variants
+// differ only in which blocks the conditioning network has (contract.h; Conditioner below):
+//   MG    LSTM([x_b1, flatten(H_t), flatten(C_t)])               pose = 1 node x 63 channels
+//   SMG   LSTM([SGCN(x_b1), E(H_t), flatten(C_t)])                pose = 21 nodes x 3 channels
+//   STMG  LSTM([SGCN(x_b1), E(H_t), flatten(C_t)])
+// E is the model's one history encoder, computed once per frame and read by every step: an ST-GCN
+// for STMG, the same blocks with temporal kernel 1 (a graph network per frame) for SMG. Format-1
+// files also load: their SMG reads the raw history, their STMG one ST-GCN per step.
+// The optional shift (Hyperparameters::shift) is the previous pose carried into this frame by c_t.
 //
 // Running it: the model is read-only; a FlowState holds the carried LSTM state of B sequences (one
 // per column) and a FlowWorkspace the scratch for up to max_batch columns. After make_*, forward and
@@ -13,6 +17,7 @@
 //
 // Contents:  variants and hyperparameters · the model · state and workspace · forward / inverse
 #pragma once
+#include "flow/model/contract.h"
 #include "flow/motion/graph.h"
 #include "flow/model/layers/actnorm.h"
 #include "flow/model/layers/coupling.h"
@@ -29,29 +34,6 @@
 
 namespace flow {
 
-// ---------------------------------------------------------------- variants and hyperparameters
-enum class Variant { MG, SMG, STMG };
-const char* variant_name(Variant variant);                   // "MG", "SMG", "STMG"
-std::optional<Variant> parse_variant(std::string_view name);
-
-struct Hyperparameters {
-  int steps = 8;            // K
-  int hidden = 128;         // LSTM units H
-  int history = 10;         // T_h frames of context
-  int sgcn_layers = 2;      // L_g (SMG, STMG)
-  int sgcn_channels = 16;   // F_g
-  int stgcn_layers = 2;     // L_p (STMG)
-  int stgcn_channels = 8;   // F_p
-};
-
-// The shipped sizes, chosen for comparable parameter counts (~3.4 M each, ~13.5 MB as float32):
-//   MG   K=8, H=128                  LSTM input 31|32 + 630 + 33
-//   SMG  K=8, H=96,  F_g=16, L_g=2   LSTM input 336 + 630 + 33
-//   STMG K=8, H=144, F_g=16, L_g=2, F_p=8, L_p=2   LSTM input 336 + 168 + 33
-// STMG's history goes through a small ST-GCN instead of 630 raw numbers, which buys it a wider LSTM
-// for the same bytes; F_p stays small because the ST-GCN is recomputed over the window every frame.
-Hyperparameters default_hyperparameters(Variant variant);
-
 // ---------------------------------------------------------------- the model
 struct Normalization {
   Eigen::VectorXf pose_mean, pose_std;        // kPoseDim
@@ -61,7 +43,7 @@ struct Normalization {
 // steps.{k}.cond: the blocks a variant does not have are empty.
 struct Conditioner {
   Sgcn sgcn;    // SMG, STMG: over x_b1
-  Stgcn stgcn;  // STMG: over the history
+  Stgcn stgcn;  // HistoryEncoder::PerStep only: this step's own ST-GCN over the history
   Lstm lstm;
   Linear out;   // H -> 2 * N * c2: [raw_s, b]
 };
@@ -78,6 +60,7 @@ struct FlowModel {
   Hyperparameters hyper;
   int nodes = 1, channels = kPoseDim;  // the pose as a graph: MG 1 x 63, SMG/STMG 21 x 3
   std::vector<FlowStep> steps;
+  Stgcn encoder;                       // HistoryEncoder::Shared: "encoder.*", read by every step
   Partition partition;                 // ST-GCN spatial partition (graph variants)
 
   Normalization norm;
@@ -115,11 +98,11 @@ WeightFormat weight_format(const FlowModel& model);  // the LSTMs' (F32 when the
 std::optional<WeightFormat> parse_weight_format(std::string_view name);  // "f32", "f16", "int8"
 
 // ---------------------------------------------------------------- state and workspace
-// STMG: each step's ST-GCN results for the window each column saw last, and that window, so that
-// the next window, slid by one frame, costs a fraction of a new one (stgcn.h, StgcnCache). Only an
+// The history encoder's results for the window each column saw last, and that window, so that the
+// next window, slid by one frame, costs a fraction of a new one (stgcn.h, StgcnCache). Only an
 // optimization: a column's window is compared with the last one on every call.
 struct HistoryWindows {
-  std::vector<StgcnCache> steps;     // one per flow step
+  std::vector<StgcnCache> caches;    // Shared: one; PerStep: one per flow step; Raw: none
   Eigen::MatrixXf last;              // history_rows x B
   std::vector<uint8_t> seen;         // per column: `last` holds its last window
   std::vector<WindowChange> change;  // per column, this call's window against the last
@@ -127,7 +110,7 @@ struct HistoryWindows {
 
 struct FlowState {
   std::vector<LstmState> steps;  // one per flow step, H x B
-  HistoryWindows windows;        // STMG only
+  HistoryWindows windows;        // models with a history graph network
   int batch() const { return steps.empty() ? 0 : int(steps[0].h.cols()); }
 };
 FlowState make_flow_state(const FlowModel& model, int batch);
@@ -136,6 +119,8 @@ void reset(FlowState& state);  // every sequence starts again (LSTM state zero, 
 struct FlowWorkspace {
   int max_batch = 0;
   Buffer x, rotated, logdet, pass_through, lstm_input, gates, coupling;
+  Buffer shift;    // kPoseDim x B (Hyperparameters::shift)
+  Buffer encoded;  // the shared encoder's output, (N F_p) x B
   SgcnScratch sgcn;
   StgcnScratch stgcn;
 };
@@ -148,7 +133,8 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch);
 //   controls          control_rows() x B, flatten(C_t)
 //   log_likelihood    B: log p(x | context) = log N(z; 0, I) + Σ logdet, nats, standardized units
 // forward maps x -> z; inverse maps z -> x (to sample, z ~ N(0, τ² I)); both advance `state` by
-// one frame and fill log_likelihood for the x they saw or made.
+// one frame and fill log_likelihood for the x they saw or made. The shift has log-determinant 0, so
+// the likelihood is that of x itself.
 using ConstMatrixRef = const Eigen::Ref<const Eigen::MatrixXf>&;
 void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, ConstMatrixRef controls,
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> z,
@@ -156,5 +142,13 @@ void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, C
 void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, ConstMatrixRef controls,
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> x,
              Eigen::Ref<Eigen::VectorXf> log_likelihood);
+
+// The shift of Hyperparameters::shift, standardized (kPoseDim x B): each marker of the last history frame
+// carried into frame t's body frame by c_t (the last control of C_t): R_y(-turn) (p - (sideways, 0,
+// forward)), a planted foot's position in the new frame. Zero for a marker missing there (its raw
+// position within kMissingMarkerEpsilon of the origin, squared: how a zeroed marker reads back).
+constexpr float kMissingMarkerEpsilon = 1e-10f;
+void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls,
+                        Eigen::Ref<Eigen::MatrixXf> shift);
 
 }  // namespace flow

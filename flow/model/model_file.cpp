@@ -19,7 +19,7 @@ namespace {
 using json = nlohmann::json;
 
 constexpr const char* kFormat = "flowstep-model";
-constexpr const char* kFormatVersion = "1";
+constexpr const char* kFormatVersion = "2";  // written; "1" is read too (contract.h: its encoders)
 
 // ---------------------------------------------------------------- metadata
 const std::string& metadata_value(const SafeTensors& file, const std::string& where, const std::string& key) {
@@ -36,33 +36,19 @@ json parse_metadata_json(const SafeTensors& file, const std::string& where, cons
   }
 }
 
-Hyperparameters parse_hyperparameters(const SafeTensors& file, const std::string& where) {
+// Format 2 records the history encoder and the shift; format 1 predates both (contract.h).
+Hyperparameters read_hyperparameters(const SafeTensors& file, const std::string& where, Variant variant,
+                                     const std::string& version) {
   const json j = parse_metadata_json(file, where, "hyperparameters");
-  if (!j.is_object()) throw file_error(where, 0, "metadata 'hyperparameters' is not a JSON object");
-  Hyperparameters hyper;
-  const std::pair<const char*, int*> fields[] = {
-      {"K", &hyper.steps},                 {"hidden", &hyper.hidden},
-      {"history", &hyper.history},         {"sgcn_layers", &hyper.sgcn_layers},
-      {"sgcn_channels", &hyper.sgcn_channels}, {"stgcn_layers", &hyper.stgcn_layers},
-      {"stgcn_channels", &hyper.stgcn_channels}};
-  for (const auto& [key, value] : fields) {
-    if (!j.contains(key) || !j[key].is_number_integer())
-      throw file_error(where, 0, std::string("hyperparameters: '") + key + "' is missing or not an integer");
-    const int64_t v = j[key].get<int64_t>();
-    if (v < 0 || v > 1000000) throw file_error(where, 0, std::string("hyperparameters: '") + key + "' is out of range");
-    *value = int(v);
+  if (version == "2" && j.is_object() && !(j.contains("encoder") && j.contains("shift")))
+    throw file_error(where, 0, "format_version 2 hyperparameters must name 'encoder' and 'shift'");
+  if (version == "1" && j.is_object() && (j.contains("encoder") || j.contains("shift")))
+    throw file_error(where, 0, "format_version 1 hyperparameters cannot name 'encoder' or 'shift'");
+  try {
+    return parse_hyperparameters(variant, j);
+  } catch (const Error& e) {
+    throw file_error(where, 0, e.what());
   }
-  return hyper;
-}
-
-json hyperparameters_json(const Hyperparameters& h) {
-  return {{"K", h.steps},
-          {"hidden", h.hidden},
-          {"history", h.history},
-          {"sgcn_layers", h.sgcn_layers},
-          {"sgcn_channels", h.sgcn_channels},
-          {"stgcn_layers", h.stgcn_layers},
-          {"stgcn_channels", h.stgcn_channels}};
 }
 
 json skeleton_json(const FlowModel& model) {
@@ -175,16 +161,17 @@ std::vector<float> read_int8_tensor(const SafeTensors& file, const std::string& 
 FlowModel model_from_safetensors(const SafeTensors& file, const std::string& where) {
   if (metadata_value(file, where, "format") != kFormat)
     throw file_error(where, 0, "not a flowstep model (metadata 'format' is '" + metadata_value(file, where, "format") + "')");
-  if (metadata_value(file, where, "format_version") != kFormatVersion)
-    throw file_error(where, 0, "unsupported format_version '" + metadata_value(file, where, "format_version") +
-                                   "' (this build reads " + kFormatVersion + ")");
+  const std::string& version = metadata_value(file, where, "format_version");
+  if (version != "1" && version != "2")
+    throw file_error(where, 0, "unsupported format_version '" + version + "' (this build reads 1 and 2)");
   const std::string& variant_text = metadata_value(file, where, "variant");
   const std::optional<Variant> variant = parse_variant(variant_text);
   if (!variant) throw file_error(where, 0, "unknown variant '" + variant_text + "' (expected MG, SMG or STMG)");
 
   FlowModel model;
+  const Hyperparameters hyper = read_hyperparameters(file, where, *variant, version);
   try {
-    model = make_flow_model(*variant, parse_hyperparameters(file, where));
+    model = make_flow_model(*variant, hyper);
   } catch (const Error& e) {
     throw file_error(where, 0, e.what());
   }
@@ -253,7 +240,7 @@ SafeTensors model_to_safetensors(const FlowModel& model) {
   file.metadata = {{"format", kFormat},
                    {"format_version", kFormatVersion},
                    {"variant", variant_name(model.variant)},
-                   {"hyperparameters", hyperparameters_json(model.hyper).dump()},
+                   {"hyperparameters", hyperparameters_json(model.variant, model.hyper).dump()},
                    {"fps", json(model.fps).dump()},
                    {"skeleton", skeleton_json(model).dump()},
                    {"training", model.training},

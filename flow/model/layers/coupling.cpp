@@ -1,5 +1,7 @@
 #include "flow/model/layers/coupling.h"
 
+#include "flow/model/contract.h"
+
 #include <cassert>
 
 namespace flow {
@@ -22,7 +24,7 @@ Coupling make_coupling(int nodes, int channels, int step) {
   Coupling layer;
   layer.nodes = nodes;
   layer.channels = channels;
-  layer.c1 = step % 2 == 0 ? channels / 2 : channels - channels / 2;
+  layer.c1 = coupling_c1(channels, step);
   layer.c2 = channels - layer.c1;
   return layer;
 }

@@ -14,7 +14,7 @@ struct Coupling {
   int c1 = 0, c2 = 0;  // passed-through and transformed channels per node
 };
 
-// c1 = floor(C/2) for even steps, C - floor(C/2) for odd ones, so the split alternates.
+// The split of step `step`: flow/model/contract.h coupling_c1 (it alternates).
 Coupling make_coupling(int nodes, int channels, int step);
 
 // x_b1: the first c1 channels of every node of x ((N*C) x B) into b1 ((N*c1) x B, node-major).

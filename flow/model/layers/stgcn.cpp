@@ -9,14 +9,16 @@
 namespace flow {
 
 // ---------------------------------------------------------------- building
-Stgcn make_stgcn(int inputs, int channels, int blocks, int frames, int parts, int nodes) {
+Stgcn make_stgcn(int inputs, int channels, int blocks, int frames, int parts, int nodes, int kernel) {
+  assert(kernel == 1 || kernel == 3);
   Stgcn net;
   net.frames = frames;
+  net.kernel = kernel;
   for (int l = 0; l < blocks; ++l) {
     StgcnBlock block;
     const int block_inputs = l == 0 ? inputs : channels;
     block.gcn = make_gconv(block_inputs, channels, parts, nodes);
-    block.tcn_weight = Eigen::MatrixXf::Zero(3 * channels, channels);
+    block.tcn_weight = Eigen::MatrixXf::Zero(kernel * channels, channels);
     block.tcn_bias = Eigen::VectorXf::Zero(channels);
     block.has_residual_weights = block_inputs != channels;
     if (block.has_residual_weights) block.residual = make_linear(block_inputs, channels);
@@ -32,13 +34,13 @@ void prepare(Stgcn& net, const Partition& partition) {
 }
 
 void list_parameters(Stgcn& net, const std::string& prefix, Parameters& out) {
-  const int64_t F = net.outputs(), T = net.frames;
+  const int64_t F = net.outputs(), T = net.frames, K = net.kernel;
   for (size_t l = 0; l < net.blocks.size(); ++l) {
     StgcnBlock& block = net.blocks[l];
     const std::string name = prefix + "." + std::to_string(l);
     list_parameters(block.gcn, name + ".gcn", out);
     // C-order (o, i, d) is row o + F d, column i of the stacked [W_0; W_1; W_2].
-    out.push_back({name + ".tcn.weight", {F, F, 3}, {1, 3 * F, F}, block.tcn_weight.data()});
+    out.push_back({name + ".tcn.weight", {F, F, K}, {1, K * F, F}, block.tcn_weight.data()});
     out.push_back(contiguous_view(name + ".tcn.bias", {F}, block.tcn_bias.data()));
     if (block.has_residual_weights) list_parameters(block.residual, name + ".res", out);
   }
@@ -56,7 +58,8 @@ StgcnCache make_stgcn_cache(const Stgcn& net, int batch) {
   StgcnCache cache;
   if (net.blocks.empty()) return cache;
   const Buffer zero = Buffer::Zero(net.outputs() * net.blocks[0].gcn.nodes * net.frames * batch);
-  cache.blocks.assign(net.blocks.size(), {zero, zero, zero, zero});
+  const Buffer neighbours = net.kernel == 3 ? zero : Buffer();  // kernel 1 sends nothing to its neighbours
+  cache.blocks.assign(net.blocks.size(), {neighbours, zero, neighbours, zero});
   cache.head.assign(size_t(batch), 0);
   return cache;
 }
@@ -73,19 +76,21 @@ template <int F>  // a frame's three products, 3F
 using Products = Eigen::Matrix<float, kThree<F>, 1, 0, F == Eigen::Dynamic ? 3 * kMaxSmallRows : 3 * F, 1>;
 
 // One frame of a block: u = ReLU(graph convolution of `in`) (C_in x N), then for every node the
-// products [W_0 u; W_1 u + bias + residual; W_2 u] (3F), each into its plane at column `first`.
+// products [W_0 u; W_1 u + bias + residual; W_2 u] (3F), each into its plane at column `first`
+// (kernel 1: W u + bias + residual only).
 // (Planes, not one 3F column per node: a temporal sum then reads a third of the bytes, and these
 // come from L3 after the LSTM weights of a frame have passed through the L2.)
 template <int F>
 void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Buffer& u, StgcnCache::Block& cache,
                     Eigen::Index first) {
   const int features = int(block.tcn_bias.size()), inputs = block.gcn.inputs;
+  const int rows = int(block.tcn_weight.rows());  // kernel * F
   forward(block.gcn, ConstBufferView(in, inputs, N), view(u, features, N), Activation::Relu);
   Products<F> sum(3 * features);
   SmallVector<F> own(features);
   for (Eigen::Index n = 0; n < N; ++n) {
     sum.setZero();
-    multiply_add(block.tcn_weight.data(), 3 * features, u.data() + n * features, features, sum);
+    multiply_add(block.tcn_weight.data(), rows, u.data() + n * features, features, sum);
     if (block.has_residual_weights) {
       own = block.residual.bias;
       multiply_add(block.residual.weight.data(), features, in + n * inputs, inputs, own);
@@ -93,6 +98,10 @@ void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Bu
       own = Vector<F>::Map(in + n * features, features);
     }
     const Eigen::Index column = features * (first + n);
+    if (rows == features) {  // kernel 1
+      Vector<F>::Map(cache.own.data() + column, features) = Vector<F>::Map(sum.data(), features) + block.tcn_bias + own;
+      continue;
+    }
     Vector<F>::Map(cache.to_next.data() + column, features) = Vector<F>::Map(sum.data(), features);
     Vector<F>::Map(cache.own.data() + column, features) =
         Vector<F>::Map(sum.data() + features, features) + block.tcn_bias + own;
@@ -141,18 +150,18 @@ FrameMask all_frames(int T) { return T >= kMaxMaskFrames ? ~FrameMask{0} : (Fram
 
 // After a one-frame slide, block l's products change where its input did, and its output where
 // the products of a frame or a neighbour did, and where the padding moved: off frame T-2 (it has a
-// next frame now) and onto frame 0.
+// next frame now) and onto frame 0. With kernel 1 a frame's output is its own: only the new frame.
 struct SlideMasks {
   FrameMask products[kMaxBlocks], out[kMaxBlocks];
 };
 
-SlideMasks slide_masks(int blocks, int T) {
+SlideMasks slide_masks(int blocks, int T, int kernel) {
   SlideMasks m{};
   const FrameMask all = all_frames(T), padding = 1 | (T >= 2 ? FrameMask{1} << (T - 2) : 0);
   FrameMask input = FrameMask{1} << (T - 1);  // block 0 reads the history: only its new frame differs
   for (int l = 0; l < blocks; ++l) {
     m.products[l] = input;
-    m.out[l] = (input | input << 1 | input >> 1 | padding) & all;
+    m.out[l] = kernel == 1 ? input : (input | input << 1 | input >> 1 | padding) & all;
     input = m.out[l];
   }
   return m;
@@ -167,7 +176,8 @@ BufferView forward_windows(const Stgcn& net, const Eigen::Ref<const Eigen::Matri
   const int features = net.outputs(), T = net.frames, blocks = int(net.blocks.size());
   const Eigen::Index N = net.blocks[0].gcn.nodes, windows = x.cols() / (N * T);
   const bool incremental = T <= kMaxMaskFrames && blocks <= kMaxBlocks;
-  const SlideMasks masks = incremental ? slide_masks(blocks, T) : SlideMasks{};
+  const SlideMasks masks = incremental ? slide_masks(blocks, T, net.kernel) : SlideMasks{};
+  const bool neighbours = net.kernel == 3;
   BufferView result = view(scratch.result, features, N * windows);
   for (Eigen::Index b = 0; b < windows; ++b) {
     WindowChange how = change ? change[b] : WindowChange::New;
@@ -189,8 +199,8 @@ BufferView forward_windows(const Stgcn& net, const Eigen::Ref<const Eigen::Matri
       }
       for (int tau = 0; tau < T; ++tau) {
         if (!all && !has(masks.out[l], tau)) continue;
-        const float* previous = tau > 0 ? c.to_next.data() + features * slot[tau - 1] : nullptr;
-        const float* next = tau + 1 < T ? c.to_previous.data() + features * slot[tau + 1] : nullptr;
+        const float* previous = neighbours && tau > 0 ? c.to_next.data() + features * slot[tau - 1] : nullptr;
+        const float* next = neighbours && tau + 1 < T ? c.to_previous.data() + features * slot[tau + 1] : nullptr;
         const Eigen::Index column = features * slot[tau];
         temporal_sum<F>(previous, c.own.data() + column, next, N, features, c.out.data() + column);
       }
@@ -211,7 +221,7 @@ BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x,
   assert(x.rows() == net.blocks[0].gcn.inputs && x.outerStride() == x.rows());
   assert(change.empty() || change.size() * size_t(net.blocks[0].gcn.nodes * net.frames) == size_t(x.cols()));
   const WindowChange* flags = change.empty() ? nullptr : change.data();
-  switch (net.outputs()) {  // shipped: F_p = 8
+  switch (net.outputs()) {  // shipped: F_p = 8 (format 1), 16
     case 8: return forward_windows<8>(net, x, scratch, cache, flags);
     case 16: return forward_windows<16>(net, x, scratch, cache, flags);
     default: return forward_windows<Eigen::Dynamic>(net, x, scratch, cache, flags);

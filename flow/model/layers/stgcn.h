@@ -1,6 +1,7 @@
-// stgcn.h — the spatio-temporal graph network of STMG over the history window (docs/model.md,
-// "STGCN"): L_p blocks of graph convolution + ReLU, temporal convolution (kernel 3, zero padding 1,
-// per node), residual and ReLU; then a readout convolution over all T_h frames, giving F_p x 21.
+// stgcn.h — the graph network over the history window (docs/model.md, "History encoder"): L_p blocks
+// of graph convolution + ReLU, temporal convolution (kernel 3, zero padding 1, per node; kernel 1 for
+// SMG: no mixing across frames), residual and ReLU; then a readout convolution over all T_h frames,
+// giving F_p x 21.
 //
 // Sliding windows. Generation moves each window on by one frame per call, so the network keeps
 // what a frame contributes wherever it sits: the temporal kernel's products with its graph
@@ -27,7 +28,8 @@ namespace flow {
 
 struct StgcnBlock {
   GConv gcn;
-  Eigen::MatrixXf tcn_weight;  // 3F x F: [W_0; W_1; W_2], W_d multiplies frame tau + d - 1
+  Eigen::MatrixXf tcn_weight;  // kernel 3: 3F x F, [W_0; W_1; W_2], W_d multiplies frame tau + d - 1;
+                               // kernel 1: F x F, multiplies frame tau
   Eigen::VectorXf tcn_bias;    // F
   bool has_residual_weights = false;  // a projection when C_in != F, else the identity
   Linear residual;
@@ -35,13 +37,14 @@ struct StgcnBlock {
 
 struct Stgcn {
   int frames = 0;  // T_h
+  int kernel = 3;  // the temporal convolution's: 3 (STMG) or 1 (SMG)
   std::vector<StgcnBlock> blocks;
   Eigen::MatrixXf readout_weight;  // F x (T * F): column block tau multiplies frame tau
   Eigen::VectorXf readout_bias;    // F
   int outputs() const { return int(readout_bias.size()); }
 };
 
-Stgcn make_stgcn(int inputs, int channels, int blocks, int frames, int parts, int nodes);
+Stgcn make_stgcn(int inputs, int channels, int blocks, int frames, int parts, int nodes, int kernel = 3);
 void prepare(Stgcn& net, const Partition& partition);
 void list_parameters(Stgcn& net, const std::string& prefix, Parameters& out);
 
@@ -54,7 +57,7 @@ StgcnScratch make_stgcn_scratch(const Stgcn& net, int max_batch);
 
 struct StgcnCache {
   struct Block {  // each F x (N * T * B), window b's slot s at columns N (s + T b)
-    Buffer to_next, own, to_previous;  // the products W_0 u; W_1 u + bias + residual; W_2 u
+    Buffer to_next, own, to_previous;  // the products W_0 u; W_1 u + bias + residual; W_2 u (kernel 1: own)
     Buffer out;                        // the block's output
   };
   std::vector<Block> blocks;

@@ -1,0 +1,77 @@
+// contract.h — the model contract, written once for the engine (flow/model) and the trainer (trainer/):
+// the variants, their hyperparameters (JSON keys, defaults, ranges), which conditioning blocks a variant
+// has, the coupling split and the layout of each step's LSTM input. docs/model.md is its prose.
+//
+// Contents:  variants · hyperparameters · blocks and layout · JSON
+#pragma once
+#include <nlohmann/json_fwd.hpp>
+
+#include <optional>
+#include <string_view>
+
+namespace flow {
+
+// ---------------------------------------------------------------- variants
+enum class Variant { MG, SMG, STMG };
+const char* variant_name(Variant variant);  // "MG", "SMG", "STMG"
+std::optional<Variant> parse_variant(std::string_view name);
+
+// How each step's LSTM sees the history H_t (T_h past poses):
+//   Raw      the 63 T_h standardized numbers (MoGlow; format-1 SMG files)
+//   PerStep  every step its own ST-GCN over H_t (format-1 STMG files: K networks on one input)
+//   Shared   one graph network over H_t per model, computed once per frame, its output in every
+//            step's input: STMG an ST-GCN (temporal kernel 3), SMG the same blocks with temporal
+//            kernel 1, i.e. a spatial graph network frame by frame and a readout over the T_h frames
+enum class HistoryEncoder { Raw, PerStep, Shared };
+const char* encoder_name(HistoryEncoder encoder);  // "raw", "per_step", "shared"
+
+// ---------------------------------------------------------------- hyperparameters
+struct Hyperparameters {
+  int steps = 8;            // K
+  int hidden = 128;         // LSTM units H
+  int history = 10;         // T_h frames of context
+  int sgcn_layers = 2;      // L_g: the S-GCN over x_b1 (SMG, STMG)
+  int sgcn_channels = 16;   // F_g
+  int stgcn_layers = 2;     // L_p: the history's graph network (SMG and STMG when not Raw)
+  int stgcn_channels = 16;  // F_p
+  HistoryEncoder encoder = HistoryEncoder::Shared;  // SMG and STMG; MG's history is always raw
+  // The conditional shift (beyond the paper): the flow models x_t minus the previous pose carried into
+  // frame t's body frame by c_t (markers observed in the previous frame only), a translation that is
+  // exactly invertible with log-determinant 0. A planted foot's residual is then ~0.
+  bool shift = false;
+};
+
+// The shipped sizes: MG K=8, H=128 on raw history; SMG and STMG K=8, H=128, F_g=16, L_g=2 and a shared
+// history encoder of L_p=2 blocks of F_p=16 (no shift: the paper's models).
+// The encoder a model has: hyper.encoder for SMG and STMG, Raw for MG whatever it says.
+HistoryEncoder history_encoder(Variant variant, const Hyperparameters& hyper);
+Hyperparameters default_hyperparameters(Variant variant);
+
+// Throws flow::Error naming the hyperparameter, its value and its range, or a variant/encoder mismatch.
+void validate(Variant variant, const Hyperparameters& hyper);
+
+// ---------------------------------------------------------------- blocks and layout
+bool has_pose_sgcn(Variant variant);   // S-GCN over each step's x_b1
+int temporal_kernel(Variant variant);  // the history encoder's temporal kernel: STMG 3, SMG 1
+int graph_nodes(Variant variant);      // the pose as a graph: MG 1 node x 63 channels, SMG/STMG 21 x 3
+int node_channels(Variant variant);
+// The coupling split of step k: c1 = floor(C/2) for even k, C - floor(C/2) for odd k (alternating).
+int coupling_c1(int channels, int step);
+
+// Step k's LSTM input e_t: the pass-through part (x_b1 or SGCN(x_b1)), the history part (raw, per-step or
+// shared encoder output) and flatten(C_t), in that order.
+struct InputLayout {
+  int pass_through = 0, history = 0, controls = 0;
+  int total() const { return pass_through + history + controls; }
+};
+InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step);
+
+// ---------------------------------------------------------------- JSON
+// The model file's `hyperparameters` metadata (and the trainer's checkpoints). Keys: K, hidden, history,
+// sgcn_layers, sgcn_channels, stgcn_layers, stgcn_channels (integers), encoder ("raw" | "per_step" |
+// "shared"), shift (bool). Without "encoder" and "shift" (format 1): the format-1 model of the variant
+// (MG and SMG raw, STMG per step, no shift). parse throws flow::Error("hyperparameters: ...").
+nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& hyper);  // the encoder it has
+Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j);
+
+}  // namespace flow
