@@ -4,6 +4,7 @@
 #include "flow/motion/metrics.h"
 #include "flow/model/model_file.h"
 
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 
@@ -96,12 +97,25 @@ CharacterSource make_development_source(flow::Variant variant) {
 
 std::vector<ModelChoice> bundled_models() {
   std::vector<ModelChoice> out;
+  const std::filesystem::path dir = std::filesystem::path(FLOWSTEP_ASSET_DIR) / "models";
+  std::vector<std::string> stems;  // the paper's three first (compare mode opens on the first two), then the rest
   for (flow::Variant v : {flow::Variant::STMG, flow::Variant::MG, flow::Variant::SMG}) {
     std::string stem = flow::variant_name(v);
     for (char& c : stem) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const std::string path = std::string(FLOWSTEP_ASSET_DIR) + "/models/" + stem + ".safetensors";
-    if (std::filesystem::exists(path)) out.push_back({flow::variant_name(v), path, v});
+    const std::filesystem::path path = dir / (stem + ".safetensors");
+    if (std::filesystem::exists(path)) out.push_back({flow::variant_name(v), path.string(), v});
+    stems.push_back(stem);
   }
+  std::vector<std::filesystem::path> others;
+  if (std::filesystem::is_directory(dir))
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      const std::filesystem::path& path = entry.path();
+      if (path.extension() == ".safetensors" &&
+          std::find(stems.begin(), stems.end(), path.stem().string()) == stems.end())
+        others.push_back(path);
+    }
+  std::sort(others.begin(), others.end());
+  for (const auto& path : others) out.push_back({path.stem().string(), path.string()});
   return out;
 }
 

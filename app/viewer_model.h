@@ -33,7 +33,8 @@ struct ModelChoice {
   flow::Variant variant = flow::Variant::STMG;
 };
 
-// assets/models/{stmg,mg,smg}.safetensors that exist, in that order.
+// assets/models/{stmg,mg,smg}.safetensors that exist, in that order, then every other model file there by
+// name (stmg-shift, stmg-robust, ...), named by its file.
 std::vector<ModelChoice> bundled_models();
 CharacterSource make_source(const ModelChoice& choice);  // throws flow::Error
 
