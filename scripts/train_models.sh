@@ -1,47 +1,47 @@
 #!/usr/bin/env bash
-# Trains the three shipped models on the Bandai Namco training split and exports them to assets/models.
-#   scripts/train_models.sh [WORK_DIR]
-# Two stages, the way the shipped models were made (README, "The shipped models"):
-#   1. from scratch: 1200 optimizer steps (batch 32 windows x 40 frames), the three variants side by side;
-#   2. trained further from stage 1's models (--init), with Gaussian noise on the history (--noise 0.05),
-#      which makes long generation robust to its own small errors; MG 7000, SMG 5500, STMG 2200 steps.
-# Each stage has a wall-time cap (STMG, the slowest, hits it first). Resumable: run the script again
-# after an interruption and every variant continues from its checkpoint.
+# Trains flowstep's models on the Bandai Namco training split and exports them to assets/models.
+#   scripts/train_models.sh [WORK_DIR] [NAME ...]      NAME: a recipe below (default: all of them)
+# Every recipe is one stage from scratch, 1 thread each, with MoGlow's frame dropout 0.1 and Gaussian
+# noise of 0.05 sigma on the history (long generation then stays robust to its own small errors).
+# Resumable: run it again after an interruption and each run continues from its checkpoint
+# (--resume). To train further from a committed model, use flowstep-train train --init MODEL.
+# Runs that share the machine with other work start in their own scheduling group (setsid), so
+# `nice` orders them against each other and not against everything else.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work="${1:-build/train}"
+shift || true
 data="${FLOWSTEP_DATA:-../shared/data}/bandai_namco_motiondataset_2"
+steps="${FLOWSTEP_TRAIN_STEPS:-3000}"
+minutes="${FLOWSTEP_TRAIN_MINUTES:-100}"
 mkdir -p "$work"
 [[ -f "$work/bandai.npz" ]] ||
   ./build/flowstep dataset build --data "$data" --split "$data/TEST_SPLIT_proposed.txt" -o "$work/bandai.npz"
 
-train() {  # variant steps nice minutes [options...]
-  local name=$1 steps=$2 nice=$3 minutes=$4
-  shift 4
-  nice -n "$nice" ./build/flowstep-train train --cache "$work/bandai.npz" --variant "${name^^}" --steps "$steps" \
-    --minutes "$minutes" --threads 1 --marker-dropout 0 --val-every 100 --checkpoint-minutes 4 --resume \
-    --no-progress "$@" >> "$work/$name.out" 2>&1
-}
+# name: variant and options. The paper's models have no marker dropout (they never see a missing marker
+# in training); the robust ones knock limbs and random subsets out of the history.
+declare -A recipe=(
+  [mg]="--variant MG --marker-dropout 0"
+  [smg]="--variant SMG --marker-dropout 0"
+  [stmg]="--variant STMG --marker-dropout 0"
+  [mg-shift]="--variant MG --shift --marker-dropout 0"
+  [stmg-shift]="--variant STMG --shift --marker-dropout 0"
+  [mg-robust]="--variant MG --marker-dropout 0.5 --max-markers 8"
+  [stmg-robust]="--variant STMG --marker-dropout 0.5 --max-markers 8"
+)
+names=("$@")
+((${#names[@]})) || names=(mg smg stmg mg-shift stmg-shift mg-robust stmg-robust)
 
-# Stage 1.
-for v in mg smg stmg; do
-  [[ -f "$work/$v.stage1.safetensors" ]] && continue
-  train "$v" 1200 0 70 -o "$work/$v.stage1.ckpt" --warmup 150 --seed 1 &
+for name in "${names[@]}"; do
+  [[ -n "${recipe[$name]:-}" ]] || { echo "train_models.sh: no recipe '$name'" >&2; exit 1; }
+  # shellcheck disable=SC2086
+  setsid nice -n 5 ./build/flowstep-train train --cache "$work/bandai.npz" ${recipe[$name]} -o "$work/$name.ckpt" \
+    --steps "$steps" --minutes "$minutes" --warmup 150 --noise 0.05 --frame-dropout 0.1 --seed 1 --threads 1 \
+    --val-every 100 --checkpoint-minutes 4 --resume --no-progress >> "$work/$name.out" 2>&1 &
 done
 wait
-for v in mg smg stmg; do
-  [[ -f "$work/$v.stage1.safetensors" ]] || ./build/flowstep-train export --weights f32 "$work/$v.stage1.ckpt" -o "$work/$v.stage1.safetensors"
-done
-
-# Stage 2. MG and SMG are niced so that the kernel gives STMG a core of its own.
-for spec in mg:7000:3 smg:5500:3 stmg:2200:0; do
-  IFS=: read -r v steps nice <<<"$spec"
-  train "$v" "$steps" "$nice" 86 -o "$work/$v.ckpt" --init "$work/$v.stage1.safetensors" --lr 5e-4 --warmup 100 \
-    --noise 0.05 --seed 2 &
-done
-wait
-for v in mg smg stmg; do
-  ./build/flowstep-train export --weights int8 "$work/$v.ckpt" -o "assets/models/$v.safetensors"
-  cp "$work/$v.csv" "assets/models/$v.train.csv"
-  cp "$work/$v.stage1.csv" "assets/models/$v.stage1.train.csv" 2>/dev/null || true
+for name in "${names[@]}"; do
+  [[ -f "$work/$name.ckpt" ]] || continue
+  ./build/flowstep-train export --weights int8 "$work/$name.ckpt" -o "assets/models/$name.safetensors"
+  cp "$work/$name.csv" "assets/models/$name.train.csv"
 done
