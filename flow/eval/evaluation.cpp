@@ -8,6 +8,7 @@
 #include "flow/motion/clip_io.h"
 #include "flow/motion/dataset.h"
 #include "flow/core/error.h"
+#include "flow/core/parallel_for.h"
 #include "flow/model/generator.h"
 #include "flow/model/model_file.h"
 
@@ -32,30 +33,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // ---------------------------------------------------------------- helpers
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// Runs body(i) for i in [0, n) on `threads` threads; the first exception is rethrown here.
-template <class Body>
-void parallel_for(int n, int threads, const Body& body) {
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  const auto worker = [&] {
-    for (int i; (i = next++) < n;) {
-      try {
-        body(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next = n;  // stop handing out work
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
 }
 
 // Generation seed of (seed index, clip): distinct streams for every pair.

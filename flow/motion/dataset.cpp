@@ -1,22 +1,20 @@
 // dataset.cpp — building, saving and loading the dataset cache (docs/dataset.md).
-//   discovery and split · per-clip work (threads) · assembly and statistics · save · load
+//   discovery and split · per-clip work · assembly and statistics · save · load
 #include "flow/motion/dataset.h"
 
 #include "flow/io/atomic_write.h"
 #include "flow/motion/augment.h"
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
+#include "flow/core/parallel_for.h"
 #include "flow/io/npz.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
-#include <thread>
 
 namespace flow {
 namespace {
@@ -60,7 +58,7 @@ std::set<std::string> read_split(const std::string& split_file, const std::strin
   return {listed.begin(), listed.end()};
 }
 
-// ---------------------------------------------------------------- per-clip work (threads)
+// ---------------------------------------------------------------- per-clip work
 struct Processed {
   std::vector<Features> versions;  // in Augment order; the test split keeps only the original
   Eigen::VectorXd bone_length_sum = Eigen::VectorXd::Zero(kBones);
@@ -89,31 +87,6 @@ Processed process(const Source& source, bool augment, const DatasetOptions& opti
           (marker_at(clip.markers, t, bone_child(b)) - marker_at(clip.markers, t, bone_parent(b))).cast<double>().norm();
   out.frames = clip.frames();
   return out;
-}
-
-// Runs process() over all sources on `threads` threads; the first failure (in source order) is rethrown.
-std::vector<Processed> process_all(const std::vector<Source>& sources, const std::vector<bool>& is_train,
-                                   const DatasetOptions& options) {
-  std::vector<Processed> results(sources.size());
-  std::vector<std::exception_ptr> errors(sources.size());
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t k; (k = next++) < sources.size();) {
-      try {
-        results[k] = process(sources[k], is_train[k], options);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    }
-  };
-  const int threads = std::clamp(options.threads, 1, 64);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
-  return results;
 }
 
 // ---------------------------------------------------------------- assembly and statistics
@@ -214,7 +187,9 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   const std::set<std::string> test_paths = read_split(options.split_file, options.data_dir);
   std::vector<bool> is_train(sources.size());
   for (size_t k = 0; k < sources.size(); ++k) is_train[k] = !test_paths.count(sources[k].relative);
-  std::vector<Processed> processed = process_all(sources, is_train, options);
+  std::vector<Processed> processed(sources.size());  // the first failure in source order is rethrown
+  parallel_for(int(sources.size()), std::clamp(options.threads, 1, 64),
+               [&](int k) { processed[size_t(k)] = process(sources[size_t(k)], is_train[size_t(k)], options); });
 
   DatasetCache cache;
   cache.fps = options.fps;
