@@ -4,6 +4,7 @@
 #include "flow/motion/features.h"
 #include "flow/motion/metrics.h"
 #include "flow/model/model_file.h"
+#include "flow/core/stats.h"
 #include "flow/eval/svg_plot.h"
 #include "test_data.h"
 
@@ -82,15 +83,12 @@ TestModels models_for_test(const std::string& dir) {
   // before the divergence guard stops it, rather than failing on its first frame.
   const flow::Clip walk = flow::load_clip(testdata::bandai_clip("dataset-2_walk_normal_001"));
   const flow::Features f = flow::to_features(walk);
-  const auto stats = [](const Eigen::MatrixXf& m, Eigen::VectorXf& mean, Eigen::VectorXf& std) {
-    mean = m.rowwise().mean();
-    std = ((m.colwise() - mean).array().square().rowwise().mean().sqrt()).max(1e-3f).matrix();
-  };
   uint64_t seed = 7;
   for (flow::Variant v : {flow::Variant::MG, flow::Variant::SMG, flow::Variant::STMG}) {
     flow::FlowModel model = flow::make_random_model(v, small, seed++);
-    stats(f.poses, model.norm.pose_mean, model.norm.pose_std);
-    stats(f.controls, model.norm.control_mean, model.norm.control_std);
+    flow::RowStats pose = flow::floored_stats(f.poses, 1e-3f), control = flow::floored_stats(f.controls, 1e-3f);
+    model.norm.pose_mean = pose.mean, model.norm.pose_std = pose.std;
+    model.norm.control_mean = control.mean, model.norm.control_std = control.std;
     model.bone_lengths = flow::mean_bone_lengths(walk);
     flow::save_model(dir + "/" + flow::variant_name(v) + ".safetensors", model);
   }

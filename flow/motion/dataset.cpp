@@ -7,6 +7,7 @@
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/core/parallel_for.h"
+#include "flow/core/stats.h"
 #include "flow/io/npz.h"
 
 #include <algorithm>
@@ -110,22 +111,12 @@ void fill_split(DatasetSplit& split, const std::vector<Processed*>& clips, const
 }
 
 // Mean and standard deviation (floored) of the columns of the non-validation training clips.
-void column_stats(const Eigen::MatrixXf& data, const std::vector<ClipSpan>& clips, float floor,
-                  Eigen::VectorXf& mean, Eigen::VectorXf& std) {
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(data.rows()), sum_sq = Eigen::VectorXd::Zero(data.rows());
-  int64_t n = 0;
-  for (const ClipSpan& c : clips) {
-    if (c.is_val) continue;
-    const Eigen::MatrixXd block = data.middleCols(c.start, c.frames).cast<double>();
-    sum += block.rowwise().sum();
-    sum_sq += block.array().square().matrix().rowwise().sum();
-    n += c.frames;
-  }
-  if (n == 0) throw Error("dataset: no training frames outside the validation slice");
-  const Eigen::VectorXd m = sum / static_cast<double>(n);
-  const Eigen::VectorXd var = (sum_sq / static_cast<double>(n) - m.cwiseProduct(m)).cwiseMax(0.0);
-  mean = m.cast<float>();
-  std = var.cwiseSqrt().cast<float>().cwiseMax(floor);
+RowStats training_stats(const Eigen::MatrixXf& data, const std::vector<ClipSpan>& clips, float floor) {
+  RowMoments moments;
+  for (const ClipSpan& c : clips)
+    if (!c.is_val) add_columns(moments, data.middleCols(c.start, c.frames));
+  if (moments.count == 0) throw Error("dataset: no training frames outside the validation slice");
+  return floored_stats(moments, floor);
 }
 
 nlohmann::json provenance(const std::vector<Source>& sources) {
@@ -212,8 +203,10 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   if (train.empty()) throw file_error(options.split_file, 0, "every clip is in the test split: nothing to train on");
   fill_split(cache.train, train, train_val);
   fill_split(cache.test, test, test_val);
-  column_stats(cache.train.poses, cache.train.clips, kPoseStdFloor, cache.pose_mean, cache.pose_std);
-  column_stats(cache.train.controls, cache.train.clips, kControlStdFloor, cache.control_mean, cache.control_std);
+  RowStats pose = training_stats(cache.train.poses, cache.train.clips, kPoseStdFloor);
+  RowStats control = training_stats(cache.train.controls, cache.train.clips, kControlStdFloor);
+  cache.pose_mean = std::move(pose.mean), cache.pose_std = std::move(pose.std);
+  cache.control_mean = std::move(control.mean), cache.control_std = std::move(control.std);
   cache.bone_lengths = (bone_sum / static_cast<double>(std::max<int64_t>(bone_frames, 1))).cast<float>();
 
   cache.meta = provenance(sources);
