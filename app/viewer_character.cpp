@@ -24,16 +24,6 @@ Vec3 knee_between(const Vec3& hip, const Vec3& ankle, float bone) {
 
 }  // namespace
 
-void place_pose(const float* body, const flow::RootState& root, float* world) {
-  const float c = static_cast<float>(std::cos(root.heading)), s = static_cast<float>(std::sin(root.heading));
-  for (int j = 0; j < flow::kMarkers; ++j) {
-    const float x = body[3 * j], y = body[3 * j + 1], z = body[3 * j + 2];
-    world[3 * j] = static_cast<float>(root.x) + c * x + s * z;
-    world[3 * j + 1] = y;
-    world[3 * j + 2] = static_cast<float>(root.z) - s * x + c * z;
-  }
-}
-
 std::array<float, flow::kPoseDim> synthetic_walk_pose(float phase, float stride_scale) {
   using namespace flow;
   std::array<float, kPoseDim> pose{};
@@ -84,7 +74,7 @@ CharacterSource make_synthetic_source() {
     state->phase += 6.2831853f * speed / cycle_metres / 20.0f;
     state->stride += 0.25f * (std::fmin(speed / 1.4f, 1.6f) - state->stride);  // eases in and out
     const auto body = synthetic_walk_pose(state->phase, state->stride);
-    place_pose(body.data(), in.root, out.markers.data());
+    flow::place_pose(body.data(), in.root, out.markers.data());
     out.missing = in.missing;
   };
   return source;
@@ -102,7 +92,7 @@ CharacterSource make_playback_source(Eigen::MatrixXf body_poses, float clip_spee
     state->cursor += speed / std::fmax(clip_speed, 0.1f);  // frames of the clip per tick
     const int frames = static_cast<int>(poses->cols());
     const int frame = static_cast<int>(std::fmod(state->cursor, static_cast<double>(frames)));
-    place_pose(poses->col(frame).data(), in.root, out.markers.data());
+    flow::place_pose(poses->col(frame).data(), in.root, out.markers.data());
     out.missing = in.missing;
   };
   return source;
@@ -118,7 +108,7 @@ flow::Clip make_synthetic_clip(int frames, float fps, float speed) {
     const auto body = synthetic_walk_pose(6.2831853f * distance / cycle_metres, std::fmin(speed / 1.4f, 1.6f));
     flow::RootState root;
     root.z = distance;
-    place_pose(body.data(), root, clip.markers.col(t).data());
+    flow::place_pose(body.data(), root, clip.markers.col(t).data());
   }
   return clip;
 }

@@ -60,7 +60,4 @@ CharacterSource make_synthetic_source();
 // A world-space clip of the synthetic walker going straight ahead along +z at `speed` m/s.
 flow::Clip make_synthetic_clip(int frames, float fps, float speed);
 
-// world = root + R_y(heading) * local, for all 21 markers.
-void place_pose(const float* body_pose, const flow::RootState& root, float* world_pose);
-
 }  // namespace app

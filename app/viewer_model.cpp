@@ -46,7 +46,7 @@ CharacterSource make_model_source(std::shared_ptr<const flow::FlowModel> model, 
     gen.options.temperature = in.temperature;
     run->control = in.control;
     flow::step(gen, run->control);
-    place_pose(gen.pose.col(0).data(), in.root, out.markers.data());
+    flow::place_pose(gen.pose.col(0).data(), in.root, out.markers.data());
     out.missing = in.missing;
     out.diverged = gen.diverged(0);
     out.log_likelihood = gen.log_likelihood[0];

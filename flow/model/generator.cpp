@@ -17,23 +17,6 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // ---------------------------------------------------------------- pose and root helpers
-// One frame of features.h's root integration (integrate_controls), without its vector.
-RootState advance_root(const RootState& prev, const float* control) {
-  const double forward = control[0], sideways = control[1], c = std::cos(prev.heading), s = std::sin(prev.heading);
-  return {prev.x + c * sideways + s * forward, prev.z - s * sideways + c * forward, prev.heading + control[2]};
-}
-
-// world = root + R_y(heading) * local, as to_world does.
-void place_pose(const float* body, const RootState& root, float* world) {
-  const double c = std::cos(root.heading), s = std::sin(root.heading);
-  for (int j = 0; j < kMarkers; ++j) {
-    const double x = body[3 * j], z = body[3 * j + 2];
-    world[3 * j] = float(root.x + c * x + s * z);
-    world[3 * j + 1] = body[3 * j + 1];
-    world[3 * j + 2] = float(root.z - s * x + c * z);
-  }
-}
-
 // False for NaN/Inf or a bone outside [ref / limit, ref * limit]; bones of unknown length
 // (ref <= 0) are not checked.
 bool plausible_pose(const FlowModel& model, const float* pose, float limit) {

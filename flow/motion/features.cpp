@@ -1,7 +1,7 @@
 // features.cpp — world clip <-> MoGlow features (see features.h for the conventions).
 //
-// Contents:  floor rotation and smoothing helpers · root and facing tracks · to_features ·
-//            integrate_controls · to_world · controls_from_rates
+// Contents:  floor rotation and smoothing helpers · root and facing tracks · body<->world ·
+//            to_features · integrate_controls · to_world · controls_from_rates
 // Everything is computed in double and stored in float: the round trip stays well under 1 mm.
 #include "flow/motion/features.h"
 
@@ -97,6 +97,35 @@ std::vector<Floor> raw_facing(const Eigen::MatrixXf& markers) {
 
 }  // namespace
 
+// ---------------------------------------------------------------- body<->world
+Eigen::Vector3d world_from_body(const RootState& root, const Eigen::Vector3d& body) {
+  const Floor offset = rotate(root.heading, body.x(), body.z());
+  return {root.x + offset.x, body.y(), root.z + offset.z};
+}
+
+Eigen::Vector3d body_from_world(const RootState& root, const Eigen::Vector3d& world) {
+  const Floor local = rotate(-root.heading, world.x() - root.x, world.z() - root.z);
+  return {local.x, world.y(), local.z};
+}
+
+void place_pose(const float* body_pose, const RootState& root, float* world_pose) {
+  for (int j = 0; j < kMarkers; ++j)
+    Eigen::Map<Eigen::Vector3f>(world_pose + 3 * j) =
+        world_from_body(root, Eigen::Map<const Eigen::Vector3f>(body_pose + 3 * j).cast<double>()).cast<float>();
+}
+
+void body_pose_of(const float* world_pose, const RootState& root, float* body_pose) {
+  for (int j = 0; j < kMarkers; ++j)
+    Eigen::Map<Eigen::Vector3f>(body_pose + 3 * j) =
+        body_from_world(root, Eigen::Map<const Eigen::Vector3f>(world_pose + 3 * j).cast<double>()).cast<float>();
+}
+
+RootState advance_root(const RootState& prev, const float* control) {
+  const double forward = control[0], sideways = control[1], turn = control[2];
+  const Floor step = rotate(prev.heading, sideways, forward);
+  return {prev.x + step.x, prev.z + step.z, prev.heading + turn};
+}
+
 Features to_features(const Clip& clip, const FeatureOptions& options) {
   const int n = clip.frames();
   if (clip.markers.rows() != kPoseDim)
@@ -124,11 +153,7 @@ Features to_features(const Clip& clip, const FeatureOptions& options) {
   f.poses.resize(kPoseDim, n);
   f.controls.resize(kControlDim, n);
   for (int t = 0; t < n; ++t) {
-    for (int j = 0; j < kMarkers; ++j) {
-      const Eigen::Vector3d p = marker(clip.markers, t, j);
-      const Floor local = rotate(-heading[t], p.x() - root[t].x, p.z() - root[t].z);
-      f.poses.block<3, 1>(3 * j, t) = Eigen::Vector3d(local.x, p.y(), local.z).cast<float>();
-    }
+    body_pose_of(clip.markers.col(t).data(), {root[t].x, root[t].z, heading[t]}, f.poses.col(t).data());
     if (t == 0) continue;
     const Floor step = rotate(-heading[t - 1], root[t].x - root[t - 1].x, root[t].z - root[t - 1].z);
     f.controls.col(t) = Eigen::Vector3d(step.z, step.x, wrap_angle(heading[t] - heading[t - 1])).cast<float>();
@@ -144,12 +169,7 @@ std::vector<RootState> integrate_controls(const RootState& start, const Eigen::M
   std::vector<RootState> states(controls.cols());
   if (states.empty()) return states;
   states[0] = start;
-  for (size_t t = 1; t < states.size(); ++t) {
-    const RootState& prev = states[t - 1];
-    const Eigen::Vector3d c = controls.col(t).cast<double>();  // forward, sideways, turn
-    const Floor step = rotate(prev.heading, c[1], c[0]);
-    states[t] = {prev.x + step.x, prev.z + step.z, prev.heading + c[2]};
-  }
+  for (size_t t = 1; t < states.size(); ++t) states[t] = advance_root(states[t - 1], controls.col(Eigen::Index(t)).data());
   return states;
 }
 
@@ -168,13 +188,7 @@ Clip to_world(const Features& features) {
   clip.fps = features.fps;
   clip.controls = features.controls;
   clip.markers.resize(kPoseDim, n);
-  for (int t = 0; t < n; ++t)
-    for (int j = 0; j < kMarkers; ++j) {
-      const Eigen::Vector3d local = marker(features.poses, t, j);
-      const Floor offset = rotate(root[t].heading, local.x(), local.z());
-      clip.markers.block<3, 1>(3 * j, t) =
-          Eigen::Vector3d(root[t].x + offset.x, local.y(), root[t].z + offset.z).cast<float>();
-    }
+  for (int t = 0; t < n; ++t) place_pose(features.poses.col(t).data(), root[t], clip.markers.col(t).data());
   return clip;
 }
 

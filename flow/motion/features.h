@@ -13,6 +13,8 @@
 //   frame of t-1 (forward = local z, sideways = local x, metres per frame) and the heading change
 //   heading_t - heading_{t-1} (radians per frame, wrapped to (-pi, pi]). c_0 = c_1 by convention.
 // Integrating the controls from the start state reproduces the root trajectory (to_world).
+// The body<->world transforms below are the only ones: the generator, the viewer and the exporters
+// place poses with them (in double; a pose is stored in float).
 #pragma once
 #include "flow/motion/clip.h"
 
@@ -41,6 +43,15 @@ Clip to_world(const Features& features);  // markers and controls
 
 // The root trajectory (one RootState per frame) from a start state and controls.
 std::vector<RootState> integrate_controls(const RootState& start, const Eigen::MatrixXf& controls);
+// One frame of it: the root after control c = (forward, sideways, turn) from `prev`.
+RootState advance_root(const RootState& prev, const float* control);
+
+// world = root + R_y(heading) * body, and back; one point.
+Eigen::Vector3d world_from_body(const RootState& root, const Eigen::Vector3d& body);
+Eigen::Vector3d body_from_world(const RootState& root, const Eigen::Vector3d& world);
+// The same for the 21 markers of one pose (kPoseDim floats, marker-major xyz).
+void place_pose(const float* body_pose, const RootState& root, float* world_pose);
+void body_pose_of(const float* world_pose, const RootState& root, float* body_pose);
 
 // Controls in per-frame model units from physical rates (m/s, m/s, degrees/s) at a frame rate.
 Eigen::Vector3f controls_from_rates(float forward_mps, float sideways_mps, float turn_dps, float fps);
