@@ -12,6 +12,7 @@
 #include "engine/window.h"
 #include "flow/io/atomic_write.h"
 #include "flow/motion/clip_io.h"
+#include "flow/motion/synthetic_walk.h"
 #include "flow/core/error.h"
 
 #include <imgui.h>
@@ -46,7 +47,7 @@ void assign_source(ViewerState& state, int s) {
 
 void update_reference_bones(ViewerState& state) {
   const flow::Clip& clip = state.playback.clip;
-  state.reference_bones = flow::mean_bone_lengths(clip.frames() > 0 ? clip : make_synthetic_clip(40, kModelFps, 1.4f));
+  state.reference_bones = flow::mean_bone_lengths(clip.frames() > 0 ? clip : flow::synthetic_walk().clip);
 }
 
 // --model / --compare, else the bundled models, else (--random-models) development models; two

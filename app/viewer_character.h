@@ -53,11 +53,8 @@ struct CharacterSource {
 // clip_speed: the poses' own root speed in m/s (how fast they "walk").
 CharacterSource make_playback_source(Eigen::MatrixXf body_poses, float clip_speed, float fps);
 
-// A procedural walk cycle (body frame) for when no clip is given: 21 markers, phase in radians.
-std::array<float, flow::kPoseDim> synthetic_walk_pose(float phase, float stride_scale);
+// Playback of the synthetic walker's straight walk cycle (flow/motion/synthetic_walk.h), for when
+// no clip is given.
 CharacterSource make_synthetic_source();
-
-// A world-space clip of the synthetic walker going straight ahead along +z at `speed` m/s.
-flow::Clip make_synthetic_clip(int frames, float fps, float speed);
 
 }  // namespace app

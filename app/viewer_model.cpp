@@ -1,5 +1,6 @@
 #include "app/viewer_model.h"
 
+#include "flow/model/development_model.h"
 #include "flow/model/generator.h"
 #include "flow/motion/metrics.h"
 #include "flow/model/model_file.h"
@@ -17,12 +18,6 @@ struct ModelRun {
   MarkerMask missing{};
   Eigen::Vector3f control = Eigen::Vector3f::Zero();
 };
-
-// Mean and standard deviation of each row, the deviation floored so no feature is degenerate.
-void row_stats(const Eigen::MatrixXf& m, float floor, Eigen::VectorXf& mean, Eigen::VectorXf& std) {
-  mean = m.rowwise().mean();
-  std = ((m.colwise() - mean).array().square().rowwise().mean().sqrt()).max(floor).matrix();
-}
 
 }  // namespace
 
@@ -64,33 +59,9 @@ CharacterSource make_model_source(const std::string& path) {
   return make_model_source(model, name);
 }
 
-flow::FlowModel make_development_model(flow::Variant variant, std::uint64_t seed) {
-  flow::FlowModel model = flow::make_random_model(variant, flow::default_hyperparameters(variant), seed);
-  // The walker at three speeds, so the controls vary as well as the poses.
-  Eigen::MatrixXf poses(flow::kPoseDim, 0), controls(flow::kControlDim, 0);
-  for (float speed : {0.6f, 1.4f, 2.4f}) {
-    const flow::Features f = flow::to_features(make_synthetic_clip(80, model.fps, speed));
-    poses.conservativeResize(Eigen::NoChange, poses.cols() + f.frames());
-    controls.conservativeResize(Eigen::NoChange, controls.cols() + f.frames());
-    poses.rightCols(f.frames()) = f.poses;
-    controls.rightCols(f.frames()) = f.controls;
-  }
-  row_stats(poses, 0.01f, model.norm.pose_mean, model.norm.pose_std);
-  row_stats(controls, 0.002f, model.norm.control_mean, model.norm.control_std);
-  // Random flows at these sizes give standardized poses of up to ~16: with the walk's own deviations
-  // a short bone would break the divergence guard within frames. 2.5 mm keeps the body whole (the
-  // mean pose with a visible tremor) for thousands of frames.
-  model.norm.pose_std.setConstant(0.0025f);
-  model.bone_lengths = flow::bone_lengths(poses).rowwise().mean();
-  const int seed_frames = model.history() + 10;
-  model.seed_poses = poses.middleCols(80, seed_frames);  // from the 1.4 m/s walk
-  model.seed_controls = controls.middleCols(80, seed_frames);
-  return model;
-}
-
 CharacterSource make_development_source(flow::Variant variant) {
   const std::uint64_t seed = 7 + static_cast<std::uint64_t>(variant);
-  auto model = std::make_shared<const flow::FlowModel>(make_development_model(variant, seed));
+  auto model = std::make_shared<const flow::FlowModel>(flow::make_development_model(variant, seed, flow::default_hyperparameters(variant)));
   return make_model_source(model, std::string(flow::variant_name(variant)) + " (random weights)");
 }
 

@@ -6,9 +6,9 @@
 // the root the generator integrates from the same controls, so the desired trajectory and the
 // model's body can be compared on the ground. A diverged generator reports `diverged` and holds.
 //
-// Until trained models exist, development models have random weights on a body-shaped
-// normalization (the procedural walker's mean pose, a small deviation): they glide the mean pose
-// along the root with a tremor, and are always labelled "random weights".
+// Without a trained file, development models (flow/model/development_model.h) have random weights
+// on a body-shaped normalization (the synthetic walker's mean pose, a small deviation): they glide
+// the mean pose along the root with a tremor, and are always labelled "random weights".
 #pragma once
 #include "app/viewer_character.h"
 #include "flow/model/flow_model.h"
@@ -22,8 +22,7 @@ namespace app {
 CharacterSource make_model_source(std::shared_ptr<const flow::FlowModel> model, std::string name);
 CharacterSource make_model_source(const std::string& path);  // load_model; throws flow::Error
 
-// Random weights of the shipped sizes (default_hyperparameters), normalized like a walking body.
-flow::FlowModel make_development_model(flow::Variant variant, std::uint64_t seed);
+// flow::make_development_model at the shipped sizes (default_hyperparameters).
 CharacterSource make_development_source(flow::Variant variant);  // named "<variant> (random weights)"
 
 // A model the viewer can put in a slot: the bundled ones and any given on the command line.

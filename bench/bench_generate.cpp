@@ -7,7 +7,8 @@
 // memory-bandwidth bound, the weight bytes one frame reads at ~85 GB/s.
 #include "flow/model/generator.h"
 #include "flow/model/reconstruct.h"
-#include "tests/walking_model.h"
+#include "flow/model/development_model.h"
+#include "flow/motion/synthetic_walk.h"
 
 #include <benchmark/benchmark.h>
 
@@ -17,7 +18,7 @@ using flow::Variant;
 
 // Int8 LSTMs and float16 output layers, as the shipped models store them (flow::set_weight_format).
 flow::FlowModel shipped_like(Variant v) {
-  flow::FlowModel model = testmodel::walking_model(v, 1, flow::default_hyperparameters(v));
+  flow::FlowModel model = flow::make_development_model(v, 1, flow::default_hyperparameters(v));
   flow::set_weight_format(model, flow::WeightFormat::I8);
   return model;
 }
@@ -48,10 +49,10 @@ void generate(benchmark::State& state, Variant v, int batch) {
 
 void reconstruct(benchmark::State& state, Variant v, int batch) {
   const flow::FlowModel& model = model_of(v);
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.seconds = 30.0f;
   o.turn_dps = 10.0f;
-  const std::vector<flow::Clip> clips(size_t(batch), testwalk::synthetic_walk(o).clip);
+  const std::vector<flow::Clip> clips(size_t(batch), flow::synthetic_walk(o).clip);
   const int frames = clips[0].frames();
   const std::vector<std::vector<flow::MarkerMask>> missing(
       size_t(batch), flow::missing_on_frames(flow::parse_markers("left-leg"), frames, 0, frames));

@@ -1,7 +1,7 @@
 // test_augment.cpp — mirroring and time reversal are exact for the feature conventions.
 #include "flow/motion/augment.h"
 #include "flow/core/error.h"
-#include "synthetic_walk.h"
+#include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
 
@@ -14,10 +14,10 @@ namespace {
 float max_abs_diff(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b) { return (a - b).cwiseAbs().maxCoeff(); }
 
 Features turning_walk_features() {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.turn_dps = 35;
   o.seconds = 8;
-  return to_features(testwalk::synthetic_walk(o).clip);
+  return to_features(flow::synthetic_walk(o).clip);
 }
 
 // Reflects world markers about the vertical plane through the root `s` along its heading.
@@ -78,9 +78,9 @@ TEST_CASE("to_world of reversed features is the time-reversed world clip", "[aug
 }
 
 TEST_CASE("reversal commutes with feature extraction (the smoothing is symmetric)", "[augment]") {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.turn_dps = -20;
-  const Clip clip = testwalk::synthetic_walk(o).clip;
+  const Clip clip = flow::synthetic_walk(o).clip;
   const Features a = time_reverse(to_features(clip));
   const Features b = to_features(time_reverse(clip));
   CHECK(max_abs_diff(a.poses, b.poses) < 1e-4f);
@@ -95,9 +95,9 @@ TEST_CASE("to_world of mirrored features reflects the world clip about the initi
 }
 
 TEST_CASE("world mirroring about x = 0 matches feature mirroring", "[augment]") {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.turn_dps = 30;
-  const Clip clip = testwalk::synthetic_walk(o).clip;
+  const Clip clip = flow::synthetic_walk(o).clip;
   const Clip m = mirror_x(clip);
   CHECK(m.markers(3 * LHeel, 3) == -clip.markers(3 * RHeel, 3));
   CHECK(m.markers(3 * LHeel + 2, 3) == clip.markers(3 * RHeel + 2, 3));

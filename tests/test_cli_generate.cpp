@@ -5,7 +5,8 @@
 #include "flow/model/model_file.h"
 #include "flow/io/npz.h"
 #include "tests/test_data.h"
-#include "tests/walking_model.h"
+#include "flow/model/development_model.h"
+#include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -54,10 +55,10 @@ const Files& files() {
     fs::create_directories(out.dir);
     out.model = out.dir + "/stmg.safetensors";
     out.clip = out.dir + "/walk.npz";
-    flow::save_model(out.model, testmodel::walking_model(flow::Variant::STMG, 31));
-    testwalk::WalkOptions o;
+    flow::save_model(out.model, flow::make_development_model(flow::Variant::STMG, 31, flow::small_hyperparameters()));
+    flow::WalkOptions o;
     o.seconds = 3.0f;
-    flow::save_clip_npz(out.clip, testwalk::synthetic_walk(o).clip);
+    flow::save_clip_npz(out.clip, flow::synthetic_walk(o).clip);
     return out;
   }();
   return f;
@@ -115,7 +116,7 @@ TEST_CASE("cli generate: a seed clip drives it with its own controls", "[cli][ge
   CHECK(shape(a, "markers") == std::vector<int64_t>{30, 21, 3});
   const flow::Features walk = flow::to_features(flow::load_clip(f.clip));
   const std::vector<float> controls = flow::npy_to_floats(a.at("controls"), "controls");
-  const int history = testmodel::small_hyperparameters().history;
+  const int history = flow::small_hyperparameters().history;
   CHECK(controls[0] == Approx(walk.controls(0, history)));
   // Too many frames for the clip's controls: an error that says so.
   const Run long_run = flowstep("generate --model " + f.model + " --controls " + f.clip + " --frames 500 -o " + out + "x");
@@ -187,7 +188,7 @@ TEST_CASE("cli score: JSON with the mean and per-frame log-likelihood", "[cli][s
   INFO(r.err);
   REQUIRE(r.status == 0);
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  const int frames = flow::load_clip(f.clip).frames(), history = testmodel::small_hyperparameters().history;
+  const int frames = flow::load_clip(f.clip).frames(), history = flow::small_hyperparameters().history;
   REQUIRE(j.at("per_frame").size() == size_t(frames));
   CHECK(j.at("per_frame")[0].is_null());
   CHECK(j.at("per_frame")[size_t(history)].is_number());

@@ -2,7 +2,7 @@
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/motion/features.h"
-#include "synthetic_walk.h"
+#include "flow/motion/synthetic_walk.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>
@@ -35,9 +35,9 @@ TEST_CASE("integrate_controls follows the documented axes", "[features]") {
 }
 
 TEST_CASE("a straight walk gives constant forward controls and no turn", "[features]") {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.sway_m = 0;
-  const testwalk::Walk walk = testwalk::synthetic_walk(o);
+  const flow::Walk walk = flow::synthetic_walk(o);
   const Features f = to_features(walk.clip);
   REQUIRE(f.frames() == walk.clip.frames());
   CHECK(f.start.x == Approx(o.x0).margin(1e-4));
@@ -56,11 +56,11 @@ TEST_CASE("a straight walk gives constant forward controls and no turn", "[featu
 }
 
 TEST_CASE("a turning walk: the turn control is the heading rate, the root follows the arc", "[features]") {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.turn_dps = 40;
   o.seconds = 8;
   o.sway_m = 0;
-  const testwalk::Walk walk = testwalk::synthetic_walk(o);
+  const flow::Walk walk = flow::synthetic_walk(o);
   const Features f = to_features(walk.clip);
   const auto root = integrate_controls(f.start, f.controls);
   const float turn = static_cast<float>(o.turn_dps * M_PI / 180 / o.fps);
@@ -72,10 +72,10 @@ TEST_CASE("a turning walk: the turn control is the heading rate, the root follow
 }
 
 TEST_CASE("world -> features -> world round trip within 1 mm on a synthetic walk", "[features]") {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.turn_dps = -25;
   o.seconds = 20;
-  const Clip clip = testwalk::synthetic_walk(o).clip;
+  const Clip clip = flow::synthetic_walk(o).clip;
   const Clip back = to_world(to_features(clip));
   REQUIRE(back.frames() == clip.frames());
   CHECK(max_abs_diff(back.markers, clip.markers) < 1e-3f);
@@ -84,20 +84,20 @@ TEST_CASE("world -> features -> world round trip within 1 mm on a synthetic walk
 }
 
 TEST_CASE("features do not depend on where the walk starts or which way it faces", "[features]") {
-  testwalk::WalkOptions a, b;
+  flow::WalkOptions a, b;
   a.turn_dps = b.turn_dps = 15;
   b.x0 = -4;
   b.z0 = 7;
   b.heading0 = a.heading0 + 2.0;
-  const Features fa = to_features(testwalk::synthetic_walk(a).clip);
-  const Features fb = to_features(testwalk::synthetic_walk(b).clip);
+  const Features fa = to_features(flow::synthetic_walk(a).clip);
+  const Features fb = to_features(flow::synthetic_walk(b).clip);
   CHECK(max_abs_diff(fa.poses, fb.poses) < 1e-4f);
   CHECK(max_abs_diff(fa.controls, fb.controls) < 1e-5f);
   CHECK(fb.start.heading - fa.start.heading == Approx(2.0).margin(1e-4));
 }
 
 TEST_CASE("smoothing_s 0 puts the root exactly under the Hip", "[features]") {
-  const Clip clip = testwalk::synthetic_walk().clip;
+  const Clip clip = flow::synthetic_walk().clip;
   const Features f = to_features(clip, FeatureOptions{0.0f});
   for (int t = 0; t < f.frames(); ++t) {
     CHECK(f.poses(3 * Hip, t) == Approx(0).margin(1e-5));
@@ -114,7 +114,7 @@ TEST_CASE("controls_from_rates converts physical rates to per-frame units", "[fe
 }
 
 TEST_CASE("degenerate input is an error, not a crash", "[features]") {
-  Clip clip = testwalk::synthetic_walk().clip;
+  Clip clip = flow::synthetic_walk().clip;
   Clip empty;
   empty.markers.resize(kPoseDim, 0);
   CHECK_THROWS_AS(to_features(empty), Error);

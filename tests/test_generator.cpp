@@ -3,7 +3,8 @@
 #include "flow/motion/augment.h"
 #include "flow/core/error.h"
 #include "flow/model/generator.h"
-#include "tests/walking_model.h"
+#include "flow/model/development_model.h"
+#include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
 
@@ -18,7 +19,7 @@ namespace {
 using flow::Variant;
 
 Eigen::MatrixXf walk_controls(int batch, int t) {  // the walk's own controls, repeated
-  static const flow::Features walk = testmodel::walk_features();
+  static const flow::Features walk = flow::development_walk();
   return walk.controls.col(t % walk.frames()).replicate(1, batch);
 }
 
@@ -35,7 +36,7 @@ Eigen::MatrixXf run(flow::Generator& gen, int frames) {  // column t: the poses 
 
 TEST_CASE("generator: deterministic for a seed, different for another", "[generator]") {
   for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
-    const flow::FlowModel model = testmodel::walking_model(v, 3);
+    const flow::FlowModel model = flow::make_development_model(v, 3, flow::small_hyperparameters());
     flow::Generator a = flow::make_generator(model, 1), b = flow::make_generator(model, 1);
     flow::Generator c = flow::make_generator(model, 1);
     flow::start_from_model_seed(a, 0, 11);
@@ -54,7 +55,7 @@ TEST_CASE("generator: deterministic for a seed, different for another", "[genera
 }
 
 TEST_CASE("generator: temperature 0 samples z = 0 whatever the seed", "[generator]") {
-  const flow::FlowModel model = testmodel::walking_model(Variant::STMG, 4);
+  const flow::FlowModel model = flow::make_development_model(Variant::STMG, 4, flow::small_hyperparameters());
   flow::Generator a = flow::make_generator(model, 1, {0.0f, 3.0f}), b = flow::make_generator(model, 1, {0.0f, 3.0f});
   flow::start_from_model_seed(b, 0, 99);
   CHECK(run(a, 10) == run(b, 10));
@@ -62,7 +63,7 @@ TEST_CASE("generator: temperature 0 samples z = 0 whatever the seed", "[generato
 }
 
 TEST_CASE("generator: masked history entries are -mean/std, for seed and generated frames", "[generator]") {
-  const flow::FlowModel model = testmodel::walking_model(Variant::SMG, 5);
+  const flow::FlowModel model = flow::make_development_model(Variant::SMG, 5, flow::small_hyperparameters());
   const flow::MarkerMask missing = flow::parse_markers("right-arm,Head");
   flow::Generator gen = flow::make_generator(model, 2);
   flow::set_missing(gen, 0, missing);
@@ -93,7 +94,7 @@ TEST_CASE("generator: masked history entries are -mean/std, for seed and generat
 }
 
 TEST_CASE("generator: 10,000 frames with a limb masked, no NaN and no allocation", "[generator]") {
-  const flow::FlowModel model = testmodel::walking_model(Variant::STMG, 6);
+  const flow::FlowModel model = flow::make_development_model(Variant::STMG, 6, flow::small_hyperparameters());
   flow::Generator gen = flow::make_generator(model, 1);
   flow::set_missing(gen, 0, flow::parse_markers("left-leg"));
   flow::restart(gen, 0, 7);
@@ -121,7 +122,7 @@ TEST_CASE("generator: 10,000 frames with a limb masked, no NaN and no allocation
 }
 
 TEST_CASE("generator: the divergence guard stops a blown-up sequence until restart", "[generator]") {
-  flow::FlowModel model = testmodel::walking_model(Variant::MG, 8);
+  flow::FlowModel model = flow::make_development_model(Variant::MG, 8, flow::small_hyperparameters());
   const Eigen::VectorXf logs = model.steps[0].actnorm.logs;
   model.steps[0].actnorm.logs.setConstant(-12.0f);  // the inverse divides by e^-12: poses explode
   flow::prepare(model);
@@ -152,7 +153,7 @@ TEST_CASE("generator: the divergence guard stops a blown-up sequence until resta
 }
 
 TEST_CASE("generator: a batch of B equals B single runs", "[generator]") {
-  const flow::FlowModel model = testmodel::walking_model(Variant::STMG, 9);
+  const flow::FlowModel model = flow::make_development_model(Variant::STMG, 9, flow::small_hyperparameters());
   const flow::MarkerMask masks[] = {flow::MarkerMask{}, flow::parse_markers("arms"), flow::parse_markers("Hip")};
   flow::Generator batch = flow::make_generator(model, 3);
   for (int b = 0; b < 3; ++b) {
@@ -174,8 +175,8 @@ TEST_CASE("generator: a batch of B equals B single runs", "[generator]") {
 }
 
 TEST_CASE("generator: world markers follow the integrated controls as to_world does", "[generator]") {
-  const flow::FlowModel model = testmodel::walking_model(Variant::SMG, 10);
-  const flow::Features walk = testmodel::walk_features();
+  const flow::FlowModel model = flow::make_development_model(Variant::SMG, 10, flow::small_hyperparameters());
+  const flow::Features walk = flow::development_walk();
   const int history = model.history(), frames = 30;
   flow::Generator gen = flow::make_generator(model, 1);
   flow::RootState start{0.4, -2.0, 0.7};
@@ -197,7 +198,7 @@ TEST_CASE("generator: world markers follow the integrated controls as to_world d
 
 TEST_CASE("generator: scoring what it generated gives back its log-likelihood", "[generator]") {
   for (Variant v : {Variant::MG, Variant::STMG}) {
-    const flow::FlowModel model = testmodel::walking_model(v, 12);
+    const flow::FlowModel model = flow::make_development_model(v, 12, flow::small_hyperparameters());
     const int history = model.history(), frames = 25;
     flow::Generator gen = flow::make_generator(model, 1);
     flow::Features clip;
@@ -225,7 +226,7 @@ TEST_CASE("generator: scoring what it generated gives back its log-likelihood", 
 }
 
 TEST_CASE("generator: STMG's sliding-window cache changes nothing but the time", "[generator]") {
-  const flow::FlowModel model = testmodel::walking_model(Variant::STMG, 4);
+  const flow::FlowModel model = flow::make_development_model(Variant::STMG, 4, flow::small_hyperparameters());
   flow::Generator cached = flow::make_generator(model, 2), fresh = flow::make_generator(model, 2);
   for (flow::Generator* g : {&cached, &fresh})
     for (int b = 0; b < 2; ++b) flow::start_from_model_seed(*g, b, 21 + b);

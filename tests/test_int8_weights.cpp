@@ -8,7 +8,8 @@
 #include "tests/load_error.h"
 #include "tests/narrow_weights.h"
 #include "tests/test_data.h"
-#include "tests/walking_model.h"
+#include "flow/model/development_model.h"
+#include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
 
@@ -157,7 +158,7 @@ TEST_CASE("an int8 model: LSTMs int8, output layers float16, exact both ways, ne
 }
 
 TEST_CASE("an int8 model file: I8 matrices with row scales, loaded back exactly", "[int8][model_file]") {
-  flow::FlowModel model = flow::make_random_model(flow::Variant::STMG, testmodel::small_hyperparameters(), 3);
+  flow::FlowModel model = flow::make_random_model(flow::Variant::STMG, flow::small_hyperparameters(), 3);
   flow::set_weight_format(model, flow::WeightFormat::I8);
   const std::string path = testdata::temp_dir() + "/int8.safetensors";
   flow::save_model(path, model);
@@ -185,7 +186,7 @@ TEST_CASE("an int8 model file: I8 matrices with row scales, loaded back exactly"
 }
 
 TEST_CASE("int8 model files that are not what they claim give clear errors", "[int8][model_file]") {
-  flow::FlowModel model = flow::make_random_model(flow::Variant::SMG, testmodel::small_hyperparameters(), 3);
+  flow::FlowModel model = flow::make_random_model(flow::Variant::SMG, flow::small_hyperparameters(), 3);
   flow::set_weight_format(model, flow::WeightFormat::I8);
   const flow::SafeTensors good = flow::model_to_safetensors(model);
   using testdata::load_error;

@@ -2,7 +2,7 @@
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/motion/metrics.h"
-#include "synthetic_walk.h"
+#include "flow/motion/synthetic_walk.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>
@@ -18,15 +18,28 @@ using namespace flow;
 
 namespace {
 
+// Number of maximal runs of true values at least min_length long.
+int count_runs(const std::vector<bool>& v, int min_length) {
+  int runs = 0, length = 0;
+  for (size_t i = 0; i <= v.size(); ++i) {
+    if (i < v.size() && v[i]) ++length;
+    else {
+      runs += length >= min_length;
+      length = 0;
+    }
+  }
+  return runs;
+}
+
 // Stances of at least the options' minimum footstep duration.
-int true_footsteps(const testwalk::Walk& w, const FootstepOptions& o) {
+int true_footsteps(const flow::Walk& w, const FootstepOptions& o) {
   const int min_frames = std::max(1, static_cast<int>(std::ceil(o.min_step_s * w.clip.fps - 1e-4)));
-  return testwalk::count_runs(w.contact[0], min_frames) + testwalk::count_runs(w.contact[1], min_frames);
+  return count_runs(w.contact[0], min_frames) + count_runs(w.contact[1], min_frames);
 }
 
 // The walk with a planted heel that jitters by up to `mm` millimetres per frame (capture noise).
-testwalk::Walk jittery_walk(float mm) {
-  testwalk::Walk w = testwalk::synthetic_walk();
+flow::Walk jittery_walk(float mm) {
+  flow::Walk w = flow::synthetic_walk();
   unsigned seed = 12345;
   auto noise = [&] {
     seed = seed * 1103515245u + 12345u;
@@ -44,7 +57,7 @@ testwalk::Walk jittery_walk(float mm) {
 
 // A still pose whose LHandIndex bone (a leaf) breathes by +-amplitude over whole periods.
 Clip breathing_bone_clip(float amplitude, int frames) {
-  const Clip walk = testwalk::synthetic_walk().clip;
+  const Clip walk = flow::synthetic_walk().clip;
   Clip clip;
   clip.markers = walk.markers.col(0).replicate(1, frames);
   const Eigen::Vector3f hand = marker_at(clip.markers, 0, LHand);
@@ -80,7 +93,7 @@ TEST_CASE("horizontal speed ignores vertical motion", "[metrics]") {
 }
 
 TEST_CASE("a clean synthetic walk: every definition finds the true footsteps", "[metrics]") {
-  const testwalk::Walk w = testwalk::synthetic_walk();
+  const flow::Walk w = flow::synthetic_walk();
   for (const FootstepOptions& o : {FootstepOptions{}, FootstepOptions::literal()}) {
     const int truth = true_footsteps(w, o);
     REQUIRE(truth >= 10);
@@ -99,7 +112,7 @@ TEST_CASE("a clean synthetic walk: every definition finds the true footsteps", "
 }
 
 TEST_CASE("jittering stances fragment the literal count but not the robust one", "[metrics]") {
-  const testwalk::Walk w = jittery_walk(1.5f);
+  const flow::Walk w = jittery_walk(1.5f);
   const FootstepStats robust = footstep_stats(w.clip);
   const FootstepStats literal = footstep_stats(w.clip, FootstepOptions::literal());
   // Where the tolerance crosses the noise level one stance may still split in two: within 10%.
@@ -146,7 +159,7 @@ TEST_CASE("bone lengths: rigid bones have sigma 0, a breathing bone its RMS", "[
 }
 
 TEST_CASE("bad metric input is an error", "[metrics]") {
-  Clip clip = testwalk::synthetic_walk().clip;
+  Clip clip = flow::synthetic_walk().clip;
   FootstepOptions zero_step;
   zero_step.vtol_step = 0;
   CHECK_THROWS_AS(footstep_stats(clip, zero_step), Error);
@@ -168,9 +181,9 @@ TEST_CASE("bad metric input is an error", "[metrics]") {
 }
 
 TEST_CASE("the windowed footstep analysis agrees with the batch one", "[metrics]") {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.seconds = 12;
-  const testwalk::Walk w = testwalk::synthetic_walk(o);
+  const flow::Walk w = flow::synthetic_walk(o);
   FootstepWindow whole = make_footstep_window(20, o.fps), recent = make_footstep_window(4, o.fps);
   for (int t = 0; t < w.clip.frames(); ++t) {
     push_pose(whole, w.clip.markers.col(t).data());
@@ -188,7 +201,7 @@ TEST_CASE("the windowed footstep analysis agrees with the batch one", "[metrics]
 
 TEST_CASE("flowstep metrics prints the documented JSON", "[metrics][cli]") {
   const std::string clip_path = testdata::temp_dir() + "/walk.npz";
-  save_clip_npz(clip_path, testwalk::synthetic_walk().clip);
+  save_clip_npz(clip_path, flow::synthetic_walk().clip);
   int status = 0;
   const std::string out = run_cli("metrics " + clip_path + " --reference " + clip_path, &status);
   REQUIRE(status == 0);
@@ -211,7 +224,7 @@ TEST_CASE("flowstep metrics on bad input exits non-zero with one line", "[metric
   CHECK(status != 0);
   CHECK(std::count(out.begin(), out.end(), '\n') == 1);
   const std::string clip_path = testdata::temp_dir() + "/walk2.npz";
-  save_clip_npz(clip_path, testwalk::synthetic_walk().clip);
+  save_clip_npz(clip_path, flow::synthetic_walk().clip);
   out = run_cli("metrics " + clip_path + " --vtol-step -1", &status);
   CHECK(status != 0);
   CHECK(std::count(out.begin(), out.end(), '\n') == 1);

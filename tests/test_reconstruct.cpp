@@ -2,17 +2,18 @@
 // batching and bad input.
 #include "flow/core/error.h"
 #include "flow/model/reconstruct.h"
-#include "tests/walking_model.h"
+#include "flow/model/development_model.h"
+#include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
 
 namespace {
 
 flow::Clip walk_clip(float seconds) {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.seconds = seconds;
   o.turn_dps = 15.0f;
-  return testwalk::synthetic_walk(o).clip;
+  return flow::synthetic_walk(o).clip;
 }
 
 // Largest change at observed and at missing markers.
@@ -30,7 +31,7 @@ std::pair<float, float> changes(const flow::Clip& before, const flow::Clip& afte
 }  // namespace
 
 TEST_CASE("reconstruct: observed markers never change, missing ones are filled", "[reconstruct]") {
-  const flow::FlowModel model = testmodel::walking_model(flow::Variant::STMG, 21);
+  const flow::FlowModel model = flow::make_development_model(flow::Variant::STMG, 21, flow::small_hyperparameters());
   const flow::Clip clip = walk_clip(4.0f);
   const std::vector<flow::MarkerMask> missing =
       flow::missing_on_frames(flow::parse_markers("left-arm,RKnee"), clip.frames(), 20, 60);
@@ -51,7 +52,7 @@ TEST_CASE("reconstruct: observed markers never change, missing ones are filled",
 }
 
 TEST_CASE("reconstruct: reverse and forward modes differ; markers missing throughout stay finite", "[reconstruct]") {
-  const flow::FlowModel model = testmodel::walking_model(flow::Variant::SMG, 22);
+  const flow::FlowModel model = flow::make_development_model(flow::Variant::SMG, 22, flow::small_hyperparameters());
   const flow::Clip clip = walk_clip(3.0f);
   const std::vector<flow::MarkerMask> missing =
       flow::missing_on_frames(flow::parse_markers("legs"), clip.frames(), 0, clip.frames());
@@ -72,7 +73,7 @@ TEST_CASE("reconstruct: reverse and forward modes differ; markers missing throug
 }
 
 TEST_CASE("reconstruct: a batch of clips equals one clip at a time", "[reconstruct]") {
-  const flow::FlowModel model = testmodel::walking_model(flow::Variant::MG, 23);
+  const flow::FlowModel model = flow::make_development_model(flow::Variant::MG, 23, flow::small_hyperparameters());
   const std::vector<flow::Clip> clips = {walk_clip(3.0f), walk_clip(2.0f)};
   const std::vector<std::vector<flow::MarkerMask>> missing = {
       flow::missing_on_frames(flow::parse_markers("right-arm"), clips[0].frames(), 0, 30),
@@ -85,7 +86,7 @@ TEST_CASE("reconstruct: a batch of clips equals one clip at a time", "[reconstru
 }
 
 TEST_CASE("reconstruct: bad input is an error", "[reconstruct]") {
-  const flow::FlowModel model = testmodel::walking_model(flow::Variant::MG, 24);
+  const flow::FlowModel model = flow::make_development_model(flow::Variant::MG, 24, flow::small_hyperparameters());
   const flow::Clip clip = walk_clip(2.0f);
   const auto all = [&](const flow::Clip& c) { return flow::missing_on_frames({}, c.frames(), 0, c.frames()); };
   flow::Clip shorter = clip;

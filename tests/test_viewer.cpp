@@ -1,14 +1,15 @@
 // test_viewer.cpp — the viewer end to end, run by script under a (virtual) X display.
 // Built into flowstep_viewer_tests; scripts/test.sh runs ctest under xvfb-run.
 // Until trained models exist, the model tests use random-weight models that speak in body-shaped
-// poses (tests/walking_model.h), saved to a temporary folder: with them the distance walked is the
+// poses (flow/model/development_model.h), saved to a temporary folder: with them the distance walked is the
 // controls integrated, so the tests check the control, mask and divergence paths, not motion quality.
 #include "flow/motion/clip_io.h"
 #include "flow/model/model_file.h"
 #include "flow/io/npz.h"
 #include "flow/motion/skeleton.h"
 #include "test_data.h"
-#include "tests/walking_model.h"
+#include "flow/model/development_model.h"
+#include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
 #include <stb/stb_image.h>  // the implementation is Debian's libstb
@@ -63,7 +64,7 @@ std::string read_text(const std::string& path) {
 std::string model_file(flow::Variant variant) {
   const std::string path = testdata::temp_dir() + "/" + flow::variant_name(variant) + ".safetensors";
   if (std::ifstream(path)) return path;
-  flow::FlowModel model = testmodel::walking_model(variant, 5);
+  flow::FlowModel model = flow::make_development_model(variant, 5, flow::small_hyperparameters());
   model.norm.pose_std.setConstant(0.0025f);
   flow::save_model(path, model);
   return path;
@@ -73,7 +74,7 @@ std::string model_file(flow::Variant variant) {
 // orders of magnitude too large and the generator's divergence guard trips.
 std::string exploding_model_file() {
   const std::string path = testdata::temp_dir() + "/exploding.safetensors";
-  flow::FlowModel model = testmodel::walking_model(flow::Variant::MG, 9);
+  flow::FlowModel model = flow::make_development_model(flow::Variant::MG, 9, flow::small_hyperparameters());
   for (flow::FlowStep& step : model.steps) step.actnorm.logs.setConstant(-6.0f);
   flow::prepare(model);
   flow::save_model(path, model);
@@ -257,9 +258,9 @@ TEST_CASE("a model that diverges freezes with a warning while the app runs on", 
 
 TEST_CASE("reconstruct mode fills knocked-out markers of a clip", "[viewer][model]") {
   const std::string clip = testdata::temp_dir() + "/walk.npz";
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.seconds = 4.0f;
-  flow::save_clip_npz(clip, testwalk::synthetic_walk(o).clip);
+  flow::save_clip_npz(clip, flow::synthetic_walk(o).clip);
   const std::string png_path = testdata::temp_dir() + "/reconstruct.png";
   const std::string script =
       write_script("reconstruct.txt", "0 mode reconstruct\n1 screenshot " + png_path + "\n1.1 quit\n");

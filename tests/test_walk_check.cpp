@@ -2,7 +2,8 @@
 // runs, and the pass/fail bookkeeping over an evaluation's complete-generation rows.
 #include "flow/eval/report.h"
 #include "flow/eval/walk_check.h"
-#include "tests/walking_model.h"
+#include "flow/model/development_model.h"
+#include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
 
@@ -34,7 +35,7 @@ TEST_CASE("walk check: the hips' ground speed ignores height and averages out sw
 }
 
 TEST_CASE("walk check: a constant command run measures the generated hips against the command", "[walkcheck]") {
-  const flow::FlowModel model = testmodel::walking_model(flow::Variant::STMG, 5);
+  const flow::FlowModel model = flow::make_development_model(flow::Variant::STMG, 5, flow::small_hyperparameters());
   for (const flow::ConstantCommand& command : flow::constant_commands()) {
     INFO(command.name);
     const flow::ConstantRun run = flow::run_constant(model, command, 20, 0, 0.5f);
@@ -58,7 +59,7 @@ TEST_CASE("walk check: clips pass or fail on bone RMSE, footstep rate and diverg
   flow::Evaluation eval;
   eval.options.seeds = 1;
   eval.options.temperature = 0.5f;
-  eval.models.push_back({"STMG", "stmg.safetensors", testmodel::walking_model(flow::Variant::STMG, 5)});
+  eval.models.push_back({"STMG", "stmg.safetensors", flow::make_development_model(flow::Variant::STMG, 5, flow::small_hyperparameters())});
   for (const char* name : {"dataset-2_walk_normal_024", "dataset-2_run_normal_001", "dataset-2_walk_happy_010",
                            "dataset-2_walk_tired_003"})
     eval.clips.push_back({name, {}, {}, {}});
