@@ -138,8 +138,7 @@ void add_generate_command(CLI::App& root) {
                                    "controls, or standing still)");
   controls->excludes(constant);
   cmd->add_option("--frames", o->frames, "Frames to generate")->required();
-  cmd->add_option("--missing", o->missing, "Markers missing from the history (names, indices or a preset: "
-                                           "left-arm, right-arm, left-leg, right-leg, arms, legs, random:P:SEED)")
+  cmd->add_option("--missing", o->missing, std::string("Markers missing from the history: ") + flow::kMarkersSyntax)
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   cmd->add_option("--temperature", o->temperature, "Sampling temperature (0 = the mode z = 0)")->capture_default_str();

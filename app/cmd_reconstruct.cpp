@@ -92,8 +92,7 @@ void add_reconstruct_command(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand("reconstruct", "Fill missing markers of a clip with a model (.npz)");
   cmd->add_option("--model", o->model, "Model (.safetensors)")->required();
   cmd->add_option("--clip", o->clip, "Clip (.npz or .bvh)")->required();
-  cmd->add_option("--missing", o->missing, "Missing markers (names, indices or a preset: left-arm, right-arm, "
-                                           "left-leg, right-leg, arms, legs, random:P:SEED)")
+  cmd->add_option("--missing", o->missing, std::string("Missing markers: ") + flow::kMarkersSyntax)
       ->required();
   cmd->add_option("--frames", o->frames, "Frames A:B on which they are missing (default: all)");
   cmd->add_option("--mode", o->mode, "reverse (the paper's: over the time-reversed clip) or forward")

@@ -3,6 +3,7 @@
 #include "app/commands.h"
 
 #include "flow/core/error.h"
+#include "flow/model/marker_set.h"
 
 #ifdef FLOWSTEP_HAS_VIEWER
 #include "app/viewer.h"
@@ -46,7 +47,7 @@ void add_view_command(CLI::App& root) {
   view->add_option("--compare", args->compare, "Second model, shown side by side");
   view->add_option("--clip", args->clip, "Motion clip (.npz or .bvh) for playback and reconstruction");
   view->add_option("--missing", args->missing,
-                   "Knocked-out markers: names, indices or presets (left-arm, right-arm, legs, random:0.3, none)");
+                   std::string("Knocked-out markers: ") + flow::kMarkersSyntax);
   view->add_option("--script", args->script, "Scripted run: a file of timed actions (see app/script.h)");
   view->add_option("--frames", args->frames, "Quit after rendering this many frames")->check(CLI::NonNegativeNumber);
   view->add_option("--screenshot", args->screenshot, "Write a PNG of the last frame");

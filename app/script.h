@@ -3,7 +3,7 @@
 // A text file, one timed action per line; `#` starts a comment; times are seconds of viewer time
 // (which advances exactly 1/60 s per frame in scripted runs, so a script is deterministic):
 //     0    hold forward 1 5        # axis value seconds; axes: forward sideways turn run
-//     0.5  missing left-arm        # flow/model/marker_set.h MARKERS: left-arm, legs, random:0.3, LHand,LElbow,...
+//     0.5  missing left-arm        # MARKERS (flow/model/marker_set.h)
 //     1    toggle LHand            # flip one marker
 //     2    mode playback           # drive | playback | reconstruct
 //     2    compare on              # on | off

@@ -123,8 +123,8 @@ const Eigen::VectorXf& slot_reference_bones(const ViewerState& state, const Slot
 // Reconstruct mode shows the fill when one of the open clip is ready.
 bool showing_reconstruction(const ViewerState& state);
 void simulation_tick(ViewerState& state, const engine::DriveAxes& axes);  // one 1/20 s step
-// Missing markers in flow/model/marker_set.h's MARKERS syntax (left-arm, legs, random:0.3, LHand, ...;
-// also left_arm and random30, drawn with `seed`); throws flow::Error naming the unknown item.
+// Missing markers in flow/model/marker_set.h's MARKERS syntax (also left_arm and random30, drawn
+// with `seed`); throws flow::Error naming the unknown item.
 MarkerMask missing_from_text(const std::string& text, std::uint64_t seed);
 // The displayed pose of a slot, interpolated between its last two frames (alpha in [0, 1]).
 std::array<float, flow::kPoseDim> displayed_pose(const Slot& slot, float alpha);

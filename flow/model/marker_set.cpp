@@ -96,8 +96,7 @@ MarkerMask parse_markers(std::string_view text) {
       if (index >= uint64_t(kMarkers)) throw markers_error(item, "marker index out of range [0, 20]");
       mask[index] = true;
     } else {
-      throw markers_error(item, "not a marker name, index or preset (left-arm, right-arm, left-leg, right-leg, "
-                                "arms, legs, none, random:P:SEED)");
+      throw markers_error(item, std::string("not a marker name, index or preset; MARKERS is ") + kMarkersSyntax);
     }
     if (comma == std::string_view::npos) break;
     text.remove_prefix(comma + 1);

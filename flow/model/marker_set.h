@@ -22,6 +22,11 @@ using MarkerMask = std::array<bool, kMarkers>;  // true = missing
 
 constexpr uint64_t kDefaultRandomMarkerSeed = 1;
 
+// The syntax above in one line: every --missing help text and parse_markers' error quote it.
+constexpr const char* kMarkersSyntax =
+    "a comma list of marker names (LKnee), indices (0-20) or presets: left-arm, right-arm, left-leg, right-leg, "
+    "arms, legs, none, random:P[:SEED]";
+
 // Throws flow::Error naming the offending item.
 MarkerMask parse_markers(std::string_view text);
 
