@@ -128,6 +128,14 @@ target_compile_definitions(flowstep_tests PRIVATE
 add_dependencies(flowstep_tests flowstep)
 catch_discover_tests(flowstep_tests)
 
+# The one-way include rules (tests/include_rules.cmake); the second run proves a stray include is caught.
+add_test(NAME include_rules COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR} -P
+         ${CMAKE_CURRENT_SOURCE_DIR}/tests/include_rules.cmake)
+add_test(NAME include_rules_catch_a_stray COMMAND ${CMAKE_COMMAND}
+         -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/tests/fixtures/include_rules -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/include_rules.cmake)
+set_tests_properties(include_rules_catch_a_stray PROPERTIES PASS_REGULAR_EXPRESSION
+  "include rules: 2 broken.*engine/stray.h includes flow/core/error.h.*flow/core/stray.h includes flow/io/npz.h")
+
 if(FLOWSTEP_HAS_TRAINER)
   file(GLOB TRAIN_TEST_SOURCES CONFIGURE_DEPENDS tests/test_train*.cpp tests/catch_main.cpp)
   if(TRAIN_TEST_SOURCES)

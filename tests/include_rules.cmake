@@ -1,0 +1,78 @@
+# include_rules.cmake — the tree's one-way include rules, checked by ctest (test `include_rules`).
+#   cmake -DROOT=<tree> -P tests/include_rules.cmake   fails, naming every include that breaks a rule:
+#   flow/core    no other wing              flow/io      core
+#   flow/motion  core, io                   flow/model   core, io, motion
+#   flow/eval    any flow wing              flow/        never engine/, app/ or trainer/
+#   engine/      never flow/, app/ or trainer/
+#   trainer/     included only by itself, its bench (bench/bench_torch_vs_engine.cpp) and its tests
+#                (tests/test_train*.cpp)
+#   bench/       never tests/ (what tests and benchmarks share lives in flow/)
+# Only quoted includes rooted at the repository (the one include root) are rules; <...> are libraries.
+if(NOT ROOT)
+  message(FATAL_ERROR "include_rules.cmake: pass -DROOT=<repository root>")
+endif()
+
+set(allowed_core core)
+set(allowed_io core io)
+set(allowed_motion core io motion)
+set(allowed_model core io motion model)
+set(allowed_eval core io motion model eval)
+
+file(GLOB_RECURSE sources RELATIVE ${ROOT} LIST_DIRECTORIES false
+     ${ROOT}/flow/*.h ${ROOT}/flow/*.cpp ${ROOT}/engine/*.h ${ROOT}/engine/*.cpp ${ROOT}/app/*.h ${ROOT}/app/*.cpp
+     ${ROOT}/trainer/*.h ${ROOT}/trainer/*.cpp ${ROOT}/tests/*.h ${ROOT}/tests/*.cpp ${ROOT}/bench/*.h
+     ${ROOT}/bench/*.cpp)
+if(NOT sources)
+  message(FATAL_ERROR "include_rules.cmake: no sources under ${ROOT}")
+endif()
+
+set(broken "")
+foreach(source ${sources})
+  string(REGEX MATCH "^[^/]+" room ${source})
+  set(wing "")
+  if(room STREQUAL "flow")
+    string(REGEX MATCH "^flow/([^/]+)/" _ ${source})
+    set(wing ${CMAKE_MATCH_1})
+    if(NOT DEFINED allowed_${wing})
+      list(APPEND broken "${source}: flow/ files live in a wing (core, io, motion, model, eval)")
+      continue()
+    endif()
+  endif()
+  file(STRINGS ${ROOT}/${source} lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"")
+  foreach(line ${lines})
+    string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*\"([^\"]+)\".*" "\\1" included "${line}")
+    string(REGEX MATCH "^[^/]+" top "${included}")
+    set(why "")
+    if(room STREQUAL "flow")
+      if(top MATCHES "^(engine|app|trainer)$")
+        set(why "flow/ never includes ${top}/")
+      elseif(top STREQUAL "flow")
+        string(REGEX MATCH "^flow/([^/]+)/" _ "${included}")
+        list(FIND allowed_${wing} "${CMAKE_MATCH_1}" found)
+        if(found EQUAL -1)
+          list(JOIN allowed_${wing} ", " wings)
+          set(why "flow/${wing} may include only flow/{${wings}}")
+        endif()
+      endif()
+    elseif(room STREQUAL "engine" AND top MATCHES "^(flow|app|trainer)$")
+      set(why "engine/ never includes ${top}/")
+    elseif(room STREQUAL "bench" AND top STREQUAL "tests")
+      set(why "bench/ never includes tests/")
+    endif()
+    if(top STREQUAL "trainer" AND NOT room STREQUAL "trainer" AND NOT source STREQUAL "bench/bench_torch_vs_engine.cpp"
+       AND NOT source MATCHES "^tests/test_train[^/]*\\.cpp$")
+      set(why "only trainer/, its bench and its tests include trainer/")
+    endif()
+    if(why)
+      list(APPEND broken "${source} includes ${included}: ${why}")
+    endif()
+  endforeach()
+endforeach()
+
+if(broken)
+  list(LENGTH broken count)
+  list(JOIN broken "\n  " text)
+  message(FATAL_ERROR "include rules: ${count} broken\n  ${text}")
+endif()
+list(LENGTH sources count)
+message(STATUS "include rules: ${count} files, all rules kept")
