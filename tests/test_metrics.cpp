@@ -18,23 +18,10 @@ using namespace flow;
 
 namespace {
 
-// Number of maximal runs of true values at least min_length long.
-int count_runs(const std::vector<bool>& v, int min_length) {
-  int runs = 0, length = 0;
-  for (size_t i = 0; i <= v.size(); ++i) {
-    if (i < v.size() && v[i]) ++length;
-    else {
-      runs += length >= min_length;
-      length = 0;
-    }
-  }
-  return runs;
-}
-
 // Stances of at least the options' minimum footstep duration.
 int true_footsteps(const flow::Walk& w, const FootstepOptions& o) {
   const int min_frames = std::max(1, static_cast<int>(std::ceil(o.min_step_s * w.clip.fps - 1e-4)));
-  return count_runs(w.contact[0], min_frames) + count_runs(w.contact[1], min_frames);
+  return flow::count_stances(w.contact[0], min_frames) + flow::count_stances(w.contact[1], min_frames);
 }
 
 // The walk with a planted heel that jitters by up to `mm` millimetres per frame (capture noise).

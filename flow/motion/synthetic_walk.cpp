@@ -1,6 +1,7 @@
 // synthetic_walk.cpp — the synthetic walker (see synthetic_walk.h).
 #include "flow/motion/synthetic_walk.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace flow {
@@ -38,14 +39,17 @@ Walk synthetic_walk(const WalkOptions& o) {
       const double lateral = side == 0 ? 0.1 : -0.1;
       const double cycle = time / o.cycle_s - 0.5 * side;  // right foot half a cycle later
       const double k = std::floor(cycle), u = cycle - k;
-      auto footprint = [&](double step) {  // heel position of stance `step`, planted at mid-stance
-        return world_from_body(walk_path_at(o, (step + 0.3 + 0.5 * side) * o.cycle_s), {lateral, 0.08, 0});
+      // Heel position of stance `step` at stance phase u in [0, 0.6]: planted at mid-stance, sliding
+      // forward through it at slide_mps.
+      auto footprint = [&](double step, double u) {
+        const RootState at = walk_path_at(o, (step + 0.3 + 0.5 * side) * o.cycle_s);
+        return world_from_body(at, {lateral, 0.08, o.slide_mps * (u - 0.3) * o.cycle_s});
       };
-      Eigen::Vector3d heel = footprint(k);
       const bool stance = u < 0.6;
+      Eigen::Vector3d heel = footprint(k, std::min(u, 0.6));
       if (!stance) {
         const double a = (u - 0.6) / 0.4, smooth = a * a * (3 - 2 * a);
-        heel = (1 - smooth) * footprint(k) + smooth * footprint(k + 1);
+        heel = (1 - smooth) * footprint(k, 0.6) + smooth * footprint(k + 1, 0.0);
         heel.y() += 0.1 * std::sin(kPi * a);
       }
       walk.contact[side].push_back(stance);
@@ -60,6 +64,18 @@ Walk synthetic_walk(const WalkOptions& o) {
     }
   }
   return walk;
+}
+
+int count_stances(const std::vector<bool>& contact, int min_frames) {
+  int runs = 0, length = 0;
+  for (size_t i = 0; i <= contact.size(); ++i) {
+    if (i < contact.size() && contact[i]) ++length;
+    else {
+      runs += length >= min_frames;
+      length = 0;
+    }
+  }
+  return runs;
 }
 
 }  // namespace flow

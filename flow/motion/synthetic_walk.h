@@ -25,9 +25,13 @@ struct WalkOptions {
   double x0 = 0.5, z0 = -1.0, heading0 = 0.3;  // start of the path
   float sway_m = 0.02f;                         // lateral hip sway amplitude
   float cycle_s = 1.1f;                         // gait cycle (two footsteps)
+  float slide_mps = 0.0f;                       // heels (and toes) slide forward at this speed in stance
 };
 
 RootState walk_path_at(const WalkOptions& options, double time_s);
 Walk synthetic_walk(const WalkOptions& options = {});
+
+// The true footsteps of one heel: maximal runs of stance frames at least min_frames long.
+int count_stances(const std::vector<bool>& contact, int min_frames = 1);
 
 }  // namespace flow
