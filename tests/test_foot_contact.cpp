@@ -4,7 +4,7 @@
 
 #include "flow/core/error.h"
 #include "flow/motion/clip_io.h"
-#include "synthetic_walk.h"
+#include "flow/motion/synthetic_walk.h"
 #include "test_data.h"
 
 #include <catch2/catch.hpp>
@@ -23,15 +23,15 @@ double agreement(const FootContacts& foot, const std::vector<bool>& truth) {
 }  // namespace
 
 TEST_CASE("planted heels of a synthetic walk read zero skating, their stances found", "[foot_contact]") {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.seconds = 8;
-  const testwalk::Walk walk = testwalk::synthetic_walk(o);
+  const flow::Walk walk = flow::synthetic_walk(o);
   const FootSkating s = foot_skating(walk.clip);
   for (int side = 0; side < 2; ++side) {
     const FootContacts& heel = s.feet[side];
     CHECK(heel.marker == (side == 0 ? LHeel : RHeel));
     // Every stance is one contact (the first or last may be cut by the clip's ends).
-    CHECK(std::abs(int(heel.contacts.size()) - testwalk::count_runs(walk.contact[side], 2)) <= 1);
+    CHECK(std::abs(int(heel.contacts.size()) - flow::count_stances(walk.contact[side], 2)) <= 1);
     CHECK(agreement(heel, walk.contact[side]) > 0.9);
     CHECK(s.per_foot[side].median_mps < 0.01);
     CHECK(s.per_foot[side].slide_cm < 1.0);
@@ -47,10 +47,10 @@ TEST_CASE("planted heels of a synthetic walk read zero skating, their stances fo
 }
 
 TEST_CASE("a heel sliding at a third of walking speed reads that speed and its sliding distance", "[foot_contact]") {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.seconds = 8;
   o.slide_mps = o.speed / 3;
-  const testwalk::Walk walk = testwalk::synthetic_walk(o);
+  const flow::Walk walk = flow::synthetic_walk(o);
   const FootSkating s = foot_skating(walk.clip);
   const double stance_s = 0.6 * o.cycle_s;
   for (int side = 0; side < 2; ++side) {
@@ -64,8 +64,8 @@ TEST_CASE("a heel sliding at a third of walking speed reads that speed and its s
 }
 
 TEST_CASE("contacts need the foot low: a raised foot has none, a floating clip its own ground", "[foot_contact]") {
-  testwalk::WalkOptions o;
-  testwalk::Walk walk = testwalk::synthetic_walk(o);
+  flow::WalkOptions o;
+  flow::Walk walk = flow::synthetic_walk(o);
   SECTION("the whole clip raised") {
     for (int t = 0; t < walk.clip.frames(); ++t)
       for (int m = 0; m < kMarkers; ++m) walk.clip.markers(3 * m + 1, t) += 0.5f;
@@ -85,8 +85,8 @@ TEST_CASE("contacts need the foot low: a raised foot has none, a floating clip i
 
 TEST_CASE("a foot gliding on the ground is in contact and skating", "[foot_contact]") {
   // Speed alone would call it swinging; on the ground and under the swing speed, it is a skate.
-  testwalk::WalkOptions o;
-  testwalk::Walk walk = testwalk::synthetic_walk(o);
+  flow::WalkOptions o;
+  flow::Walk walk = flow::synthetic_walk(o);
   const float fps = walk.clip.fps;
   for (int t = 0; t < walk.clip.frames(); ++t) {
     walk.clip.markers(3 * RHeel, t) = 0.8f * t / fps;

@@ -1,22 +1,21 @@
 // dataset.cpp — building, saving and loading the dataset cache (docs/dataset.md).
-//   discovery and split · per-clip work (threads) · assembly and statistics · save · load
+//   discovery and split · per-clip work · assembly and statistics · save · load
 #include "flow/motion/dataset.h"
 
 #include "flow/io/atomic_write.h"
 #include "flow/motion/augment.h"
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
+#include "flow/core/parallel_for.h"
+#include "flow/core/stats.h"
 #include "flow/io/npz.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
-#include <thread>
 
 namespace flow {
 namespace {
@@ -60,7 +59,7 @@ std::set<std::string> read_split(const std::string& split_file, const std::strin
   return {listed.begin(), listed.end()};
 }
 
-// ---------------------------------------------------------------- per-clip work (threads)
+// ---------------------------------------------------------------- per-clip work
 struct Processed {
   std::vector<Features> versions;  // in Augment order; the test split keeps only the original
   Eigen::VectorXd bone_length_sum = Eigen::VectorXd::Zero(kBones);
@@ -91,31 +90,6 @@ Processed process(const Source& source, bool augment, const DatasetOptions& opti
   return out;
 }
 
-// Runs process() over all sources on `threads` threads; the first failure (in source order) is rethrown.
-std::vector<Processed> process_all(const std::vector<Source>& sources, const std::vector<bool>& is_train,
-                                   const DatasetOptions& options) {
-  std::vector<Processed> results(sources.size());
-  std::vector<std::exception_ptr> errors(sources.size());
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t k; (k = next++) < sources.size();) {
-      try {
-        results[k] = process(sources[k], is_train[k], options);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    }
-  };
-  const int threads = std::clamp(options.threads, 1, 64);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
-  return results;
-}
-
 // ---------------------------------------------------------------- assembly and statistics
 void fill_split(DatasetSplit& split, const std::vector<Processed*>& clips, const std::vector<bool>& is_val) {
   int64_t total = 0;
@@ -137,22 +111,12 @@ void fill_split(DatasetSplit& split, const std::vector<Processed*>& clips, const
 }
 
 // Mean and standard deviation (floored) of the columns of the non-validation training clips.
-void column_stats(const Eigen::MatrixXf& data, const std::vector<ClipSpan>& clips, float floor,
-                  Eigen::VectorXf& mean, Eigen::VectorXf& std) {
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(data.rows()), sum_sq = Eigen::VectorXd::Zero(data.rows());
-  int64_t n = 0;
-  for (const ClipSpan& c : clips) {
-    if (c.is_val) continue;
-    const Eigen::MatrixXd block = data.middleCols(c.start, c.frames).cast<double>();
-    sum += block.rowwise().sum();
-    sum_sq += block.array().square().matrix().rowwise().sum();
-    n += c.frames;
-  }
-  if (n == 0) throw Error("dataset: no training frames outside the validation slice");
-  const Eigen::VectorXd m = sum / static_cast<double>(n);
-  const Eigen::VectorXd var = (sum_sq / static_cast<double>(n) - m.cwiseProduct(m)).cwiseMax(0.0);
-  mean = m.cast<float>();
-  std = var.cwiseSqrt().cast<float>().cwiseMax(floor);
+RowStats training_stats(const Eigen::MatrixXf& data, const std::vector<ClipSpan>& clips, float floor) {
+  RowMoments moments;
+  for (const ClipSpan& c : clips)
+    if (!c.is_val) add_columns(moments, data.middleCols(c.start, c.frames));
+  if (moments.count == 0) throw Error("dataset: no training frames outside the validation slice");
+  return floored_stats(moments, floor);
 }
 
 nlohmann::json provenance(const std::vector<Source>& sources) {
@@ -214,7 +178,9 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   const std::set<std::string> test_paths = read_split(options.split_file, options.data_dir);
   std::vector<bool> is_train(sources.size());
   for (size_t k = 0; k < sources.size(); ++k) is_train[k] = !test_paths.count(sources[k].relative);
-  std::vector<Processed> processed = process_all(sources, is_train, options);
+  std::vector<Processed> processed(sources.size());  // the first failure in source order is rethrown
+  parallel_for(int(sources.size()), std::clamp(options.threads, 1, 64),
+               [&](int k) { processed[size_t(k)] = process(sources[size_t(k)], is_train[size_t(k)], options); });
 
   DatasetCache cache;
   cache.fps = options.fps;
@@ -237,8 +203,10 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   if (train.empty()) throw file_error(options.split_file, 0, "every clip is in the test split: nothing to train on");
   fill_split(cache.train, train, train_val);
   fill_split(cache.test, test, test_val);
-  column_stats(cache.train.poses, cache.train.clips, kPoseStdFloor, cache.pose_mean, cache.pose_std);
-  column_stats(cache.train.controls, cache.train.clips, kControlStdFloor, cache.control_mean, cache.control_std);
+  RowStats pose = training_stats(cache.train.poses, cache.train.clips, kPoseStdFloor);
+  RowStats control = training_stats(cache.train.controls, cache.train.clips, kControlStdFloor);
+  cache.pose_mean = std::move(pose.mean), cache.pose_std = std::move(pose.std);
+  cache.control_mean = std::move(control.mean), cache.control_std = std::move(control.std);
   cache.bone_lengths = (bone_sum / static_cast<double>(std::max<int64_t>(bone_frames, 1))).cast<float>();
 
   cache.meta = provenance(sources);
