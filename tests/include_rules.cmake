@@ -4,8 +4,8 @@
 #   flow/motion  core, io                   flow/model   core, io, motion
 #   flow/eval    any flow wing              flow/        never engine/, app/ or trainer/
 #   engine/      never flow/, app/ or trainer/
-#   trainer/     included only by itself, its bench (bench/bench_torch_vs_engine.cpp) and its tests
-#                (tests/test_train*.cpp)
+#   trainer/     included only by itself, its benches (bench/bench_torch_*.cpp, built with the trainer)
+#                and its tests (tests/test_train*.cpp)
 #   bench/       never tests/ (what tests and benchmarks share lives in flow/)
 # Only quoted includes rooted at the repository (the one include root) are rules; <...> are libraries.
 if(NOT ROOT)
@@ -59,9 +59,9 @@ foreach(source ${sources})
     elseif(room STREQUAL "bench" AND top STREQUAL "tests")
       set(why "bench/ never includes tests/")
     endif()
-    if(top STREQUAL "trainer" AND NOT room STREQUAL "trainer" AND NOT source STREQUAL "bench/bench_torch_vs_engine.cpp"
+    if(top STREQUAL "trainer" AND NOT room STREQUAL "trainer" AND NOT source MATCHES "^bench/bench_torch_[^/]*\\.cpp$"
        AND NOT source MATCHES "^tests/test_train[^/]*\\.cpp$")
-      set(why "only trainer/, its bench and its tests include trainer/")
+      set(why "only trainer/, its benches and its tests include trainer/")
     endif()
     if(why)
       list(APPEND broken "${source} includes ${included}: ${why}")
