@@ -1,7 +1,9 @@
 // cmd_eval.cpp — `flowstep eval --models DIR --data DIR --split FILE -o REPORT_DIR [--missing M]...
-// [--seeds N] [--clips N] [--threads N] [--save-clips]`: the paper's experiment on the held-out test
-// split (flow/eval/evaluation.h) and the walk check (flow/eval/walk_check.h), written as a report folder
-// (flow/eval/report.h). A progress bar on stderr.
+// [--seeds N] [--clips N] [--threads N] [--save-clips] [--compare-temperature T]`: the paper's experiment
+// on the held-out test split (flow/eval/evaluation.h), its reconstruction protocol (protocol.h), real
+// gaps against interpolation (gaps.h), optionally the generation rows again at another temperature,
+// and the walk check (flow/eval/walk_check.h), written as a report folder (flow/eval/report.h). A
+// progress bar on stderr.
 //   D=../shared/data/bandai_namco_motiondataset_2
 //   flowstep eval --models assets/models --data $D --split $D/TEST_SPLIT_proposed.txt -o docs/results
 #include "app/commands.h"
@@ -20,6 +22,9 @@ struct EvalCommand {
   flow::EvalOptions eval;
   std::string output;
   bool save_clips = false;
+  float compare_temperature = 0;  // 0 = off
+  flow::GapOptions gaps;
+  bool no_gaps = false;
 };
 
 // "[#########           ]  45%  1m12s left", redrawn in place.
@@ -49,12 +54,35 @@ void run_eval(EvalCommand c) {
   flow::run_evaluation(eval);
   std::fprintf(stderr, "\neval: %lld frames in %.1f s; report in %s\n", eval.generated_frames, eval.run_seconds,
                c.output.c_str());
+  const flow::ProtocolStudy protocol = flow::run_protocol(eval);
+  std::fprintf(stderr, "eval: the paper's reconstruction protocol in %.1f s\n", protocol.run_seconds);
+  flow::ReportExtras extras;
+  extras.protocol = &protocol;
+  flow::GapStudy gaps;
+  if (!c.no_gaps) {
+    gaps = flow::run_gaps(eval, c.gaps);
+    std::fprintf(stderr, "eval: real gaps on %zu clips, %lld frames in %.1f s\n", gaps.clips.size(), gaps.filled_frames,
+                 gaps.run_seconds);
+    extras.gaps = &gaps;
+  }
+  flow::Evaluation other;
+  if (c.compare_temperature > 0) {
+    flow::EvalOptions o = eval.options;
+    o.temperature = c.compare_temperature;
+    o.generation_only = true;
+    o.save_clips_dir.clear();
+    other = eval;  // the same models and clips
+    other.options = o;
+    flow::run_evaluation(other);
+    std::fprintf(stderr, "\neval: generation at temperature %.2f in %.1f s\n", o.temperature, other.run_seconds);
+    extras.other_temperature = &other;
+  }
   const flow::WalkCheck walks = flow::check_walks(eval);
   for (const flow::ModelWalkCheck& m : walks.models)
     std::fprintf(stderr, "walk check %s: %d / %zu walk clips, %d / %zu constant commands passed\n",
                  eval.models[size_t(m.model)].name.c_str(), m.passed_clips(), m.clips.size(), m.passed_constants(),
                  m.constants.size());
-  flow::write_report(c.output, eval, &walks);
+  flow::write_report(c.output, eval, &walks, extras);
 }
 
 }  // namespace
@@ -78,6 +106,12 @@ void add_eval_command(CLI::App& root) {
   cmd->add_option("--fill-temperature", c->eval.fill_temperature,
                   "Reconstruction temperature (0 = deterministic, one run)")
       ->capture_default_str();
+  cmd->add_option("--compare-temperature", c->compare_temperature,
+                  "Also run the generation rows at this temperature and report both side by side (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--gap-clips", c->gaps.clips, "Clips for the real-gap rows (those long enough, evenly spaced)")
+      ->capture_default_str();
+  cmd->add_flag("--no-gaps", c->no_gaps, "Skip the real-gap rows");
   cmd->add_flag("--save-clips", c->save_clips, "Also write every scored clip as npz under REPORT_DIR/clips/");
   cmd->callback([c] { run_eval(*c); });
 }

@@ -1,12 +1,17 @@
 // cmd_metrics.cpp — `flowstep metrics CLIP [--reference GT] [--vtol-step S] [--literal] ...`:
 // the paper's footstep and bone-length analysis of one clip, as JSON on stdout:
 //   {"footsteps": {"f_est", "vtol95", "mu", "sigma", "steps_per_second", "curve": [[vtol, count], ...]},
+//    "skating": {"heels": {...}, "toes": {...}, "LHeel": {...}, ...}  each {"median_mps", "mean_mps",
+//               "slide_cm", "contacts", "contact_frames"} (foot_contact.h),
 //    "bones": {"rmse", "sigma", "per_bone": [{"name", "mean", "sigma", "rmse"}, ...]},
 //    "clip": {"path", "frames", "fps", "seconds"}}
+// A clip too short or too still for footsteps gets {"footsteps": {"error": "too short: ..."}}, and a
+// foot with no contact {"error": "no contact ..."}, instead of numbers (never NaN).
 // Without --reference the bone RMSE is against the clip's own mean bone lengths.
 #include "app/commands.h"
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
+#include "flow/motion/foot_contact.h"
 #include "flow/motion/metrics.h"
 
 #include <nlohmann/json.hpp>
@@ -35,6 +40,19 @@ nlohmann::json footsteps_json(const flow::FootstepStats& s) {
           {"steps_per_second", s.steps_per_second()}, {"curve", curve}};
 }
 
+nlohmann::json skate_json(const flow::SkateStats& s) {
+  if (!s.valid()) return {{"error", "no contact: the foot is never within the clip's ground and slow"}};
+  return {{"median_mps", s.median_mps}, {"mean_mps", s.mean_mps}, {"slide_cm", s.slide_cm},
+          {"contacts", s.contacts},     {"contact_frames", s.contact_frames}};
+}
+
+nlohmann::json skating_json(const flow::FootSkating& s) {
+  nlohmann::json j = {{"heels", skate_json(s.heels)}, {"toes", skate_json(s.toes)}};
+  for (size_t i = 0; i < flow::kFootMarkers.size(); ++i)
+    j[std::string(flow::kMarkerNames[flow::kFootMarkers[i]])] = skate_json(s.per_foot[i]);
+  return j;
+}
+
 nlohmann::json bones_json(const flow::BoneStats& s) {
   nlohmann::json per_bone = nlohmann::json::array();
   for (const auto& b : s.per_bone)
@@ -51,15 +69,18 @@ void run_metrics(MetricsOptions o) {
     o.footsteps.median_s = 0;
     o.footsteps.min_step_s = 0;
   }
-  const flow::FootstepStats steps = flow::footstep_stats(clip, o.footsteps);
+  const std::string problem = flow::footstep_problem(clip);
+  const nlohmann::json steps =
+      problem.empty() ? footsteps_json(flow::footstep_stats(clip, o.footsteps)) : nlohmann::json{{"error", problem}};
   Eigen::VectorXf reference;
   if (!o.reference.empty()) reference = flow::mean_bone_lengths(flow::load_clip(o.reference, load));
   const flow::BoneStats bones = flow::bone_stats(clip, reference);
 
   const nlohmann::json out = {
-      {"footsteps", footsteps_json(steps)},
+      {"footsteps", steps},
+      {"skating", skating_json(flow::foot_skating(clip))},
       {"bones", bones_json(bones)},
-      {"clip", {{"path", o.input}, {"frames", clip.frames()}, {"fps", clip.fps}, {"seconds", steps.seconds}}}};
+      {"clip", {{"path", o.input}, {"frames", clip.frames()}, {"fps", clip.fps}, {"seconds", clip.frames() / clip.fps}}}};
   std::puts(out.dump(2).c_str());
 }
 

@@ -1,4 +1,6 @@
-// panel_plots.cpp — the live plots along the bottom: heel speed with v_tol and the gait diagram,
+// panel_plots.cpp — the live plots along the bottom: heel speed with v_tol, each character's foot
+// skating (the heels' median speed over their contact frames of the last 4 s, foot_contact.h) and
+// the gait diagram,
 // footstep count against v_tol (Fig. 3 of the paper, over the last 10 s), bone-length RMSE with
 // the per-bone deviation, and the per-frame log-likelihood. Compare mode overlays both characters.
 #include "app/panels.h"
@@ -46,6 +48,19 @@ void heel_speed_plot(ViewerState& state, ImVec2 size) {
   plot_hline(f, state.v_tol, to_u32(kContactColor), "v_tol");
   plot_legend(f, "left heel", IM_COL32(230, 230, 230, 255));
   plot_legend(f, "right heel", IM_COL32(230, 230, 230, 110));
+  // Skating, live: a planted heel in mocap reads ~0.05 m/s; sliding shows as a line off the floor.
+  for (int s = 0; s < slot_count(state); ++s) {
+    const flow::SkateStats& skate = state.slots[s].plots.skate.stats;
+    char label[64];
+    const char* tag = slot_count(state) > 1 ? (s ? "B " : "A ") : "";
+    if (skate.valid()) {
+      std::snprintf(label, sizeof label, "%sskate %.2f m/s", tag, skate.median_mps);
+      plot_hline(f, static_cast<float>(skate.median_mps), to_u32(state.slots[s].color, 0.8f));
+    } else {
+      std::snprintf(label, sizeof label, "%sskate: no contact", tag);
+    }
+    plot_legend(f, label, to_u32(state.slots[s].color));
+  }
   end_plot(f);
   std::vector<engine::GaitRow> rows;
   for (int s = 0; s < slot_count(state); ++s) {
@@ -64,7 +79,7 @@ void footstep_plot(ViewerState& state, ImVec2 size) {
     const auto& stats = state.slots[s].plots.footsteps.stats;  // analysed per model frame (viewer_sim.cpp)
     for (const auto& point : stats.curve) top = std::max(top, static_cast<float>(point.count) * 1.15f);
   }
-  engine::PlotFrame f = engine::begin_plot("Footsteps vs v_tol", size, {0.0f, 1.0f}, {0.0f, top}, "m/s", "(10 s)");
+  engine::PlotFrame f = engine::begin_plot("Footsteps vs v_tol", size, {0.0f, 4.0f}, {0.0f, top}, "m/s", "(10 s)");
   for (int s = 0; s < slot_count(state); ++s) {
     const auto& stats = state.slots[s].plots.footsteps.stats;
     std::vector<float> x, y;

@@ -61,7 +61,9 @@ void record_plots(ViewerState& state, Slot& slot) {
   push_limited(p.bone_rmse, static_cast<float>(std::sqrt(squared / flow::kBones)));
   push_limited(p.log_likelihood, slot.current.log_likelihood);
   flow::push_pose(p.footsteps, slot.current.markers.data());
-  flow::analyze(p.footsteps);  // once per model frame, not per rendered frame: the sweep is 200 passes
+  flow::analyze(p.footsteps);  // once per model frame, not per rendered frame: the sweep is 800 passes
+  flow::push_pose(p.skate, slot.current.markers.data());
+  flow::analyze(p.skate);
 }
 
 // A diverged character stops on its last good pose; the rest of the app goes on.

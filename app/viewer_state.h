@@ -11,6 +11,7 @@
 #include "engine/camera.h"
 #include "engine/capture.h"
 #include "engine/input.h"
+#include "flow/motion/foot_contact.h"
 #include "flow/motion/metrics.h"
 
 #include <deque>
@@ -50,6 +51,7 @@ struct PlotHistory {
   std::deque<float> time, left_heel_speed, right_heel_speed, bone_rmse, log_likelihood;
   std::array<float, flow::kBones> bone_deviation{};  // latest frame, metres
   flow::FootstepWindow footsteps = flow::make_footstep_window(10.0f, kModelFps);
+  flow::SkateWindow skate = flow::make_skate_window(4.0f, kModelFps);  // the heels' skating, last 4 s
 };
 
 // The recorded take of one character: what --record and the export panel write.

@@ -156,14 +156,25 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
   const std::string md = slurp(report + "/report.md");
   for (const char* text : {"## Table I", "## Table II", "## Table III", "## Table IV", "| — | GT |", "| complete | MG |",
                            "| legs | MG |", "| random:0.3 | MG |", "| left-arm | MG |", "| STMG |", "**",
-                           "## Findings", "The paper's claim", "fig3a_footsteps_complete.svg", "## Walk check",
+                           "## Findings", "## The paper's claims, one by one", "**Claim 3:", "## Table V",
+                           "## Real gaps", "literal f_est", "skate × GT", "fig3a_footsteps_complete.svg", "## Walk check",
                            "| STMG | straight (1.3, 0.0, 0°/s) |"})
     CHECK(md.find(text) != std::string::npos);
 
   // tables.json: the keys and every row.
   const json tables = json::parse(slurp(report + "/tables.json"));
-  for (const char* key : {"format", "settings", "timing", "models", "clips", "vtol", "rows", "walk_check"})
+  for (const char* key : {"format", "settings", "timing", "models", "clips", "vtol", "rows", "walk_check", "claims",
+                          "protocol", "gaps"})
     CHECK(tables.contains(key));
+  REQUIRE(tables["claims"].size() == 3);
+  for (const json& claim : tables["claims"]) CHECK(claim["checks"].size() > 0);
+  CHECK(tables["protocol"]["results"].size() == 3 * 4);  // every model, every incomplete configuration
+  for (const json& r : tables["protocol"]["results"]) CHECK(r["fill_error_mm"].is_number());
+  // The sweep reaches past the ground truth's plateau, and its 95 % point is not the sweep's end.
+  CHECK(tables["vtol"].back().get<double>() == Approx(4.0));
+  CHECK(row_by_id(tables, "gt")["summary"]["vtol95"]["mean"].get<double>() < tables["vtol"].back().get<double>() - 0.5);
+  CHECK(row_by_id(tables, "gt")["summary"]["foot_skate"]["mean"].is_number());
+  CHECK(row_by_id(tables, "gt")["summary"]["skate_ratio"]["mean"].get<double>() == Approx(1.0));
   REQUIRE(tables["walk_check"]["models"].size() == 3);
   for (const json& m : tables["walk_check"]["models"]) CHECK(m["constants"].size() == 2);  // 1 seed, 2 commands
   REQUIRE(tables["clips"].size() == 2);
@@ -171,8 +182,10 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
   CHECK(tables["rows"].size() == 1 + 3 * 5 + 3 * 8);  // GT; per model 5 generation and 4 x 2 reconstruction rows
   for (const json& row : tables["rows"]) {
     for (const char* key : {"f_est", "vtol95", "mu", "sigma", "bone_rmse", "bone_sigma", "diverged", "log_likelihood",
-                            "truth_log_likelihood", "fill_error_mm"})
+                            "truth_log_likelihood", "fill_error_mm", "foot_skate", "slide_cm", "skate_ratio",
+                            "f_est_literal", "vtol95_literal"})
       CHECK(row["summary"].contains(key));
+    CHECK(row["curve_literal"].size() == tables["vtol"].size());
     CHECK(row["curve"].size() == tables["vtol"].size());
     CHECK(row["clips"].size() == 1);
   }

@@ -155,3 +155,29 @@ TEST_CASE("recorded walks: planted heels move a few cm/s, contacts match the ste
     CHECK(per_second < 2.4);
   }
 }
+
+TEST_CASE("the live skate window reads what the batch form reads, without allocating", "[foot_contact]") {
+  for (const float slide : {0.0f, 0.45f}) {
+    testwalk::WalkOptions o;
+    o.seconds = 8;
+    o.slide_mps = slide;
+    const testwalk::Walk walk = testwalk::synthetic_walk(o);
+    SkateWindow window = make_skate_window(4.0f, walk.clip.fps);
+    const float* before = window.scratch.data();
+    for (int t = 0; t < walk.clip.frames(); ++t) {
+      push_pose(window, walk.clip.markers.col(t).data());
+      analyze(window);
+    }
+    CHECK(window.scratch.data() == before);  // reserved once, never grown
+    REQUIRE(window.stats.valid());
+    // The last 4 s, cut from the clip and read in batch.
+    Clip last;
+    last.fps = walk.clip.fps;
+    last.markers = walk.clip.markers.rightCols(window.capacity + 1);
+    const FootSkating batch = foot_skating(last);
+    CHECK(window.stats.median_mps == Approx(batch.heels.median_mps).margin(0.03));
+    if (slide > 0) CHECK(window.stats.median_mps > 0.35);
+    else CHECK(window.stats.median_mps < 0.02);
+  }
+  CHECK_THROWS_AS(make_skate_window(0.0f, 20.0f), Error);
+}

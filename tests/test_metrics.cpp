@@ -81,7 +81,10 @@ TEST_CASE("horizontal speed ignores vertical motion", "[metrics]") {
 
 TEST_CASE("a clean synthetic walk: every definition finds the true footsteps", "[metrics]") {
   const testwalk::Walk w = testwalk::synthetic_walk();
-  for (const FootstepOptions& o : {FootstepOptions{}, FootstepOptions::literal()}) {
+  // Swept to 1 m/s: this stick figure's swing peaks at 4.9 m/s (a recorded walk's at ~3.5), so the
+  // default sweep to 4 m/s reaches into its swings and counts their slow ends as extra runs.
+  for (FootstepOptions o : {FootstepOptions{}, FootstepOptions::literal()}) {
+    o.vtol_max = 1.0f;
     const int truth = true_footsteps(w, o);
     REQUIRE(truth >= 10);
     const FootstepStats s = footstep_stats(w.clip, o);
@@ -202,7 +205,7 @@ TEST_CASE("flowstep metrics prints the documented JSON", "[metrics][cli]") {
 
   const nlohmann::json literal = nlohmann::json::parse(run_cli("metrics " + clip_path + " --literal --vtol-step 0.01", &status));
   CHECK(status == 0);
-  CHECK(literal["footsteps"]["curve"].size() == 100);
+  CHECK(literal["footsteps"]["curve"].size() == 400);
 }
 
 TEST_CASE("flowstep metrics on bad input exits non-zero with one line", "[metrics][cli]") {
@@ -235,4 +238,36 @@ TEST_CASE("Bandai walks: 1.6-2.2 footsteps per second, steps of 0.3-0.8 s", "[me
     CHECK(s.mu <= 0.8);
     CHECK(bones.sigma < 0.005);
   }
+}
+
+TEST_CASE("flowstep metrics: a clip too short or too still gets a message in the JSON, not NaN", "[metrics][cli]") {
+  int status = 0;
+  testwalk::WalkOptions o;
+  o.seconds = 0.5f;  // 10 frames
+  const std::string short_path = testdata::temp_dir() + "/short.npz";
+  save_clip_npz(short_path, testwalk::synthetic_walk(o).clip);
+  nlohmann::json j = nlohmann::json::parse(run_cli("metrics " + short_path, &status));
+  CHECK(status == 0);
+  REQUIRE(j["footsteps"].contains("error"));
+  CHECK(j["footsteps"]["error"].get<std::string>().rfind("too short", 0) == 0);
+  CHECK(j["bones"]["rmse"].is_number());
+
+  const std::string still_path = testdata::temp_dir() + "/still.npz";
+  save_clip_npz(still_path, breathing_bone_clip(0.0f, 60));
+  j = nlohmann::json::parse(run_cli("metrics " + still_path, &status));
+  CHECK(status == 0);
+  REQUIRE(j["footsteps"].contains("error"));
+  CHECK(j["footsteps"]["error"].get<std::string>().rfind("too still", 0) == 0);
+  // A still foot on the ground is planted: contacts, zero skating, numbers not NaN.
+  CHECK(j["skating"]["heels"]["median_mps"].get<double>() == Approx(0).margin(1e-6));
+
+  const std::string walk_path = testdata::temp_dir() + "/walk3.npz";
+  o.seconds = 6;
+  o.slide_mps = 0.43f;
+  save_clip_npz(walk_path, testwalk::synthetic_walk(o).clip);
+  j = nlohmann::json::parse(run_cli("metrics " + walk_path, &status));
+  CHECK(status == 0);
+  CHECK(j["footsteps"]["f_est"].get<int>() > 0);
+  CHECK(j["skating"]["heels"]["median_mps"].get<double>() == Approx(0.43).epsilon(0.1));
+  CHECK(j["skating"]["LToe"]["slide_cm"].get<double>() > 10);
 }

@@ -54,16 +54,18 @@ TEST_CASE("walk check: a constant command run measures the generated hips agains
         flow::run_constant(model, circle, 5, 4, 1.0f).hips_speed_mps);
 }
 
-TEST_CASE("walk check: clips pass or fail on bone RMSE, footstep rate and divergence", "[walkcheck]") {
+TEST_CASE("walk check: clips pass or fail on bone RMSE, footstep rate, skating and divergence", "[walkcheck]") {
   flow::Evaluation eval;
   eval.options.seeds = 1;
   eval.options.temperature = 0.5f;
   eval.models.push_back({"STMG", "stmg.safetensors", testmodel::walking_model(flow::Variant::STMG, 5)});
   for (const char* name : {"dataset-2_walk_normal_024", "dataset-2_run_normal_001", "dataset-2_walk_happy_010",
-                           "dataset-2_walk_tired_003"})
+                           "dataset-2_walk_tired_003", "dataset-2_walk_proud_003"})
     eval.clips.push_back({name, {}, {}, {}});
-  const auto score = [](double rmse, int steps, int diverged_at) {
+  const auto score = [](double rmse, int steps, int diverged_at, float skate = 0.05f) {
     flow::ClipScore s;
+    s.skate.speeds = {skate, skate, skate};  // three heel contact frames at this speed
+    s.skate.contacts = 1;
     s.bones.rmse = rmse;
     s.steps.f_est = steps;
     s.steps.seconds = 10;
@@ -72,32 +74,41 @@ TEST_CASE("walk check: clips pass or fail on bone RMSE, footstep rate and diverg
   };
   flow::Row truth, generated;
   truth.spec = {flow::Task::GroundTruth, -1, 0, flow::FillMode::Reverse, "gt"};
-  truth.seeds = {{score(0.0003, 20, -1), score(0.0003, 30, -1), score(0.0003, 20, -1), score(0.0003, 20, -1)}};
+  truth.seeds = {{score(0.0003, 20, -1), score(0.0003, 30, -1), score(0.0003, 20, -1), score(0.0003, 20, -1),
+                  score(0.0003, 20, -1)}};
   generated.spec = {flow::Task::Generation, 0, 0, flow::FillMode::Reverse, "generation/STMG/complete"};
-  // walk 024 passes; run 001 is no walk (ignored); happy 010 steps too often; tired 003 diverged.
-  generated.seeds = {{score(0.012, 25, -1), score(0.5, 1, 40), score(0.012, 27, -1), score(0.012, 20, 60)}};
+  // walk 024 passes (skating 1.4x); run 001 is no walk (ignored); happy 010 steps too often; tired 003
+  // diverged; proud 003 skates at 4x the clip's own.
+  generated.seeds = {{score(0.012, 25, -1, 0.07f), score(0.5, 1, 40), score(0.012, 27, -1), score(0.012, 20, 60),
+                      score(0.012, 20, -1, 0.2f)}};
   eval.rows = {truth, generated};
 
   flow::WalkLimits limits;
   limits.constant_seconds = 5;
   const flow::WalkCheck check = flow::check_walks(eval, limits);
-  CHECK(check.walk_clips == std::vector<int>{0, 2, 3});
+  CHECK(check.walk_clips == std::vector<int>{0, 2, 3, 4});
   REQUIRE(check.models.size() == 1);
   const flow::ModelWalkCheck& m = check.models[0];
-  REQUIRE(m.clips.size() == 3);
+  REQUIRE(m.clips.size() == 4);
   CHECK(m.clips[0].passed());
   CHECK(m.clips[0].steps_per_s == Approx(2.5));
   CHECK(m.clips[0].truth_steps_per_s == Approx(2.0));
   CHECK_FALSE(m.clips[1].steps_ok);  // 2.7 vs 2.0: +35 %
   CHECK(m.clips[1].bones_ok);
   CHECK(m.clips[2].diverged);
+  CHECK(m.clips[0].skate_ok);
+  CHECK(m.clips[3].bones_ok);
+  CHECK(m.clips[3].steps_ok);
+  CHECK_FALSE(m.clips[3].skate_ok);
+  CHECK_FALSE(m.clips[3].passed());
+  CHECK(m.clips[3].skate_mps == Approx(0.2));
   CHECK(m.passed_clips() == 1);
   CHECK(m.constants.size() == flow::constant_commands().size());
   CHECK_FALSE(check.all_passed());
 
   const std::string md = flow::walk_check_markdown(eval, check);
   CHECK(md.find("## Walk check") != std::string::npos);
-  CHECK(md.find("| STMG | 1 / 3 |") != std::string::npos);
+  CHECK(md.find("| STMG | 1 / 4 |") != std::string::npos);
   CHECK(md.find("dataset-2_walk_happy_010") != std::string::npos);
   CHECK(md.find("dataset-2_run_normal_001") == std::string::npos);
   const nlohmann::json j = flow::walk_check_json(eval, check);

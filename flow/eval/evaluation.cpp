@@ -103,6 +103,11 @@ std::vector<int> evenly_spaced(int n, int count) {
 }
 
 // ---------------------------------------------------------------- scoring one clip
+FootstepOptions literal_of(FootstepOptions o) {
+  o.median_s = o.min_step_s = 0;
+  return o;
+}
+
 Clip span_of(const Clip& clip, int first) {
   Clip span;
   span.fps = clip.fps;
@@ -116,6 +121,8 @@ ClipScore score_span(const Evaluation& eval, int clip, const Clip& span) {
   s.clip = clip;
   s.frames = span.frames();
   s.steps = footstep_stats(span, eval.options.footsteps);
+  s.steps_literal = footstep_stats(span, literal_of(eval.options.footsteps));
+  for (const int heel : {LHeel, RHeel}) add(s.skate, foot_contacts(span, heel, eval.options.contacts));
   const Eigen::VectorXf& reference = eval.clips[size_t(clip)].bone_lengths;
   s.bones = bone_stats(span, reference);
   s.heel_speed[0] = horizontal_speed(span.markers, LHeel, span.fps);
@@ -216,6 +223,8 @@ void run_generation(Evaluation& eval, const WorkItem& item) {
     if (!truth.empty()) score.truth_log_likelihood = finite_mean(truth[size_t(b)], first);
     const int diverged = gen.diverged_at[size_t(b)];
     if (diverged >= 0 && diverged < spans[size_t(b)].frames()) score.diverged_at = first + diverged;
+    if (item.seed == 0 && row.spec.config > 0)
+      score.future = spans[size_t(b)].markers.leftCols(std::min(eval.options.protocol_future_frames, spans[size_t(b)].frames()));
     save_scored(eval, row.spec, item.seed, spans[size_t(b)], score);
     row.seeds[size_t(item.seed)][size_t(c)] = std::move(score);
   }
@@ -264,6 +273,7 @@ void plan_rows(Evaluation& eval) {
     for (int c = 0; c < int(eval.configs.size()); ++c)
       eval.rows.push_back({{Task::Generation, m, c, FillMode::Reverse,
                             "generation/" + model + "/" + eval.configs[size_t(c)].name}, {}, {}});
+    if (eval.options.generation_only) continue;
     for (FillMode fill : {FillMode::Reverse, FillMode::Forward})
       for (int c = 1; c < int(eval.configs.size()); ++c)
         eval.rows.push_back({{Task::Reconstruction, m, c, fill,
@@ -338,6 +348,8 @@ double mean_over(const std::vector<ClipScore>& clips, const Get& get) {
 const char* task_name(Task task) {
   return task == Task::GroundTruth ? "ground_truth" : task == Task::Generation ? "generation" : "reconstruction";
 }
+
+void run_parallel(int n, int threads, const std::function<void(int)>& body) { parallel_for(n, threads, body); }
 
 std::string row_folder(const std::string& id) {
   std::string out = id;
@@ -417,6 +429,9 @@ void run_evaluation(Evaluation& eval) {
   eval.generated_frames = 0;
   for (Row& row : eval.rows) {
     row.summary = summarize_row(eval, row);
+    std::vector<double> ratio;
+    for (const double v : row.summary.foot_skate.per_seed) ratio.push_back(v / eval.rows[0].summary.foot_skate.mean);
+    row.summary.skate_ratio = spread_of(ratio);
     if (row.spec.task != Task::GroundTruth)
       for (const auto& seed : row.seeds)
         for (const ClipScore& c : seed) eval.generated_frames += c.frames;
@@ -424,57 +439,95 @@ void run_evaluation(Evaluation& eval) {
   eval.run_seconds = seconds_since(start);
 }
 
+namespace {
+
+// One seed's footstep numbers over its clips, as if they were one recording: the summed curve, its
+// peak, the first tolerance at 95 % of it, and the durations pooled over clips at that tolerance.
+struct SeedFootsteps {
+  double f_est = 0, vtol95 = 0, mu = 0, sigma = 0;
+  std::vector<double> curve;
+};
+
+SeedFootsteps seed_footsteps(const Evaluation& eval, const std::vector<ClipScore>& clips,
+                             FootstepStats ClipScore::*steps, const FootstepOptions& options) {
+  SeedFootsteps out;
+  out.curve.assign(eval.vtol.size(), 0.0);
+  for (const ClipScore& c : clips) {
+    out.f_est += (c.*steps).f_est;
+    for (size_t i = 0; i < out.curve.size() && i < (c.*steps).curve.size(); ++i) out.curve[i] += (c.*steps).curve[i].count;
+  }
+  if (out.curve.empty()) return out;
+  const double peak = *std::max_element(out.curve.begin(), out.curve.end());
+  const size_t at95 = size_t(std::find_if(out.curve.begin(), out.curve.end(), [&](double n) { return n >= 0.95 * peak; }) -
+                             out.curve.begin());
+  const float row_vtol = options.vtol_min + float(at95) * options.vtol_step;  // as metrics.cpp makes it
+  out.vtol95 = row_vtol;
+
+  // Durations pooled over clips at the row's tolerance: a one-point sweep counts exactly there.
+  FootstepOptions at = options;
+  at.vtol_min = at.vtol_max = row_vtol;
+  FootstepStats one;
+  double n = 0, sum = 0, sum_sq = 0;
+  for (const ClipScore& c : clips) {
+    if (c.heel_speed[0].empty()) continue;
+    footstep_stats_from_speeds(c.heel_speed[0].data(), c.heel_speed[1].data(), c.frames, eval.fps, at, one);
+    n += one.f_est, sum += one.f_est * one.mu, sum_sq += one.f_est * (one.sigma * one.sigma + one.mu * one.mu);
+  }
+  out.mu = n > 0 ? sum / n : 0;
+  out.sigma = n > 0 ? std::sqrt(std::max(0.0, sum_sq / n - out.mu * out.mu)) : 0;
+  return out;
+}
+
+}  // namespace
+
 RowSummary summarize_row(const Evaluation& eval, const Row& row) {
   RowSummary out;
   const FootstepOptions& options = eval.options.footsteps;
   std::vector<double> f_est, vtol95, mu, sigma, rmse, bone_sigma, diverged, ll, truth_ll, fill;
+  std::vector<double> f_lit, vtol_lit, mu_lit, sigma_lit, skate, skate_mean, slide;
   out.curve.assign(eval.vtol.size(), 0.0);
+  out.curve_literal.assign(eval.vtol.size(), 0.0);
   size_t longest = 0;
   for (const auto& clips : row.seeds)
     for (const ClipScore& c : clips) longest = std::max(longest, c.bone_rmse_over_time.size());
   std::vector<double> time_sq(longest, 0.0), time_n(longest, 0.0);
 
   for (const std::vector<ClipScore>& clips : row.seeds) {
-    std::vector<double> curve(eval.vtol.size(), 0.0);
-    double steps = 0, squared = 0, entries = 0, fill_sum = 0, fill_n = 0, div = 0;
+    double squared = 0, entries = 0, fill_sum = 0, fill_n = 0, div = 0;
+    SkatePool pool;
     for (const ClipScore& c : clips) {
-      steps += c.steps.f_est;
-      for (size_t i = 0; i < curve.size() && i < c.steps.curve.size(); ++i) curve[i] += c.steps.curve[i].count;
       squared += c.squared_bone_error;
       entries += double(c.frames) * kBones;
       fill_sum += c.fill_error_sum, fill_n += c.fill_count;
       div += c.diverged_at >= 0;
+      add(pool, c.skate);
       for (size_t t = 0; t < c.bone_rmse_over_time.size(); ++t)
         time_sq[t] += double(c.bone_rmse_over_time[t]) * c.bone_rmse_over_time[t], time_n[t] += 1;
     }
-    const double peak = *std::max_element(curve.begin(), curve.end());
-    const size_t at95 = size_t(std::find_if(curve.begin(), curve.end(), [&](double n) { return n >= 0.95 * peak; }) -
-                               curve.begin());
-    const float row_vtol = options.vtol_min + float(at95) * options.vtol_step;  // as metrics.cpp makes it
-
-    // Durations pooled over clips at the row's tolerance: a one-point sweep counts exactly there.
-    FootstepOptions at = options;
-    at.vtol_min = at.vtol_max = row_vtol;
-    FootstepStats one;
-    double n = 0, sum = 0, sum_sq = 0;
-    for (const ClipScore& c : clips) {
-      footstep_stats_from_speeds(c.heel_speed[0].data(), c.heel_speed[1].data(), c.frames, eval.fps, at, one);
-      n += one.f_est, sum += one.f_est * one.mu, sum_sq += one.f_est * (one.sigma * one.sigma + one.mu * one.mu);
-    }
-    const double mean_duration = n > 0 ? sum / n : 0;
-    f_est.push_back(steps);
-    vtol95.push_back(row_vtol);
-    mu.push_back(mean_duration);
-    sigma.push_back(n > 0 ? std::sqrt(std::max(0.0, sum_sq / n - mean_duration * mean_duration)) : 0);
+    const SeedFootsteps steps = seed_footsteps(eval, clips, &ClipScore::steps, options);
+    const SeedFootsteps literal = seed_footsteps(eval, clips, &ClipScore::steps_literal, literal_of(options));
+    f_est.push_back(steps.f_est), vtol95.push_back(steps.vtol95), mu.push_back(steps.mu), sigma.push_back(steps.sigma);
+    f_lit.push_back(literal.f_est), vtol_lit.push_back(literal.vtol95), mu_lit.push_back(literal.mu);
+    sigma_lit.push_back(literal.sigma);
+    const SkateStats skating = finish(std::move(pool));
+    skate.push_back(skating.valid() ? skating.median_mps : kNaN);
+    skate_mean.push_back(skating.valid() ? skating.mean_mps : kNaN);
+    slide.push_back(skating.valid() ? skating.slide_cm : kNaN);
     rmse.push_back(entries > 0 ? std::sqrt(squared / entries) : kNaN);
     bone_sigma.push_back(mean_over(clips, [](const ClipScore& c) { return c.bones.sigma; }));
     diverged.push_back(div);
     ll.push_back(mean_over(clips, [](const ClipScore& c) { return c.log_likelihood; }));
     truth_ll.push_back(mean_over(clips, [](const ClipScore& c) { return c.truth_log_likelihood; }));
     fill.push_back(fill_n > 0 ? 1000 * fill_sum / fill_n : kNaN);
-    for (size_t i = 0; i < curve.size(); ++i) out.curve[i] += curve[i] / double(row.seeds.size());
+    for (size_t i = 0; i < out.curve.size() && i < steps.curve.size(); ++i) {
+      out.curve[i] += steps.curve[i] / double(row.seeds.size());
+      out.curve_literal[i] += literal.curve[i] / double(row.seeds.size());
+    }
   }
   out.f_est = spread_of(f_est), out.vtol95 = spread_of(vtol95), out.mu = spread_of(mu), out.sigma = spread_of(sigma);
+  out.f_est_literal = spread_of(f_lit), out.vtol95_literal = spread_of(vtol_lit), out.mu_literal = spread_of(mu_lit);
+  out.sigma_literal = spread_of(sigma_lit);
+  out.foot_skate = spread_of(skate), out.foot_skate_mean = spread_of(skate_mean), out.slide_cm = spread_of(slide);
   out.bone_rmse = spread_of(rmse), out.bone_sigma = spread_of(bone_sigma), out.diverged = spread_of(diverged);
   out.log_likelihood = spread_of(ll);
   // The truth's likelihood is scored once per row (seed 0): no spread over seeds.

@@ -23,6 +23,9 @@
 //   truth_log_likelihood  generation: teacher-forced log p of the true frames under the same
 //                         (complete or masked) history, the model's test likelihood
 //   fill_error_mm         reconstruction: mean distance of the filled markers to the truth, all frames
+//   foot_skate            heels' horizontal speed over their contact frames pooled over clips, median
+//                         (foot_contact.h); foot_skate_mean its mean, slide_cm per contact
+//   *_literal             the footstep statistics without the filter (FootstepOptions::literal)
 // and then over seeds: mean and sample standard deviation.
 // Work is batched: clips sorted by length are cut into chunks that run as the columns of one
 // generator (matrix-matrix products), and the chunks of all rows are shared out over threads.
@@ -32,6 +35,7 @@
 #include "flow/motion/features.h"
 #include "flow/model/flow_model.h"
 #include "flow/model/marker_set.h"
+#include "flow/motion/foot_contact.h"
 #include "flow/motion/metrics.h"
 #include "flow/model/reconstruct.h"
 
@@ -51,7 +55,12 @@ struct EvalOptions {
   int batch = 16;              // clips per generator (columns)
   float temperature = 1.0f;    // generation τ
   float fill_temperature = 0;  // reconstruction τ (0 = z = 0, deterministic: one run)
+  // The sweep past the ground truth's plateau (metrics.h), read with the robust filter and
+  // literally (no filter), side by side.
   FootstepOptions footsteps;
+  FootContactOptions contacts;  // foot skating (foot_contact.h)
+  int protocol_future_frames = 40;  // generated frames kept per clip for the protocol (protocol.h)
+  bool generation_only = false;     // only the ground truth and generation rows (a temperature comparison)
   std::string save_clips_dir;  // when set: every scored clip as npz, <dir>/<row id>/seed<s>/<clip>.npz
   std::function<void(int done, int total)> progress;  // called from the running threads, serialized
 };
@@ -90,6 +99,9 @@ struct RowSpec {
 struct ClipScore {
   int clip = 0, frames = 0;  // frames scored
   FootstepStats steps;
+  FootstepStats steps_literal;       // the paper's definition, no filter
+  SkatePool skate;                   // the heels' contact frames (foot_contact.h)
+  Eigen::MatrixXf future;            // generation with missing markers, seed 0: the first generated frames
   BoneStats bones;           // per_bone kept
   std::vector<float> heel_speed[2];  // left, right: for the row's pooled durations
   std::vector<float> bone_rmse_over_time;  // per scored frame, over bones (metres)
@@ -109,7 +121,11 @@ struct Spread {
 struct RowSummary {
   Spread f_est, vtol95, mu, sigma, bone_rmse, bone_sigma, diverged, log_likelihood, truth_log_likelihood,
       fill_error_mm;
+  Spread f_est_literal, vtol95_literal, mu_literal, sigma_literal;
+  Spread foot_skate, foot_skate_mean, slide_cm;  // m/s, m/s, cm per contact
+  Spread skate_ratio;                            // foot_skate against the ground truth's, per seed
   std::vector<double> curve;                // mean over seeds of the summed f(v_tol), on Evaluation::vtol
+  std::vector<double> curve_literal;        // the same without the filter
   std::vector<double> bone_rmse_over_time;  // RMS over seeds and the clips still running, metres
 };
 
@@ -144,6 +160,9 @@ void run_evaluation(Evaluation& eval);
 
 // One row's aggregation from its scores (exposed for tests).
 RowSummary summarize_row(const Evaluation& eval, const Row& row);
+
+// Runs body(i) for i in [0, n) on `threads` threads (the studies built on an evaluation share it).
+void run_parallel(int n, int threads, const std::function<void(int)>& body);
 
 // A sub-folder name for a row id (slashes and colons made safe).
 std::string row_folder(const std::string& id);

@@ -1,4 +1,5 @@
-// figures.cpp — the report's figures (report.h: write_figures): Fig. 3 (a), (b) and bone RMSE over time.
+// figures.cpp — the report's figures (report.h: write_figures): Fig. 3 (a), (b) over the whole sweep,
+// and bone RMSE over time.
 // Colour per model (GT black), dash per missing-marker configuration.
 #include "flow/eval/report.h"
 #include "flow/eval/svg_plot.h"
@@ -45,7 +46,18 @@ LinePlot footstep_plot(const Evaluation& eval, bool complete) {
   plot.x_label = "heel speed tolerance v_tol (m/s)";
   plot.y_label = "footsteps, summed over " + std::to_string(eval.clips.size()) + " clips";
   for (const Row& row : eval.rows)
-    if (row.spec.task == Task::GroundTruth) plot.series.push_back(footstep_series(eval, row, "GT", "#000000", ""));
+    if (row.spec.task == Task::GroundTruth) {
+      plot.series.push_back(footstep_series(eval, row, "GT", "#000000", ""));
+      if (complete) {  // the paper's literal count (no filter), for comparison
+        PlotSeries literal;
+        literal.label = "GT, literal (no filter)";
+        literal.color = "#888888";
+        literal.dash = "3,3";
+        literal.x = eval.vtol;
+        literal.y = row.summary.curve_literal;
+        plot.series.push_back(std::move(literal));
+      }
+    }
   for (int m = 0; m < int(eval.models.size()); ++m)
     for (int c = complete ? 0 : 1; c < (complete ? 1 : int(eval.configs.size())); ++c)
       if (const Row* row = generation_row(eval, m, c))

@@ -4,6 +4,8 @@
 //            findings · the walk check · tables.json · curves.csv · writing the folder
 #include "flow/eval/report.h"
 
+#include "flow/eval/claims.h"
+
 #include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
 
@@ -37,7 +39,7 @@ bool has_number(const nlohmann::json& object, const char* key) {
   return object.is_object() && object.contains(key) && object[key].is_number();
 }
 
-std::string yes_no(bool ok) { return ok ? "yes" : "**no**"; }
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 double rounded(double v, int decimals) { return std::round(v * std::pow(10.0, decimals)) / std::pow(10.0, decimals); }
 
@@ -133,9 +135,20 @@ Column footstep_column(const std::string& header, Spread RowSummary::*field, int
   return {header, [field](const Row& r) { return &(r.summary.*field); }, decimals, 1, Best::NearTruth};
 }
 
+Column skate_column(const std::string& header, Spread RowSummary::*field, int decimals, double scale = 1) {
+  return {header, [field](const Row& r) { return &(r.summary.*field); }, decimals, scale, Best::Lower};
+}
+
 std::vector<Column> footstep_columns() {
-  return {footstep_column("f_est", &RowSummary::f_est, 1), footstep_column("v_tol^95 (m/s)", &RowSummary::vtol95, 3),
-          footstep_column("μ (s)", &RowSummary::mu, 3), footstep_column("σ (s)", &RowSummary::sigma, 3),
+  return {footstep_column("f_est", &RowSummary::f_est, 1),
+          footstep_column("v_tol^95 (m/s)", &RowSummary::vtol95, 3),
+          footstep_column("μ (s)", &RowSummary::mu, 3),
+          footstep_column("σ (s)", &RowSummary::sigma, 3),
+          footstep_column("literal f_est", &RowSummary::f_est_literal, 1),
+          footstep_column("literal v_tol^95", &RowSummary::vtol95_literal, 3),
+          skate_column("skate (m/s)", &RowSummary::foot_skate, 3),
+          skate_column("slide (cm/step)", &RowSummary::slide_cm, 1),
+          skate_column("skate × GT", &RowSummary::skate_ratio, 1),
           {"diverged", [](const Row& r) { return &r.summary.diverged; }, 1, 1, Best::Lower}};
 }
 
@@ -239,40 +252,9 @@ Verdict compare_models(const Evaluation& eval, Task task, int config, FillMode f
   return v;
 }
 
-int model_index(const Evaluation& eval, Variant variant) {
-  for (int m = 0; m < int(eval.models.size()); ++m)
-    if (eval.models[size_t(m)].model.variant == variant) return m;
-  return -1;
-}
-
-std::string paper_claim(const Evaluation& eval) {
-  const int stmg = model_index(eval, Variant::STMG), mg = model_index(eval, Variant::MG);
-  if (stmg < 0 || mg < 0) return "The paper's claim (STMG against MG) needs both an MG and an STMG model; not checked.\n";
-  const Row* complete = find_row(eval, Task::Generation, stmg, 0);
-  const double base = complete->summary.bone_rmse.mean;
-  std::ostringstream out;
-  out << "**The paper's claim** — STMG's bone-length RMSE under incomplete input stays within 2× of its "
-         "complete-input value (" << fixed(base * 1000, 2) << " mm) and below MG's:\n\n";
-  int within = 0, below = 0, n = 0;
-  for (int c = 1; c < int(eval.configs.size()); ++c) {
-    const double s = find_row(eval, Task::Generation, stmg, c)->summary.bone_rmse.mean;
-    const double g = find_row(eval, Task::Generation, mg, c)->summary.bone_rmse.mean;
-    const bool is_within = s <= 2 * base, is_below = s < g;
-    within += is_within, below += is_below, ++n;
-    out << "- " << eval.configs[size_t(c)].name << ": STMG " << fixed(s * 1000, 2) << " mm = "
-        << (base > 0 ? fixed(s / base, 2) : std::string("∞")) << "× complete (" << (is_within ? "within" : "over")
-        << " 2×); MG " << fixed(g * 1000, 2) << " mm (STMG " << (is_below ? "below" : "not below") << ")\n";
-  }
-  out << "\nWithin 2× in " << within << " of " << n << " configurations, below MG in " << below << " of " << n
-      << ": the finding is **" << (within == n && below == n ? "reproduced" : "not reproduced")
-      << "** by these models" << (within == n && below == n ? "." : " — the lines above show where it differs.")
-      << "\n";
-  return out.str();
-}
-
 }  // namespace
 
-std::string findings(const Evaluation& eval) {
+std::string findings(const Evaluation& eval, const ProtocolStudy* protocol) {
   std::ostringstream out;
   const Row* truth = find_row(eval, Task::GroundTruth, -1, 0);
   for (int c = 0; c < int(eval.configs.size()); ++c) {
@@ -295,12 +277,49 @@ std::string findings(const Evaluation& eval) {
       out << "- Reconstruction of " << name << " (" << fill_mode_name(fill) << "): lowest filled-marker error (mm) — "
           << error.text << "; lowest bone RMSE (mm) — " << rmse.text << ".\n";
     }
+    if (protocol) {  // the paper's protocol: lowest filled-past error and bone RMSE
+      std::string error_text, bone_text;
+      double best_error = INFINITY, best_bones = INFINITY;
+      for (const ProtocolResult& r : protocol->results)
+        if (r.config == c) {
+          const std::string& model = eval.models[size_t(r.model)].name;
+          if (r.fill_error_mm < best_error) best_error = r.fill_error_mm, error_text = model;
+          if (r.bone_rmse < best_bones) best_bones = r.bone_rmse, bone_text = model;
+        }
+      if (std::isfinite(best_error))
+        out << "- The paper's protocol, " << name << ": lowest filled-past error — " << error_text << " ("
+            << fixed(best_error, 1) << " mm); lowest bone RMSE — " << bone_text << " (" << fixed(best_bones * 1000, 2)
+            << " mm).\n";
+    }
   }
-  out << '\n' << paper_claim(eval);
   return out.str();
 }
 
-std::string report_markdown(const Evaluation& eval, const WalkCheck* walks) {
+std::string temperature_markdown(const Evaluation& eval, const Evaluation& other) {
+  const std::string a = "τ " + fixed(eval.options.temperature, 1), b = "τ " + fixed(other.options.temperature, 1);
+  std::ostringstream md;
+  md << "## Temperature — generation at " << a << " (this report) and " << b << "\n\n"
+     << "The same clips, seeds and rows, generation only (" << fixed(other.run_seconds, 1) << " s). Mean over seeds.\n\n"
+     << "| input | model | f_est " << a << " | f_est " << b << " | skate × GT " << a << " | skate × GT " << b
+     << " | bone RMSE (mm) " << a << " | bone RMSE (mm) " << b << " | diverged " << a << " | diverged " << b << " |\n"
+     << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+  const auto cell = [](const Row* r, Spread RowSummary::*field, int decimals, double scale) {
+    return r && std::isfinite((r->summary.*field).mean) ? fixed((r->summary.*field).mean * scale, decimals) : std::string("—");
+  };
+  for (int c = 0; c < int(eval.configs.size()); ++c)
+    for (int m = 0; m < int(eval.models.size()); ++m) {
+      const Row* x = find_row(eval, Task::Generation, m, c);
+      const Row* y = find_row(other, Task::Generation, m, c);
+      md << "| " << (m == 0 ? eval.configs[size_t(c)].name : "") << " | " << eval.models[size_t(m)].name << " | "
+         << cell(x, &RowSummary::f_est, 1, 1) << " | " << cell(y, &RowSummary::f_est, 1, 1) << " | "
+         << cell(x, &RowSummary::skate_ratio, 1, 1) << " | " << cell(y, &RowSummary::skate_ratio, 1, 1) << " | "
+         << cell(x, &RowSummary::bone_rmse, 2, 1000) << " | " << cell(y, &RowSummary::bone_rmse, 2, 1000) << " | "
+         << cell(x, &RowSummary::diverged, 1, 1) << " | " << cell(y, &RowSummary::diverged, 1, 1) << " |\n";
+    }
+  return md.str() + "\n";
+}
+
+std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, const ReportExtras& extras) {
   std::ostringstream md;
   const EvalOptions& o = eval.options;
   md << "# flowstep evaluation\n\n"
@@ -338,8 +357,16 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks) {
   md << "\n## Table I — footstep analysis, generation\n\n"
      << markdown_table({"input", "model"}, footstep_columns(),
                        model_lines(eval, Task::Generation, true, FillMode::Reverse, true), truth)
-     << "\nf_est: footsteps summed over clips; v_tol^95: the tolerance where the summed count reaches 95 % of it; "
-        "μ, σ: footstep duration at that tolerance, pooled over clips.\n"
+     << "\nf_est: footsteps summed over clips, the largest count of the sweep (v_tol " << fixed(o.footsteps.vtol_min, 3)
+     << " … " << fixed(o.footsteps.vtol_max, 2) << " m/s in steps of " << fixed(o.footsteps.vtol_step, 3)
+     << "); v_tol^95: the first tolerance where the summed count reaches 95 % of it; μ, σ: footstep duration at "
+        "that tolerance, pooled over clips. These four count contact runs through the robust filter: a "
+     << fixed(o.footsteps.median_s, 2) << " s median on the contact signal and runs of at least "
+     << fixed(o.footsteps.min_step_s, 2) << " s (metrics.h); *literal*: the paper's definition, every maximal run "
+        "of heel speed under v_tol, no filter. Skate: the heels' horizontal speed over their contact frames "
+        "(height within " << fixed(o.contacts.height_m * 100, 0) << " cm of the clip's own ground and speed under "
+     << fixed(o.contacts.swing_mps, 1) << " m/s; foot_contact.h), median pooled over clips; slide: distance slid per "
+        "contact; × GT: the skate against the ground truth's.\n"
      << "\n### Table I (b) — footstep analysis, reconstruction (time reversal)\n\n"
      << markdown_table({"missing", "model"}, footstep_columns(),
                        model_lines(eval, Task::Reconstruction, false, FillMode::Reverse, true), truth)
@@ -354,97 +381,22 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks) {
      << table_likelihood(eval)
      << "\nNats per frame in standardized units; the test clips' likelihood is teacher-forced under the same "
         "(complete or masked) history.\n"
+     << (extras.protocol ? "\n" + protocol_markdown(eval, *extras.protocol) : std::string())
+     << (extras.gaps ? "\n" + gaps_markdown(eval, *extras.gaps) : std::string())
+     << (extras.other_temperature ? "\n" + temperature_markdown(eval, *extras.other_temperature) : std::string())
      << (walks ? "\n" + walk_check_markdown(eval, *walks) : std::string())
      << "\n## Figures\n\n"
      << "- ![Fig. 3 (a)](fig3a_footsteps_complete.svg) footstep count against v_tol, complete past\n"
      << "- ![Fig. 3 (b)](fig3b_footsteps_incomplete.svg) the same, incomplete past\n"
      << "- ![bone RMSE over time](fig_bone_rmse_over_time.svg) bone-length RMSE over generated time, incomplete past\n"
+     << "\n## The paper's claims, one by one\n\n"
+     << claims_markdown(check_claims(eval, extras.protocol))
      << "\n## Findings\n\n"
-     << findings(eval);
+     << findings(eval, extras.protocol);
   return md.str();
 }
 
-// ---------------------------------------------------------------- the walk check
-std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check) {
-  const WalkLimits& l = check.limits;
-  std::string md = "## Walk check — do the models walk?\n\n";
-  md += "Every test-split walk clip (" + std::to_string(check.walk_clips.size()) +
-        " clips), generated from its own first frames with a complete past and driven by its own controls, at "
-        "temperature " + fixed(eval.options.temperature, 2) + ", " + std::to_string(eval.options.seeds) +
-        " seed(s): a clip passes with bone-length RMSE under " + fixed(l.bone_rmse_m * 100, 1) +
-        " cm, footsteps per second within ±" + fixed(l.footstep_ratio * 100, 0) +
-        " % of the clip's own, and no divergence. Constant commands: " + fixed(l.constant_seconds, 0) +
-        " s from the model's seed; the hips' speed over the ground (1 s chords) within ±" +
-        fixed(l.speed_ratio * 100, 0) + " % of the command.\n\n";
-  md += "| model | walk clips passed | bone RMSE < limit | footsteps within limit | diverged | worst bone RMSE (mm) | "
-        "footstep ratio range |\n|---|--:|--:|--:|--:|--:|--:|\n";
-  for (const ModelWalkCheck& m : check.models) {
-    int bones = 0, steps = 0, diverged = 0;
-    double worst = 0, low = INFINITY, high = -INFINITY;
-    for (const WalkClipCheck& c : m.clips) {
-      bones += c.bones_ok, steps += c.steps_ok, diverged += c.diverged;
-      worst = std::max(worst, c.bone_rmse_m);
-      if (c.truth_steps_per_s > 0) {
-        low = std::min(low, c.steps_per_s / c.truth_steps_per_s);
-        high = std::max(high, c.steps_per_s / c.truth_steps_per_s);
-      }
-    }
-    const std::string n = std::to_string(m.clips.size());
-    md += "| " + eval.models[size_t(m.model)].name + " | " + std::to_string(m.passed_clips()) + " / " + n + " | " +
-          std::to_string(bones) + " / " + n + " | " + std::to_string(steps) + " / " + n + " | " +
-          std::to_string(diverged) + " | " + fixed(worst * 1000, 1) + " | " +
-          (std::isfinite(low) ? fixed(low, 2) + " – " + fixed(high, 2) : "—") + " |\n";
-  }
-  md += "\n| model | command | seed | hips speed (m/s) | commanded (m/s) | within limit | diverged at |\n"
-        "|---|---|--:|--:|--:|--:|--:|\n";
-  for (const ModelWalkCheck& m : check.models)
-    for (const ConstantRun& r : m.constants)
-      md += "| " + eval.models[size_t(m.model)].name + " | " + r.command.name + " (" + fixed(r.command.forward_mps, 1) +
-            ", " + fixed(r.command.sideways_mps, 1) + ", " + fixed(r.command.turn_dps, 0) + "°/s) | " +
-            std::to_string(r.seed) + " | " + fixed(r.hips_speed_mps, 2) + " | " +
-            fixed(std::hypot(r.command.forward_mps, r.command.sideways_mps), 2) + " | " + yes_no(r.speed_ok) + " | " +
-            (r.diverged_at >= 0 ? std::to_string(r.diverged_at) : "—") + " |\n";
-  std::vector<std::string> failing;
-  for (const ModelWalkCheck& m : check.models)
-    for (const WalkClipCheck& c : m.clips)
-      if (!c.passed())
-        failing.push_back(eval.models[size_t(m.model)].name + " `" + eval.clips[size_t(c.clip)].name + "` seed " +
-                          std::to_string(c.seed) + ": " + fixed(c.bone_rmse_m * 1000, 1) + " mm, " +
-                          fixed(c.steps_per_s, 2) + " vs " + fixed(c.truth_steps_per_s, 2) + " steps/s" +
-                          (c.diverged ? ", diverged" : ""));
-  md += "\n" + std::string(check.all_passed() ? "Every check passed.\n" : "Failing clips:\n\n");
-  for (const std::string& f : failing) md += "- " + f + "\n";
-  return md + "\n";
-}
-
-// ---------------------------------------------------------------- tables.json
-nlohmann::json walk_check_json(const Evaluation& eval, const WalkCheck& check) {
-  const WalkLimits& l = check.limits;
-  nlohmann::json j = {{"limits",
-                       {{"bone_rmse_m", l.bone_rmse_m}, {"footstep_ratio", l.footstep_ratio},
-                        {"speed_ratio", l.speed_ratio}, {"constant_seconds", l.constant_seconds}}},
-                      {"all_passed", check.all_passed()},
-                      {"models", nlohmann::json::array()}};
-  for (const ModelWalkCheck& m : check.models) {
-    nlohmann::json clips = nlohmann::json::array(), constants = nlohmann::json::array();
-    for (const WalkClipCheck& c : m.clips)
-      clips.push_back({{"clip", eval.clips[size_t(c.clip)].name}, {"seed", c.seed}, {"bone_rmse_m", c.bone_rmse_m},
-                       {"steps_per_s", c.steps_per_s}, {"truth_steps_per_s", c.truth_steps_per_s},
-                       {"diverged", c.diverged}, {"passed", c.passed()}});
-    for (const ConstantRun& r : m.constants)
-      constants.push_back({{"command", r.command.name}, {"forward_mps", r.command.forward_mps},
-                           {"sideways_mps", r.command.sideways_mps}, {"turn_dps", r.command.turn_dps},
-                           {"seed", r.seed}, {"hips_speed_mps", r.hips_speed_mps}, {"diverged_at", r.diverged_at},
-                           {"passed", r.passed()}});
-    j["models"].push_back({{"name", eval.models[size_t(m.model)].name}, {"passed_clips", m.passed_clips()},
-                           {"clips", clips}, {"passed_constants", m.passed_constants()}, {"constants", constants}});
-  }
-  return j;
-}
-
 namespace {
-
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json spread_json(const Spread& s) {
   nlohmann::json per_seed = nlohmann::json::array();
@@ -455,6 +407,11 @@ nlohmann::json spread_json(const Spread& s) {
 nlohmann::json training_json(const std::string& text) {  // the model's JSON, or the text if it is not JSON
   nlohmann::json parsed = nlohmann::json::parse(text, nullptr, false);
   return parsed.is_discarded() ? nlohmann::json(text) : parsed;
+}
+
+nlohmann::json skate_of(const ClipScore& c) {  // the clip's heels' median contact speed, null without contacts
+  const SkateStats s = finish(c.skate);
+  return s.valid() ? nlohmann::json(s.median_mps) : nlohmann::json(nullptr);
 }
 
 nlohmann::json clip_json(const Evaluation& eval, const ClipScore& c) {
@@ -470,12 +427,14 @@ nlohmann::json clip_json(const Evaluation& eval, const ClipScore& c) {
           {"truth_log_likelihood", number(c.truth_log_likelihood)},
           {"diverged_at", c.diverged_at},
           {"fill_error_mm", number(c.fill_count ? 1000 * c.fill_error_sum / c.fill_count : std::nan(""))},
+          {"f_est_literal", c.steps_literal.f_est},
+          {"foot_skate", skate_of(c)},
           {"file", c.saved_path}};
 }
 
 }  // namespace
 
-nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks) {
+nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks, const ReportExtras& extras) {
   const EvalOptions& o = eval.options;
   nlohmann::json j;
   j["format"] = "flowstep-eval";
@@ -491,7 +450,10 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks) {
                    {"configs", configs},
                    {"footsteps", {{"vtol_min", o.footsteps.vtol_min}, {"vtol_max", o.footsteps.vtol_max},
                                   {"vtol_step", o.footsteps.vtol_step}, {"median_s", o.footsteps.median_s},
-                                  {"min_step_s", o.footsteps.min_step_s}}}};
+                                  {"min_step_s", o.footsteps.min_step_s}}},
+                   {"foot_contact", {{"height_m", o.contacts.height_m}, {"swing_mps", o.contacts.swing_mps},
+                                     {"ground_percentile", o.contacts.ground_percentile},
+                                     {"max_gap_s", o.contacts.max_gap_s}, {"min_contact_s", o.contacts.min_contact_s}}}};
   j["timing"] = {{"load_s", eval.load_seconds}, {"run_s", eval.run_seconds}, {"generated_frames", eval.generated_frames}};
   for (const EvalModel& m : eval.models)
     j["models"].push_back({{"name", m.name},
@@ -517,8 +479,17 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks) {
                     {"diverged", spread_json(s.diverged)},
                     {"log_likelihood", spread_json(s.log_likelihood)},
                     {"truth_log_likelihood", spread_json(s.truth_log_likelihood)},
-                    {"fill_error_mm", spread_json(s.fill_error_mm)}};
+                    {"fill_error_mm", spread_json(s.fill_error_mm)},
+                    {"foot_skate", spread_json(s.foot_skate)},
+                    {"foot_skate_mean", spread_json(s.foot_skate_mean)},
+                    {"slide_cm", spread_json(s.slide_cm)},
+                    {"skate_ratio", spread_json(s.skate_ratio)},
+                    {"f_est_literal", spread_json(s.f_est_literal)},
+                    {"vtol95_literal", spread_json(s.vtol95_literal)},
+                    {"mu_literal", spread_json(s.mu_literal)},
+                    {"sigma_literal", spread_json(s.sigma_literal)}};
     r["curve"] = s.curve;
+    r["curve_literal"] = s.curve_literal;
     r["bone_rmse_over_time"] = s.bone_rmse_over_time;
     for (const std::vector<ClipScore>& seed : row.seeds) {
       nlohmann::json clips = nlohmann::json::array();
@@ -528,6 +499,27 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks) {
     j["rows"].push_back(r);
   }
   if (walks) j["walk_check"] = walk_check_json(eval, *walks);
+  if (extras.protocol) j["protocol"] = protocol_json(eval, *extras.protocol);
+  if (extras.gaps) j["gaps"] = gaps_json(eval, *extras.gaps);
+  if (extras.other_temperature) {
+    const Evaluation& other = *extras.other_temperature;
+    nlohmann::json rows = nlohmann::json::array();
+    for (const Row& row : other.rows)
+      rows.push_back({{"id", row.spec.id}, {"f_est", spread_json(row.summary.f_est)},
+                      {"foot_skate", spread_json(row.summary.foot_skate)}, {"skate_ratio", spread_json(row.summary.skate_ratio)},
+                      {"bone_rmse", spread_json(row.summary.bone_rmse)}, {"bone_sigma", spread_json(row.summary.bone_sigma)},
+                      {"diverged", spread_json(row.summary.diverged)}});
+    j["other_temperature"] = {{"temperature", other.options.temperature}, {"run_s", other.run_seconds}, {"rows", rows}};
+  }
+  std::vector<Claim> claims = check_claims(eval, extras.protocol);
+  for (const Claim& c : claims) {
+    nlohmann::json checks = nlohmann::json::array();
+    for (const ClaimCheck& k : c.checks)
+      checks.push_back({{"model", k.model}, {"measure", k.measure}, {"comparison", k.comparison}, {"values_mm", k.values},
+                        {"holds", k.holds}});
+    j["claims"].push_back({{"statement", c.statement}, {"test", c.test}, {"verdict", c.verdict()}, {"held", c.held()},
+                           {"checks", checks}});
+  }
   return j;
 }
 
@@ -549,17 +541,17 @@ std::string curves_csv(const Evaluation& eval) {
 }
 
 // ---------------------------------------------------------------- writing the folder
-void write_report(const std::string& dir, const Evaluation& eval, const WalkCheck* walks) {
+void write_report(const std::string& dir, const Evaluation& eval, const WalkCheck* walks, const ReportExtras& extras) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (!std::filesystem::is_directory(dir)) throw file_error(dir, 0, "cannot create the report folder");
   const auto write_text = [&](const std::string& name, const std::string& text) {
     write_file_atomically(dir + "/" + name, [&](std::ostream& out) { out << text; });
   };
-  write_text("tables.json", tables_json(eval, walks).dump(1) + "\n");
+  write_text("tables.json", tables_json(eval, walks, extras).dump(1) + "\n");
   write_text("curves.csv", curves_csv(eval));
   write_figures(dir, eval);
-  write_text("report.md", report_markdown(eval, walks));
+  write_text("report.md", report_markdown(eval, walks, extras));
 }
 
 }  // namespace flow

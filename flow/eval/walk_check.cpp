@@ -101,6 +101,10 @@ WalkCheck check_walks(const Evaluation& eval, const WalkLimits& limits) {
         w.diverged = score.diverged_at >= 0;
         w.bones_ok = std::isfinite(w.bone_rmse_m) && w.bone_rmse_m < limits.bone_rmse_m;
         w.steps_ok = w.truth_steps_per_s > 0 && std::abs(w.steps_per_s / w.truth_steps_per_s - 1.0) <= limits.footstep_ratio;
+        const SkateStats skate = finish(score.skate), truth_skate = finish(truth.seeds.at(0)[size_t(c)].skate);
+        w.skate_mps = skate.valid() ? skate.median_mps : NAN;
+        w.truth_skate_mps = truth_skate.valid() ? truth_skate.median_mps : NAN;
+        w.skate_ok = skate.valid() && truth_skate.valid() && w.skate_mps <= limits.skate_ratio * w.truth_skate_mps;
         result.clips.push_back(w);
       }
     for (int s = 0; s < eval.options.seeds; ++s)

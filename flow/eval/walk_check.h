@@ -3,7 +3,8 @@
 //                      its own first frames and driven by its own controls (evaluation.h's
 //                      "generation/<model>/complete" row, every seed): bone-length RMSE under 3 cm
 //                      against the clip's own skeleton, footsteps per second within ±30 % of the
-//                      clip's own, and no divergence
+//                      clip's own, foot skating (the heels' median contact speed, foot_contact.h)
+//                      at most 1.5x the clip's own, and no divergence
 //   constant commands  60 s from the model's bundled seed with constant controls (a straight walk at
 //                      1.3 m/s, a circle at 1.2 m/s and 30°/s): the hips' speed over the ground
 //                      within ±20 % of the command
@@ -25,6 +26,7 @@ namespace flow {
 struct WalkLimits {
   double bone_rmse_m = 0.03;    // largest bone-length RMSE
   double footstep_ratio = 0.3;  // |steps per second / the clip's − 1| at most this
+  double skate_ratio = 1.5;     // foot skating / the clip's at most this
   double speed_ratio = 0.2;     // |hips speed / commanded speed − 1| at most this
   double constant_seconds = 60;
 };
@@ -33,9 +35,10 @@ struct WalkLimits {
 struct WalkClipCheck {
   int clip = 0, seed = 0;
   double bone_rmse_m = 0, steps_per_s = 0, truth_steps_per_s = 0;
+  double skate_mps = 0, truth_skate_mps = 0;  // NaN where the heels never touch
   bool diverged = false;
-  bool bones_ok = false, steps_ok = false;
-  bool passed() const { return bones_ok && steps_ok && !diverged; }
+  bool bones_ok = false, steps_ok = false, skate_ok = false;
+  bool passed() const { return bones_ok && steps_ok && skate_ok && !diverged; }
 };
 
 struct ConstantCommand {

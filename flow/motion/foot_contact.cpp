@@ -1,6 +1,6 @@
 // foot_contact.cpp — foot contacts and skating (see foot_contact.h).
 //
-// Contents:  checks · planted height · contacts · skating
+// Contents:  checks · planted height · contacts · skating · the live form
 #include "flow/motion/foot_contact.h"
 
 #include "flow/core/error.h"
@@ -168,6 +168,73 @@ FootSkating foot_skating(const Clip& clip, const FootContactOptions& options) {
   out.heels = finish(std::move(heels));
   out.toes = finish(std::move(toes));
   return out;
+}
+
+// ---------------------------------------------------------------- the live form
+
+SkateWindow make_skate_window(float seconds, float fps) {
+  if (!(fps > 0) || !(seconds > 0)) throw Error("skate window: seconds and fps must be positive");
+  SkateWindow w;
+  w.fps = fps;
+  w.capacity = std::max(3, static_cast<int>(std::lround(seconds * fps)));
+  for (int side = 0; side < 2; ++side) {
+    w.height[side].assign(size_t(w.capacity), 0.0f);
+    w.speed[side].assign(size_t(w.capacity), 0.0f);
+  }
+  w.scratch.reserve(2 * size_t(w.capacity));
+  return w;
+}
+
+// A frame's speed needs the frame after it (the smaller one-sided difference), so frame t-1 is
+// stored when frame t arrives.
+void push_pose(SkateWindow& w, const float* pose) {
+  if (w.capacity <= 0) throw Error("skate window: not made with make_skate_window");
+  for (int side = 0; side < 2; ++side) {
+    const int heel = side == 0 ? LHeel : RHeel;
+    const Eigen::Vector3f now(pose[3 * heel], pose[3 * heel + 1], pose[3 * heel + 2]);
+    Eigen::Vector3f* last = w.last[side];
+    if (w.frames >= 1) {
+      const auto horizontal = [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+        return std::hypot(b.x() - a.x(), b.z() - a.z()) * w.fps;
+      };
+      const float ahead = horizontal(last[1], now);
+      const float back = w.frames >= 2 ? horizontal(last[0], last[1]) : ahead;
+      w.height[side][size_t(w.head)] = last[1].y();
+      w.speed[side][size_t(w.head)] = std::min(back, ahead);
+    }
+    last[0] = last[1];
+    last[1] = now;
+  }
+  if (w.frames >= 1) w.head = (w.head + 1) % w.capacity;
+  ++w.frames;
+}
+
+const SkateStats& analyze(SkateWindow& w, const FootContactOptions& o) {
+  const int n = std::min(std::max(w.frames - 1, 0), w.capacity);  // frames with a speed
+  w.stats = SkateStats{};
+  w.in_contact[0] = w.in_contact[1] = false;
+  if (n < 2) return w.stats;
+  // The window's ground: the percentile of both heels' heights.
+  w.scratch.clear();
+  for (int side = 0; side < 2; ++side)
+    for (int i = 0; i < n; ++i) w.scratch.push_back(w.height[side][size_t((w.head - 1 - i + w.capacity) % w.capacity)]);
+  const size_t k = std::min(w.scratch.size() - 1, static_cast<size_t>(o.ground_percentile * (w.scratch.size() - 1) + 0.5));
+  std::nth_element(w.scratch.begin(), w.scratch.begin() + k, w.scratch.end());
+  const float ground = w.scratch[k];
+  w.scratch.clear();
+  double sum = 0;
+  for (int side = 0; side < 2; ++side)
+    for (int i = 0; i < n; ++i) {
+      const size_t slot = size_t((w.head - 1 - i + w.capacity) % w.capacity);
+      const bool contact = w.height[side][slot] < ground + o.height_m && w.speed[side][slot] < o.swing_mps;
+      if (i == 0) w.in_contact[side] = contact;
+      if (contact) w.scratch.push_back(w.speed[side][slot]), sum += w.speed[side][slot];
+    }
+  w.stats.contact_frames = int(w.scratch.size());
+  if (w.stats.contact_frames == 0) return w.stats;
+  w.stats.mean_mps = sum / w.stats.contact_frames;
+  w.stats.median_mps = median(w.scratch);
+  return w.stats;
 }
 
 }  // namespace flow

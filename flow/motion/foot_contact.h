@@ -23,7 +23,7 @@
 // per contact, 1.95 heel contacts per second; toes 0.023 m/s. Running heels barely touch: 0.18 m/s.
 // Everything here is batch (it allocates); the live viewer has its own windowed form.
 //
-// Contents:  options · contacts · skating
+// Contents:  options · contacts · skating · the live form
 #pragma once
 #include "flow/motion/clip.h"
 
@@ -94,5 +94,26 @@ struct FootSkating {
   SkateStats heels, toes;
 };
 FootSkating foot_skating(const Clip& clip, const FootContactOptions& options = {});
+
+// ---------------------------------------------------------------- the live form
+// The heels' skating over a ring of recent frames, for the viewer: push one pose per frame,
+// analyze() reads the median and mean speed over the window's contact frames (low against the
+// window's own ground and under swing_mps, as above; no gap closing or minimum run: a live
+// read-out of the last seconds). Allocates nothing once made.
+struct SkateWindow {
+  int capacity = 0;                      // frames kept
+  float fps = 20.0f;
+  int frames = 0;                        // frames pushed so far
+  int head = 0;                          // next write slot
+  std::vector<float> height[2], speed[2];  // per heel: the height and speed of each kept frame
+  std::vector<float> scratch;            // heights, then contact speeds, for the medians
+  Eigen::Vector3f last[2][2];            // per heel: the two newest positions (older first)
+  SkateStats stats;                      // the last analysis
+  bool in_contact[2] = {false, false};   // the newest analysed frame, per heel
+};
+
+SkateWindow make_skate_window(float seconds, float fps);
+void push_pose(SkateWindow& window, const float* pose);  // one frame, kPoseDim floats, world space
+const SkateStats& analyze(SkateWindow& window, const FootContactOptions& options = {});
 
 }  // namespace flow

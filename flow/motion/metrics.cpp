@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace flow {
 namespace {
@@ -113,6 +114,26 @@ void footstep_stats_from_speeds(const float* left, const float* right, int frame
     out.mu = mean / fps;
     out.sigma = std::sqrt(std::max(0.0, sums.sum_sq / sums.count - mean * mean)) / fps;
   }
+}
+
+std::string footstep_problem(const Clip& clip, float min_seconds, float still_mps) {
+  const double seconds = clip.fps > 0 ? clip.frames() / double(clip.fps) : 0;
+  if (clip.frames() < 2 || seconds < min_seconds) {
+    char text[160];
+    std::snprintf(text, sizeof text, "too short: %d frames (%.2f s) at %g fps; footstep analysis needs at least %.1f s",
+                  clip.frames(), seconds, clip.fps, min_seconds);
+    return text;
+  }
+  float fastest = 0;
+  for (const int heel : {LHeel, RHeel})
+    for (const float v : horizontal_speed(clip.markers, heel, clip.fps)) fastest = std::max(fastest, v);
+  if (fastest < still_mps) {
+    char text[160];
+    std::snprintf(text, sizeof text, "too still: the heels never move faster than %.3f m/s (a step needs a swing above %.2f m/s)",
+                  fastest, still_mps);
+    return text;
+  }
+  return "";
 }
 
 FootstepStats footstep_stats(const Clip& clip, const FootstepOptions& options) {

@@ -2,7 +2,10 @@
 //
 // Footsteps (foot sliding / stepping regularity). A heel (LHeel, RHeel) is in contact while its
 // horizontal speed is under a tolerance v_tol (m/s); a footstep is a maximal run of contact frames,
-// for either heel. The tolerance is swept from vtol_min to vtol_max in vtol_step:
+// for either heel. The tolerance is swept from vtol_min to vtol_max in vtol_step, by default to
+// 4 m/s: past the plateau of recorded walks (Bandai, 20 fps: the count holds from ~0.1-0.8 m/s to
+// ~3 m/s and falls from there as stances merge through the swing; filtered runs reach their count
+// only at 1.5-3 m/s), so f_est is the plateau, not the sweep's end:
 //   f(v_tol)  the footstep count at each tolerance (the curve)
 //   f_est     the largest count over the sweep
 //   vtol95    the first tolerance at which the count reaches 0.95 * f_est
@@ -36,10 +39,10 @@ namespace flow {
 // ---------------------------------------------------------------- footsteps
 
 struct FootstepOptions {
-  float vtol_min = 0.005f, vtol_max = 1.0f, vtol_step = 0.005f;  // the sweep, m/s
+  float vtol_min = 0.005f, vtol_max = 4.0f, vtol_step = 0.005f;  // the sweep, m/s
   float median_s = 0.25f;   // median filter on the contact signal: odd window nearest median_s * fps
   float min_step_s = 0.2f;  // shorter contact runs are not footsteps (0 = every run counts)
-  static FootstepOptions literal() { return {0.005f, 1.0f, 0.005f, 0.0f, 0.0f}; }
+  static FootstepOptions literal() { return {0.005f, 4.0f, 0.005f, 0.0f, 0.0f}; }
 };
 
 struct FootstepCurvePoint {
@@ -61,6 +64,11 @@ std::vector<float> horizontal_speed(const Eigen::MatrixXf& markers, int marker, 
 
 // Footstep statistics of a clip (its markers and fps). Throws flow::Error on bad options or input.
 FootstepStats footstep_stats(const Clip& clip, const FootstepOptions& options = {});
+
+// Why a clip cannot be read for footsteps, or "" when it can: shorter than min_seconds (a gait cycle
+// is about 1 s), or too still: neither heel ever faster than still_mps, so there is no swing to
+// separate stances and every tolerance counts the whole clip as one "footstep" per heel.
+std::string footstep_problem(const Clip& clip, float min_seconds = 1.0f, float still_mps = 0.2f);
 
 // The same from heel speeds already computed (left and right, the same length): the core the batch
 // and windowed forms share. `out` keeps its buffers between calls.
