@@ -326,7 +326,6 @@ const char* task_name(Task task) {
   return task == Task::GroundTruth ? "ground_truth" : task == Task::Generation ? "generation" : "reconstruction";
 }
 
-void run_parallel(int n, int threads, const std::function<void(int)>& body) { parallel_for(n, threads, body); }
 
 std::string row_folder(const std::string& id) {
   std::string out = id;

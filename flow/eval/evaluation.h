@@ -161,8 +161,6 @@ void run_evaluation(Evaluation& eval);
 // One row's aggregation from its scores (exposed for tests).
 RowSummary summarize_row(const Evaluation& eval, const Row& row);
 
-// Runs body(i) for i in [0, n) on `threads` threads (the studies built on an evaluation share it).
-void run_parallel(int n, int threads, const std::function<void(int)>& body);
 
 // A sub-folder name for a row id (slashes and colons made safe).
 std::string row_folder(const std::string& id);

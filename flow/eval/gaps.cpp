@@ -4,6 +4,7 @@
 #include "flow/eval/gaps.h"
 
 #include "flow/core/error.h"
+#include "flow/core/parallel_for.h"
 
 #include <unsupported/Eigen/Splines>
 
@@ -155,7 +156,7 @@ GapStudy run_gaps(const Evaluation& eval, const GapOptions& options) {
         }
     }
 
-  run_parallel(int(jobs.size()), eval.threads, [&](int i) {
+  parallel_for(int(jobs.size()), eval.threads, [&](int i) {
     const Job& job = jobs[size_t(i)];
     const MarkerMask& mask = study.configs[size_t(job.config)].mask;
     std::vector<Clip> slices;

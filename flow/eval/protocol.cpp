@@ -2,6 +2,7 @@
 #include "flow/eval/protocol.h"
 
 #include "flow/core/error.h"
+#include "flow/core/parallel_for.h"
 
 #include <algorithm>
 #include <chrono>
@@ -21,7 +22,7 @@ ProtocolStudy run_protocol(const Evaluation& eval) {
       rows.push_back(&row);
       study.results.push_back({row.spec.model, row.spec.config, 0, 0, 0, 0, 0});
     }
-  run_parallel(int(rows.size()), eval.threads, [&](int i) {
+  parallel_for(int(rows.size()), eval.threads, [&](int i) {
     const Row& row = *rows[size_t(i)];
     const MarkerMask& mask = eval.configs[size_t(row.spec.config)].mask;
     const int past = study.past_frames;
