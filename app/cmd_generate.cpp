@@ -7,6 +7,7 @@
 // T_h+N-1 of the controls clip (it is aligned with the seed), else the constant rates, else the seed
 // clip's own continuation, else standing still.
 #include "app/commands.h"
+#include "flow/motion/foot_cleanup.h"
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/motion/features.h"
@@ -29,6 +30,7 @@ struct GenerateOptions {
   int frames = 0;
   uint64_t seed = 0;
   float temperature = 1.0f;
+  bool clean_feet = false;
 };
 
 // "FWD,SIDE,TURN": m/s, m/s, degrees/s.
@@ -104,6 +106,8 @@ void run_generate(const GenerateOptions& o) {
     log_likelihood[t] = gen.log_likelihood[0];
   }
 
+  flow::FootCleanupReport cleanup;
+  if (o.clean_feet) out.markers = flow::clean_feet(out, {}, &cleanup).markers;  // labelled in the metadata
   const int64_t diverged = gen.diverged(0), diverged_frame = gen.diverged_at[0];
   flow::NpzArchive archive;
   archive["markers"] = flow::npy_from_floats({o.frames, flow::kMarkers, 3}, out.markers.data());
@@ -113,12 +117,15 @@ void run_generate(const GenerateOptions& o) {
   archive["diverged"] = flow::npy_from_ints({}, &diverged);
   archive["diverged_frame"] = flow::npy_from_ints({}, &diverged_frame);
   archive["missing"] = {"|b1", {flow::kMarkers}, std::vector<uint8_t>(missing.begin(), missing.end())};
+  archive["metadata"] = flow::clip_metadata(out.fps, {o.model, o.clean_feet});
   flow::write_npz(o.output, archive);
 
   std::fprintf(stderr, "%s (%s): %d frames at %g fps, temperature %g, seed %llu -> %s", o.model.c_str(),
                flow::variant_name(model.variant), o.frames, out.fps, o.temperature,
                static_cast<unsigned long long>(o.seed), o.output.c_str());
   if (diverged) std::fprintf(stderr, " (diverged at frame %lld)", static_cast<long long>(diverged_frame));
+  if (o.clean_feet)
+    std::fprintf(stderr, "; feet cleaned: %d heel and %d toe contacts pinned", cleanup.heel_contacts, cleanup.toe_contacts);
   std::fputc('\n', stderr);
 }
 
@@ -143,6 +150,8 @@ void add_generate_command(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   cmd->add_option("--temperature", o->temperature, "Sampling temperature (0 = the mode z = 0)")->capture_default_str();
+  cmd->add_flag("--clean-feet", o->clean_feet, "Pin planted feet (foot-contact cleanup, flow/motion/foot_cleanup.h); "
+                                             "labelled \"feet\": \"cleaned\" in the metadata");
   cmd->add_option("-o,--output", o->output, "Output .npz (written atomically)")->required();
   cmd->callback([o] { run_generate(*o); });
 }

@@ -1,5 +1,7 @@
-// cmd_import.cpp — `flowstep import IN.(bvh|npz) -o OUT.npz [--fps 20] [--joint-map MAP.json]`:
-// any supported motion file to a flowstep clip (world-space markers in metres, controls, fps).
+// cmd_import.cpp — `flowstep import IN.(bvh|npz|csv) -o OUT.npz [--fps 20] [--joint-map MAP.json]
+// [--up y|z|auto]`: any supported motion file to a flowstep clip (world-space markers in metres, Y up,
+// controls, fps, metadata; gaps of a mocap take as NaN).
+#include "app/clip_options.h"
 #include "app/commands.h"
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
@@ -11,7 +13,7 @@ namespace app {
 namespace {
 
 struct ImportOptions {
-  std::string input, output, joint_map;
+  std::string input, output, joint_map, up;
   float fps = 20.0f;
   int clip_index = 0;
 };
@@ -34,7 +36,8 @@ void run_import(const ImportOptions& o) {
   load.fps = o.fps;
   load.joint_map = o.joint_map;
   load.clip_index = o.clip_index;
-  const flow::Clip clip = flow::load_clip(o.input, load);
+  load.up = up_axis_option(o.up);
+  const flow::Clip clip = load_clip_verbose(o.input, load);
   flow::save_clip_npz(o.output, clip);
   std::fprintf(stderr, "%s: %d frames at %g fps (%.2f s), mean root speed %.2f m/s -> %s\n", o.input.c_str(),
                clip.frames(), clip.fps, (clip.frames() - 1) / clip.fps, mean_root_speed(clip), o.output.c_str());
@@ -45,13 +48,14 @@ void run_import(const ImportOptions& o) {
 void add_import_command(CLI::App& root) {
   auto options = std::make_shared<ImportOptions>();
   CLI::App* cmd = root.add_subcommand(
-      "import", "Convert a BVH or NPZ clip to a flowstep clip: markers (T,21,3) in metres, controls (T,3), fps");
-  cmd->add_option("input", options->input, "Input clip (.bvh, or .npz: flowstep or Edinburgh/MoGlow)")->required();
+      "import", "Convert a BVH, NPZ or CSV clip to a flowstep clip: markers (T,21,3) in metres, controls (T,3), fps");
+  cmd->add_option("input", options->input, "Input clip (.bvh, .csv, or .npz: flowstep or Edinburgh/MoGlow)")->required();
   cmd->add_option("-o,--output", options->output, "Output .npz (written atomically)")->required();
   cmd->add_option("--fps", options->fps, "Resample to this frame rate")->capture_default_str();
   cmd->add_option("--joint-map", options->joint_map,
                   "JSON joint map for BVH skeletons not recognized built-in (see flow/motion/retarget.h)");
   cmd->add_option("--clip", options->clip_index, "Which clip of a multi-clip (Edinburgh) npz")->capture_default_str();
+  add_up_option(cmd, options->up);
   cmd->callback([options] { run_import(*options); });
 }
 

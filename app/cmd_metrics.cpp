@@ -2,11 +2,14 @@
 // the paper's footstep and bone-length analysis of one clip, as JSON on stdout:
 //   {"footsteps": {"f_est", "vtol95", "mu", "sigma", "steps_per_second", "curve": [[vtol, count], ...]},
 //    "bones": {"rmse", "sigma", "per_bone": [{"name", "mean", "sigma", "rmse"}, ...]},
-//    "clip": {"path", "frames", "fps", "seconds"}}
-// Without --reference the bone RMSE is against the clip's own mean bone lengths.
+//    "clip": {"path", "frames", "fps", "seconds"},
+//    "gaps": {"count", "longest_frames", "longest_s", "longest_marker", "frames_with_gaps", "per_marker": {...}}}
+// Without --reference the bone RMSE is against the clip's own mean bone lengths. "gaps" counts the
+// runs of frames on which a marker of a mocap take was not seen (flow/motion/gaps.h; all 0 for none).
 #include "app/commands.h"
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
+#include "flow/motion/gaps.h"
 #include "flow/motion/metrics.h"
 
 #include <nlohmann/json.hpp>
@@ -42,6 +45,19 @@ nlohmann::json bones_json(const flow::BoneStats& s) {
   return {{"rmse", s.rmse}, {"sigma", s.sigma}, {"per_bone", per_bone}};
 }
 
+nlohmann::json gaps_json(const flow::Clip& clip) {
+  const flow::GapStats g = flow::gap_stats(clip);
+  nlohmann::json per_marker = nlohmann::json::object();
+  for (int m = 0; m < flow::kMarkers; ++m)
+    if (g.gaps_per_marker[m] > 0) per_marker[std::string(flow::kMarkerNames[m])] = g.gaps_per_marker[m];
+  return {{"count", g.gaps},
+          {"longest_frames", g.longest_frames},
+          {"longest_s", rounded(g.longest_frames / clip.fps)},
+          {"longest_marker", g.longest_marker >= 0 ? std::string(flow::kMarkerNames[g.longest_marker]) : ""},
+          {"frames_with_gaps", g.frames_with_gaps},
+          {"per_marker", per_marker}};
+}
+
 void run_metrics(MetricsOptions o) {
   if (!(o.fps >= 0 && o.fps <= 1000)) throw flow::Error("--fps must be in [0, 1000], got " + std::to_string(o.fps));
   flow::LoadOptions load;
@@ -59,7 +75,8 @@ void run_metrics(MetricsOptions o) {
   const nlohmann::json out = {
       {"footsteps", footsteps_json(steps)},
       {"bones", bones_json(bones)},
-      {"clip", {{"path", o.input}, {"frames", clip.frames()}, {"fps", clip.fps}, {"seconds", steps.seconds}}}};
+      {"clip", {{"path", o.input}, {"frames", clip.frames()}, {"fps", clip.fps}, {"seconds", steps.seconds}}},
+      {"gaps", gaps_json(clip)}};
   std::puts(out.dump(2).c_str());
 }
 
@@ -68,7 +85,7 @@ void run_metrics(MetricsOptions o) {
 void add_metrics_command(CLI::App& root) {
   auto o = std::make_shared<MetricsOptions>();
   CLI::App* cmd = root.add_subcommand("metrics", "Footstep and bone-length analysis of a clip, as JSON on stdout");
-  cmd->add_option("clip", o->input, "Clip to analyse (.npz or .bvh)")->required();
+  cmd->add_option("clip", o->input, "Clip to analyse (.npz, .csv or .bvh)")->required();
   cmd->add_option("--reference", o->reference, "Ground-truth clip: bone RMSE against its mean bone lengths");
   cmd->add_option("--fps", o->fps, "Resample to this rate first (0 keeps the file's rate)")->capture_default_str();
   cmd->add_option("--vtol-min", o->footsteps.vtol_min, "Smallest heel-speed tolerance, m/s")->capture_default_str();

@@ -1,10 +1,12 @@
 // cmd_reconstruct.cpp — `flowstep reconstruct --model M --clip CLIP --missing MARKERS [--frames A:B]
 // [--mode reverse|forward] [--temperature T] [--seed S] -o OUT.npz`: fill missing markers with the
 // model (flow/model/reconstruct.h). MARKERS are missing on frames [A, B) (default: all; either end may be
-// left out, "A:" or ":B"). Writes
+// left out, "A:" or ":B"). `--missing auto` fills exactly the clip's own gaps instead: the markers a
+// mocap take did not see (NaN in its NPZ, empty CSV cells; flow/motion/gaps.h). Writes
 //   markers (T,21,3) world: observed as given, missing filled; controls (T,3); fps;
 //   missing (T,21) bool, the mask used; log_likelihood (T), NaN for the seed frames;
 //   diverged_frame (int64, -1 if none).
+#include "app/clip_options.h"
 #include "app/commands.h"
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
@@ -47,7 +49,9 @@ std::pair<int, int> parse_frame_range(const std::string& text, int frames, const
 }
 
 void run_reconstruct(const ReconstructCliOptions& o) {
-  const flow::MarkerMask mask = flow::parse_markers(o.missing);
+  const bool automatic = o.missing == "auto";
+  if (automatic && !o.frames.empty()) throw flow::Error("--missing auto fills the clip's own gaps: leave out --frames");
+  const flow::MarkerMask mask = automatic ? flow::MarkerMask{} : flow::parse_markers(o.missing);
   const std::optional<flow::FillMode> mode = flow::parse_fill_mode(o.mode);
   if (!mode) throw flow::Error("--mode must be reverse or forward, got '" + o.mode + "'");
   if (!(o.temperature >= 0 && std::isfinite(o.temperature)))
@@ -55,14 +59,16 @@ void run_reconstruct(const ReconstructCliOptions& o) {
   const flow::FlowModel model = flow::load_model(o.model);
   flow::LoadOptions load;
   load.fps = model.fps;
-  const flow::Clip clip = flow::load_clip(o.clip, load);
+  const flow::Clip clip = load_clip_verbose(o.clip, load);
+  if (automatic && !clip.has_gaps()) throw flow::file_error(o.clip, 0, "has no gaps to fill (--missing auto)");
   const auto [first, last] = parse_frame_range(o.frames, clip.frames(), o.clip);
 
   flow::ReconstructOptions options;
   options.mode = *mode;
   options.temperature = o.temperature;
   options.seed = o.seed;
-  const std::vector<flow::MarkerMask> missing = flow::missing_on_frames(mask, clip.frames(), first, last);
+  const std::vector<flow::MarkerMask> missing =
+      automatic ? clip.unseen : flow::missing_on_frames(mask, clip.frames(), first, last);
   const flow::Reconstruction result = flow::reconstruct(model, clip, missing, options);
 
   const int frames = clip.frames();
@@ -76,10 +82,11 @@ void run_reconstruct(const ReconstructCliOptions& o) {
   archive["missing"] = {"|b1", {frames, flow::kMarkers}, std::move(mask_bytes)};
   archive["log_likelihood"] = flow::npy_from_floats({frames}, result.log_likelihood.data());
   archive["diverged_frame"] = flow::npy_from_ints({}, &diverged_frame);
+  archive["metadata"] = flow::clip_metadata(result.clip.fps, {o.model});
   flow::write_npz(o.output, archive);
 
   std::fprintf(stderr, "%s: %s missing on frames %d:%d, %s mode with %s -> %s%s\n", o.clip.c_str(),
-               flow::format_markers(mask).c_str(), first, last, flow::fill_mode_name(*mode),
+               automatic ? "the clip's gaps" : flow::format_markers(mask).c_str(), first, last, flow::fill_mode_name(*mode),
                flow::variant_name(model.variant), o.output.c_str(),
                result.diverged_at >= 0 ? (" (diverged at frame " + std::to_string(result.diverged_at) + ")").c_str()
                                        : "");
@@ -93,7 +100,8 @@ void add_reconstruct_command(CLI::App& root) {
   cmd->add_option("--model", o->model, "Model (.safetensors)")->required();
   cmd->add_option("--clip", o->clip, "Clip (.npz or .bvh)")->required();
   cmd->add_option("--missing", o->missing, "Missing markers (names, indices or a preset: left-arm, right-arm, "
-                                           "left-leg, right-leg, arms, legs, random:P:SEED)")
+                                           "left-leg, right-leg, arms, legs, random:P:SEED), or auto: the "
+                                           "clip's own gaps")
       ->required();
   cmd->add_option("--frames", o->frames, "Frames A:B on which they are missing (default: all)");
   cmd->add_option("--mode", o->mode, "reverse (the paper's: over the time-reversed clip) or forward")

@@ -1,5 +1,6 @@
 // cmd_view.cpp — `flowstep view`: options → app::run_viewer. Built without the viewer
 // (FLOWSTEP_BUILD_VIEWER=OFF) the command still exists and says so.
+#include "app/clip_options.h"
 #include "app/commands.h"
 
 #include "flow/core/error.h"
@@ -15,7 +16,7 @@ namespace app {
 namespace {
 
 struct ViewArgs {
-  std::string model, compare, clip, missing, script, screenshot, record, size = "1280x720";
+  std::string model, compare, clip, missing, script, screenshot, record, video, up, size = "1280x720";
   int frames = 0, msaa = -1;
   bool benchmark = false, random_models = false, no_ui_cache = false;
 };
@@ -27,6 +28,7 @@ void run(const ViewArgs& a) {
   o.script = a.script, o.screenshot = a.screenshot, o.record = a.record, o.frames = a.frames;
   o.benchmark = a.benchmark, o.msaa = a.msaa, o.random_models = a.random_models;
   o.ui_cache = !a.no_ui_cache;
+  o.video = a.video, o.up = up_axis_option(a.up);
   if (std::sscanf(a.size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
       o.width > 8192 || o.height > 8192)
     throw flow::Error("--size: expected WIDTHxHEIGHT of at least 320x240, got '" + a.size + "'");
@@ -44,13 +46,17 @@ void add_view_command(CLI::App& root) {
   CLI::App* view = root.add_subcommand("view", "Open the viewer: drive, knock out markers, compare, plot, export");
   view->add_option("--model", args->model, "Model (.safetensors) for the left character");
   view->add_option("--compare", args->compare, "Second model, shown side by side");
-  view->add_option("--clip", args->clip, "Motion clip (.npz or .bvh) for playback and reconstruction");
+  view->add_option("--clip", args->clip, "Motion clip (.npz, .csv or .bvh) for playback and reconstruction");
   view->add_option("--missing", args->missing,
                    "Knocked-out markers: names, indices or presets (left-arm, right-arm, legs, random:0.3, none)");
   view->add_option("--script", args->script, "Scripted run: a file of timed actions (see app/script.h)");
   view->add_option("--frames", args->frames, "Quit after rendering this many frames")->check(CLI::NonNegativeNumber);
   view->add_option("--screenshot", args->screenshot, "Write a PNG of the last frame");
   view->add_option("--record", args->record, "Write the take as NPZ when the viewer closes");
+  view->add_option("--video", args->video,
+                   "Record the whole run as a video (ffmpeg; 60 fps, timed by the frames' capture times: a "
+                   "scripted or --frames run of N frames is N/60 s), or as PNG frames into a folder ending in '/'");
+  add_up_option(view, args->up);
   view->add_option("--size", args->size, "Window size WIDTHxHEIGHT");
   view->add_option("--msaa", args->msaa, "Multisample anti-aliasing samples (default: 4, or 0 under software OpenGL)")
       ->check(CLI::Range(-1, 16));

@@ -5,6 +5,7 @@
 
 #include "flow/motion/clip_export.h"
 #include "flow/motion/clip_io.h"
+#include "flow/motion/foot_cleanup.h"
 #include "flow/core/error.h"
 
 #include <imgui.h>
@@ -31,23 +32,31 @@ void draw_export_panel(ViewerState& state) {
   ImGui::SetNextItemWidth(-1);
   ImGui::InputText("##base", base, sizeof base);
   const std::string stem = base;
+  // One line: the foot-cleanup toggle (off in compare mode until chosen) and what will be written.
+  bool clean = clean_feet_on(state);
+  if (ImGui::Checkbox("clean feet", &clean)) state.clean_feet = clean, state.clean_feet_chosen = true;
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("pin planted feet in what is exported (flow/motion/foot_cleanup.h)");
+  ImGui::SameLine();
   if (showing_reconstruction(state)) {
-    const flow::Clip& filled = state.reconstruction.result.fill.clip;
-    ImGui::TextDisabled("reconstructed clip: %d frames (%.1f s)", filled.frames(), filled.frames() / filled.fps);
-    export_button(state, "NPZ", stem + ".npz", [&](const std::string& p) { flow::save_clip_npz(p, filled); });
+    const flow::Clip& raw = state.reconstruction.result.fill.clip;
+    ImGui::TextDisabled("filled: %d frames (%.1f s)", raw.frames(), raw.frames() / raw.fps);
+    auto filled = [&] { return clean ? flow::clean_feet(raw) : raw; };  // cleaned only when a button is pressed
+    const flow::ClipOrigin origin{"", clean};
+    export_button(state, "NPZ", stem + ".npz", [&](const std::string& p) { flow::save_clip_npz(p, filled(), origin); });
     ImGui::SameLine();
-    export_button(state, "CSV", stem + ".csv", [&](const std::string& p) { flow::write_clip_csv(p, filled); });
+    export_button(state, "CSV", stem + ".csv", [&](const std::string& p) { flow::write_clip_csv(p, filled()); });
     ImGui::SameLine();
-    export_button(state, "BVH", stem + ".bvh", [&](const std::string& p) { flow::write_clip_bvh(p, filled); });
+    export_button(state, "BVH", stem + ".bvh", [&](const std::string& p) { flow::write_clip_bvh(p, filled()); });
   } else {
-    const Take& take = state.slots[0].take;
-    ImGui::TextDisabled("take: %d frames (%.1f s)%s", take.frames, take.frames / kModelFps,
-                        slot_count(state) > 1 ? ", left character" : "");
-    export_button(state, "NPZ", stem + ".npz", [&](const std::string& p) { export_take_npz(take, p); });
+    const Take& raw = state.slots[0].take;
+    ImGui::TextDisabled("take: %d frames (%.1f s)%s", raw.frames, raw.frames / kModelFps,
+                        slot_count(state) > 1 ? ", left" : "");
+    auto take = [&] { return clean ? clean_feet_take(raw) : raw; };
+    export_button(state, "NPZ", stem + ".npz", [&](const std::string& p) { export_take_npz(take(), p); });
     ImGui::SameLine();
-    export_button(state, "CSV", stem + ".csv", [&](const std::string& p) { export_take_csv(take, p); });
+    export_button(state, "CSV", stem + ".csv", [&](const std::string& p) { export_take_csv(take(), p); });
     ImGui::SameLine();
-    export_button(state, "BVH", stem + ".bvh", [&](const std::string& p) { export_take_bvh(take, p); });
+    export_button(state, "BVH", stem + ".bvh", [&](const std::string& p) { export_take_bvh(take(), p); });
   }
   ImGui::SameLine();
   if (ImGui::Button("PNG", ImVec2(52, 0))) request_screenshot(state, stem + ".png");

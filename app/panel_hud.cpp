@@ -28,7 +28,8 @@ void draw_reconstruction_status(const ViewerState& state) {
   const ImVec4 red(1.0f, 0.45f, 0.4f, 1.0f);
   const char* hint = state.playback.clip.frames() == 0       ? "open a clip with --clip"
                      : !left.source.model                     ? "reconstruction needs a model (--model)"
-                     : flow::count_missing(state.missing) == 0 ? "knock out markers to reconstruct them"
+                     : flow::count_missing(state.missing) == 0 && !state.playback.clip.has_gaps()
+                         ? "knock out markers to reconstruct them"
                                                                : nullptr;
   if (hint) {
     ImGui::TextDisabled("%s", hint);
@@ -41,8 +42,10 @@ void draw_reconstruction_status(const ViewerState& state) {
   const int frame = static_cast<int>(state.playback.cursor);
   ImGui::TextColored(green, "filled by %s, %s, in %.1f s", left.source.name.c_str(), flow::fill_mode_name(r.key.mode),
                      r.result.seconds);
-  ImGui::Text("error %.0f mm now, %.0f mm mean over %d markers", r.result.error_mm[frame], r.result.mean_error_mm,
-              flow::count_missing(r.key.missing));
+  if (state.playback.clip.has_gaps()) ImGui::Text("and the take's gaps (red on the timeline)");
+  if (flow::count_missing(r.key.missing) > 0)
+    ImGui::Text("error %.0f mm now, %.0f mm mean over %d markers", r.result.error_mm[frame], r.result.mean_error_mm,
+                flow::count_missing(r.key.missing));
   if (r.result.fill.diverged_at >= 0) ImGui::TextColored(red, "diverged at frame %d", r.result.fill.diverged_at);
 }
 

@@ -9,7 +9,7 @@
 namespace app {
 namespace {
 
-const char* kKinds[] = {"hold", "missing", "toggle", "mode", "compare", "camera", "pause", "screenshot", "quit"};
+const char* kKinds[] = {"hold", "missing", "toggle", "mode", "compare", "camera", "pause", "screenshot", "record", "quit"};
 
 bool needs_argument(ScriptAction::Kind kind) { return kind != ScriptAction::Quit; }
 

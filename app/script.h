@@ -10,6 +10,8 @@
 //     2    camera orbit            # follow | orbit | free
 //     3    pause on                # on | off
 //     4    screenshot /tmp/a.png
+//     4    record /tmp/a.mp4          # start a video (ffmpeg; a path ending in '/' records PNG frames)
+//     5    record stop                # finish it
 //     6    quit
 // Malformed lines throw flow::Error "file:line: problem".
 #pragma once
@@ -22,7 +24,7 @@
 namespace app {
 
 struct ScriptAction {
-  enum Kind { Hold, Missing, Toggle, Mode, Compare, Camera, Pause, Screenshot, Quit };
+  enum Kind { Hold, Missing, Toggle, Mode, Compare, Camera, Pause, Screenshot, Record, Quit };
   double time = 0.0;
   Kind kind = Quit;
   std::string argument;  // axis, preset / marker list, marker, mode, on/off, camera, path

@@ -95,6 +95,7 @@ void run_script_actions(ViewerState& state) {
         break;
       case ScriptAction::Pause: state.paused = a->argument == "on"; break;
       case ScriptAction::Screenshot: request_screenshot(state, a->argument); break;
+      case ScriptAction::Record: state.pending_video = a->argument; break;
       case ScriptAction::Quit: state.quit = true; break;
       case ScriptAction::Hold: break;  // read continuously by scripted_axes
     }
@@ -140,6 +141,28 @@ void save_screenshot(ViewerState& state, const engine::Window& window) {
   state.pending_screenshot.clear();
 }
 
+// Starts or stops the recording asked for this frame; adds the frame to a running one. `now`: the
+// frame's capture time (the virtual clock in scripted runs, the wall clock live).
+void update_video(ViewerState& state, const engine::Window& window, double now) {
+  if (state.pending_video == "stop" || (!state.pending_video.empty() && state.video.width > 0)) {
+    const int frames = state.video.frames, fps = state.video.fps;
+    const std::string written = engine::finish_video(state.video);
+    if (!written.empty()) {
+      set_status(state, "wrote " + written);
+      std::fprintf(stderr, "%s: %d frames at %d fps (%.2f s)\n", written.c_str(), frames, fps, double(frames) / fps);
+    }
+  }
+  if (!state.pending_video.empty() && state.pending_video != "stop") {
+    state.video = engine::start_video(state.pending_video, window.framebuffer_width, window.framebuffer_height, 60);
+    set_status(state, "recording " + state.pending_video);
+  }
+  state.pending_video.clear();
+  if (state.video.width > 0)
+    engine::add_video_frame(state.video, engine::read_framebuffer(0, 0, window.framebuffer_width,
+                                                                 window.framebuffer_height, window.framebuffer_height),
+                            now);
+}
+
 engine::UiRect ui_rect(const engine::Viewport& v) {
   return {float(v.x), float(v.y), float(v.x + v.width), float(v.y + v.height)};
 }
@@ -175,7 +198,11 @@ double percentile(std::vector<double> values, double q) {
 
 // ---------------------------------------------------------------- actions
 void open_clip(ViewerState& state, const std::string& path) {
-  state.playback.clip = flow::load_clip(path);
+  flow::LoadOptions load;  // at the model rate
+  load.up = state.options.up;
+  flow::LoadNotes notes;
+  state.playback.clip = flow::load_clip(path, load, &notes);
+  if (!notes.warnings.empty()) set_status(state, notes.warnings.front());
   state.playback.path = path;
   state.playback.cursor = 0.0;
   for (int s = 0; s < 2; ++s)
@@ -223,6 +250,10 @@ int run_viewer(const ViewerOptions& options) {
   if (!options.clip.empty()) open_clip(state, options.clip);
   reset_simulation(state);
   if (options.benchmark) state.compare = true, reset_simulation(state);
+  if (!options.video.empty() && !engine::is_png_sequence_path(options.video) && !engine::have_ffmpeg())
+    throw flow::file_error(options.video, 0, "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
+                                             "installs it); a path ending in '/' records a PNG sequence instead");
+  state.pending_video = options.video;
 
   const bool virtual_clock = options.frames > 0 || !options.script.empty() || options.benchmark;
   const int frame_limit = options.frames > 0 ? options.frames : options.benchmark ? 600 : 0;
@@ -309,13 +340,16 @@ int run_viewer(const ViewerOptions& options) {
     engine::draw_ui_layer(ui_layer, *ImGui::GetDrawData());
 
     if (!state.pending_screenshot.empty()) save_screenshot(state, window);
-    if (state.video.width > 0)
-      engine::add_video_frame(state.video, engine::read_framebuffer(0, 0, window.framebuffer_width,
-                                                                   window.framebuffer_height, window.framebuffer_height));
+    try {
+      update_video(state, window, virtual_clock ? state.clock : std::chrono::duration<double>(now.time_since_epoch()).count());
+    } catch (const std::runtime_error& e) {
+      if (!options.video.empty() || !options.script.empty()) throw flow::Error(e.what());  // a run that asked for it fails
+      set_status(state, std::string("error: ") + e.what());
+    }
     present_frame(window, layout.scene, ui_layer, present_regions);
     if (last_frame) state.quit = true;
   }
-  if (state.video.width > 0) engine::finish_video(state.video);
+  if (state.video.width > 0) state.pending_video = "stop", update_video(state, window, 0.0);
   const bool ui_cached = ui_layer.enabled;
   const double ui_redrawn = ui_layer.area_pixels > 0.0 ? ui_layer.redrawn_pixels / ui_layer.area_pixels : 1.0;
   engine::destroy_renderer(renderer);

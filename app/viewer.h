@@ -25,5 +25,6 @@ void export_take_csv(const Take& take, const std::string& path);
 // As BVH (joint rotations fitted to the markers, flow/motion/clip_export.h).
 void export_take_bvh(const Take& take, const std::string& path);
 flow::Clip take_clip(const Take& take);  // markers and controls at the model rate
+Take clean_feet_take(const Take& take);  // the take with its feet cleaned (flow/motion/foot_cleanup.h), labelled
 
 }  // namespace app

@@ -130,6 +130,7 @@ void reset_simulation(ViewerState& state) {
     slot.body_trail.clear();
     slot.plots = PlotHistory{};
     slot.take = Take{};
+    slot.take.model = slot.source.is_model ? slot.source.name : "";
     CharacterInput still;  // the first frame, standing at the origin
     still.missing = state.missing;
     still.temperature = state.temperature;

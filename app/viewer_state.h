@@ -12,6 +12,7 @@
 #include "engine/capture.h"
 #include "engine/input.h"
 #include "flow/motion/metrics.h"
+#include "flow/motion/retarget.h"
 
 #include <deque>
 #include <string>
@@ -24,6 +25,8 @@ constexpr double kModelStep = 1.0 / kModelFps;
 
 struct ViewerOptions {
   std::string model, compare_model, clip, missing, script, screenshot, record;
+  std::string video;             // record the run into this file (or PNG folder ending in '/')
+  flow::UpAxis up = flow::UpAxis::Auto;  // of a BVH --clip
   int frames = 0;  // > 0: quit after this many rendered frames
   int width = 1280, height = 720;
   int msaa = -1;  // samples; -1: 4 on a GPU, 0 under software OpenGL (llvmpipe)
@@ -57,6 +60,8 @@ struct Take {
   std::vector<float> markers, controls, log_likelihood;  // frame-major: 63, 3, 1 per frame
   std::vector<std::uint8_t> missing;                      // 21 per frame, 1 = missing
   int frames = 0;
+  std::string model;                                      // the model that made it ("" for playback)
+  bool feet_cleaned = false;                              // markers went through foot_cleanup.h
 };
 
 struct Slot {
@@ -104,16 +109,21 @@ struct ViewerState {
   double accumulator = 0.0;  // unsimulated time
   int ticks = 0, rendered_frames = 0;
   bool show_ghost = true, show_trails = true, show_ui = true;
+  // Foot-contact cleanup of what the Export panel writes (flow/motion/foot_cleanup.h): the user's
+  // choice once made, else on for one character and off in compare mode (models compared raw).
+  bool clean_feet = false, clean_feet_chosen = false;
 
   std::deque<float> frame_ms;  // recent frame times for the HUD
   std::string status;          // last message (export written, error)
   double status_until = 0.0;
   std::string pending_screenshot;
   engine::VideoRecorder video;
+  std::string pending_video;   // a recording to start ("stop": to finish) at the end of this frame
   bool quit = false;
 };
 
 int slot_count(const ViewerState& state);  // 2 in compare mode
+inline bool clean_feet_on(const ViewerState& state) { return state.clean_feet_chosen ? state.clean_feet : !state.compare; }
 void set_status(ViewerState& state, const std::string& message);
 
 // viewer_sim.cpp

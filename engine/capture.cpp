@@ -4,6 +4,7 @@
 #include <stb/stb_image_write.h>  // the implementation is Debian's libstb
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -52,28 +53,38 @@ std::vector<std::uint8_t> encode_png(const Image& image) {
 
 bool have_ffmpeg() { return std::system("command -v ffmpeg > /dev/null 2>&1") == 0; }
 
+bool is_png_sequence_path(const std::string& path) { return !path.empty() && path.back() == '/'; }
+
 VideoRecorder start_video(const std::string& path, int width, int height, int fps) {
   VideoRecorder video;
   video.width = width & ~1;  // H.264 wants even sizes
   video.height = height & ~1;
-  if (have_ffmpeg()) {
-    video.path = path;
-    video.partial_path = path + ".partial.mp4";
-    const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " +
-                                std::to_string(video.width) + "x" + std::to_string(video.height) + " -r " +
-                                std::to_string(fps) + " -i - -c:v libx264 -pix_fmt yuv420p -crf 18 '" +
-                                video.partial_path + "'";
-    video.ffmpeg = ::popen(command.c_str(), "w");
-    if (!video.ffmpeg) throw std::runtime_error(path + ": cannot start ffmpeg");
-  } else {
-    video.path = std::filesystem::path(path).replace_extension("").string() + "_frames";
-    std::filesystem::create_directories(video.path);
+  video.fps = fps;
+  if (is_png_sequence_path(path)) {
+    video.path = path.substr(0, path.size() - 1);
+    std::error_code error;
+    std::filesystem::create_directories(video.path, error);
+    if (error) throw std::runtime_error(video.path + ": cannot make the folder for the PNG frames: " + error.message());
+    return video;
   }
+  if (!have_ffmpeg())
+    throw std::runtime_error(path + ": cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
+                                    "installs it); a path ending in '/' records a PNG sequence instead");
+  video.path = path;
+  const std::string extension = std::filesystem::path(path).extension().string();
+  video.partial_path = path + ".partial" + (extension.empty() ? ".mp4" : extension);
+  const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " +
+                              std::to_string(video.width) + "x" + std::to_string(video.height) + " -r " +
+                              std::to_string(fps) + " -i - -c:v libx264 -pix_fmt yuv420p -crf 18 '" +
+                              video.partial_path + "'";
+  video.ffmpeg = ::popen(command.c_str(), "w");
+  if (!video.ffmpeg) throw std::runtime_error(path + ": cannot start ffmpeg");
   return video;
 }
 
-void add_video_frame(VideoRecorder& video, const Image& frame) {
-  if (frame.width < video.width || frame.height < video.height) return;
+namespace {
+
+void write_video_frame(VideoRecorder& video, const Image& frame) {
   if (video.ffmpeg) {
     const std::size_t row = static_cast<std::size_t>(video.width) * 3;
     for (int r = 0; r < video.height; ++r)
@@ -86,14 +97,34 @@ void add_video_frame(VideoRecorder& video, const Image& frame) {
   ++video.frames;
 }
 
+}  // namespace
+
+void add_video_frame(VideoRecorder& video, const Image& frame, double time_s) {
+  if (frame.width < video.width || frame.height < video.height) return;
+  if (video.captures++ == 0) video.first_time = time_s;
+  // Video frame k shows the latest capture at or before k / fps: this capture fills every slot up
+  // to its time (none when captures come faster than the rate, several after a stall).
+  const double elapsed = std::max(time_s - video.first_time, 0.0);
+  const int due = static_cast<int>(std::floor(elapsed * video.fps + 1e-6)) + 1;
+  while (video.frames < due) write_video_frame(video, frame);
+}
+
 std::string finish_video(VideoRecorder& video) {
   std::string written = video.frames > 0 ? video.path : "";
-  if (video.ffmpeg) {
-    const bool ok = ::pclose(video.ffmpeg) == 0 && video.frames > 0;
-    if (ok) std::filesystem::rename(video.partial_path, video.path);
-    else std::filesystem::remove(video.partial_path), written.clear();
-  }
+  const VideoRecorder closing = video;
   video = {};
+  if (closing.ffmpeg) {
+    const bool ok = ::pclose(closing.ffmpeg) == 0;
+    std::error_code error;
+    if (ok && closing.frames > 0) {
+      std::filesystem::rename(closing.partial_path, closing.path, error);
+      if (error) throw std::runtime_error(closing.path + ": cannot rename the finished video: " + error.message());
+    } else {
+      std::filesystem::remove(closing.partial_path, error);
+      if (!ok) throw std::runtime_error(closing.path + ": ffmpeg failed; nothing written");
+      written.clear();
+    }
+  }
   return written;
 }
 

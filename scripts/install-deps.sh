@@ -10,6 +10,7 @@ packages=(
   libglfw3-dev libimgui-dev libglm-dev libstb-dev python3-glad
   libgl1-mesa-dri xvfb xauth
   catch2 libbenchmark-dev
+  ffmpeg assimp-utils   # video from the viewer (--video, the Export panel); a real BVH client in the tests
 )
 [[ "${1:-}" == "--no-torch" ]] || packages+=(libtorch-dev libopenblas0-openmp)
 

@@ -4,6 +4,7 @@
 #include "flow/motion/features.h"
 #include "flow/model/model_file.h"
 #include "flow/io/npz.h"
+#include "tests/cli_run.h"
 #include "tests/test_data.h"
 #include "tests/walking_model.h"
 
@@ -19,28 +20,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-Run flowstep(const std::string& args) {
-  const fs::path dir = testdata::temp_dir();
-  const std::string out = (dir / "cli.out").string(), err = (dir / "cli.err").string();
-  Run run;
-  const int raw = std::system((std::string("\"") + FLOWSTEP_EXE + "\" " + args + " >" + out + " 2>" + err).c_str());
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  run.out = slurp(out);
-  run.err = slurp(err);
-  return run;
-}
+using testcli::flowstep;
+using testcli::one_line_error;
+using testcli::Run;
 
 // A saved model and a saved walk clip, made once.
 struct Files {
@@ -64,10 +46,6 @@ const Files& files() {
 }
 
 std::vector<int64_t> shape(const flow::NpzArchive& a, const std::string& name) { return a.at(name).shape; }
-
-bool one_line_error(const Run& r) {
-  return r.status != 0 && r.err.find("error") != std::string::npos && r.err.find('\n') == r.err.size() - 1;
-}
 
 }  // namespace
 

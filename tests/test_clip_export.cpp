@@ -7,6 +7,8 @@
 #include "flow/core/error.h"
 #include "flow/motion/retarget.h"
 #include "test_data.h"
+#include "tests/assimp_client.h"
+#include "tests/generated_walk.h"
 
 #include <catch2/catch.hpp>
 #include <Eigen/Geometry>
@@ -95,6 +97,7 @@ MarkerError marker_error(const flow::Clip& a, const flow::Clip& b) {
 flow::Clip export_and_reimport(const flow::Clip& clip, const std::string& name) {
   const std::string path = testdata::temp_dir() + "/" + name + ".bvh";
   flow::write_clip_bvh(path, clip);
+  testassimp::check_bvh(path);  // a real client reads it as flowstep meant it
   flow::LoadOptions load;
   load.fps = clip.fps;
   return flow::load_clip(path, load);
@@ -145,6 +148,7 @@ TEST_CASE("the exported BVH names a joint per marker and turns smoothly", "[clip
   const std::string path = testdata::temp_dir() + "/turn.bvh";
   flow::write_clip_bvh(path, clip);
   const flow::Bvh bvh = flow::read_bvh(path);
+  testassimp::check_bvh(path);
   CHECK(bvh.frames == clip.frames());
   CHECK(bvh.frame_time == Approx(1.0 / clip.fps).epsilon(1e-8));
   for (std::string_view name : flow::kMarkerNames) CHECK(flow::find_joint(bvh, name));
@@ -191,10 +195,10 @@ TEST_CASE("CSV export has a header of marker coordinates and one exact row per f
   const std::vector<std::string> header = split(lines[0], ',');
   REQUIRE(header.size() == 2 + flow::kPoseDim);
   CHECK(header[0] == "frame");
-  CHECK(header[1] == "time");
-  CHECK(header[2] == "Hip_x");
-  CHECK(header[3 + 3 * flow::LKnee] == "LKnee_y");
-  CHECK(header.back() == "RHandIndex_z");
+  CHECK(header[1] == "time_s");  // every column names its unit
+  CHECK(header[2] == "Hip_x_m");
+  CHECK(header[3 + 3 * flow::LKnee] == "LKnee_y_m");
+  CHECK(header.back() == "RHandIndex_z_m");
   const std::vector<std::string> row = split(lines[5], ',');
   REQUIRE(row.size() == header.size());
   CHECK(row[0] == "4");
@@ -206,8 +210,8 @@ TEST_CASE("CSV export has a header of marker coordinates and one exact row per f
   lines = read_lines();
   const std::vector<std::string> with_controls = split(lines[0], ',');
   REQUIRE(with_controls.size() == 2 + flow::kPoseDim + 3);
-  CHECK(with_controls[2 + flow::kPoseDim] == "forward");
-  CHECK(with_controls.back() == "turn");
+  CHECK(with_controls[2 + flow::kPoseDim] == "forward_m_per_frame");
+  CHECK(with_controls.back() == "turn_rad_per_frame");
   CHECK(split(lines[1], ',').back() == "0.25");
 }
 
@@ -235,4 +239,30 @@ TEST_CASE("export failures throw flow::Error and leave no file", "[clip_export]"
   CHECK(flow::read_file(path) == "old");
   CHECK_FALSE(fs::exists(dir + "/take.csv"));
   CHECK_FALSE(has_leftovers(dir, "take.bvh.tmp"));
+}
+
+TEST_CASE("a generated clip exported as BVH re-imports within 3 cm (its bone lengths vary)", "[clip_export][model]") {
+  // A BVH has one length per bone; a generated clip's bones breathe by a few centimetres, so the
+  // fitted skeleton cannot meet every marker. Measured for the README (179 real clips: max 6.5 mm).
+  double worst = 0, mean = 0;
+  int clips = 0;
+  for (const char* name : {"mg", "smg", "stmg"}) {
+    const std::string path = testgen::shipped_model(name);
+    if (path.empty()) continue;
+    for (uint64_t seed : {1, 2}) {
+      const flow::Clip clip = testgen::generated_walk(path, seed);
+      const MarkerError e = marker_error(clip, export_and_reimport(clip, std::string("generated_") + name));
+      INFO(name << " seed " << seed << ": BVH round trip max " << 1000 * e.max_m << " mm, mean " << 1000 * e.mean_m << " mm");
+      CHECK(e.max_m < 0.03);
+      worst = std::max(worst, e.max_m);
+      mean += e.mean_m;
+      ++clips;
+    }
+  }
+  if (clips == 0) {
+    WARN("skipped: no shipped models in assets/models");
+    return;
+  }
+  CHECK(worst < 0.03);
+  CHECK(mean / clips < 0.005);
 }

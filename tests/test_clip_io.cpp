@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
+#include <limits>
 #include <filesystem>
 
 namespace {
@@ -115,13 +116,18 @@ TEST_CASE("clip_io: bad clips are rejected with the file named", "[clip_io]") {
   nan["markers"] = flow::npy_from_floats({1, 63}, m.data());
   nan["fps"] = flow::npy_from_floats({}, &fps);
   flow::write_npz(dir + "/nan.npz", nan);
-  CHECK_THROWS_WITH(flow::load_clip(dir + "/nan.npz"), Catch::Contains("nan.npz: markers contain NaN"));
+  // NaN is a gap (test_gaps.cpp), but a marker with no seen frame at all cannot be filled.
+  CHECK_THROWS_WITH(flow::load_clip(dir + "/nan.npz"), Catch::Contains("nan.npz: marker LHipJoint is never seen"));
+  m[4] = std::numeric_limits<float>::infinity();
+  nan["markers"] = flow::npy_from_floats({1, 63}, m.data());
+  flow::write_npz(dir + "/inf.npz", nan);
+  CHECK_THROWS_WITH(flow::load_clip(dir + "/inf.npz"), Catch::Contains("inf.npz: markers[0, 1, 1] (LHipJoint on frame 0) is infinite"));
 
   flow::NpzArchive other;
   other["weights"] = flow::npy_from_floats({1}, &fps);
   flow::write_npz(dir + "/other.npz", other);
   CHECK_THROWS_WITH(flow::load_clip(dir + "/other.npz"), Catch::Contains("neither 'markers'"));
-  CHECK_THROWS_WITH(flow::load_clip(dir + "/walk.fbx"), Catch::Contains("unsupported file type '.fbx'"));
+  CHECK_THROWS_WITH(flow::load_clip(dir + "/walk.fbx"), Catch::Contains("unsupported file type '.fbx' (expected .bvh, .npz or .csv)"));
   CHECK_THROWS_WITH(flow::load_clip(std::string(FLOWSTEP_SOURCE_DIR) + "/tests/fixtures/two_bones.bvh"),
                     Catch::Contains("two_bones.bvh: unrecognized skeleton"));
   CHECK_THROWS_AS(flow::save_clip_npz(dir + "/empty.npz", flow::Clip{}), flow::Error);

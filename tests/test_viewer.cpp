@@ -300,3 +300,59 @@ TEST_CASE("the UI layer's partial frames show what drawing everything shows", "[
     }
   CHECK(differing == 0);
 }
+
+namespace {
+
+bool have_program(const std::string& name) { return std::system(("command -v " + name + " > /dev/null 2>&1").c_str()) == 0; }
+
+// ffprobe's frame count and duration (s) of a video's first stream.
+std::pair<int, double> probe_video(const std::string& path) {
+  const std::string out = path + ".probe";
+  const std::string command = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                              "stream=nb_read_frames:format=duration -of default=noprint_wrappers=1 '" + path +
+                              "' > '" + out + "'";
+  REQUIRE(std::system(command.c_str()) == 0);
+  const std::string text = read_text(out);
+  const auto value = [&](const std::string& key) {
+    const size_t at = text.find(key + "=");
+    REQUIRE(at != std::string::npos);
+    return std::stod(text.substr(at + key.size() + 1));
+  };
+  return {static_cast<int>(value("nb_read_frames")), value("duration")};
+}
+
+}  // namespace
+
+TEST_CASE("video from the command line runs at the true rate: N frames make N/60 s", "[viewer][video]") {
+  const std::string dir = testdata::temp_dir();
+  // Without ffmpeg a video request fails, saying so, and writes nothing.
+  const std::string log = dir + "/novideo.log";
+  const std::string command = "PATH=/nonexistent " + std::string(FLOWSTEP_EXE) + " view --frames 2 --video " + dir +
+                              "/none.mp4 > " + log + " 2>&1";
+  CHECK(WEXITSTATUS(std::system(command.c_str())) != 0);
+  CHECK(read_text(log).find("ffmpeg is not installed") != std::string::npos);
+  CHECK_FALSE(std::ifstream(dir + "/none.mp4"));
+  // A PNG sequence is asked for with a folder.
+  REQUIRE(run_view("--size 640x360 --msaa 0 --frames 3 --video " + dir + "/frames/") == 0);
+  CHECK(std::ifstream(dir + "/frames/frame_00002.png"));
+  CHECK_FALSE(std::ifstream(dir + "/frames/frame_00003.png"));
+
+  if (!have_program("ffmpeg") || !have_program("ffprobe")) {
+    WARN("skipped the MP4 checks: ffmpeg is not installed (scripts/install-deps.sh installs it)");
+    return;
+  }
+  const std::string whole = dir + "/whole.mp4";
+  REQUIRE(run_view("--size 640x360 --msaa 0 --frames 45 --video " + whole) == 0);
+  const auto [frames, seconds] = probe_video(whole);
+  CHECK(frames == 45);
+  CHECK(seconds == Approx(45 / 60.0).margin(0.02));
+
+  // A script starts and stops a recording into a named file: 0.5 s of viewer time.
+  const std::string part = dir + "/part.mp4";
+  const std::string script = write_script("record.txt", "0.5 record " + part + "\n1.0 record stop\n1.2 quit\n");
+  REQUIRE(run_view("--size 640x360 --msaa 0 --script " + script) == 0);
+  const auto [part_frames, part_seconds] = probe_video(part);
+  CHECK(part_frames == 30);
+  CHECK(part_seconds == Approx(0.5).margin(0.02));
+  CHECK_FALSE(std::ifstream(part + ".partial.mp4"));
+}

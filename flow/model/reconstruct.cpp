@@ -87,6 +87,10 @@ Reconstruction finish(const Clip& clip, Track& track, FillMode mode, int history
   for (int t = 0; t < frames; ++t)
     for (int j = 0; j < kMarkers; ++j)
       if (track.missing[size_t(t)][size_t(j)]) out.clip.markers.block<3, 1>(3 * j, t) = world.markers.block<3, 1>(3 * j, t);
+  bool gaps_left = false;  // the input's gaps (Clip::unseen) that were filled are data now
+  for (size_t t = 0; t < out.clip.unseen.size(); ++t)
+    for (int j = 0; j < kMarkers; ++j) gaps_left |= (out.clip.unseen[t][j] = out.clip.unseen[t][j] && !track.missing[t][j]);
+  if (!gaps_left) out.clip.unseen.clear();
   out.log_likelihood = track.log_likelihood;
   if (track.diverged_at >= 0)
     out.diverged_at = mode == FillMode::Reverse ? frames - 1 - track.diverged_at : track.diverged_at;

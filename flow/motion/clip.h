@@ -4,6 +4,9 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <vector>
+
 namespace flow {
 
 // Column t of each matrix is frame t (so a matrix is exactly a C-order (T, 63) / (T, 3) array).
@@ -11,7 +14,12 @@ struct Clip {
   float fps = 20.0f;
   Eigen::MatrixXf markers;   // kPoseDim x T: world positions, metres, Y up, marker-major
   Eigen::MatrixXf controls;  // kControlDim x T (or empty): see features.h for the convention
+  // Gaps of a mocap take (gaps.h): per frame, true for a marker that was not seen (NaN in an NPZ,
+  // an empty CSV cell). Empty = every marker seen. Under a gap `markers` holds a placeholder (the
+  // linear fill between the seen frames around it), never data.
+  std::vector<std::array<bool, kMarkers>> unseen;
   int frames() const { return static_cast<int>(markers.cols()); }
+  bool has_gaps() const { return !unseen.empty(); }
 };
 
 inline Eigen::Vector3f marker_at(const Eigen::MatrixXf& poses, int frame, int marker) {

@@ -314,14 +314,19 @@ void write_clip_bvh(const std::string& path, const Clip& clip) {
   write_file_atomically(path, [&](std::ostream& out) { out << text; });
 }
 
+std::string clip_csv_header(bool controls) {
+  std::string header = "frame,time_s";
+  for (std::string_view name : kMarkerNames)
+    for (const char* axis : {"_x_m", "_y_m", "_z_m"}) header += ',' + std::string(name) + axis;
+  if (controls) header += ",forward_m_per_frame,sideways_m_per_frame,turn_rad_per_frame";
+  return header;
+}
+
 void write_clip_csv(const std::string& path, const Clip& clip) {
   check_clip(clip, path);
   const bool controls = has_controls(clip);
   write_file_atomically(path, [&](std::ostream& out) {
-    out << "frame,time";
-    for (std::string_view name : kMarkerNames) out << ',' << name << "_x," << name << "_y," << name << "_z";
-    if (controls) out << ",forward,sideways,turn";
-    out << '\n';
+    out << clip_csv_header(controls) << '\n';
     char number[32];
     for (int t = 0; t < clip.frames(); ++t) {
       std::snprintf(number, sizeof number, "%d,%.6f", t, t / static_cast<double>(clip.fps));
@@ -331,7 +336,11 @@ void write_clip_csv(const std::string& path, const Clip& clip) {
         std::snprintf(number, sizeof number, ",%.9g", value);
         out << number;
       };
-      for (int r = 0; r < kPoseDim; ++r) put(clip.markers(r, t));
+      const bool gaps = t < static_cast<int>(clip.unseen.size());
+      for (int r = 0; r < kPoseDim; ++r) {
+        if (gaps && clip.unseen[t][r / 3]) out << ',';  // not seen: an empty cell, as mocap tools write it
+        else put(clip.markers(r, t));
+      }
       if (controls)
         for (int r = 0; r < kControlDim; ++r) put(clip.controls(r, t));
       out << '\n';

@@ -13,8 +13,10 @@
 // length (and, under Hip, by the part of a non-rigid pelvis no rotation explains). Angles are
 // unwrapped over time. flowstep's own reader maps the file back (retarget.h, built-in map "flowstep").
 //
-// CSV: a header `frame,time,Hip_x,Hip_y,Hip_z,...,RHandIndex_z[,forward,sideways,turn]`, then one
-// row per frame (metres, seconds; controls in features.h's per-frame units when the clip has them).
+// CSV: a header naming each column's unit,
+// `frame,time_s,Hip_x_m,Hip_y_m,Hip_z_m,...,RHandIndex_z_m[,forward_m_per_frame,sideways_m_per_frame,
+// turn_rad_per_frame]`, then one row per frame (controls, features.h's, when the clip has them; an
+// unseen marker of a take with gaps is three empty cells). flow/io/csv.h reads it back.
 // Both writers are atomic (atomic_write.h) and throw flow::Error naming the path.
 #pragma once
 #include "flow/io/bvh.h"
@@ -33,5 +35,6 @@ std::string format_bvh(const Bvh& bvh);  // BVH text of any hierarchy that parse
 
 void write_clip_bvh(const std::string& path, const Clip& clip);
 void write_clip_csv(const std::string& path, const Clip& clip);
+std::string clip_csv_header(bool controls);  // the CSV's first line, without the newline
 
 }  // namespace flow

@@ -1,16 +1,24 @@
-// clip_io.cpp — load_clip for .bvh and .npz (flowstep and Edinburgh/MoGlow), save_clip_npz.
+// clip_io.cpp — load_clip for .bvh, .npz (flowstep and Edinburgh/MoGlow) and .csv; save_clip_npz.
+//   helpers · flowstep NPZ · Edinburgh NPZ · CSV · checks · load_clip · saving and metadata
 #include "flow/motion/clip_io.h"
 
-#include "flow/io/bvh.h"
 #include "flow/core/error.h"
-#include "flow/motion/features.h"
+#include "flow/core/version.h"
+#include "flow/io/atomic_write.h"
+#include "flow/io/bvh.h"
+#include "flow/io/csv.h"
 #include "flow/io/npz.h"
+#include "flow/motion/features.h"
+#include "flow/motion/gaps.h"
 #include "flow/motion/resample.h"
-#include "flow/motion/retarget.h"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
 namespace flow {
 namespace {
@@ -105,16 +113,71 @@ Clip load_edinburgh_npz(const NpzArchive& archive, const std::string& path, int 
   return clip;  // its controls follow another convention: features.h recomputes ours
 }
 
-void check_finite(const Clip& clip, const std::string& path) {
-  if (!clip.markers.allFinite()) throw file_error(path, 0, "markers contain NaN or infinity");
-  if (clip.controls.size() && !clip.controls.allFinite()) throw file_error(path, 0, "controls contain NaN or infinity");
+// The CSV's frame rate from its time column: rows must be evenly spaced (within 1 % of a step).
+float csv_fps(const CsvClip& csv, const std::string& path) {
+  if (csv.time.empty()) throw file_error(path, 0, "no 'time' column: the frame rate is unknown");
+  if (csv.frames < 2) throw file_error(path, 0, "one row: the frame rate is unknown (need two or more)");
+  const double step = (csv.time.back() - csv.time.front()) / (csv.frames - 1);
+  if (!(step > 1e-3 && step < 1e3)) throw file_error(path, 0, "the time column does not increase");
+  for (int r = 1; r < csv.frames; ++r)
+    if (std::abs(csv.time[r] - csv.time[r - 1] - step) > 0.01 * step)
+      throw file_error(path, 0, "data row " + std::to_string(r + 1) + " (time " + std::to_string(csv.time[r]) +
+                                    " s) breaks the even spacing of " + std::to_string(step) + " s");
+  const double fps = 1.0 / step;  // times are written to 6 decimals: snap to a whole rate nearby
+  return static_cast<float>(std::abs(fps - std::round(fps)) < 1e-3 * fps ? std::round(fps) : fps);
+}
+
+Clip load_csv(const std::string& path) {
+  const CsvClip csv = parse_clip_csv(read_file(path), path);
+  std::array<int, kMarkers> column_of;
+  column_of.fill(-1);
+  for (size_t k = 0; k < csv.marker_names.size(); ++k)
+    if (const auto m = marker_index(csv.marker_names[k])) column_of[*m] = static_cast<int>(k);
+  for (int m = 0; m < kMarkers; ++m)
+    if (column_of[m] < 0)
+      throw file_error(path, 1, "no columns for marker " + std::string(kMarkerNames[m]) + " (" +
+                                    std::string(kMarkerNames[m]) + "_x, _y, _z)");
+  Clip clip;
+  clip.fps = csv_fps(csv, path);
+  clip.markers.resize(kPoseDim, csv.frames);
+  const size_t stride = 3 * csv.marker_names.size();
+  for (int t = 0; t < csv.frames; ++t)
+    for (int m = 0; m < kMarkers; ++m)
+      for (int a = 0; a < 3; ++a) clip.markers(3 * m + a, t) = csv.markers[t * stride + 3 * column_of[m] + a];
+  if (!csv.controls.empty()) clip.controls = columns_from(csv.controls.data(), kControlDim, csv.frames);
+  return clip;
+}
+
+// Controls must be finite; markers may hold NaN (gaps), never infinity.
+void check_values(Clip& clip, const std::string& path) {
+  for (Eigen::Index t = 0; t < clip.controls.cols(); ++t)
+    for (int k = 0; k < kControlDim; ++k)
+      if (!std::isfinite(clip.controls(k, t)))
+        throw file_error(path, 0, "controls[" + std::to_string(t) + ", " + std::to_string(k) + "] is not finite");
+  mark_gaps_from_nan(clip, path);
 }
 
 }  // namespace
 
-Clip load_clip(const std::string& path, const LoadOptions& options) {
+std::string upright_warning(const Clip& clip, const std::string& where) {
+  Eigen::Vector3f up = Eigen::Vector3f::Zero();
+  for (int t = 0; t < clip.frames(); ++t)
+    up += marker_at(clip.markers, t, Head) -
+          0.5f * (marker_at(clip.markers, t, LHeel) + marker_at(clip.markers, t, RHeel));
+  if (up.norm() > 0 && up.y() > 0.8f * up.norm()) return "";
+  up /= std::max(up.norm(), 1e-9f);
+  char text[256];
+  std::snprintf(text, sizeof text, "%s: warning: the figure is not upright (head above the heels along "
+                "(%.2f, %.2f, %.2f), not +y); for a BVH, try --up y or --up z",
+                where.c_str(), up.x(), up.y(), up.z());
+  return text;
+}
+
+Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* notes) {
   const std::string ext = lower_extension(path);
   Clip clip;
+  LoadNotes local_notes;
+  LoadNotes& note = notes ? *notes : local_notes;
   if (ext == ".bvh") {
     const Bvh bvh = read_bvh(path);
     JointMap map;
@@ -126,33 +189,63 @@ Clip load_clip(const std::string& path, const LoadOptions& options) {
       throw file_error(path, 0, "unrecognized skeleton (root '" + bvh.joints[0].name +
                                     "'): pass a JSON joint map (--joint-map), see flow/motion/retarget.h");
     }
-    clip = retarget(bvh, map, options.fps);
-  } else if (ext == ".npz") {
-    const NpzArchive archive = read_npz(path);
-    if (archive.count("clips")) clip = load_edinburgh_npz(archive, path, options.clip_index);
-    else if (archive.count("markers")) clip = load_flowstep_npz(archive, path);
-    else throw file_error(path, 0, "neither 'markers' (flowstep clip) nor 'clips' (Edinburgh) in the archive");
-    check_finite(clip, path);
+    const UpAxis up = options.up != UpAxis::Auto ? options.up
+                    : map.up != UpAxis::Auto     ? map.up
+                                                 : detect_up_axis(bvh, map);
+    note.up = up_axis_name(up);
+    clip = retarget(bvh, map, options.fps, up);
+  } else if (ext == ".npz" || ext == ".csv") {
+    if (ext == ".csv") {
+      clip = load_csv(path);
+    } else {
+      const NpzArchive archive = read_npz(path);
+      if (archive.count("clips")) clip = load_edinburgh_npz(archive, path, options.clip_index);
+      else if (archive.count("markers")) clip = load_flowstep_npz(archive, path);
+      else throw file_error(path, 0, "neither 'markers' (flowstep clip) nor 'clips' (Edinburgh) in the archive");
+    }
+    check_values(clip, path);
     if (options.fps > 0 && std::abs(options.fps - clip.fps) > 1e-3f * clip.fps) {
       clip.markers = resample_linear(clip.markers, clip.fps, options.fps);
+      clip.unseen = resample_unseen(clip.unseen, clip.fps, options.fps);
       clip.controls.resize(0, 0);  // per-frame units change with the rate: recomputed on demand
       clip.fps = options.fps;
     }
   } else {
-    throw file_error(path, 0, "unsupported file type '" + ext + "' (expected .bvh or .npz)");
+    throw file_error(path, 0, "unsupported file type '" + ext + "' (expected .bvh, .npz or .csv)");
   }
+  if (std::string warning = upright_warning(clip, path); !warning.empty()) note.warnings.push_back(std::move(warning));
   return clip;
 }
 
-void save_clip_npz(const std::string& path, const Clip& clip) {
+// ---------------------------------------------------------------- saving and metadata
+NpyArray clip_metadata(float fps, const ClipOrigin& origin) {
+  const nlohmann::json meta = {
+      {"format", "flowstep-clip"},
+      {"flowstep_version", kFlowstepVersion},
+      {"markers_unit", "m"},
+      {"up", "y"},
+      {"fps", fps},
+      {"controls", {"forward m/frame", "sideways m/frame", "turn rad/frame"}},
+      {"model", origin.model},
+      {"feet", origin.feet_cleaned ? "cleaned" : "raw"},
+  };
+  return npy_from_bytes(meta.dump());
+}
+
+void save_clip_npz(const std::string& path, const Clip& clip, const ClipOrigin& origin) {
   const int frames = clip.frames();
   if (frames < 1 || clip.markers.rows() != kPoseDim) throw file_error(path, 0, "refusing to save an empty clip");
   Eigen::MatrixXf controls = clip.controls;
   if (controls.rows() != kControlDim || controls.cols() != frames) controls = to_features(clip).controls;
+  Eigen::MatrixXf markers = clip.markers;
+  for (size_t t = 0; t < clip.unseen.size() && t < size_t(frames); ++t)  // gaps go back out as NaN
+    for (int m = 0; m < kMarkers; ++m)
+      if (clip.unseen[t][m]) markers.block<3, 1>(3 * m, t).setConstant(std::numeric_limits<float>::quiet_NaN());
   NpzArchive archive;
-  archive["markers"] = npy_from_floats({frames, kMarkers, 3}, clip.markers.data());
+  archive["markers"] = npy_from_floats({frames, kMarkers, 3}, markers.data());
   archive["controls"] = npy_from_floats({frames, kControlDim}, controls.data());
   archive["fps"] = npy_from_floats({}, &clip.fps);
+  archive["metadata"] = clip_metadata(clip.fps, origin);
   write_npz(path, archive);
 }
 

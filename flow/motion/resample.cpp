@@ -24,8 +24,10 @@ Blend source_position(int k, int frames, double from_fps, double to_fps) {
 
 int resampled_frame_count(int frames, double from_fps, double to_fps) {
   if (frames <= 1) return frames;
-  const double duration = (frames - 1) / from_fps;
-  return static_cast<int>(std::floor(duration * to_fps + 1e-6)) + 1;
+  // A BVH's "Frame Time: 0.033333" is 30.0003 fps: resampling it to 30 must keep every frame, so
+  // an output frame that lands within a thousandth of a source frame of the end still counts.
+  const double last_source_frame = (frames - 1) * to_fps / from_fps;
+  return static_cast<int>(std::floor(last_source_frame + 1e-3)) + 1;
 }
 
 Eigen::MatrixXd resample_bvh_positions(const Bvh& bvh, double fps) {

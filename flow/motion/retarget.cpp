@@ -6,6 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 namespace flow {
 namespace {
 
@@ -51,7 +54,57 @@ const std::array<JointMap, 4>& builtin_maps() {
 
 bool is_hand_index(int marker) { return marker == LHandIndex || marker == RHandIndex; }
 
+// The BVH joint of every mapped marker (-1 for the synthesized hand index); Error for a joint the
+// file lacks.
+std::array<int, kMarkers> mapped_joints(const Bvh& bvh, const JointMap& map) {
+  std::array<int, kMarkers> joint_of{};
+  for (int m = 0; m < kMarkers; ++m) {
+    joint_of[m] = -1;
+    if (map.joints[m].empty()) {
+      if (!is_hand_index(m)) throw file_error(bvh.path, 0, "joint map leaves marker " + std::string(kMarkerNames[m]) + " unmapped");
+      continue;
+    }
+    const auto joint = find_joint(bvh, map.joints[m]);
+    if (!joint) throw file_error(bvh.path, 0, "no joint '" + map.joints[m] + "' (joint map " + map.name + ")");
+    joint_of[m] = *joint;
+  }
+  return joint_of;
+}
+
+// File (x, y, z) to flowstep's Y up.
+Eigen::Vector3d to_y_up(const Eigen::Vector3d& p, UpAxis up) {
+  return up == UpAxis::Z ? Eigen::Vector3d(p.x(), p.z(), -p.y()) : p;
+}
+
 }  // namespace
+
+const char* up_axis_name(UpAxis up) { return up == UpAxis::Y ? "y" : up == UpAxis::Z ? "z" : "auto"; }
+
+std::optional<UpAxis> parse_up_axis(std::string_view name) {
+  if (name == "y" || name == "Y") return UpAxis::Y;
+  if (name == "z" || name == "Z") return UpAxis::Z;
+  if (name == "auto") return UpAxis::Auto;
+  return std::nullopt;
+}
+
+UpAxis detect_up_axis(const Bvh& bvh, const JointMap& map) {
+  const std::array<int, kMarkers> joint_of = mapped_joints(bvh, map);
+  // Head above the heels, summed over up to 16 frames spread over the clip (the rest pose alone can
+  // be anything: some files put the figure's orientation in the root's first-frame rotation).
+  Eigen::Vector3d up_sum = Eigen::Vector3d::Zero();
+  LocalPose pose;
+  Eigen::VectorXd world(3 * bvh.joints.size());
+  const int samples = std::min(bvh.frames, 16);
+  for (int k = 0; k < samples; ++k) {
+    const int f = samples > 1 ? k * (bvh.frames - 1) / (samples - 1) : 0;
+    local_pose(bvh, f, pose);
+    forward_kinematics(bvh, pose, world);
+    const Eigen::Vector3d heels =
+        0.5 * (world.segment<3>(3 * joint_of[LHeel]) + world.segment<3>(3 * joint_of[RHeel]));
+    up_sum += world.segment<3>(3 * joint_of[Head]) - heels;
+  }
+  return std::abs(up_sum.z()) > std::abs(up_sum.y()) ? UpAxis::Z : UpAxis::Y;
+}
 
 JointMap builtin_joint_map(const std::string& name) {
   for (const JointMap& map : builtin_maps())
@@ -80,6 +133,12 @@ JointMap read_joint_map(const std::string& json_path) {
   JointMap map;
   map.name = json_path;
   for (const auto& [key, value] : json.items()) {
+    if (key == "up") {
+      const auto up = value.is_string() ? parse_up_axis(value.get<std::string>()) : std::nullopt;
+      if (!up) throw file_error(json_path, 0, "'up' must be \"y\", \"z\" or \"auto\"");
+      map.up = *up;
+      continue;
+    }
     if (key == "scale" || key == "hand_index_extension_m") {
       if (!value.is_number()) throw file_error(json_path, 0, "'" + key + "' must be a number");
       const double v = value.get<double>();
@@ -102,19 +161,11 @@ JointMap read_joint_map(const std::string& json_path) {
   return map;
 }
 
-Clip retarget(const Bvh& bvh, const JointMap& map, double fps) {
-  std::array<int, kMarkers> joint_of{};
-  for (int m = 0; m < kMarkers; ++m) {
-    joint_of[m] = -1;
-    if (map.joints[m].empty()) {
-      if (!is_hand_index(m)) throw file_error(bvh.path, 0, "joint map leaves marker " + std::string(kMarkerNames[m]) + " unmapped");
-      continue;
-    }
-    const auto joint = find_joint(bvh, map.joints[m]);
-    if (!joint) throw file_error(bvh.path, 0, "no joint '" + map.joints[m] + "' (joint map " + map.name + ")");
-    joint_of[m] = *joint;
-  }
+Clip retarget(const Bvh& bvh, const JointMap& map, double fps, UpAxis up) {
+  const std::array<int, kMarkers> joint_of = mapped_joints(bvh, map);
   if (bvh.frames == 0) throw file_error(bvh.path, 0, "no frames");
+  if (up == UpAxis::Auto) up = map.up;
+  if (up == UpAxis::Auto) up = detect_up_axis(bvh, map);
 
   const double rate = fps > 0 ? fps : bvh.fps();
   const Eigen::MatrixXd world = resample_bvh_positions(bvh, rate);
@@ -125,10 +176,10 @@ Clip retarget(const Bvh& bvh, const JointMap& map, double fps) {
     for (int m = 0; m < kMarkers; ++m) {
       Eigen::Vector3d p;
       if (joint_of[m] >= 0) {
-        p = world.block<3, 1>(3 * joint_of[m], t) * map.scale;
+        p = to_y_up(world.block<3, 1>(3 * joint_of[m], t), up) * map.scale;
       } else {  // hand index: extend the forearm past the hand (markers m-1 = hand, m-2 = elbow)
-        const Eigen::Vector3d hand = world.block<3, 1>(3 * joint_of[m - 1], t) * map.scale;
-        const Eigen::Vector3d elbow = world.block<3, 1>(3 * joint_of[m - 2], t) * map.scale;
+        const Eigen::Vector3d hand = to_y_up(world.block<3, 1>(3 * joint_of[m - 1], t), up) * map.scale;
+        const Eigen::Vector3d elbow = to_y_up(world.block<3, 1>(3 * joint_of[m - 2], t), up) * map.scale;
         const Eigen::Vector3d dir = hand - elbow;
         const double length = dir.norm();
         p = length > 1e-9 ? Eigen::Vector3d(hand + dir * (map.hand_index_extension_m / length)) : hand;
