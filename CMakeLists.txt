@@ -23,6 +23,7 @@ option(FLOWSTEP_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 option(FLOWSTEP_BUILD_VIEWER "Build the OpenGL engine and viewer" ON)
 option(FLOWSTEP_BUILD_TRAINER "Build the libtorch trainer when Torch is found" ON)
 option(FLOWSTEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(FLOWSTEP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan; scripts/fuzz.sh)" OFF)
 
 # Rebuilds (and several build folders of one tree) reuse compiled objects where ccache is installed.
 find_program(CCACHE_PROGRAM ccache)
@@ -120,7 +121,7 @@ include(Catch)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 list(FILTER TEST_SOURCES EXCLUDE REGEX "tests/test_(train|viewer)[^/]*\\.cpp$")
 add_executable(flowstep_tests ${TEST_SOURCES})
-target_link_libraries(flowstep_tests PRIVATE flow Catch2::Catch2)
+target_link_libraries(flowstep_tests PRIVATE flow Catch2::Catch2 libzip::zip)  # libzip: hostile archives
 target_compile_definitions(flowstep_tests PRIVATE
   FLOWSTEP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   FLOWSTEP_BINARY_DIR="${CMAKE_BINARY_DIR}"
@@ -153,6 +154,10 @@ if(FLOWSTEP_BUILD_VIEWER)
     add_dependencies(flowstep_viewer_tests flowstep)
     catch_discover_tests(flowstep_viewer_tests PROPERTIES LABELS viewer)
   endif()
+endif()
+
+if(FLOWSTEP_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # ---------------------------------------------------------------- benchmarks

@@ -10,6 +10,7 @@ packages=(
   libglfw3-dev libimgui-dev libglm-dev libstb-dev python3-glad
   libgl1-mesa-dri xvfb xauth
   catch2 libbenchmark-dev
+  clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
 )
 [[ "${1:-}" == "--no-torch" ]] || packages+=(libtorch-dev libopenblas0-openmp)
 

@@ -5,6 +5,7 @@
 
 #include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/limits.h"
 
 #include <cctype>
 #include <charconv>
@@ -14,7 +15,6 @@ namespace flow {
 namespace {
 
 constexpr int kMaxJoints = 10000;
-constexpr int64_t kMaxFrames = 100000000;
 
 // ---------------------------------------------------------------- Cursor
 struct Cursor {
@@ -47,8 +47,7 @@ struct Cursor {
   void expect(std::string_view word) {
     const std::string_view got = token();
     if (got != word)
-      throw error("expected '" + std::string(word) + "', got " +
-                  (got.empty() ? std::string("end of file") : "'" + std::string(got) + "'"));
+      throw error("expected '" + std::string(word) + "', got " + (got.empty() ? "end of file" : quote_input(got)));
   }
   // The rest of the line, trimmed (joint names may contain spaces).
   std::string_view rest_of_line() {
@@ -70,7 +69,11 @@ struct Cursor {
     double v = 0;
     const auto [end, ec] = std::from_chars(first, t.data() + t.size(), v);
     if (ec != std::errc() || end != t.data() + t.size() || !std::isfinite(v))
-      throw error("expected a number, got '" + std::string(t.substr(0, 40)) + "'");
+      throw error("expected a number, got " + quote_input(t));
+    // Finite is not enough: an OFFSET of 1e308 overflows the first sum of forward kinematics.
+    if (std::abs(v) > limits::kMaxBvhValue)
+      throw error("value " + quote_input(t) + " is out of range (at most " + number_text(limits::kMaxBvhValue) +
+                  " in magnitude)");
     return v;
   }
   int64_t integer() {
@@ -78,7 +81,7 @@ struct Cursor {
     int64_t v = 0;
     const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
     if (t.empty() || ec != std::errc() || end != t.data() + t.size())
-      throw error("expected an integer, got '" + std::string(t.substr(0, 40)) + "'");
+      throw error("expected an integer, got " + (t.empty() ? "end of file" : quote_input(t)));
     return v;
   }
 };
@@ -130,28 +133,29 @@ void parse_hierarchy(Cursor& in, Bvh& bvh) {
     } else if (t == "CHANNELS") {
       BvhJoint& joint = current(t);
       if (joint.end_site) throw in.error("CHANNELS in an End Site");
-      if (!joint.channels.empty()) throw in.error("second CHANNELS line for joint '" + joint.name + "'");
+      if (!joint.channels.empty()) throw in.error("second CHANNELS line for joint " + quote_input(joint.name));
       const int64_t n = in.integer();
       if (n < 0 || n > 6) throw in.error("CHANNELS count must be 0 to 6, got " + std::to_string(n));
       for (int64_t k = 0; k < n; ++k) {
         const std::string_view name = in.token();
         const auto channel = channel_from_name(name);
         if (!channel)
-          throw in.error("expected " + std::to_string(n) + " channel names, got '" + std::string(name) + "'");
+          throw in.error("expected " + std::to_string(n) + " channel names, got " + quote_input(name));
         joint.channels.push_back(*channel);
       }
       joint.first_channel = bvh.channels;
       bvh.channels += static_cast<int>(n);
     } else if (t == "}") {
       if (open.empty()) throw in.error("unmatched '}'");
-      if (!has_offset[open.back()]) throw in.error("joint '" + bvh.joints[open.back()].name + "' has no OFFSET");
+      if (!has_offset[open.back()]) throw in.error("joint " + quote_input(bvh.joints[open.back()].name) + " has no OFFSET");
       open.pop_back();
     } else if (t == "MOTION") {
-      if (!open.empty()) throw in.error("MOTION before joint '" + bvh.joints[open.back()].name + "' is closed (missing '}')");
+      if (!open.empty())
+        throw in.error("MOTION before joint " + quote_input(bvh.joints[open.back()].name) + " is closed (missing '}')");
       if (bvh.joints.empty()) throw in.error("no ROOT joint in HIERARCHY");
       return;
     } else {
-      throw in.error("unexpected '" + std::string(t.substr(0, 40)) + "' in HIERARCHY");
+      throw in.error("unexpected " + quote_input(t) + " in HIERARCHY");
     }
   }
 }
@@ -160,12 +164,17 @@ void parse_hierarchy(Cursor& in, Bvh& bvh) {
 void parse_motion(Cursor& in, Bvh& bvh) {
   in.expect("Frames:");
   const int64_t frames = in.integer();
-  if (frames < 0 || frames > kMaxFrames) throw in.error("absurd frame count " + std::to_string(frames));
+  if (frames < 0 || frames > limits::kMaxClipFrames)
+    throw in.error("frame count " + std::to_string(frames) + " is out of range (at most " +
+                   std::to_string(limits::kMaxClipFrames) + ", 10 h at 240 fps)");
   in.expect("Frame");
   in.expect("Time:");
   bvh.frame_time = in.number();
-  if (!(bvh.frame_time > 1e-6 && bvh.frame_time < 10.0))
-    throw in.error("frame time must be between 1e-6 and 10 s, got " + std::to_string(bvh.frame_time));
+  constexpr double kShortest = 1.0 / limits::kMaxFps, kLongest = 1.0 / limits::kMinFps;
+  if (!(bvh.frame_time >= kShortest && bvh.frame_time <= kLongest))
+    throw in.error("frame time must be between " + number_text(kShortest) + " and " + number_text(kLongest) +
+                   " s (" + number_text(limits::kMaxFps) + " to " + number_text(limits::kMinFps) + " fps), got " +
+                   number_text(bvh.frame_time));
   if (bvh.channels == 0 && frames > 0) throw in.error("motion data but no CHANNELS in HIERARCHY");
   // Every value needs at least a digit and a separator: refuse before allocating.
   const int64_t values = frames * bvh.channels;
@@ -214,7 +223,7 @@ Bvh parse_bvh(std::string_view text, const std::string& path) {
 }
 
 Bvh read_bvh(const std::string& path) {
-  const std::string text = read_file(path);
+  const std::string text = read_file(path, limits::kMaxBvhFileBytes);
   return parse_bvh(text, path);
 }
 

@@ -1,20 +1,25 @@
-// npz.cpp — .npy (format versions 1-3) and .npz (stored zip members) with libzip.
+// npz.cpp — .npy (format versions 1-3) and .npz (stored or deflated zip members) with libzip.
 //   npy header · npy parse/serialize · conversions · zip read/write
+// A member is read header first: its shape must account for exactly the member's declared size,
+// within flow/io/limits.h, before a byte of data is inflated (a zip bomb is refused unopened).
 #include "flow/io/npz.h"
 
 #include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/limits.h"
 
 #include <zip.h>
 
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <limits>
 #include <memory>
 
 namespace flow {
 namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
-constexpr uint64_t kMaxMemberBytes = uint64_t(1) << 34;  // 16 GiB: anything larger is a corrupt header
 
 int item_size(const std::string& dtype) {
   if (dtype == "<f4" || dtype == "<i4") return 4;
@@ -40,6 +45,7 @@ struct HeaderParser {
     const char q = s[i++];
     const size_t end = s.find(q, i);
     if (end == std::string_view::npos) throw error("unterminated string");
+    if (end - i > limits::kMaxNameBytes) throw error("string " + quote_input(s.substr(i, end - i)) + " is too long");
     std::string out(s.substr(i, end - i));
     i = end + 1;
     return out;
@@ -54,6 +60,8 @@ struct HeaderParser {
     expect('(');
     std::vector<int64_t> dims;
     while (!accept(')')) {
+      if (dims.size() >= size_t(limits::kMaxRank))
+        throw error("more than " + std::to_string(limits::kMaxRank) + " dimensions");
       space();
       int64_t v = 0;
       bool any = false;
@@ -83,14 +91,14 @@ void parse_header(std::string_view text, const std::string& where, NpyArray& arr
       if (p.boolean()) throw Error(where + ": fortran-order arrays are not supported (save in C order)");
       have_order = true;
     } else if (key == "shape") { array.shape = p.shape(); have_shape = true; }
-    else throw p.error("unknown key '" + key + "'");
+    else throw p.error("unknown key " + quote_input(key));
     if (!p.accept(',')) { p.expect('}'); break; }
   }
   if (!have_descr || !have_order || !have_shape) throw p.error("needs descr, fortran_order and shape");
   if (array.dtype == "<u1") array.dtype = "|u1";
   if (array.dtype == "<b1") array.dtype = "|b1";
   if (item_size(array.dtype) == 0)
-    throw Error(where + ": unsupported dtype '" + array.dtype + "' (need <f4 <f8 <i4 <i8 |u1 |b1)");
+    throw Error(where + ": unsupported dtype " + quote_input(array.dtype) + " (need <f4 <f8 <i4 <i8 |u1 |b1)");
 }
 
 template <typename T>
@@ -140,28 +148,49 @@ int64_t NpyArray::size() const {
 }
 
 // ---------------------------------------------------------------- npy parse/serialize
-NpyArray parse_npy(const std::vector<uint8_t>& file, const std::string& where) {
-  if (file.size() < 10 || std::memcmp(file.data(), kMagic, 6) != 0) throw Error(where + ": not an npy array (bad magic)");
-  const int major = file[6];
-  size_t header_len = 0, header_start = 0;
-  if (major == 1) { header_len = read_le<uint16_t>(&file[8]); header_start = 10; }
-  else if (major == 2 || major == 3) {
-    if (file.size() < 12) throw Error(where + ": truncated npy header");
-    header_len = read_le<uint32_t>(&file[8]);
-    header_start = 12;
-  } else throw Error(where + ": unsupported npy format version " + std::to_string(major));
-  if (header_len > file.size() - header_start) throw Error(where + ": truncated npy header");
+namespace {
 
+// The magic, version and header length at the start of a .npy; returns where the header starts
+// and its length. `available` is how many bytes the file has in all.
+std::pair<size_t, size_t> npy_preamble(const uint8_t* p, size_t n, uint64_t available, const std::string& where) {
+  if (n < 10 || std::memcmp(p, kMagic, 6) != 0) throw Error(where + ": not an npy array (bad magic)");
+  size_t header_len = 0, header_start = 0;
+  if (p[6] == 1) { header_len = read_le<uint16_t>(p + 8); header_start = 10; }
+  else if (p[6] == 2 || p[6] == 3) {
+    if (n < 12) throw Error(where + ": truncated npy header");
+    header_len = read_le<uint32_t>(p + 8);
+    header_start = 12;
+  } else throw Error(where + ": unsupported npy format version " + std::to_string(p[6]));
+  if (header_len > available - header_start) throw Error(where + ": truncated npy header");
+  if (header_len > limits::kMaxNpyHeaderBytes)
+    throw Error(where + ": npy header of " + std::to_string(header_len) + " bytes is over the limit of " +
+                std::to_string(limits::kMaxNpyHeaderBytes));
+  return {header_start, header_len};
+}
+
+// Bytes of data the header's shape and dtype need, within limits::kMaxMemberBytes.
+uint64_t npy_data_bytes(const NpyArray& array, const std::string& where) {
+  uint64_t count = 1;
+  for (int64_t d : array.shape) {
+    if (d < 0 || (d > 0 && count > (uint64_t(1) << 40) / uint64_t(d))) throw Error(where + ": absurd shape");
+    count *= uint64_t(d);
+  }
+  const uint64_t bytes = count * uint64_t(item_size(array.dtype));
+  if (bytes > limits::kMaxMemberBytes)
+    throw Error(where + ": shape needs " + std::to_string(bytes) + " bytes, over the limit of " +
+                std::to_string(limits::kMaxMemberBytes) + " per array");
+  return bytes;
+}
+
+}  // namespace
+
+NpyArray parse_npy(const std::vector<uint8_t>& file, const std::string& where) {
+  const auto [header_start, header_len] = npy_preamble(file.data(), file.size(), file.size(), where);
   NpyArray array;
   const std::string_view header(reinterpret_cast<const char*>(&file[header_start]), header_len);
   parse_header(header, where, array);
-  int64_t count = 1;
-  for (int64_t d : array.shape) {
-    if (d < 0 || (d > 0 && count > (int64_t(1) << 40) / d)) throw Error(where + ": absurd shape");
-    count *= d;
-  }
   const size_t data_start = header_start + header_len;
-  const uint64_t expected = static_cast<uint64_t>(count) * item_size(array.dtype);
+  const uint64_t expected = npy_data_bytes(array, where);
   if (expected != file.size() - data_start)
     throw Error(where + ": shape needs " + std::to_string(expected) + " bytes of data, the file has " +
                 std::to_string(file.size() - data_start));
@@ -208,41 +237,113 @@ const NpyArray& npz_get(const NpzArchive& archive, const std::string& name, cons
 }
 
 // ---------------------------------------------------------------- zip read/write
+namespace {
+
+using ZipFile = std::unique_ptr<zip_file_t, int (*)(zip_file_t*)>;
+
+void read_exactly(zip_file_t* file, uint8_t* out, uint64_t n, const std::string& where) {
+  uint64_t got = 0;
+  while (got < n) {
+    const zip_int64_t r = zip_fread(file, out + got, n - got);
+    if (r < 0) throw Error(where + ": corrupt member: " + zip_file_strerror(file));
+    if (r == 0) throw Error(where + ": truncated member: " + std::to_string(got) + " of " + std::to_string(n) + " bytes");
+    got += uint64_t(r);
+  }
+}
+
+// One .npy member: limits on the declared size, then the header, then exactly the data it declares.
+// `archive_bytes` bounds the compressed size too: the directory's own figure may lie.
+NpyArray read_member(zip_t* zip, zip_int64_t index, const zip_stat_t& st, uint64_t archive_bytes,
+                     const std::string& where) {
+  const uint64_t declared = st.size;
+  if (declared > limits::kMaxMemberBytes)
+    throw Error(where + ": declares " + std::to_string(declared) + " bytes, over the limit of " +
+                std::to_string(limits::kMaxMemberBytes) + " per member");
+  const uint64_t compressed = std::min<uint64_t>(archive_bytes, st.valid & ZIP_STAT_COMP_SIZE ? st.comp_size : archive_bytes);
+  if (declared > limits::kRatioCheckBytes && declared / limits::kMaxInflateRatio > compressed)
+    throw Error(where + ": declares " + std::to_string(declared) + " bytes from " + std::to_string(compressed) +
+                " compressed, over the limit of " + std::to_string(limits::kMaxInflateRatio) +
+                ":1 (a zip bomb?)");
+  ZipFile file(zip_fopen_index(zip, index, 0), zip_fclose);
+  if (!file) throw Error(where + ": cannot open member: " + zip_strerror(zip));
+
+  uint8_t preamble[12];  // magic, version, header length (2 bytes in version 1, 4 in versions 2-3)
+  size_t have = size_t(std::min<uint64_t>(declared, 10));
+  read_exactly(file.get(), preamble, have, where);
+  if (have == 10 && (preamble[6] == 2 || preamble[6] == 3) && declared >= 12) {
+    read_exactly(file.get(), preamble + 10, 2, where);
+    have = 12;
+  }
+  const auto [header_start, header_len] = npy_preamble(preamble, have, declared, where);
+  std::string header(header_len, '\0');
+  read_exactly(file.get(), reinterpret_cast<uint8_t*>(header.data()), header_len, where);
+  NpyArray array;
+  parse_header(header, where, array);
+  const uint64_t expected = npy_data_bytes(array, where);
+  if (expected != declared - header_start - header_len)
+    throw Error(where + ": shape needs " + std::to_string(expected) + " bytes of data, the member declares " +
+                std::to_string(declared - header_start - header_len));
+
+  array.bytes.resize(size_t(expected));
+  read_exactly(file.get(), array.bytes.data(), expected, where);
+  char extra;  // reading past the end checks the CRC, and that nothing inflates past the declared size
+  const zip_int64_t more = zip_fread(file.get(), &extra, 1);
+  if (more < 0) throw Error(where + ": corrupt member: " + zip_file_strerror(file.get()));
+  if (more > 0) throw Error(where + ": inflates past its declared " + std::to_string(declared) + " bytes");
+  return array;
+}
+
+NpzArchive read_archive(zip_t* zip, uint64_t archive_bytes, const std::string& path) {
+  NpzArchive archive;
+  const zip_int64_t entries = zip_get_num_entries(zip, 0);
+  for (zip_int64_t k = 0; k < entries; ++k) {
+    zip_stat_t st;
+    if (zip_stat_index(zip, k, 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE) || !(st.valid & ZIP_STAT_NAME))
+      throw file_error(path, 0, "cannot read the archive directory");
+    std::string name = st.name;
+    const std::string where = path + ": " + escape_bytes(name.substr(0, limits::kMaxNameBytes));
+    if (name.size() > limits::kMaxNameBytes) throw Error(where + "...: member name too long");
+    if (name.size() < 5 || name.compare(name.size() - 4, 4, ".npy") != 0) throw Error(where + ": not an .npy member");
+    NpyArray array = read_member(zip, k, st, archive_bytes, where);
+    name.resize(name.size() - 4);
+    archive[name] = std::move(array);
+  }
+  return archive;
+}
+
+std::string zip_code_text(int code) {
+  zip_error_t error;
+  zip_error_init_with_code(&error, code);
+  const std::string why = zip_error_strerror(&error);
+  zip_error_fini(&error);
+  return why;
+}
+
+}  // namespace
+
 NpzArchive read_npz(const std::string& path) {
   int code = 0;
   std::unique_ptr<zip_t, ZipCloser> zip(zip_open(path.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &code));
+  if (!zip) throw file_error(path, 0, "not a readable npz archive: " + zip_code_text(code));
+  std::error_code ec;
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  return read_archive(zip.get(), ec ? std::numeric_limits<uint64_t>::max() : uint64_t(size), path);
+}
+
+NpzArchive read_npz_bytes(const std::string& bytes, const std::string& path) {
+  zip_error_t error;
+  zip_error_init(&error);
+  zip_source_t* source = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &error);
+  std::unique_ptr<zip_t, ZipCloser> zip(source ? zip_open_from_source(source, ZIP_RDONLY | ZIP_CHECKCONS, &error)
+                                               : nullptr);
   if (!zip) {
-    zip_error_t error;
-    zip_error_init_with_code(&error, code);
+    if (source) zip_source_free(source);
     const std::string why = zip_error_strerror(&error);
     zip_error_fini(&error);
     throw file_error(path, 0, "not a readable npz archive: " + why);
   }
-  NpzArchive archive;
-  const zip_int64_t entries = zip_get_num_entries(zip.get(), 0);
-  for (zip_int64_t k = 0; k < entries; ++k) {
-    zip_stat_t st;
-    if (zip_stat_index(zip.get(), k, 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE) || !(st.valid & ZIP_STAT_NAME))
-      throw file_error(path, 0, "cannot read the archive directory");
-    std::string name = st.name;
-    const std::string where = path + ": " + name;
-    if (name.size() < 5 || name.compare(name.size() - 4, 4, ".npy") != 0) throw Error(where + ": not an .npy member");
-    if (st.size > kMaxMemberBytes) throw Error(where + ": absurd member size");
-    std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> file(zip_fopen_index(zip.get(), k, 0), zip_fclose);
-    if (!file) throw Error(where + ": cannot open member: " + zip_strerror(zip.get()));
-    std::vector<uint8_t> bytes(static_cast<size_t>(st.size));
-    zip_uint64_t got = 0;
-    while (got < st.size) {
-      const zip_int64_t n = zip_fread(file.get(), bytes.data() + got, st.size - got);
-      if (n <= 0) throw Error(where + ": truncated or corrupt member: " + zip_file_strerror(file.get()));
-      got += static_cast<zip_uint64_t>(n);
-    }
-    char extra;  // the CRC is checked when the end of the member is read
-    if (zip_fread(file.get(), &extra, 1) != 0) throw Error(where + ": corrupt member: " + zip_file_strerror(file.get()));
-    name.resize(name.size() - 4);
-    archive[name] = parse_npy(bytes, where);
-  }
-  return archive;
+  zip_error_fini(&error);
+  return read_archive(zip.get(), bytes.size(), path);
 }
 
 void write_npz(const std::string& path, const NpzArchive& archive) {

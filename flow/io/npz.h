@@ -1,8 +1,9 @@
 // npz.h — numpy .npy arrays and .npz archives (a zip of .npy files), read and written with libzip.
 //
 // Supported: little-endian '<f4' '<f8' '<i4' '<i8' '|u1' '|b1', C order (fortran_order False),
-// any rank (rank 0 = a scalar). Reading checks the magic, header, shape and byte count and throws
-// flow::Error naming the archive, the member and the problem. Writing is atomic.
+// any rank (rank 0 = a scalar). Reading checks the magic, header, shape and byte count, and the limits
+// of flow/io/limits.h before inflating, and throws flow::Error naming the archive, the member and the
+// problem. Writing is atomic.
 #pragma once
 #include <cstdint>
 #include <map>
@@ -21,6 +22,7 @@ struct NpyArray {
 using NpzArchive = std::map<std::string, NpyArray>;  // member name without ".npy"
 
 NpzArchive read_npz(const std::string& path);
+NpzArchive read_npz_bytes(const std::string& bytes, const std::string& path);  // an archive in memory
 void write_npz(const std::string& path, const NpzArchive& archive);
 
 NpyArray parse_npy(const std::vector<uint8_t>& file, const std::string& where);  // one .npy file

@@ -6,6 +6,7 @@
 #include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
 #include "flow/core/half.h"
+#include "flow/io/limits.h"
 
 #include <nlohmann/json.hpp>
 
@@ -48,10 +49,18 @@ uint64_t read_u64_le(const unsigned char* p) {
   return v;
 }
 
+// A JSON value for a message without dumping it whole: a nested array may be a million levels deep.
+std::string json_excerpt(const json& value) {
+  if (value.is_array()) return "(an array of " + std::to_string(value.size()) + ")";
+  if (value.is_object()) return "(an object)";
+  return quote_input(value.dump());
+}
+
 // Parses one tensor entry of the header and copies its bytes out of the data section.
 Tensor parse_tensor(const std::string& path, const std::string& name, const json& entry,
                     const unsigned char* data, uint64_t data_size) {
-  const std::string where = "tensor '" + name + "': ";
+  const std::string where = "tensor " + quote_input(name) + ": ";
+  if (name.size() > limits::kMaxNameBytes) throw file_error(path, 0, where + "name is too long");
   if (!entry.is_object()) throw file_error(path, 0, where + "header entry is not an object");
   for (const char* key : {"dtype", "shape", "data_offsets"})
     if (!entry.contains(key)) throw file_error(path, 0, where + "missing \"" + key + "\"");
@@ -59,17 +68,20 @@ Tensor parse_tensor(const std::string& path, const std::string& name, const json
   Tensor tensor;
   const json& dtype = entry["dtype"];
   if (!dtype.is_string() || !parse_dtype(dtype.get<std::string>(), tensor.dtype))
-    throw file_error(path, 0, where + "unsupported dtype " + dtype.dump());
+    throw file_error(path, 0, where + "unsupported dtype " + json_excerpt(dtype));
 
   const json& shape = entry["shape"];
   if (!shape.is_array()) throw file_error(path, 0, where + "\"shape\" is not an array");
+  if (shape.size() > size_t(limits::kMaxRank))
+    throw file_error(path, 0, where + "shape has " + std::to_string(shape.size()) + " dimensions, over the limit of " +
+                                  std::to_string(limits::kMaxRank));
   uint64_t elements = 1;
   for (const json& dim : shape) {
     if (!dim.is_number_unsigned() || dim.get<uint64_t>() > (uint64_t(1) << 40))
-      throw file_error(path, 0, where + "bad dimension " + dim.dump() + " in shape " + shape.dump());
+      throw file_error(path, 0, where + "bad dimension " + json_excerpt(dim) + " in its shape");
     const uint64_t d = dim.get<uint64_t>();
     if (d != 0 && elements > (uint64_t(1) << 48) / d)
-      throw file_error(path, 0, where + "shape " + shape.dump() + " is too large");
+      throw file_error(path, 0, where + "shape is too large (over 2^48 elements)");
     elements *= d;
     tensor.shape.push_back(int64_t(d));
   }
@@ -84,6 +96,9 @@ Tensor parse_tensor(const std::string& path, const std::string& name, const json
                                   std::to_string(end) + "] lie outside the " +
                                   std::to_string(data_size) + "-byte data section (truncated file?)");
   const uint64_t expected = elements * uint64_t(dtype_bytes(tensor.dtype));
+  if (expected > limits::kMaxTensorBytes)
+    throw file_error(path, 0, where + "shape " + shape.dump() + " needs " + std::to_string(expected) +
+                                  " bytes, over the limit of " + std::to_string(limits::kMaxTensorBytes) + " per tensor");
   if (end - begin != expected)
     throw file_error(path, 0, where + std::to_string(end - begin) + " bytes, but shape " +
                                   shape.dump() + " of " + dtype.get<std::string>() + " needs " +
@@ -115,7 +130,12 @@ const char* dtype_name(DType dtype) {
 }
 
 SafeTensors read_safetensors(const std::string& path) {
-  const std::string file = read_file(path);
+  return parse_safetensors(read_file(path, limits::kMaxModelFileBytes), path);
+}
+
+SafeTensors parse_safetensors(std::string_view file, const std::string& path) {
+  if (file.size() > limits::kMaxModelFileBytes)
+    throw file_error(path, 0, "is over the limit of " + std::to_string(limits::kMaxModelFileBytes) + " bytes for a model file");
   const auto* bytes = reinterpret_cast<const unsigned char*>(file.data());
   if (file.size() < 8) throw file_error(path, 0, "too short for a safetensors file (no header length)");
   const uint64_t header_size = read_u64_le(bytes);
@@ -127,7 +147,7 @@ SafeTensors read_safetensors(const std::string& path) {
   try {
     header = json::parse(file.begin() + 8, file.begin() + 8 + std::ptrdiff_t(header_size));
   } catch (const json::exception& e) {
-    throw file_error(path, 0, std::string("header is not valid JSON: ") + e.what());
+    throw file_error(path, 0, "header is not valid JSON: " + escape_bytes(std::string_view(e.what()).substr(0, 160)));
   }
   if (!header.is_object()) throw file_error(path, 0, "header is not a JSON object");
 
@@ -140,7 +160,7 @@ SafeTensors read_safetensors(const std::string& path) {
       if (!entry.is_object()) throw file_error(path, 0, "\"__metadata__\" is not an object");
       for (const auto& [key, value] : entry.items()) {
         if (!value.is_string())
-          throw file_error(path, 0, "metadata '" + key + "' is not a string (safetensors requires strings)");
+          throw file_error(path, 0, "metadata " + quote_input(key) + " is not a string (safetensors requires strings)");
         result.metadata[key] = value.get<std::string>();
       }
       continue;
@@ -154,7 +174,7 @@ SafeTensors read_safetensors(const std::string& path) {
     const auto& prev = starts[i - 1];
     const uint64_t prev_end = prev.first + result.tensors[prev.second].bytes.size();
     if (starts[i].first < prev_end)
-      throw file_error(path, 0, "tensors '" + prev.second + "' and '" + starts[i].second + "' overlap");
+      throw file_error(path, 0, "tensors " + quote_input(prev.second) + " and " + quote_input(starts[i].second) + " overlap");
   }
   return result;
 }

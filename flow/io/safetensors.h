@@ -4,11 +4,13 @@
 //
 // Reading validates everything a corrupted or truncated file can get wrong (header length, JSON,
 // dtype names, shapes, offsets in order, inside the file, not overlapping, sizes matching
-// shape x dtype) and throws flow::Error naming the file and the tensor. Writing is atomic.
+// shape x dtype, the limits of flow/io/limits.h) and throws flow::Error naming the file and the
+// tensor. Writing is atomic.
 #pragma once
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace flow {
@@ -28,6 +30,7 @@ struct SafeTensors {
 };
 
 SafeTensors read_safetensors(const std::string& path);
+SafeTensors parse_safetensors(std::string_view bytes, const std::string& path);  // path only names errors
 void write_safetensors(const std::string& path, const SafeTensors& file);
 
 // F32 values of a tensor, widening F16/BF16/F64 and I8 (integers); `where` names it in errors.

@@ -4,6 +4,7 @@
 #include "flow/model/model_file.h"
 
 #include "flow/core/error.h"
+#include "flow/io/limits.h"
 
 #include <nlohmann/json.hpp>
 
@@ -102,10 +103,10 @@ float parse_fps(const SafeTensors& file, const std::string& where) {
   try {
     size_t used = 0;
     const float fps = std::stof(text, &used);
-    if (used == text.size() && std::isfinite(fps) && fps > 0 && fps <= 1000) return fps;
+    if (used == text.size() && fps >= limits::kMinFps && fps <= limits::kMaxFps) return fps;
   } catch (const std::exception&) {
   }
-  throw file_error(where, 0, "metadata 'fps' = '" + text + "' is not a frame rate");
+  throw file_error(where, 0, "metadata 'fps' = " + quote_input(text) + " is not a frame rate in [1, 1000]");
 }
 
 // ---------------------------------------------------------------- tensors

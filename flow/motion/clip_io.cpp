@@ -4,6 +4,7 @@
 #include "flow/io/bvh.h"
 #include "flow/core/error.h"
 #include "flow/motion/features.h"
+#include "flow/io/limits.h"
 #include "flow/io/npz.h"
 #include "flow/motion/resample.h"
 #include "flow/motion/retarget.h"
@@ -39,9 +40,31 @@ float read_fps(const NpzArchive& archive, const std::string& path, float fallbac
     throw file_error(path, 0, "missing array 'fps'");
   }
   const std::vector<float> v = npy_to_floats(it->second, path + ": fps");
-  if (v.size() != 1 || !(v[0] > 0 && v[0] <= 1000))
-    throw file_error(path, 0, "'fps' must be one number in (0, 1000]");
+  if (v.size() != 1 || !(v[0] >= limits::kMinFps && v[0] <= limits::kMaxFps))
+    throw file_error(path, 0, "'fps' must be one number in [" + number_text(limits::kMinFps) + ", " +
+                                  number_text(limits::kMaxFps) + "], got " +
+                                  (v.size() == 1 ? number_text(v[0]) : std::to_string(v.size()) + " numbers"));
   return v[0];
+}
+
+// Motion arrays hold coordinates: float dtypes only (a bool or uint8 array is no clip), and at
+// most limits::kMaxClipFrames frames.
+void check_motion_array(const NpyArray& a, const std::string& name, int64_t frames, const std::string& path) {
+  if (a.dtype != "<f4" && a.dtype != "<f8")
+    throw file_error(path, 0, "'" + name + "' has dtype " + quote_input(a.dtype) + ", expected <f4 or <f8");
+  if (frames > limits::kMaxClipFrames)
+    throw file_error(path, 0, "'" + name + "' has " + std::to_string(frames) + " frames, over the limit of " +
+                                  std::to_string(limits::kMaxClipFrames) + " (10 h at 240 fps)");
+}
+
+// Resampling to `to_fps` must not make a clip longer than the limit (frames are counted in double:
+// the int would overflow first).
+void check_resampled_length(int64_t frames, double from_fps, double to_fps, const std::string& path) {
+  const double count = frames <= 1 ? frames : std::floor((frames - 1) / from_fps * to_fps) + 1;
+  if (count > double(limits::kMaxClipFrames))
+    throw file_error(path, 0, "resampling " + std::to_string(frames) + " frames to " + number_text(to_fps) +
+                                  " fps gives " + std::to_string(int64_t(std::min(count, 9e18))) + ", over the limit of " +
+                                  std::to_string(limits::kMaxClipFrames) + " frames");
 }
 
 // Column-major kPoseDim x T from a C-order (T, 63) block of floats.
@@ -55,6 +78,7 @@ Clip load_flowstep_npz(const NpzArchive& archive, const std::string& path) {
                   (markers.shape.size() == 2 && markers.shape[1] == kPoseDim);
   if (!ok || markers.shape[0] < 1)
     throw file_error(path, 0, "'markers' must be (T, 21, 3) or (T, 63) with T >= 1, got " + shape_text(markers));
+  check_motion_array(markers, "markers", markers.shape[0], path);
   const int frames = static_cast<int>(markers.shape[0]);
   Clip clip;
   clip.fps = read_fps(archive, path, 0);
@@ -64,6 +88,7 @@ Clip load_flowstep_npz(const NpzArchive& archive, const std::string& path) {
     const NpyArray& c = it->second;
     if (c.shape.size() != 2 || c.shape[0] != frames || c.shape[1] != kControlDim)
       throw file_error(path, 0, "'controls' must be (" + std::to_string(frames) + ", 3), got " + shape_text(c));
+    check_motion_array(c, "controls", frames, path);
     const std::vector<float> v = npy_to_floats(c, path + ": controls");
     clip.controls = columns_from(v.data(), kControlDim, frames);
   }
@@ -80,6 +105,7 @@ Clip load_edinburgh_npz(const NpzArchive& archive, const std::string& path, int 
   if (index < 0 || index >= clips.shape[0])
     throw file_error(path, 0, "clip index " + std::to_string(index) + " out of range (file has " +
                                   std::to_string(clips.shape[0]) + ")");
+  check_motion_array(clips, "clips", clips.shape[1], path);
   const int frames = static_cast<int>(clips.shape[1]);
   const std::vector<float> all = npy_to_floats(clips, path + ": clips");
   const float* data = all.data() + static_cast<size_t>(index) * frames * (kPoseDim + 3);
@@ -123,9 +149,10 @@ Clip load_clip(const std::string& path, const LoadOptions& options) {
     } else if (auto detected = detect_joint_map(bvh)) {
       map = *detected;
     } else {
-      throw file_error(path, 0, "unrecognized skeleton (root '" + bvh.joints[0].name +
-                                    "'): pass a JSON joint map (--joint-map), see flow/motion/retarget.h");
+      throw file_error(path, 0, "unrecognized skeleton (root " + quote_input(bvh.joints[0].name) +
+                                    "): pass a JSON joint map (--joint-map), see flow/motion/retarget.h");
     }
+    if (options.fps > 0) check_resampled_length(bvh.frames, bvh.fps(), options.fps, path);
     clip = retarget(bvh, map, options.fps);
   } else if (ext == ".npz") {
     const NpzArchive archive = read_npz(path);
@@ -134,6 +161,7 @@ Clip load_clip(const std::string& path, const LoadOptions& options) {
     else throw file_error(path, 0, "neither 'markers' (flowstep clip) nor 'clips' (Edinburgh) in the archive");
     check_finite(clip, path);
     if (options.fps > 0 && std::abs(options.fps - clip.fps) > 1e-3f * clip.fps) {
+      check_resampled_length(clip.frames(), clip.fps, options.fps, path);
       clip.markers = resample_linear(clip.markers, clip.fps, options.fps);
       clip.controls.resize(0, 0);  // per-frame units change with the rate: recomputed on demand
       clip.fps = options.fps;

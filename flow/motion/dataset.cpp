@@ -6,6 +6,7 @@
 #include "flow/motion/augment.h"
 #include "flow/motion/clip_io.h"
 #include "flow/core/error.h"
+#include "flow/io/limits.h"
 #include "flow/io/npz.h"
 
 #include <algorithm>
@@ -290,6 +291,8 @@ DatasetCache load_dataset_cache(const std::string& path) {
   try {
     cache.meta = nlohmann::json::parse(meta.bytes.begin(), meta.bytes.end());
     cache.fps = cache.meta.at("fps").get<float>();
+    if (!(cache.fps >= limits::kMinFps && cache.fps <= limits::kMaxFps))
+      throw file_error(path, 0, "meta_json 'fps' " + number_text(cache.fps) + " is outside [1, 1000]");
     cache.train = load_split(a, "train", cache.meta.at("names").at("train"), path);
     cache.test = load_split(a, "test", cache.meta.at("names").at("test"), path);
   } catch (const nlohmann::json::exception& e) {

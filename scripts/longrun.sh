@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The long-run check (not a timed test): an hour of generation (72,000 frames at 20 fps) from each
+# bundled model with the legs, then 30 % of the markers, knocked out of the history must stay finite
+# (no divergence, every coordinate finite) with memory flat: the peak RSS of the hour may exceed that
+# of six minutes (7,200 frames) only by what the longer output itself takes (its arrays, held about
+# four times over while the archive is written), plus 16 MB.
+#   scripts/longrun.sh [build dir (build)]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+exe="${1:-build}/flowstep"
+out="$(mktemp -d)"
+trap 'rm -rf "$out"' EXIT
+
+# Peak RSS in kB of one generate run; its output in $out/gen.npz.
+peak_kb() {
+  /usr/bin/time -f "%M" -o "$out/rss" "$exe" generate --model "$1" --missing "$2" --frames "$3" --constant 1.3,0,10 \
+    --seed 7 -o "$out/gen.npz" 2> "$out/log" || { cat "$out/log"; return 1; }
+  cat "$out/rss"
+}
+
+# Exit 0 when the archive's diverged flag is 0 and its markers are all finite (python3's zipfile
+# and array: no numpy needed).
+check_finite() {
+  python3 - "$1" <<'PY'
+import array, math, struct, sys, zipfile
+z = zipfile.ZipFile(sys.argv[1])
+def data(name):
+    raw = z.read(name + ".npy")
+    length = struct.unpack("<H", raw[8:10])[0]
+    return raw[10 + length:]
+diverged = struct.unpack("<q", data("diverged"))[0]
+markers = array.array("f"); markers.frombytes(data("markers"))
+bad = sum(1 for v in markers if not math.isfinite(v))
+print(f"{len(markers) // 63} frames, diverged {diverged}, non-finite values {bad}")
+sys.exit(0 if diverged == 0 and bad == 0 else 1)
+PY
+}
+
+status=0
+for model in assets/models/mg.safetensors assets/models/stmg.safetensors; do
+  for missing in legs random:0.3; do
+    short=$(peak_kb "$model" "$missing" 7200)
+    start=$(date +%s.%N)
+    long=$(peak_kb "$model" "$missing" 72000)
+    seconds=$(echo "$(date +%s.%N) - $start" | bc)
+    allowed=$((short + 4 * (72000 - 7200) * 67 * 4 / 1024 + 16384))
+    verdict=ok
+    check_finite "$out/gen.npz" > "$out/finite" || verdict="NOT FINITE"
+    ((long <= allowed)) || verdict="MEMORY GREW"
+    [[ $verdict == ok ]] || status=1
+    printf "longrun: %-22s %-10s 72000 frames in %5.1f s, peak %4d MB (7200 frames: %4d MB, allowed %4d MB); %s: %s\n" \
+      "$(basename "$model")" "$missing" "$seconds" $((long / 1024)) $((short / 1024)) $((allowed / 1024)) \
+      "$(cat "$out/finite")" "$verdict"
+  done
+done
+exit $status
