@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The long-run check (not a timed test): an hour of generation (72,000 frames at 20 fps) from each
 # bundled model with the legs, then 30 % of the markers, knocked out of the history must stay finite
-# (no divergence, every coordinate finite) with memory flat: the peak RSS of the hour may exceed that
+# (every coordinate of every frame) with memory flat: the peak RSS of the hour may exceed that
 # of six minutes (7,200 frames) only by what the longer output itself takes (its arrays, held about
 # four times over while the archive is written), plus 16 MB.
 #   scripts/longrun.sh [build dir (build)]
@@ -18,8 +18,9 @@ peak_kb() {
   cat "$out/rss"
 }
 
-# Exit 0 when the archive's diverged flag is 0 and its markers are all finite (python3's zipfile
-# and array: no numpy needed).
+# Exit 0 when the archive's markers are all finite (python3's zipfile and array: no numpy needed).
+# A diverged sequence (a bone past the generator's length limit, generator.h) is reported, not
+# failed: it keeps its last good pose, and MG losing its legs is the paper's point.
 check_finite() {
   python3 - "$1" <<'PY'
 import array, math, struct, sys, zipfile
@@ -28,11 +29,12 @@ def data(name):
     raw = z.read(name + ".npy")
     length = struct.unpack("<H", raw[8:10])[0]
     return raw[10 + length:]
-diverged = struct.unpack("<q", data("diverged"))[0]
+diverged = struct.unpack("<q", data("diverged_frame"))[0]
 markers = array.array("f"); markers.frombytes(data("markers"))
 bad = sum(1 for v in markers if not math.isfinite(v))
-print(f"{len(markers) // 63} frames, diverged {diverged}, non-finite values {bad}")
-sys.exit(0 if diverged == 0 and bad == 0 else 1)
+state = "no divergence" if diverged < 0 else f"diverged at frame {diverged}"
+print(f"{len(markers) // 63} frames, {state}, {bad} non-finite values")
+sys.exit(0 if bad == 0 else 1)
 PY
 }
 

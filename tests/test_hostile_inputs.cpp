@@ -318,3 +318,15 @@ TEST_CASE("hostile: the command line refuses tiny frame rates and prints one cle
   CHECK_THAT(message, Catch::Contains("joint '\\x1b[31mred' has no OFFSET"));
   CHECK(message.find('\x1b') == std::string::npos);
 }
+
+// ---------------------------------------------------------------- fuzz findings
+TEST_CASE("hostile: fuzz findings stay fixed", "[hostile][npz]") {
+  const std::string dir = std::string(FLOWSTEP_SOURCE_DIR) + "/tests/fixtures/fuzz/";
+  // fuzz_npz: a NaN in an f8 array read as integers was cast to int64 (undefined behaviour).
+  const std::string nan_path = dir + "npz/nan_as_integer.npy";
+  const std::string nan_bytes = flow::read_file(nan_path);
+  const flow::NpyArray nan_array = flow::parse_npy(std::vector<uint8_t>(nan_bytes.begin(), nan_bytes.end()), nan_path);
+  CHECK_THAT(error_of([&] { flow::npy_to_ints(nan_array, "x.npz: spans"); }),
+             Catch::Contains("x.npz: spans: value ") && Catch::Contains("nan at element 0 is not an integer"));
+  CHECK(flow::npy_to_floats(nan_array, "x.npz: spans").size() == 6);
+}

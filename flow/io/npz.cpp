@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <type_traits>
 
 namespace flow {
 namespace {
@@ -115,14 +116,23 @@ std::vector<Out> convert(const NpyArray& a, const std::string& where) {
   const uint8_t* p = a.bytes.data();
   auto each = [&](auto tag) {
     using In = decltype(tag);
-    for (int64_t k = 0; k < n; ++k) out[k] = static_cast<Out>(read_le<In>(p + k * sizeof(In)));
+    if (a.bytes.size() != size_t(n) * sizeof(In)) throw Error(where + ": byte count does not match the shape");
+    for (int64_t k = 0; k < n; ++k) {
+      const In v = read_le<In>(p + k * sizeof(In));
+      // A float that no integer holds (NaN, 1e300) cannot become one: converting it is undefined.
+      if constexpr (std::is_integral_v<Out> && std::is_floating_point_v<In>)
+        if (!(v >= -9.2e18 && v <= 9.2e18))
+          throw Error(where + ": value " + number_text(double(v)) + " at element " + std::to_string(k) +
+                      " is not an integer");
+      out[k] = static_cast<Out>(v);
+    }
   };
   if (a.dtype == "<f4") each(float{});
   else if (a.dtype == "<f8") each(double{});
   else if (a.dtype == "<i4") each(int32_t{});
   else if (a.dtype == "<i8") each(int64_t{});
   else if (a.dtype == "|u1" || a.dtype == "|b1") each(uint8_t{});
-  else throw Error(where + ": dtype '" + a.dtype + "' is not numeric");
+  else throw Error(where + ": dtype " + quote_input(a.dtype) + " is not numeric");
   return out;
 }
 
