@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
 
   flow::SafeTensors file;
   file.metadata["note"] = "seed";
-  const float values[4] = {1, -2, 0.5f, 3};
+  const float values[4] = {1, -2, 5, 3};  // integers, so that I8 holds them too
   for (const flow::DType dtype : {flow::DType::F32, flow::DType::F16, flow::DType::BF16, flow::DType::F64, flow::DType::I8})
     file.tensors[flow::dtype_name(dtype)] = flow::tensor_from_floats({2, 2}, values, dtype);
   flow::write_safetensors(out + "/safetensors/dtypes.safetensors", file);
