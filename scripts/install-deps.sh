@@ -11,6 +11,7 @@ packages=(
   libgl1-mesa-dri xvfb xauth
   catch2 libbenchmark-dev
   ffmpeg assimp-utils   # video from the viewer (--video, the Export panel); a real BVH client in the tests
+  clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
 )
 [[ "${1:-}" == "--no-torch" ]] || packages+=(libtorch-dev libopenblas0-openmp)
 
