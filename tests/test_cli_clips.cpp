@@ -5,8 +5,8 @@
 #include "flow/motion/clip_export.h"
 #include "flow/motion/clip_io.h"
 #include "tests/cli_run.h"
-#include "tests/synthetic_walk.h"
-#include "tests/walking_model.h"
+#include "flow/motion/synthetic_walk.h"
+#include "flow/model/development_model.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -33,10 +33,10 @@ const Files& files() {
     out.dir = testdata::temp_dir() + "/cli_clips";
     fs::create_directories(out.dir);
     out.model = out.dir + "/stmg.safetensors";
-    flow::save_model(out.model, testmodel::walking_model(flow::Variant::STMG, 31));
-    testwalk::WalkOptions o;
+    flow::save_model(out.model, flow::make_development_model(flow::Variant::STMG, 31, flow::small_hyperparameters()));
+    flow::WalkOptions o;
     o.seconds = 3.0f;
-    out.truth = testwalk::synthetic_walk(o).clip;
+    out.truth = flow::synthetic_walk(o).clip;
     out.complete = out.dir + "/walk.npz";
     flow::save_clip_npz(out.complete, out.truth);
     flow::Clip take = out.truth;

@@ -6,7 +6,7 @@
 #include "flow/motion/foot_cleanup.h"
 #include "flow/motion/foot_contact.h"
 #include "tests/generated_walk.h"
-#include "tests/synthetic_walk.h"
+#include "flow/motion/synthetic_walk.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>
@@ -69,11 +69,11 @@ flow::SkateStats heel_skating(const std::vector<flow::Clip>& clips) {
 }  // namespace
 
 TEST_CASE("foot cleanup: a sliding stance is pinned, bones keep their lengths, only the legs move", "[foot_cleanup]") {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.seconds = 6.0f;
-  const testwalk::Walk walk = testwalk::synthetic_walk(o);
+  const flow::Walk walk = flow::synthetic_walk(o);
   o.slide_mps = 0.3f;  // each planted foot slides forward through its stance
-  const flow::Clip raw = testwalk::synthetic_walk(o).clip;
+  const flow::Clip raw = flow::synthetic_walk(o).clip;
   flow::FootCleanupReport report;
   const flow::Clip clean = flow::clean_feet(raw, {}, &report);
   const flow::SkateStats before = heel_skating({raw}), after = heel_skating({clean}), truth = heel_skating({walk.clip});

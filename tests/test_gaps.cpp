@@ -6,7 +6,7 @@
 #include "flow/motion/clip_export.h"
 #include "flow/motion/clip_io.h"
 #include "flow/motion/gaps.h"
-#include "tests/synthetic_walk.h"
+#include "flow/motion/synthetic_walk.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>
@@ -21,10 +21,10 @@ namespace {
 constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
 
 flow::Clip walk(float seconds = 2.0f, float fps = 20.0f) {
-  testwalk::WalkOptions o;
+  flow::WalkOptions o;
   o.seconds = seconds;
   o.fps = fps;
-  return testwalk::synthetic_walk(o).clip;
+  return flow::synthetic_walk(o).clip;
 }
 
 // The walk with LHand unseen on frames [5, 12) and RToe on [0, 3): NaN written over them.
