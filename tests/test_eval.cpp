@@ -74,8 +74,15 @@ TestModels models_for_test(const std::string& dir) {
   const fs::path shipped = fs::path(FLOWSTEP_SOURCE_DIR) / "assets" / "models";
   bool have_shipped = true;
   for (const char* name : {"mg", "smg", "stmg"}) have_shipped = have_shipped && fs::exists(shipped / (std::string(name) + ".safetensors"));
-  if (have_shipped) return {shipped.string(), ""};
   fs::create_directories(dir);
+  if (have_shipped) {  // the paper's three (assets/models may hold others: the report then has more rows)
+    for (const char* name : {"mg", "smg", "stmg"}) {
+      const std::string file = std::string(name) + ".safetensors";
+      fs::remove(fs::path(dir) / file);
+      fs::create_symlink(shipped / file, fs::path(dir) / file);
+    }
+    return {dir, ""};
+  }
   flow::Hyperparameters small;
   small.steps = 2, small.hidden = 16, small.history = 10;
   small.sgcn_layers = 1, small.sgcn_channels = 4, small.stgcn_layers = 1, small.stgcn_channels = 4;

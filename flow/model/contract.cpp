@@ -68,6 +68,12 @@ constexpr Range kRanges[] = {{"K", &Hyperparameters::steps, 1, 64, Sizes::Flow},
 }  // namespace
 
 void validate(Variant variant, const Hyperparameters& hyper) {
+  const bool allowed = variant == Variant::MG    ? true
+                       : variant == Variant::SMG ? hyper.encoder != HistoryEncoder::PerStep
+                                                 : hyper.encoder != HistoryEncoder::Raw;
+  if (!allowed)
+    throw Error(std::string("hyperparameter encoder = ") + encoder_name(hyper.encoder) + " is not one " +
+                variant_name(variant) + " has (SMG: shared or raw; STMG: shared or per_step)");
   for (const Range& r : kRanges) {
     if (r.sizes == Sizes::PoseGraph && !has_pose_sgcn(variant)) continue;
     if (r.sizes == Sizes::HistoryGraph && history_encoder(variant, hyper) == HistoryEncoder::Raw) continue;
@@ -76,12 +82,6 @@ void validate(Variant variant, const Hyperparameters& hyper) {
       throw Error(std::string("hyperparameter ") + r.key + " = " + std::to_string(value) + " is outside [" +
                   std::to_string(r.lo) + ", " + std::to_string(r.hi) + "]");
   }
-  const bool allowed = variant == Variant::MG    ? true
-                       : variant == Variant::SMG ? hyper.encoder != HistoryEncoder::PerStep
-                                                 : hyper.encoder != HistoryEncoder::Raw;
-  if (!allowed)
-    throw Error(std::string("hyperparameter encoder = ") + encoder_name(hyper.encoder) + " is not one " +
-                variant_name(variant) + " has (SMG: shared or raw; STMG: shared or per_step)");
 }
 
 // ---------------------------------------------------------------- blocks and layout
