@@ -26,7 +26,7 @@ cp tests/fixtures/*.bvh "$corpus/bvh/"
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
 status=0
-for target in bvh npz safetensors; do
+for target in bvh npz safetensors csv; do
   fuzzer="$build/tests/fuzz/fuzz_$target"
   log="$build/fuzz-$target.log"
   regressions=(tests/fixtures/fuzz/"$target"/*)

@@ -16,7 +16,7 @@ target_compile_options(flow_fuzz PUBLIC ${FUZZ_SANITIZE} PRIVATE -fsanitize=fuzz
 target_link_options(flow_fuzz PUBLIC -fsanitize=address,undefined)
 target_link_libraries(flow_fuzz PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE libzip::zip)
 
-set(FLOWSTEP_FUZZERS fuzz_bvh fuzz_npz fuzz_safetensors)
+set(FLOWSTEP_FUZZERS fuzz_bvh fuzz_npz fuzz_safetensors fuzz_csv)
 foreach(name ${FLOWSTEP_FUZZERS})
   add_executable(${name} EXCLUDE_FROM_ALL ${name}.cpp)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)

@@ -1,11 +1,13 @@
 // make_seeds.cpp — writes the fuzzers' seed corpus with flowstep's own writers, so the seeds always
 // match the formats: small valid clips (flowstep and Edinburgh NPZ, a bare .npy), a safetensors file
-// of every dtype, and tiny random models of each variant. BVH seeds are tests/fixtures/*.bvh.
-//   make_seeds OUT_DIR     (creates OUT_DIR/npz and OUT_DIR/safetensors)
+// of every dtype, tiny random models of each variant, and the CSV `flowstep export` writes, with and
+// without a gap. BVH seeds are tests/fixtures/*.bvh.
+//   make_seeds OUT_DIR     (creates OUT_DIR/npz, OUT_DIR/safetensors and OUT_DIR/csv)
 #include "flow/io/atomic_write.h"
 #include "flow/io/npz.h"
 #include "flow/io/safetensors.h"
 #include "flow/model/model_file.h"
+#include "flow/motion/clip_export.h"
 #include "flow/motion/clip_io.h"
 
 #include <cstdio>
@@ -20,11 +22,17 @@ int main(int argc, char** argv) {
   const std::string out = argv[1];
   std::filesystem::create_directories(out + "/npz");
   std::filesystem::create_directories(out + "/safetensors");
+  std::filesystem::create_directories(out + "/csv");
 
   flow::Clip clip;
   clip.fps = 30;
   clip.markers = Eigen::MatrixXf::Random(flow::kPoseDim, 3);
   flow::save_clip_npz(out + "/npz/clip.npz", clip);
+  flow::write_clip_csv(out + "/csv/clip.csv", clip);
+  flow::Clip take = clip;  // a mocap take whose marker 3 was not seen on frame 1: empty cells
+  take.unseen.assign(size_t(take.frames()), {});
+  take.unseen[1][3] = true;
+  flow::write_clip_csv(out + "/csv/gap.csv", take);
   std::vector<float> clips(2 * 66);
   for (size_t k = 0; k < clips.size(); ++k) clips[k] = 0.01f * float(k);
   flow::write_npz(out + "/npz/edinburgh.npz", {{"clips", flow::npy_from_floats({1, 2, 66}, clips.data())}});
