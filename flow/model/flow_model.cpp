@@ -273,6 +273,13 @@ void note_history(const FlowModel& model, ConstMatrixRef history, HistoryWindows
   }
 }
 
+// What every step reads of this call's history, once per call: how each window moved, and the
+// shared encoder's output.
+void read_history(const FlowModel& model, ConstMatrixRef history, FlowState& state, FlowWorkspace& work) {
+  note_history(model, history, state.windows);
+  encode_history(model, history, state, work);
+}
+
 // The shift of the columns (Hyperparameters::shift) into work.shift, if the model has one.
 const float* shift_of(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls, FlowWorkspace& work) {
   if (!model.hyper.shift) return nullptr;
@@ -320,8 +327,7 @@ void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, C
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> z,
              Eigen::Ref<Eigen::VectorXf> log_likelihood) {
   check_shapes(model, x, history, controls, state, work);
-  note_history(model, history, state.windows);
-  encode_history(model, history, state, work);
+  read_history(model, history, state, work);
   const Eigen::Index B = x.cols(), C = model.channels, NB = model.nodes * B;
   BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
   BufferView channels(y.data(), C, NB);
@@ -348,8 +354,7 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> x,
              Eigen::Ref<Eigen::VectorXf> log_likelihood) {
   check_shapes(model, z, history, controls, state, work);
-  note_history(model, history, state.windows);
-  encode_history(model, history, state, work);
+  read_history(model, history, state, work);
   const Eigen::Index B = z.cols(), C = model.channels, NB = model.nodes * B;
   BufferView y = view(work.x, kPoseDim, B), rotated = view(work.rotated, C, NB);
   BufferView channels(y.data(), C, NB);
