@@ -3,6 +3,7 @@
 
 #include "flow/core/error.h"
 #include "flow/io/npz.h"
+#include "flow/model/marker_set.h"
 #include "flow/motion/skeleton.h"
 
 #include <algorithm>
@@ -131,8 +132,20 @@ std::vector<Window> tiled_windows(const std::vector<ClipRange>& clips, const Win
   return spread;
 }
 
-// The history frames' poses after data dropout: whole frames, or a few markers for the whole
-// window, become "missing" (raw position 0, the engine's convention), plus optional noise.
+// The limb presets a window may lose whole: what a user knocks out in the viewer and the
+// evaluation's "legs" condition, so robust models see it in training.
+static torch::Tensor limb_presets() {
+  static const char* names[] = {"left-leg", "right-leg", "legs", "left-arm", "right-arm", "arms"};
+  auto presets = torch::zeros({6, kMarkers}, torch::kBool);
+  for (int64_t i = 0; i < 6; ++i) {
+    const MarkerMask mask = parse_markers(names[i]);
+    for (int m = 0; m < kMarkers; ++m) presets[i][m] = mask[m];
+  }
+  return presets;
+}
+
+// The history frames' poses after data dropout: whole frames, a few markers or a whole limb for
+// the whole window become "missing" (raw position 0, the engine's convention), plus optional noise.
 static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Tensor& masked, const Augmentation& a) {
   const int64_t batch = poses.size(0), length = poses.size(1);
   auto missing = torch::zeros({batch, length, kMarkers}, torch::kBool);
@@ -143,6 +156,13 @@ static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Te
     auto count = torch::randint(1, a.max_markers + 1, {batch}, torch::kLong);
     auto rank = torch::rand({batch, kMarkers}).argsort(int64_t{1}).argsort(int64_t{1});  // a random permutation per window
     auto knocked = (rank < count.unsqueeze(1)) & chosen.unsqueeze(1);
+    missing |= knocked.unsqueeze(1).expand({batch, length, kMarkers});
+  }
+  if (a.limb_dropout > 0) {
+    static const torch::Tensor presets = limb_presets();
+    auto chosen = torch::rand({batch}) < a.limb_dropout;
+    auto knocked = presets.index_select(0, torch::randint(0, presets.size(0), {batch}, torch::kLong));
+    knocked &= chosen.unsqueeze(1);
     missing |= knocked.unsqueeze(1).expand({batch, length, kMarkers});
   }
   auto per_value = missing.unsqueeze(3).expand({batch, length, kMarkers, 3}).reshape({batch, length, kPoseDim});

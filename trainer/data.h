@@ -63,6 +63,7 @@ struct Augmentation {
   double frame_dropout = 0.1;   // probability that a history frame is replaced by all-missing markers
   double marker_dropout = 0.1;  // probability that a window loses 1..max_markers markers throughout
   int max_markers = 4;
+  double limb_dropout = 0.0;    // probability that a window loses a whole limb preset throughout (a leg, both legs, ...)
   double noise = 0.0;           // std of Gaussian noise added to the history (standardized units)
 };
 

@@ -55,6 +55,10 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--frame-dropout", o.augment.frame_dropout, "Probability a history frame is dropped")->capture_default_str();
   cmd->add_option("--marker-dropout", o.augment.marker_dropout, "Probability a window's history loses markers")->capture_default_str();
   cmd->add_option("--max-markers", o.augment.max_markers, "Most markers knocked out per window")->capture_default_str();
+  cmd->add_option("--limb-dropout", o.augment.limb_dropout,
+                  "Probability a window's history loses a whole limb (a leg, both legs, an arm, both arms)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--noise", o.augment.noise, "Gaussian noise std on the history (standardized)")->capture_default_str();
   cmd->add_option("--val-every", o.val_every, "Steps between validation / log rows")->capture_default_str();
   cmd->add_option("--val-windows", o.val_windows, "Validation windows")->capture_default_str();

@@ -126,7 +126,8 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
              {{"batch", o.batch}, {"window", o.window.frames}, {"steps", o.steps}, {"lr", o.lr},
               {"lr_final_fraction", o.lr_final_fraction}, {"warmup", o.warmup}, {"clip_norm", o.clip_norm},
               {"frame_dropout", o.augment.frame_dropout}, {"marker_dropout", o.augment.marker_dropout},
-              {"max_markers", o.augment.max_markers}, {"noise", o.augment.noise}, {"seed", o.seed}}}};
+              {"max_markers", o.augment.max_markers},
+              {"limb_dropout", o.augment.limb_dropout}, {"noise", o.augment.noise}, {"seed", o.seed}}}};
   c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
                {"norm.control_mean", data.control_mean}, {"norm.control_std", data.control_std},
                {"seed.poses", data.seed_poses},      {"seed.controls", data.seed_controls},
