@@ -84,9 +84,10 @@ if(FLOWSTEP_BUILD_VIEWER)
 endif()
 
 # ---------------------------------------------------------------- app
-file(GLOB APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
-if(NOT FLOWSTEP_BUILD_VIEWER)
-  list(FILTER APP_SOURCES EXCLUDE REGEX "app/(viewer|panel_|script).*\\.cpp$")
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)  # the command line; app/viewer/ only with the viewer
+if(FLOWSTEP_BUILD_VIEWER)
+  file(GLOB VIEWER_SOURCES CONFIGURE_DEPENDS app/viewer/*.cpp)
+  list(APPEND APP_SOURCES ${VIEWER_SOURCES})
 endif()
 add_executable(flowstep ${APP_SOURCES})
 target_link_libraries(flowstep PRIVATE flow CLI11::CLI11)
@@ -118,8 +119,10 @@ endif()
 enable_testing()
 find_package(Catch2 2 REQUIRED)
 include(Catch)
-file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
-list(FILTER TEST_SOURCES EXCLUDE REGEX "tests/test_(train|viewer)[^/]*\\.cpp$")
+# tests/<wing>/ mirrors flow/'s wings, tests/cli/ runs the executable; the trainer's and the viewer's
+# tests are executables of their own, built only with their rooms.
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/catch_main.cpp tests/io/*.cpp tests/motion/*.cpp tests/model/*.cpp
+     tests/eval/*.cpp tests/cli/*.cpp)
 add_executable(flowstep_tests ${TEST_SOURCES})
 target_link_libraries(flowstep_tests PRIVATE flow Catch2::Catch2 libzip::zip)  # libzip: hostile archives
 target_compile_definitions(flowstep_tests PRIVATE
@@ -135,10 +138,10 @@ add_test(NAME include_rules COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOUR
 add_test(NAME include_rules_catch_a_stray COMMAND ${CMAKE_COMMAND}
          -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/tests/fixtures/include_rules -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/include_rules.cmake)
 set_tests_properties(include_rules_catch_a_stray PROPERTIES PASS_REGULAR_EXPRESSION
-  "include rules: 2 broken.*engine/stray.h includes flow/core/error.h.*flow/core/stray.h includes flow/io/npz.h")
+  "include rules: 3 broken.*app/stray.cpp includes app/viewer/viewer.h.*engine/stray.h includes flow/core/error.h.*flow/core/stray.h includes flow/io/npz.h")
 
 if(FLOWSTEP_HAS_TRAINER)
-  file(GLOB TRAIN_TEST_SOURCES CONFIGURE_DEPENDS tests/test_train*.cpp tests/catch_main.cpp)
+  file(GLOB TRAIN_TEST_SOURCES CONFIGURE_DEPENDS tests/trainer/*.cpp tests/catch_main.cpp)
   if(TRAIN_TEST_SOURCES)
     add_executable(flowstep_train_tests ${TRAIN_TEST_SOURCES})
     target_link_libraries(flowstep_train_tests PRIVATE flowtrain Catch2::Catch2)
@@ -150,7 +153,7 @@ if(FLOWSTEP_HAS_TRAINER)
 endif()
 
 if(FLOWSTEP_BUILD_VIEWER)
-  file(GLOB VIEWER_TEST_SOURCES CONFIGURE_DEPENDS tests/test_viewer*.cpp tests/catch_main.cpp)
+  file(GLOB VIEWER_TEST_SOURCES CONFIGURE_DEPENDS tests/viewer/*.cpp tests/catch_main.cpp)
   if(VIEWER_TEST_SOURCES)
     # The GL-free parts of the engine are tested directly; the rest through the viewer's executable.
     add_executable(flowstep_viewer_tests ${VIEWER_TEST_SOURCES} engine/shadow_mask.cpp engine/ui_damage.cpp)

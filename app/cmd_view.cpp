@@ -7,7 +7,7 @@
 #include "flow/model/marker_set.h"
 
 #ifdef FLOWSTEP_HAS_VIEWER
-#include "app/viewer.h"
+#include "app/viewer/viewer.h"
 #endif
 
 #include <cstdio>
@@ -50,7 +50,7 @@ void add_view_command(CLI::App& root) {
   view->add_option("--clip", args->clip, "Motion clip (.npz, .csv or .bvh) for playback and reconstruction");
   view->add_option("--missing", args->missing,
                    std::string("Knocked-out markers: ") + flow::kMarkersSyntax);
-  view->add_option("--script", args->script, "Scripted run: a file of timed actions (see app/script.h)");
+  view->add_option("--script", args->script, "Scripted run: a file of timed actions (see app/viewer/script.h)");
   view->add_option("--frames", args->frames, "Quit after rendering this many frames")->check(CLI::NonNegativeNumber);
   view->add_option("--screenshot", args->screenshot, "Write a PNG of the last frame");
   view->add_option("--record", args->record, "Write the take as NPZ when the viewer closes");

@@ -1,7 +1,7 @@
 // input.h — what the user asks the character to do, from the keyboard and any gamepad GLFW maps.
 //
 // Keyboard: W/S forward/back, A/D sideways, Q/E turn, Shift run. Gamepad: left stick moves, right
-// stick turns, either trigger runs. A scripted source (app/script.h) replaces the live axes when set.
+// stick turns, either trigger runs. A scripted source (app/viewer/script.h) replaces the live axes when set.
 // Mouse orbit/zoom/click come from ImGui's IO so that clicks on panels never reach the 3D view.
 #pragma once
 #include <glm/glm.hpp>

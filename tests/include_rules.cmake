@@ -5,8 +5,9 @@
 #   flow/eval    any flow wing              flow/        never engine/, app/ or trainer/
 #   engine/      never flow/, app/ or trainer/
 #   trainer/     included only by itself, its benches (bench/bench_torch_*.cpp, built with the trainer)
-#                and its tests (tests/test_train*.cpp)
+#                and its tests (tests/trainer/)
 #   bench/       never tests/ (what tests and benchmarks share lives in flow/)
+#   app/viewer/  included only by itself, app/cmd_view.cpp (the `view` command) and tests/viewer/
 # Only quoted includes rooted at the repository (the one include root) are rules; <...> are libraries.
 if(NOT ROOT)
   message(FATAL_ERROR "include_rules.cmake: pass -DROOT=<repository root>")
@@ -22,6 +23,7 @@ file(GLOB_RECURSE sources RELATIVE ${ROOT} LIST_DIRECTORIES false
      ${ROOT}/flow/*.h ${ROOT}/flow/*.cpp ${ROOT}/engine/*.h ${ROOT}/engine/*.cpp ${ROOT}/app/*.h ${ROOT}/app/*.cpp
      ${ROOT}/trainer/*.h ${ROOT}/trainer/*.cpp ${ROOT}/tests/*.h ${ROOT}/tests/*.cpp ${ROOT}/bench/*.h
      ${ROOT}/bench/*.cpp)
+list(FILTER sources EXCLUDE REGEX "^tests/fixtures/")  # the stray includes that prove the check
 if(NOT sources)
   message(FATAL_ERROR "include_rules.cmake: no sources under ${ROOT}")
 endif()
@@ -60,8 +62,11 @@ foreach(source ${sources})
       set(why "bench/ never includes tests/")
     endif()
     if(top STREQUAL "trainer" AND NOT room STREQUAL "trainer" AND NOT source MATCHES "^bench/bench_torch_[^/]*\\.cpp$"
-       AND NOT source MATCHES "^tests/test_train[^/]*\\.cpp$")
+       AND NOT source MATCHES "^tests/trainer/")
       set(why "only trainer/, its benches and its tests include trainer/")
+    endif()
+    if(included MATCHES "^app/viewer/" AND NOT source MATCHES "^(app/viewer/|tests/viewer/|app/cmd_view\\.cpp$)")
+      set(why "only app/viewer/, app/cmd_view.cpp and tests/viewer/ include app/viewer/")
     endif()
     if(why)
       list(APPEND broken "${source} includes ${included}: ${why}")

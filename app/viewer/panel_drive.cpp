@@ -1,0 +1,90 @@
+// panel_drive.cpp — mode, the models in each slot, run control (pause, step, reset), temperature
+// and seed, the fill mode of reconstruction, camera, tuning.
+#include "app/viewer/panels.h"
+#include "app/viewer/viewer.h"
+
+#include "flow/core/error.h"
+
+#include <imgui.h>
+
+namespace app {
+namespace {
+
+// "Left" / "Right": which of the available models (or playback) runs in a slot.
+void model_combo(ViewerState& state, int slot) {
+  const int current = state.slots[slot].choice;
+  const char* shown = current >= 0 ? state.models[current].name.c_str() : "playback (no model)";
+  if (!ImGui::BeginCombo(slot ? "Right" : "Left", shown)) return;
+  for (int c = -1; c < static_cast<int>(state.models.size()); ++c) {
+    const char* label = c >= 0 ? state.models[c].name.c_str() : "playback (no model)";
+    if (!ImGui::Selectable(label, c == current) || c == current) continue;
+    try {
+      set_slot_model(state, slot, c);
+    } catch (const flow::Error& e) {
+      set_status(state, std::string("error: ") + e.what());
+    }
+  }
+  ImGui::EndCombo();
+}
+
+}  // namespace
+
+void draw_drive_panel(ViewerState& state) {
+  int mode = static_cast<int>(state.mode);
+  ImGui::RadioButton("Drive", &mode, 0);
+  ImGui::SameLine();
+  ImGui::RadioButton("Playback", &mode, 1);
+  ImGui::SameLine();
+  ImGui::RadioButton("Reconstruct", &mode, 2);
+  if (mode != static_cast<int>(state.mode)) set_mode(state, static_cast<Mode>(mode));
+  bool compare = state.compare;
+  if (ImGui::Checkbox("Compare side by side", &compare)) set_compare(state, compare);
+  if (!state.models.empty()) {
+    model_combo(state, 0);
+    if (state.compare) model_combo(state, 1);
+  }
+  if (state.mode == Mode::Reconstruct) {
+    int fill = static_cast<int>(state.reconstruction.mode);
+    ImGui::TextUnformatted("Fill");
+    ImGui::SameLine();
+    ImGui::RadioButton("reverse (paper)", &fill, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("forward", &fill, 1);
+    state.reconstruction.mode = static_cast<flow::FillMode>(fill);
+  }
+
+  if (ImGui::Button(state.paused ? "Resume" : "Pause", ImVec2(80, 0))) state.paused = !state.paused;
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!state.paused);
+  if (ImGui::Button("Step", ImVec2(60, 0))) state.step_once = true;
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  if (ImGui::Button("Reset", ImVec2(-1, 0))) reset_simulation(state);
+
+  ImGui::SliderFloat("Temperature", &state.temperature, 0.0f, 1.5f, "%.2f");
+  int seed = static_cast<int>(state.seed);
+  if (ImGui::InputInt("Seed", &seed)) {  // a new seed is a new take: both characters start over on it
+    state.seed = static_cast<std::uint64_t>(seed < 0 ? 0 : seed);
+    reset_simulation(state);
+  }
+  ImGui::SliderFloat("v_tol", &state.v_tol, 0.02f, 0.6f, "%.2f m/s");
+
+  int camera = static_cast<int>(state.camera.mode);
+  const char* cameras[] = {"Follow", "Orbit", "Free"};
+  if (ImGui::Combo("Camera", &camera, cameras, 3)) {
+    if (state.camera.mode != engine::CameraMode::Free && camera == 2) state.camera.position = engine::camera_eye(state.camera);
+    state.camera.mode = static_cast<engine::CameraMode>(camera);
+  }
+  if (ImGui::TreeNode("Controls")) {
+    ImGui::SliderFloat("Walk", &state.drive.walk_speed, 0.3f, 2.5f, "%.2f m/s");
+    ImGui::SliderFloat("Run", &state.drive.run_speed, 1.0f, 5.0f, "%.2f m/s");
+    ImGui::SliderFloat("Halflife", &state.drive.halflife, 0.05f, 1.0f, "%.2f s");
+    ImGui::Checkbox("Trails", &state.show_trails);
+    ImGui::SameLine();
+    ImGui::Checkbox("Ghost", &state.show_ghost);
+    ImGui::TextDisabled("WASD move, Q/E turn, Shift run,\nmouse drag orbit, wheel zoom, click a marker");
+    ImGui::TreePop();
+  }
+}
+
+}  // namespace app

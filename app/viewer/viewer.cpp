@@ -1,0 +1,380 @@
+// viewer.cpp — the loop: input → fixed-step simulation → scenes → panels → screenshot/video.
+//
+// Contents: character sources · actions (clip, mode, compare, screenshot) · script and mouse ·
+//           run_viewer (the loop, --record/--screenshot/--benchmark at the end)
+#include "app/viewer/viewer.h"
+
+#include "app/viewer/panels.h"
+#include "app/viewer/viewer_scene.h"
+#include "engine/picking.h"
+#include "engine/renderer.h"
+#include "engine/ui_layer.h"
+#include "engine/window.h"
+#include "flow/io/atomic_write.h"
+#include "flow/motion/clip_io.h"
+#include "flow/motion/synthetic_walk.h"
+#include "flow/core/error.h"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <numeric>
+#include <thread>
+
+namespace app {
+namespace {
+
+// ---------------------------------------------------------------- character sources
+// Without a model a slot plays poses along the driven root: the open clip's, else the procedural
+// walker's. Reference bone lengths for such slots come from the same poses.
+CharacterSource playback_source(const flow::Clip& clip) {
+  if (clip.frames() <= 2) return make_synthetic_source();
+  const flow::Features features = flow::to_features(clip);
+  const float speed = features.controls.topRows(2).colwise().norm().mean() * features.fps;
+  return make_playback_source(features.poses, speed, features.fps);
+}
+
+void assign_source(ViewerState& state, int s) {
+  Slot& slot = state.slots[s];
+  slot.source = slot.choice >= 0 ? make_source(state.models[slot.choice]) : playback_source(state.playback.clip);
+  slot.color = kModelColors[s];
+}
+
+void update_reference_bones(ViewerState& state) {
+  const flow::Clip& clip = state.playback.clip;
+  state.reference_bones = flow::mean_bone_lengths(clip.frames() > 0 ? clip : flow::synthetic_walk().clip);
+}
+
+// --model / --compare, else the bundled models, else (--random-models) development models; two
+// models open side by side. Without any, both slots play back and the view says so.
+void choose_models(ViewerState& state) {
+  const ViewerOptions& o = state.options;
+  if (!o.compare_model.empty() && o.model.empty()) throw flow::Error("--compare needs --model (the left character)");
+  auto stem = [](const std::string& path) { return std::filesystem::path(path).stem().string(); };
+  if (!o.model.empty()) {
+    state.models.push_back({stem(o.model), o.model});
+    if (!o.compare_model.empty()) state.models.push_back({stem(o.compare_model), o.compare_model});
+  } else if (o.random_models) {
+    state.models.push_back({"STMG (random weights)", "", flow::Variant::STMG});
+    state.models.push_back({"MG (random weights)", "", flow::Variant::MG});
+    state.models.push_back({"SMG (random weights)", "", flow::Variant::SMG});
+  } else {
+    state.models = bundled_models();
+  }
+  if (state.models.empty())
+    state.note = "No trained models in assets/models: the characters play poses along the driven root "
+                 "(playback, not synthesis). Open a model with --model FILE.safetensors.";
+  state.slots[0].choice = state.models.empty() ? -1 : 0;
+  state.slots[1].choice = state.models.size() > 1 ? 1 : -1;
+  state.compare = state.models.size() > 1 && (o.model.empty() || !o.compare_model.empty());
+  for (int s = 0; s < 2; ++s) assign_source(state, s);
+}
+
+// ---------------------------------------------------------------- script and mouse
+void run_script_actions(ViewerState& state) {
+  for (const ScriptAction* a : due_actions(state.script, state.clock)) {
+    switch (a->kind) {
+      case ScriptAction::Missing: state.missing = missing_from_text(a->argument, state.seed); break;
+      case ScriptAction::Toggle: {
+        const auto j = flow::marker_index(a->argument);
+        if (!j) throw flow::file_error(state.options.script, a->line, "unknown marker '" + a->argument + "'");
+        state.missing[*j] = !state.missing[*j];
+        break;
+      }
+      case ScriptAction::Mode:
+        set_mode(state, a->argument == "drive" ? Mode::Drive : a->argument == "playback" ? Mode::Playback : Mode::Reconstruct);
+        break;
+      case ScriptAction::Compare: set_compare(state, a->argument == "on"); break;
+      case ScriptAction::Camera:
+        state.camera.mode = a->argument == "follow" ? engine::CameraMode::Follow
+                          : a->argument == "orbit" ? engine::CameraMode::Orbit : engine::CameraMode::Free;
+        break;
+      case ScriptAction::Pause: state.paused = a->argument == "on"; break;
+      case ScriptAction::Screenshot: request_screenshot(state, a->argument); break;
+      case ScriptAction::Record: state.pending_video = a->argument; break;
+      case ScriptAction::Quit: state.quit = true; break;
+      case ScriptAction::Hold: break;  // read continuously by scripted_axes
+    }
+  }
+}
+
+void handle_mouse(ViewerState& state, const std::vector<engine::Viewport>& views, float alpha) {
+  const engine::MouseInput mouse = engine::read_mouse();
+  engine::camera_orbit(state.camera, -mouse.drag.x * 0.006f, mouse.drag.y * 0.006f);
+  engine::camera_zoom(state.camera, mouse.wheel);
+  if (!mouse.clicked) return;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const engine::Viewport& vp = views[v];
+    const glm::vec2 local = mouse.position - glm::vec2(vp.x, vp.y);
+    if (local.x < 0 || local.y < 0 || local.x >= vp.width || local.y >= vp.height) continue;
+    const auto pose = displayed_pose(state.slots[v], alpha);
+    glm::vec3 centres[flow::kMarkers];
+    for (int j = 0; j < flow::kMarkers; ++j) centres[j] = {pose[3 * j], pose[3 * j + 1], pose[3 * j + 2]};
+    const engine::Ray ray = engine::screen_ray(engine::camera_view(state.camera),
+                                               engine::camera_projection(state.camera, vp.aspect()), local.x,
+                                               local.y, static_cast<float>(vp.width), static_cast<float>(vp.height));
+    const int hit = engine::pick_sphere(ray, centres, flow::kMarkers, kJointRadius * 1.6f);
+    if (hit >= 0) {
+      state.missing[hit] = !state.missing[hit];
+      set_status(state, std::string(flow::kMarkerNames[hit]) + (state.missing[hit] ? " knocked out" : " restored"));
+    }
+  }
+}
+
+glm::vec3 follow_subject(const ViewerState& state, float alpha) {
+  const auto pose = displayed_pose(state.slots[0], alpha);
+  return {pose[3 * flow::Hip], 0.9f, pose[3 * flow::Hip + 2]};
+}
+
+void save_screenshot(ViewerState& state, const engine::Window& window) {
+  const engine::Image image =
+      engine::read_framebuffer(0, 0, window.framebuffer_width, window.framebuffer_height, window.framebuffer_height);
+  const std::vector<std::uint8_t> png = engine::encode_png(image);
+  flow::write_file_atomically(state.pending_screenshot, [&](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  });
+  set_status(state, "wrote " + state.pending_screenshot);
+  state.pending_screenshot.clear();
+}
+
+// Starts or stops the recording asked for this frame; adds the frame to a running one. `now`: the
+// frame's capture time (the virtual clock in scripted runs, the wall clock live).
+void update_video(ViewerState& state, const engine::Window& window, double now) {
+  if (state.pending_video == "stop" || (!state.pending_video.empty() && state.video.width > 0)) {
+    const int frames = state.video.frames, fps = state.video.fps;
+    const std::string written = engine::finish_video(state.video);
+    if (!written.empty()) {
+      set_status(state, "wrote " + written);
+      std::fprintf(stderr, "%s: %d frames at %d fps (%.2f s)\n", written.c_str(), frames, fps, double(frames) / fps);
+    }
+  }
+  if (!state.pending_video.empty() && state.pending_video != "stop") {
+    state.video = engine::start_video(state.pending_video, window.framebuffer_width, window.framebuffer_height, 60);
+    set_status(state, "recording " + state.pending_video);
+  }
+  state.pending_video.clear();
+  if (state.video.width > 0)
+    engine::add_video_frame(state.video, engine::read_framebuffer(0, 0, window.framebuffer_width,
+                                                                 window.framebuffer_height, window.framebuffer_height),
+                            now);
+}
+
+engine::UiRect ui_rect(const engine::Viewport& v) {
+  return {float(v.x), float(v.y), float(v.x + v.width), float(v.y + v.height)};
+}
+
+engine::Viewport pixel_rect(const engine::UiRect& r) {
+  const int x0 = static_cast<int>(std::floor(r.x)), y0 = static_cast<int>(std::floor(r.y));
+  return {x0, y0, static_cast<int>(std::ceil(r.z)) - x0, static_cast<int>(std::ceil(r.w)) - y0};
+}
+
+// The 3D views, what the UI layer drew again and the overlays; everything when the layer is off.
+void present_frame(engine::Window& window, const engine::Viewport& scene, const engine::UiLayer& ui_layer,
+                   std::vector<engine::Viewport>& regions) {
+  if (!ui_layer.enabled) return engine::present(window);
+  regions.assign(1, scene);
+  for (const auto* rects : {&ui_layer.damage, &ui_layer.live_bounds})
+    for (const engine::UiRect& r : *rects) regions.push_back(pixel_rect(r));
+  engine::present_regions(window, regions.data(), static_cast<int>(regions.size()));
+}
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  return values[static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5)];
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- actions
+void open_clip(ViewerState& state, const std::string& path) {
+  flow::LoadOptions load;  // at the model rate
+  load.up = state.options.up;
+  flow::LoadNotes notes;
+  state.playback.clip = flow::load_clip(path, load, &notes);
+  if (!notes.warnings.empty()) set_status(state, notes.warnings.front());
+  state.playback.path = path;
+  state.playback.cursor = 0.0;
+  for (int s = 0; s < 2; ++s)
+    if (state.slots[s].choice < 0) assign_source(state, s);
+  update_reference_bones(state);
+  reset_simulation(state);
+}
+
+void set_slot_model(ViewerState& state, int slot, int choice) {
+  Slot& target = state.slots[slot];
+  if (target.choice == choice) return;
+  const int previous = target.choice;
+  target.choice = choice;
+  try {
+    assign_source(state, slot);
+  } catch (const flow::Error&) {
+    target.choice = previous;
+    throw;
+  }
+  reset_simulation(state);  // both characters start together again
+}
+
+void set_mode(ViewerState& state, Mode mode) {
+  if (state.mode == mode) return;
+  state.mode = mode;
+  reset_simulation(state);
+}
+
+void set_compare(ViewerState& state, bool on) {
+  if (state.compare == on) return;
+  state.compare = on;
+  reset_simulation(state);  // both characters start together, from the same seed
+}
+
+void request_screenshot(ViewerState& state, const std::string& path) { state.pending_screenshot = path; }
+
+// ---------------------------------------------------------------- the loop
+int run_viewer(const ViewerOptions& options) {
+  ViewerState state;
+  state.options = options;
+  if (!options.script.empty()) state.script = load_script(options.script);
+  if (!options.missing.empty()) state.missing = missing_from_text(options.missing, state.seed);
+  choose_models(state);
+  update_reference_bones(state);
+  if (!options.clip.empty()) open_clip(state, options.clip);
+  reset_simulation(state);
+  if (options.benchmark) state.compare = true, reset_simulation(state);
+  if (!options.video.empty() && !engine::is_png_sequence_path(options.video) && !engine::have_ffmpeg())
+    throw flow::file_error(options.video, 0, "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
+                                             "installs it); a path ending in '/' records a PNG sequence instead");
+  state.pending_video = options.video;
+
+  const bool virtual_clock = options.frames > 0 || !options.script.empty() || options.benchmark;
+  const int frame_limit = options.frames > 0 ? options.frames : options.benchmark ? 600 : 0;
+  engine::Window window =
+      engine::open_window({"flowstep", options.width, options.height, options.msaa, !virtual_clock, 1.0f});
+  const std::string renderer_name = window.renderer;
+  const int samples = window.samples;
+  engine::Renderer renderer = engine::create_renderer();
+  engine::UiLayer ui_layer = engine::create_ui_layer(options.ui_cache && window.partial_present);
+  std::vector<engine::Viewport> present_regions;
+  engine::Scene scenes[engine::kMaxViews];  // one per view, reused frame to frame
+  engine::View scene_views[engine::kMaxViews];
+  std::vector<double> frame_times;
+  double cpu_at_first_frame = 0.0;  // process CPU seconds (every thread: the rasterizer's too)
+  auto last = std::chrono::steady_clock::now();
+
+  while (!engine::window_should_close(window) && !state.quit) {
+    engine::begin_frame(window);
+    const auto now = std::chrono::steady_clock::now();
+    const double measured = std::chrono::duration<double>(now - last).count();
+    last = now;
+    if (state.rendered_frames > 0) frame_times.push_back(measured * 1000.0);
+    else cpu_at_first_frame = process_cpu_seconds();
+    state.frame_ms.push_back(static_cast<float>(measured * 1000.0));
+    if (state.frame_ms.size() > 60) state.frame_ms.pop_front();
+    const double dt = virtual_clock ? 1.0 / 60.0 : std::min(measured, 0.1);
+    state.clock += dt;
+
+    run_script_actions(state);
+    if (state.mode == Mode::Reconstruct)
+      update_reconstruction(state.reconstruction, state.slots[0].source.model, state.playback.clip, state.missing,
+                            virtual_clock);
+    engine::DriveAxes axes = engine::resolve_axes(
+        engine::combine_axes(engine::read_keyboard_axes(window.handle), engine::read_gamepad_axes()),
+        scripted_axes(state.script, state.clock));
+    if (options.benchmark) axes = {1.0f, 0.0f, 0.35f, 0.0f};
+    if (!state.paused) state.accumulator += dt;
+    else if (state.step_once) state.accumulator += kModelStep, state.step_once = false;
+    while (state.accumulator >= kModelStep) {
+      simulation_tick(state, axes);
+      state.accumulator -= kModelStep;
+    }
+    const float alpha = static_cast<float>(state.accumulator / kModelStep);
+
+    const Layout layout = compute_layout(window.framebuffer_width, window.framebuffer_height, state.show_ui);
+    handle_mouse(state, engine::split_viewports(layout.scene, slot_count(state)), alpha);
+    engine::camera_follow(state.camera, follow_subject(state, alpha), static_cast<float>(dt));
+    engine::camera_fly(state.camera, engine::read_fly_keys(window.handle, 3.0f), static_cast<float>(dt));
+
+    // The panels first: what they change shows in this frame's 3D, and the UI layer learns what to
+    // draw again before anything is drawn (engine/ui_layer.h).
+    if (state.show_ui) {
+      draw_sidebar(state, layout.sidebar);
+      draw_plots_panel(state, layout.plots);
+      draw_timeline(state, layout.scene);
+    }
+    const std::vector<engine::Viewport> views = engine::split_viewports(layout.scene, slot_count(state));
+    draw_hud(state, views);
+    ImGui::Render();
+    ++state.rendered_frames;
+    const bool last_frame = frame_limit > 0 && state.rendered_frames >= frame_limit;
+    if (last_frame && !options.screenshot.empty()) request_screenshot(state, options.screenshot);
+
+    if (!ui_layer.enabled) engine::clear_window(window);
+    else
+      for (const engine::Viewport& strip : engine::uncovered_strips(layout.scene, views))
+        engine::clear_region(window, strip);  // the gaps between views; the views paint their own pixels
+    const engine::UiRect panels[] = {ui_rect(layout.sidebar), ui_rect(layout.plots)};
+    engine::update_ui_layer(ui_layer, *ImGui::GetDrawData(), panels, state.show_ui ? 2 : 0,
+                            ImGui::GetStyle().Colors[ImGuiCol_WindowBg], window.needs_full_present);
+
+    const int view_count = std::min(static_cast<int>(views.size()), engine::kMaxViews);
+    for (int v = 0; v < view_count; ++v) {
+      scenes[v].clear();
+      build_slot_scene(state, v, alpha, scenes[v]);
+      engine::View& view = scene_views[v];
+      view.viewport = views[size_t(v)];
+      view.view = engine::camera_view(state.camera);
+      view.projection = engine::camera_projection(state.camera, views[size_t(v)].aspect());
+      view.eye = engine::camera_eye(state.camera);
+      view.focus = state.camera.mode == engine::CameraMode::Free ? view.eye : state.camera.target;
+    }
+    engine::draw_scenes(renderer, scenes, scene_views, view_count, window.framebuffer_height);
+    engine::draw_ui_layer(ui_layer, *ImGui::GetDrawData());
+
+    if (!state.pending_screenshot.empty()) save_screenshot(state, window);
+    try {
+      update_video(state, window, virtual_clock ? state.clock : std::chrono::duration<double>(now.time_since_epoch()).count());
+    } catch (const std::runtime_error& e) {
+      if (!options.video.empty() || !options.script.empty()) throw flow::Error(e.what());  // a run that asked for it fails
+      set_status(state, std::string("error: ") + e.what());
+    }
+    present_frame(window, layout.scene, ui_layer, present_regions);
+    if (last_frame) state.quit = true;
+  }
+  if (state.video.width > 0) state.pending_video = "stop", update_video(state, window, 0.0);
+  const bool ui_cached = ui_layer.enabled;
+  const double ui_redrawn = ui_layer.area_pixels > 0.0 ? ui_layer.redrawn_pixels / ui_layer.area_pixels : 1.0;
+  engine::destroy_renderer(renderer);
+  engine::close_window(window);
+
+  if (!options.record.empty()) export_take_npz(state.slots[0].take, options.record);
+  if (options.benchmark) {
+    const double frames = static_cast<double>(std::max<std::size_t>(frame_times.size(), 1));
+    const double mean = std::accumulate(frame_times.begin(), frame_times.end(), 0.0) / frames;
+    std::printf("benchmark: %zu frames at %dx%d on %s, msaa %d, compare mode with plots: frame median %.2f ms, "
+                "p99 %.2f ms, mean %.2f ms (%.0f fps median, %.0f fps mean)\n",
+                frame_times.size(), options.width, options.height, renderer_name.c_str(), samples,
+                percentile(frame_times, 0.5), percentile(frame_times, 0.99), mean,
+                1000.0 / std::max(percentile(frame_times, 0.5), 1e-6), 1000.0 / std::max(mean, 1e-6));
+    std::printf("benchmark: CPU %.2f ms per frame, all threads (%d cores)\n",
+                1000.0 * (process_cpu_seconds() - cpu_at_first_frame) / frames,
+                int(std::thread::hardware_concurrency()));
+    if (ui_cached) std::printf("benchmark: panels redrawn: %.1f%% of their pixels per frame\n", 100.0 * ui_redrawn);
+    else std::printf("benchmark: panels drawn directly every frame (no UI layer)\n");
+    for (int s = 0; s < slot_count(state); ++s)
+      std::printf("benchmark: %s: engine %.2f ms per model frame%s\n", state.slots[s].source.name.c_str(),
+                  state.slots[s].engine_ms_average, state.slots[s].source.is_model ? "" : " (playback, not a model)");
+  }
+  return 0;
+}
+
+}  // namespace app

@@ -1,0 +1,337 @@
+// test_train.cpp — the libtorch trainer: the flow's invertibility and exact log-determinant for each
+// variant, the model file's tensor names against docs/model.md, the training windows, and a smoke
+// test that trains tiny models on a synthetic cache, resumes, and exports.
+#include "flow/model/model_file.h"
+#include "flow/io/safetensors.h"
+#include "trainer/export.h"
+#include "trainer/trainer.h"
+#include "tests/test_data.h"
+#include "tests/trainer/train_cache.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+using namespace flow::train;
+
+namespace {
+
+FlowConfig tiny_config(flow::Variant variant) {
+  FlowConfig c{variant, {}};
+  c.hyper = {3, 12, 4, 2, 4, 2, 5};  // K, hidden, history, L_g, F_g, L_p, F_p
+  return c;
+}
+
+// Random weights everywhere (a fresh model's couplings are the identity, which tests nothing),
+// scaled by 1/sqrt(fan-in) so that MG's 63x63 LU factors stay well conditioned.
+void perturb(FlowNetImpl& model, double scale = 0.2) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : model.parameters())
+    p.add_(scale / std::sqrt(p.dim() > 1 ? static_cast<double>(p.size(-1)) : 1.0) * torch::randn_like(p));
+}
+
+Context random_context(int64_t frames, int64_t batch, int64_t history, torch::Dtype dtype = torch::kFloat32) {
+  const int64_t rows = frames * batch;
+  return {torch::randn({rows, history, 63}, dtype), torch::randn({rows, 3 * (history + 1)}, dtype), frames, {}};
+}
+
+Context frame_context(const Context& ctx, int64_t t, int64_t batch) {
+  return {ctx.history.narrow(0, t * batch, batch), ctx.controls.narrow(0, t * batch, batch), 1, {}};
+}
+
+double max_abs(const torch::Tensor& t) { return t.abs().max().item<double>(); }
+
+const flow::Variant kVariants[] = {flow::Variant::MG, flow::Variant::SMG, flow::Variant::STMG};
+
+// The tensor names docs/model.md gives a variant, written out independently of the modules.
+std::set<std::string> contract_names(const FlowConfig& c) {
+  std::set<std::string> names;
+  const auto& h = c.hyper;
+  auto gconv = [&](const std::string& p) {
+    for (const char* n : {"weight", "bias", "importance"}) names.insert(p + n);
+  };
+  for (int k = 0; k < h.steps; ++k) {
+    const std::string s = "steps." + std::to_string(k) + ".";
+    for (const char* n : {"actnorm.bias", "actnorm.logs", "invconv.P", "invconv.L", "invconv.U", "invconv.log_s",
+                          "invconv.sign_s", "cond.lstm.weight_ih_l0", "cond.lstm.weight_hh_l0", "cond.lstm.bias_ih_l0",
+                          "cond.lstm.bias_hh_l0", "cond.out.weight", "cond.out.bias"})
+      names.insert(s + n);
+    if (c.variant != flow::Variant::MG)
+      for (int l = 0; l < h.sgcn_layers; ++l) gconv(s + "cond.sgcn." + std::to_string(l) + ".");
+  }
+  // The history encoder: the model's one ("encoder.") or, in format-1 STMG, one per step.
+  auto history_net = [&](const std::string& p) {
+    for (int l = 0; l < h.stgcn_layers; ++l) {
+      const std::string b = p + std::to_string(l) + ".";
+      gconv(b + "gcn.");
+      names.insert({b + "tcn.weight", b + "tcn.bias"});
+      if ((l == 0 ? 3 : h.stgcn_channels) != h.stgcn_channels) names.insert({b + "res.weight", b + "res.bias"});
+    }
+    names.insert({p + "readout.weight", p + "readout.bias"});
+  };
+  const flow::HistoryEncoder encoder = flow::history_encoder(c.variant, h);
+  if (encoder == flow::HistoryEncoder::Shared) history_net("encoder.");
+  if (encoder == flow::HistoryEncoder::PerStep)
+    for (int k = 0; k < h.steps; ++k) history_net("steps." + std::to_string(k) + ".cond.stgcn.");
+  for (const char* n : {"norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std", "seed.poses",
+                        "seed.controls"})
+    names.insert(n);
+  return names;
+}
+
+std::vector<std::vector<double>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    size_t pos = 0;
+    while (pos <= line.size()) {
+      size_t comma = line.find(',', pos);
+      if (comma == std::string::npos) comma = line.size();
+      row.push_back(std::strtod(line.substr(pos, comma - pos).c_str(), nullptr));
+      pos = comma + 1;
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TrainOptions tiny_training(const std::string& dir, flow::Variant variant, int64_t steps) {
+  TrainOptions o;
+  o.cache = dir + "/cache.npz";
+  o.checkpoint = dir + "/" + flow::variant_name(variant) + ".ckpt";
+  o.model = tiny_config(variant);
+  o.window.frames = 8;
+  o.batch = 8;
+  o.steps = steps;
+  o.lr = 3e-3;
+  o.warmup = 5;
+  o.val_every = 10;
+  o.val_windows = 16;
+  o.progress = false;
+  o.threads = 1;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("train flow: inverse(forward(x)) = x for every variant, whole windows and frame by frame", "[train]") {
+  const int64_t frames = 5, batch = 3;
+  for (auto variant : kVariants) {
+    torch::manual_seed(11);
+    const FlowConfig config = tiny_config(variant);
+    FlowNet model(config);
+    perturb(*model);
+    torch::NoGradGuard no_grad;
+    auto ctx = random_context(frames, batch, config.hyper.history);
+    auto x = torch::randn({frames * batch, 63});
+    auto latent = model->forward(x, ctx);
+    INFO(flow::variant_name(variant));
+    REQUIRE(max_abs(latent.z - x) > 0.1);  // not the identity
+    CHECK(max_abs(model->inverse(latent.z, ctx) - x) < 1e-4);
+
+    // Generation runs one frame at a time with the LSTM states carried: the same numbers.
+    LstmStates forward_states, inverse_states;
+    for (int64_t t = 0; t < frames; ++t) {
+      auto ctx_t = frame_context(ctx, t, batch);
+      auto z_t = model->forward(x.narrow(0, t * batch, batch), ctx_t, &forward_states).z;
+      CHECK(max_abs(z_t - latent.z.narrow(0, t * batch, batch)) < 1e-4);
+      auto x_t = model->inverse(z_t, ctx_t, &inverse_states);
+      CHECK(max_abs(x_t - x.narrow(0, t * batch, batch)) < 1e-4);
+    }
+  }
+}
+
+TEST_CASE("train flow: the log-determinant is log|det J| of the frame's Jacobian", "[train]") {
+  for (auto variant : kVariants) {
+    torch::manual_seed(5);
+    const FlowConfig config = tiny_config(variant);
+    FlowNet model(config);
+    perturb(*model);
+    model->to(torch::kFloat64);
+    auto ctx = random_context(1, 1, config.hyper.history, torch::kFloat64);
+    auto x = torch::randn({1, 63}, torch::kFloat64).requires_grad_(true);
+    auto latent = model->forward(x, ctx);
+    auto jacobian = torch::empty({63, 63}, torch::kFloat64);
+    for (int i = 0; i < 63; ++i) {
+      auto g = torch::autograd::grad({latent.z[0][i]}, {x}, {}, /*retain_graph=*/true)[0];
+      jacobian[i] = g[0];
+    }
+    INFO(flow::variant_name(variant));
+    const double expected = std::get<1>(torch::linalg_slogdet(jacobian)).item<double>();
+    CHECK(latent.logdet.item<double>() == Approx(expected).margin(1e-6));
+  }
+}
+
+TEST_CASE("train data: windows come from the training clips, padded and masked as documented", "[train]") {
+  const std::string dir = testdata::temp_dir();
+  testdata::write_synthetic_cache(dir + "/cache.npz");
+  const TrainingData data = load_training_data(dir + "/cache.npz", 20);
+  REQUIRE(data.train.size() == 6);
+  REQUIRE(data.validation.size() == 1);
+  CHECK(data.validation[0].frames == 40);  // clip 5, marked train_is_val
+  CHECK(data.seed_name == "a_walk_normal_001.bvh");
+  CHECK(data.seed_poses.size(0) == 20);
+
+  const WindowShape shape{4, 8};
+  std::mt19937_64 rng(3);
+  for (const Window& w : sample_windows(data.train, shape, 200, rng)) {
+    REQUIRE(w.clip >= 0);
+    REQUIRE(w.clip < static_cast<int32_t>(data.train.size()));
+    const auto& c = data.train[w.clip];
+    CHECK(w.start + shape.history < c.frames);
+    CHECK((c.frames < shape.length() || w.start + shape.length() <= c.frames));
+  }
+
+  // No augmentation: x is the clip's frames T_h.., each frame's history the T_h frames before it.
+  const std::vector<Window> windows = {{0, 3}, {5, 0}};  // clip 5 of train is the 9-frame clip
+  REQUIRE(data.train[5].frames == 9);
+  Batch b = make_batch(data, data.train, windows, shape, nullptr, torch::kCPU);
+  REQUIRE(b.x.sizes() == torch::IntArrayRef({16, 63}));
+  const int64_t s0 = data.train[0].start + 3;
+  for (int64_t t = 0; t < shape.frames; ++t) {
+    CHECK(max_abs(b.x[t * 2] - data.poses[s0 + shape.history + t]) == 0.0);
+    CHECK(max_abs(b.context.history[t * 2] - data.poses.narrow(0, s0 + t, shape.history)) == 0.0);
+    CHECK(max_abs(b.context.controls[t * 2] - data.controls.narrow(0, s0 + t, shape.history + 1).reshape({-1})) == 0.0);
+    CHECK(b.weight[t * 2].item<float>() == 1.0f);
+    CHECK(b.weight[t * 2 + 1].item<float>() == (shape.history + t < 9 ? 1.0f : 0.0f));  // padding
+  }
+
+  // Every history frame dropped: all markers take the missing value -mean/std; x is untouched.
+  Augmentation drop_all;
+  drop_all.frame_dropout = 1.0;
+  drop_all.marker_dropout = 0.0;
+  Batch d = make_batch(data, data.train, windows, shape, &drop_all, torch::kCPU);
+  CHECK(max_abs(d.context.history - data.masked_pose.view({1, 1, 63})) == 0.0);
+  CHECK(max_abs(d.x - b.x) == 0.0);
+  CHECK(max_abs(data.masked_pose + data.pose_mean / data.pose_std) == 0.0);
+
+  // Marker dropout knocks out whole markers (3 values) for the window, never the target.
+  Augmentation markers;
+  markers.frame_dropout = 0.0;
+  markers.marker_dropout = 1.0;
+  markers.max_markers = 2;
+  Batch m = make_batch(data, data.train, windows, shape, &markers, torch::kCPU);
+  auto knocked = (m.context.history != b.context.history).view({16, shape.history, 21, 3});
+  auto per_marker = knocked.any(3).any(1).view({8, 2, 21}).any(0);  // (window, marker)
+  for (int w = 0; w < 2; ++w) {
+    const int64_t count = per_marker[w].sum().item<int64_t>();
+    CHECK(count >= 1);
+    CHECK(count <= 2);
+  }
+  CHECK(max_abs(m.x - b.x) == 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's file", "[train]") {
+  const std::string dir = testdata::temp_dir();
+  testdata::write_synthetic_cache(dir + "/cache.npz");
+  for (auto variant : kVariants) {
+    INFO(flow::variant_name(variant));
+    const bool mg = variant == flow::Variant::MG;
+    TrainOptions o = tiny_training(dir, variant, mg ? 60 : 20);
+    const TrainSummary s = train(o);
+    CHECK(s.steps == o.steps);
+    const auto rows = read_csv(std::filesystem::path(o.checkpoint).replace_extension(".csv").string());
+    REQUIRE(rows.size() == static_cast<size_t>(o.steps / o.val_every));
+    CHECK(std::isfinite(rows.back()[4]));                      // validation NLL reported
+    CHECK(rows.back()[3] < rows.front()[3] - (mg ? 10 : 1));  // the training NLL falls
+
+    if (mg) {  // resume continues the step count and the log
+      o.steps = 70;
+      o.resume = true;
+      CHECK(train(o).steps == 70);
+      CHECK(read_csv(std::filesystem::path(o.checkpoint).replace_extension(".csv").string()).size() == 7);
+    }
+
+    const std::string model_path = dir + "/model.safetensors";
+    export_model(o.checkpoint, model_path, flow::WeightFormat::F32, "test export");
+    const flow::SafeTensors file = flow::read_safetensors(model_path);
+    std::set<std::string> names;
+    for (const auto& [name, tensor] : file.tensors) names.insert(name);
+    CHECK(names == contract_names(o.model));
+    CHECK(file.tensors.at("steps.0.invconv.P").shape == std::vector<int64_t>(2, mg ? 63 : 3));
+    CHECK(file.tensors.at("seed.poses").shape[1] == 63);
+    for (const char* key : {"format", "format_version", "variant", "hyperparameters", "fps", "skeleton", "training",
+                            "license"})
+      CHECK(file.metadata.count(key) == 1);
+    CHECK(file.metadata.at("variant") == flow::variant_name(variant));
+    const auto training = nlohmann::json::parse(file.metadata.at("training"));
+    CHECK(training.at("steps").get<int64_t>() == o.steps);
+    CHECK(training.at("license").get<std::string>() == "CC0 (synthetic test data)");
+    CHECK(nlohmann::json::parse(file.metadata.at("hyperparameters")) == hyperparameters_json(o.model.variant, o.model.hyper));
+
+    // --weights f16 (the default of the CLI): the same model with float16 LSTM and output matrices.
+    const std::string half_path = dir + "/half.safetensors";
+    export_model(o.checkpoint, half_path, flow::WeightFormat::F16, "test export");
+    const flow::SafeTensors half_file = flow::read_safetensors(half_path);
+    CHECK(half_file.tensors.size() == file.tensors.size());
+    CHECK(half_file.tensors.at("steps.0.cond.lstm.weight_ih_l0").dtype == flow::DType::F16);
+    CHECK(half_file.tensors.at("steps.0.invconv.L").dtype == flow::DType::F32);
+    CHECK(half_file.metadata.at("training") == file.metadata.at("training"));
+    flow::FlowModel full = flow::load_model(model_path), half = flow::load_model(half_path);
+    CHECK(flow::weight_format(half) == flow::WeightFormat::F16);
+    CHECK(half.steps[0].cond.lstm.weight.isApprox(full.steps[0].cond.lstm.weight, 1e-3f));
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("train cli: bad input exits non-zero with a one-line reason", "[train]") {
+  const std::string dir = testdata::temp_dir();
+  const std::string exe = FLOWSTEP_TRAIN_EXE;
+  const std::string err = dir + "/err.txt";
+  CHECK(std::system((exe + " export " + dir + "/missing.ckpt -o " + dir + "/m.safetensors 2> " + err).c_str()) != 0);
+  std::ifstream in(err);
+  std::string line;
+  std::getline(in, line);
+  CHECK(line.find("missing.ckpt") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir + "/m.safetensors"));
+  testdata::write_synthetic_cache(dir + "/cache.npz");
+  CHECK(std::system((exe + " train --cache " + dir + "/cache.npz --variant XG 2> " + err).c_str()) != 0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("train init: training goes on from a model file's weights, and refuses foreign normalization",
+          "[train]") {
+  const std::string dir = testdata::temp_dir();
+  testdata::write_synthetic_cache(dir + "/cache.npz");
+  TrainOptions first = tiny_training(dir, flow::Variant::SMG, 40);
+  const TrainSummary trained = train(first);
+  const std::string model_path = dir + "/first.safetensors";
+  export_model(first.checkpoint, model_path, flow::WeightFormat::F32, "test export");
+
+  // A near-zero learning rate: the run's validation NLL is the file's, not a fresh model's.
+  TrainOptions more = tiny_training(dir, flow::Variant::MG, 10);  // the file's variant wins
+  more.checkpoint = dir + "/more.ckpt";
+  more.init = model_path;
+  more.lr = 1e-9;
+  const TrainSummary continued = train(more);
+  CHECK(continued.val_nll == Approx(trained.val_nll).margin(1e-3));
+  TrainOptions fresh = more;
+  fresh.init.clear();
+  fresh.model = tiny_config(flow::Variant::SMG);
+  fresh.checkpoint = dir + "/fresh.ckpt";
+  CHECK(train(fresh).val_nll > trained.val_nll + 1.0);
+
+  export_model(more.checkpoint, dir + "/more.safetensors", flow::WeightFormat::F32, "test export");
+  const flow::SafeTensors file = flow::read_safetensors(dir + "/more.safetensors");
+  CHECK(file.metadata.at("variant") == "SMG");
+  const auto training = nlohmann::json::parse(file.metadata.at("training"));
+  CHECK(training.at("init").at("model").get<std::string>() == model_path);
+  CHECK(training.at("init").at("step").get<int64_t>() == 40);
+
+  // Another cache standardizes differently: the weights would mean nothing there.
+  testdata::write_synthetic_cache(dir + "/other.npz", 8);
+  TrainOptions foreign = more;
+  foreign.cache = dir + "/other.npz";
+  foreign.checkpoint = dir + "/foreign.ckpt";
+  CHECK_THROWS_WITH(train(foreign), Catch::Contains("first.safetensors") && Catch::Contains("differs"));
+  CHECK_FALSE(std::filesystem::exists(foreign.checkpoint));
+  std::filesystem::remove_all(dir);
+}
