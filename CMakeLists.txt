@@ -121,7 +121,7 @@ find_package(Catch2 2 REQUIRED)
 include(Catch)
 # tests/<wing>/ mirrors flow/'s wings, tests/cli/ runs the executable; the trainer's and the viewer's
 # tests are executables of their own, built only with their rooms.
-file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/catch_main.cpp tests/io/*.cpp tests/motion/*.cpp tests/model/*.cpp
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/catch_main.cpp tests/io/*.cpp tests/motion/*.cpp tests/exchange/*.cpp tests/model/*.cpp
      tests/eval/*.cpp tests/cli/*.cpp)
 add_executable(flowstep_tests ${TEST_SOURCES})
 target_link_libraries(flowstep_tests PRIVATE flow Catch2::Catch2 libzip::zip)  # libzip: hostile archives

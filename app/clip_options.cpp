@@ -1,7 +1,7 @@
 // clip_options.cpp — the --up option and load_clip's notes on stderr.
 #include "app/clip_options.h"
 
-#include "flow/motion/gaps.h"
+#include "flow/exchange/gaps.h"
 
 #include <cstdio>
 

@@ -1,7 +1,7 @@
 // clip_options.h — what the commands that read a clip share: the --up option and telling the user
 // what loading noticed (a Z-up BVH, a figure that is not upright, gaps).
 #pragma once
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 
 #include <CLI/CLI.hpp>
 

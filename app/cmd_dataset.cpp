@@ -1,7 +1,7 @@
 // cmd_dataset.cpp — `flowstep dataset build --data DIR --split FILE -o CACHE [--fps 20] [--threads N]`:
-// the training/test cache of docs/dataset.md (flow/motion/dataset.h).
+// the training/test cache of docs/dataset.md (flow/exchange/dataset.h).
 #include "app/commands.h"
-#include "flow/motion/dataset.h"
+#include "flow/exchange/dataset.h"
 #include "flow/core/error.h"
 
 #include <chrono>

@@ -1,10 +1,10 @@
 // cmd_export.cpp — `flowstep export CLIP -o OUT.(bvh|csv|npz) [--fps F] [--joint-map MAP.json]`:
 // a clip (any file load_clip reads) out to other tools: BVH with fitted joint rotations (cm), CSV of
-// marker coordinates (m), or a flowstep NPZ clip (see flow/motion/clip_export.h).
+// marker coordinates (m), or a flowstep NPZ clip (see flow/exchange/clip_export.h).
 #include "app/clip_options.h"
 #include "app/commands.h"
-#include "flow/motion/clip_export.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_export.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/foot_cleanup.h"
 #include "flow/core/error.h"
 
@@ -62,7 +62,7 @@ void add_export_command(CLI::App& root) {
   cmd->add_option("input", options->input, "Input clip (.npz, .csv or .bvh, as for import)")->required();
   cmd->add_option("-o,--output", options->output, "Output .bvh, .csv or .npz (written atomically)")->required();
   cmd->add_option("--fps", options->fps, "Resample to this frame rate (0 keeps the input's)")->capture_default_str();
-  cmd->add_option("--joint-map", options->joint_map, "JSON joint map for an unrecognized BVH input (see flow/motion/retarget.h)");
+  cmd->add_option("--joint-map", options->joint_map, "JSON joint map for an unrecognized BVH input (see flow/exchange/retarget.h)");
   cmd->add_option("--clip", options->clip_index, "Which clip of a multi-clip (Edinburgh) npz")->capture_default_str();
   add_up_option(cmd, options->up);
   cmd->add_flag("--clean-feet", options->clean_feet,

@@ -8,7 +8,7 @@
 // clip's own continuation, else standing still.
 #include "app/commands.h"
 #include "flow/motion/foot_cleanup.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/motion/features.h"
 #include "flow/model/generator.h"

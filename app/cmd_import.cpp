@@ -3,7 +3,7 @@
 // controls, fps, metadata; gaps of a mocap take as NaN).
 #include "app/clip_options.h"
 #include "app/commands.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 
 #include <cstdio>
@@ -53,7 +53,7 @@ void add_import_command(CLI::App& root) {
   cmd->add_option("-o,--output", options->output, "Output .npz (written atomically)")->required();
   cmd->add_option("--fps", options->fps, "Resample to this frame rate")->capture_default_str();
   cmd->add_option("--joint-map", options->joint_map,
-                  "JSON joint map for BVH skeletons not recognized built-in (see flow/motion/retarget.h)");
+                  "JSON joint map for BVH skeletons not recognized built-in (see flow/exchange/retarget.h)");
   cmd->add_option("--clip", options->clip_index, "Which clip of a multi-clip (Edinburgh) npz")->capture_default_str();
   add_up_option(cmd, options->up);
   cmd->callback([options] { run_import(*options); });

@@ -9,12 +9,12 @@
 // A clip too short or too still for footsteps gets {"footsteps": {"error": "too short: ..."}}, and a
 // foot with no contact {"error": "no contact ..."}, instead of numbers (never NaN).
 // Without --reference the bone RMSE is against the clip's own mean bone lengths. "gaps" counts the
-// runs of frames on which a marker of a mocap take was not seen (flow/motion/gaps.h; all 0 for none).
+// runs of frames on which a marker of a mocap take was not seen (flow/exchange/gaps.h; all 0 for none).
 #include "app/commands.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/motion/foot_contact.h"
-#include "flow/motion/gaps.h"
+#include "flow/exchange/gaps.h"
 #include "flow/motion/metrics.h"
 
 #include <nlohmann/json.hpp>

@@ -2,13 +2,13 @@
 // [--mode reverse|forward] [--temperature T] [--seed S] -o OUT.npz`: fill missing markers with the
 // model (flow/model/reconstruct.h). MARKERS are missing on frames [A, B) (default: all; either end may be
 // left out, "A:" or ":B"). `--missing auto` fills exactly the clip's own gaps instead: the markers a
-// mocap take did not see (NaN in its NPZ, empty CSV cells; flow/motion/gaps.h). Writes
+// mocap take did not see (NaN in its NPZ, empty CSV cells; flow/exchange/gaps.h). Writes
 //   markers (T,21,3) world: observed as given, missing filled; controls (T,3); fps;
 //   missing (T,21) bool, the mask used; log_likelihood (T), NaN for the seed frames;
 //   diverged_frame (int64, -1 if none).
 #include "app/clip_options.h"
 #include "app/commands.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/model/model_file.h"
 #include "flow/io/npz.h"

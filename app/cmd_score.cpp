@@ -4,7 +4,7 @@
 //    "variant", "clip"}
 // per_frame[t] = log p(x_t | x_{t-T_h..t-1}, c_{t-T_h..t}); the first T_h frames are context (null).
 #include "app/commands.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/motion/features.h"
 #include "flow/model/generator.h"

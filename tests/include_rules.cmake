@@ -1,8 +1,9 @@
 # include_rules.cmake — the tree's one-way include rules, checked by ctest (test `include_rules`).
 #   cmake -DROOT=<tree> -P tests/include_rules.cmake   fails, naming every include that breaks a rule:
 #   flow/core    no other wing              flow/io      core
-#   flow/motion  core, io                   flow/model   core, io, motion
-#   flow/eval    any flow wing              flow/        never engine/, app/ or trainer/
+#   flow/motion  core, io                   flow/exchange core, io, motion
+#   flow/model   core, io, motion           flow/eval    any flow wing
+#   flow/        never engine/, app/ or trainer/
 #   engine/      never flow/, app/ or trainer/
 #   trainer/     included only by itself, its benches (bench/bench_torch_*.cpp, built with the trainer)
 #                and its tests (tests/trainer/)
@@ -16,8 +17,9 @@ endif()
 set(allowed_core core)
 set(allowed_io core io)
 set(allowed_motion core io motion)
+set(allowed_exchange core io motion exchange)
 set(allowed_model core io motion model)
-set(allowed_eval core io motion model eval)
+set(allowed_eval core io motion exchange model eval)
 
 file(GLOB_RECURSE sources RELATIVE ${ROOT} LIST_DIRECTORIES false
      ${ROOT}/flow/*.h ${ROOT}/flow/*.cpp ${ROOT}/engine/*.h ${ROOT}/engine/*.cpp ${ROOT}/app/*.h ${ROOT}/app/*.cpp
@@ -36,7 +38,7 @@ foreach(source ${sources})
     string(REGEX MATCH "^flow/([^/]+)/" _ ${source})
     set(wing ${CMAKE_MATCH_1})
     if(NOT DEFINED allowed_${wing})
-      list(APPEND broken "${source}: flow/ files live in a wing (core, io, motion, model, eval)")
+      list(APPEND broken "${source}: flow/ files live in a wing (core, io, motion, exchange, model, eval)")
       continue()
     endif()
   endif()

@@ -3,8 +3,8 @@
 #include "app/viewer/panels.h"
 #include "app/viewer/viewer.h"
 
-#include "flow/motion/clip_export.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_export.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/foot_cleanup.h"
 #include "flow/core/error.h"
 

@@ -1,6 +1,6 @@
 // panel_timeline.cpp — the playback scrubber across the bottom of the 3D view (Playback and
 // Reconstruct modes): play/pause and a slider over the clip's frames; the frames on which a take
-// has gaps (markers it did not see, flow/motion/gaps.h) are marked in red along the slider.
+// has gaps (markers it did not see, flow/exchange/gaps.h) are marked in red along the slider.
 #include "app/viewer/panels.h"
 
 #include <imgui.h>

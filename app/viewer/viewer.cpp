@@ -11,7 +11,7 @@
 #include "engine/ui_layer.h"
 #include "engine/window.h"
 #include "flow/io/atomic_write.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/synthetic_walk.h"
 #include "flow/core/error.h"
 

@@ -22,7 +22,7 @@ void request_screenshot(ViewerState& state, const std::string& path);
 // `log_likelihood` (T) f32; or as CSV (frame, time, 63 marker coordinates, 3 controls, missing bits).
 void export_take_npz(const Take& take, const std::string& path);
 void export_take_csv(const Take& take, const std::string& path);
-// As BVH (joint rotations fitted to the markers, flow/motion/clip_export.h).
+// As BVH (joint rotations fitted to the markers, flow/exchange/clip_export.h).
 void export_take_bvh(const Take& take, const std::string& path);
 flow::Clip take_clip(const Take& take);  // markers and controls at the model rate
 Take clean_feet_take(const Take& take);  // the take with its feet cleaned (flow/motion/foot_cleanup.h), labelled

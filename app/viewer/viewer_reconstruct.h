@@ -48,7 +48,7 @@ struct ReconstructState {
 // Starts a job when the inputs differ from both the result's and the pending job's, and collects a
 // finished job. With `wait`, a started job is waited for (scripted runs stay deterministic).
 // Nothing happens without a model, a clip, or a missing marker (knocked out, or a gap of the take:
-// a clip with gaps has them filled too, flow/motion/gaps.h).
+// a clip with gaps has them filled too, flow/exchange/gaps.h).
 void update_reconstruction(ReconstructState& state, const std::shared_ptr<const flow::FlowModel>& model,
                            const flow::Clip& clip, const MarkerMask& missing, bool wait);
 

@@ -13,7 +13,7 @@
 #include "engine/input.h"
 #include "flow/motion/foot_contact.h"
 #include "flow/motion/metrics.h"
-#include "flow/motion/retarget.h"
+#include "flow/exchange/retarget.h"
 
 #include <deque>
 #include <string>

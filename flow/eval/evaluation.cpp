@@ -5,8 +5,8 @@
 #include "flow/eval/evaluation.h"
 
 #include "flow/io/atomic_write.h"
-#include "flow/motion/clip_io.h"
-#include "flow/motion/dataset.h"
+#include "flow/exchange/clip_io.h"
+#include "flow/exchange/dataset.h"
 #include "flow/core/error.h"
 #include "flow/core/parallel_for.h"
 #include "flow/model/generator.h"

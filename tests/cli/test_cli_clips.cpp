@@ -2,8 +2,8 @@
 // `reconstruct --missing auto`, gaps in `metrics`, CSV import, metadata in what generate writes.
 #include "flow/io/npz.h"
 #include "flow/model/model_file.h"
-#include "flow/motion/clip_export.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_export.h"
+#include "flow/exchange/clip_io.h"
 #include "tests/cli_run.h"
 #include "flow/motion/synthetic_walk.h"
 #include "flow/model/development_model.h"

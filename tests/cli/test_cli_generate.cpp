@@ -1,6 +1,6 @@
 // test_cli_generate.cpp — `flowstep generate`, `reconstruct` and `score` run as a user would: the
 // built binary on a random-weight model saved to a temporary directory.
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/features.h"
 #include "flow/model/model_file.h"
 #include "flow/io/npz.h"

@@ -2,10 +2,10 @@
 // own reader, CSV export, and failures that must leave no file behind.
 #include "flow/io/atomic_write.h"
 #include "flow/io/bvh.h"
-#include "flow/motion/clip_export.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_export.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
-#include "flow/motion/retarget.h"
+#include "flow/exchange/retarget.h"
 #include "tests/test_data.h"
 #include "tests/assimp_client.h"
 #include "tests/generated_walk.h"

@@ -1,6 +1,6 @@
 // test_eval.cpp — `flowstep eval` end to end on 2 test clips, cross-checked against `flowstep metrics`;
 // and the SVG writer.
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/features.h"
 #include "flow/motion/metrics.h"
 #include "flow/model/model_file.h"

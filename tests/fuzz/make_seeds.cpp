@@ -7,8 +7,8 @@
 #include "flow/io/npz.h"
 #include "flow/io/safetensors.h"
 #include "flow/model/model_file.h"
-#include "flow/motion/clip_export.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_export.h"
+#include "flow/exchange/clip_io.h"
 
 #include <cstdio>
 #include <filesystem>

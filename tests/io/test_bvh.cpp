@@ -2,7 +2,7 @@
 #include "flow/io/atomic_write.h"
 #include "flow/io/bvh.h"
 #include "flow/core/error.h"
-#include "flow/motion/resample.h"
+#include "flow/exchange/resample.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>

@@ -8,7 +8,7 @@
 #include "flow/io/limits.h"
 #include "flow/io/npz.h"
 #include "flow/io/safetensors.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>

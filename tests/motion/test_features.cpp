@@ -1,5 +1,5 @@
 // test_features.cpp — world <-> body-frame features, controls and their integration.
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/motion/features.h"
 #include "flow/motion/synthetic_walk.h"

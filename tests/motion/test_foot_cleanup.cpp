@@ -2,7 +2,7 @@
 // planted, bones keep their lengths, the correction never pops; on generated walks of the shipped
 // models, skating after cleanup is at most 1.2x that of the mocap data.
 #include "flow/core/error.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/foot_cleanup.h"
 #include "flow/motion/foot_contact.h"
 #include "tests/generated_walk.h"

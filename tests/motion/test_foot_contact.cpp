@@ -3,7 +3,7 @@
 #include "flow/motion/foot_contact.h"
 
 #include "flow/core/error.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/synthetic_walk.h"
 #include "tests/test_data.h"
 

@@ -1,5 +1,5 @@
 // test_metrics.cpp — footstep and bone-length analysis, the windowed form and `flowstep metrics`.
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/motion/metrics.h"
 #include "flow/motion/synthetic_walk.h"

@@ -3,7 +3,7 @@
 // Until trained models exist, the model tests use random-weight models that speak in body-shaped
 // poses (flow/model/development_model.h), saved to a temporary folder: with them the distance walked is the
 // controls integrated, so the tests check the control, mask and divergence paths, not motion quality.
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/model/model_file.h"
 #include "flow/io/npz.h"
 #include "flow/motion/skeleton.h"

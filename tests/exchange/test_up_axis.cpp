@@ -3,10 +3,10 @@
 // keeps every frame.
 #include "flow/core/error.h"
 #include "flow/io/bvh.h"
-#include "flow/motion/clip_export.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_export.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/features.h"
-#include "flow/motion/retarget.h"
+#include "flow/exchange/retarget.h"
 #include "tests/assimp_client.h"
 #include "tests/test_data.h"
 

@@ -1,8 +1,8 @@
-#include "flow/motion/retarget.h"
+#include "flow/exchange/retarget.h"
 
 #include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
-#include "flow/motion/resample.h"
+#include "flow/exchange/resample.h"
 
 #include <nlohmann/json.hpp>
 

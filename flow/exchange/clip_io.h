@@ -14,7 +14,7 @@
 #pragma once
 #include "flow/io/npz.h"
 #include "flow/motion/clip.h"
-#include "flow/motion/retarget.h"
+#include "flow/exchange/retarget.h"
 
 #include <string>
 #include <vector>

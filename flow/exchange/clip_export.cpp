@@ -1,6 +1,6 @@
 // clip_export.cpp — fitting joint rotations to markers, and writing BVH and CSV.
 //   checks · Kabsch · rest pose · fitting a frame · Euler angles · fit_clip_bvh · BVH text · writers
-#include "flow/motion/clip_export.h"
+#include "flow/exchange/clip_export.h"
 
 #include "flow/io/atomic_write.h"
 #include "flow/core/error.h"

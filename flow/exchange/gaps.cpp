@@ -1,8 +1,8 @@
 // gaps.cpp — NaN to the unseen mask and placeholders; the mask under resampling; gap statistics.
-#include "flow/motion/gaps.h"
+#include "flow/exchange/gaps.h"
 
 #include "flow/core/error.h"
-#include "flow/motion/resample.h"
+#include "flow/exchange/resample.h"
 
 #include <algorithm>
 #include <cmath>

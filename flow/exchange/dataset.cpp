@@ -1,10 +1,10 @@
 // dataset.cpp — building, saving and loading the dataset cache (docs/dataset.md).
 //   discovery and split · per-clip work · assembly and statistics · save · load
-#include "flow/motion/dataset.h"
+#include "flow/exchange/dataset.h"
 
 #include "flow/io/atomic_write.h"
 #include "flow/motion/augment.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/core/parallel_for.h"
 #include "flow/core/stats.h"

@@ -3,9 +3,9 @@
 #include "flow/core/error.h"
 #include "flow/io/csv.h"
 #include "flow/io/npz.h"
-#include "flow/motion/clip_export.h"
-#include "flow/motion/clip_io.h"
-#include "flow/motion/gaps.h"
+#include "flow/exchange/clip_export.h"
+#include "flow/exchange/clip_io.h"
+#include "flow/exchange/gaps.h"
 #include "flow/motion/synthetic_walk.h"
 #include "tests/test_data.h"
 

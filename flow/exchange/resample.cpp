@@ -1,4 +1,4 @@
-#include "flow/motion/resample.h"
+#include "flow/exchange/resample.h"
 
 #include <algorithm>
 #include <cmath>

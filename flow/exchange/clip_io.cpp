@@ -1,6 +1,6 @@
 // clip_io.cpp — load_clip for .bvh, .npz (flowstep and Edinburgh/MoGlow) and .csv; save_clip_npz.
 //   helpers · flowstep NPZ · Edinburgh NPZ · CSV · checks · load_clip · saving and metadata
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 
 #include "flow/core/error.h"
 #include "flow/core/version.h"
@@ -10,8 +10,8 @@
 #include "flow/io/limits.h"
 #include "flow/io/npz.h"
 #include "flow/motion/features.h"
-#include "flow/motion/gaps.h"
-#include "flow/motion/resample.h"
+#include "flow/exchange/gaps.h"
+#include "flow/exchange/resample.h"
 
 #include <nlohmann/json.hpp>
 
@@ -213,7 +213,7 @@ Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* n
       map = *detected;
     } else {
       throw file_error(path, 0, "unrecognized skeleton (root " + quote_input(bvh.joints[0].name) +
-                                    "): pass a JSON joint map (--joint-map), see flow/motion/retarget.h");
+                                    "): pass a JSON joint map (--joint-map), see flow/exchange/retarget.h");
     }
     const UpAxis up = options.up != UpAxis::Auto ? options.up
                     : map.up != UpAxis::Auto     ? map.up

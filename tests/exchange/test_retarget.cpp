@@ -1,7 +1,7 @@
 // test_retarget.cpp — joint maps (built-in detection, user JSON), marker placement, and the real
 // skeletons: near-rigid bones and plausible walking speeds at 20 fps.
 #include "flow/core/error.h"
-#include "flow/motion/retarget.h"
+#include "flow/exchange/retarget.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>

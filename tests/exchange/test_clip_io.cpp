@@ -1,6 +1,6 @@
 // test_clip_io.cpp — load_clip / save_clip_npz for every supported format, and `flowstep import`.
 #include "flow/io/atomic_write.h"
-#include "flow/motion/clip_io.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/io/npz.h"
 #include "tests/test_data.h"

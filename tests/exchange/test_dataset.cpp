@@ -1,6 +1,6 @@
 // test_dataset.cpp — the dataset cache: split handling, augmentations, validation slice, statistics,
 // save/load, and the CLI. Built from 22 short Bandai clips; the full 716-clip build is "[.slow]".
-#include "flow/motion/dataset.h"
+#include "flow/exchange/dataset.h"
 #include "flow/core/error.h"
 #include "tests/test_data.h"
 
