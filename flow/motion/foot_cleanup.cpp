@@ -1,5 +1,5 @@
-// foot_cleanup.cpp — pins from contacts, blend weights, two-bone IK per leg.
-//   pins and weights · two-bone IK · clean_feet
+// foot_cleanup.cpp — contact locks with decaying offsets, two-bone IK per leg.
+//   offset spring · contact lock · two-bone IK · clean_feet
 #include "flow/motion/foot_cleanup.h"
 
 #include "flow/core/error.h"
@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace flow {
@@ -20,37 +21,78 @@ struct Leg {
 };
 constexpr Leg kLegs[2] = {{LHipJoint, LKnee, LHeel, LToe}, {RHipJoint, RKnee, RHeel, RToe}};
 
-// ---------------------------------------------------------------- pins and weights
-// Per frame, where a marker is pinned and how strongly (0 = free, 1 = pinned). Each contact pins the
-// marker where it touched down; its weight rises over `blend` frames before the contact and falls
-// over `blend` frames after it (smoothstep). Where the fades of two contacts overlap, the target is
-// their weighted mean, so the pin slides from one footprint to the next instead of jumping.
-struct Pins {
-  std::vector<Vec3> target;
-  std::vector<float> weight;
+// ---------------------------------------------------------------- offset spring
+// An offset (position and velocity) decaying to zero as a critically damped spring with the given
+// half-life: exact over a step dt, so the decay is the same at any frame rate. `y` is half the
+// damping, 2 ln 2 / half-life.
+struct Offset {
+  Vec3 x = Vec3::Zero(), v = Vec3::Zero();
 };
 
-float smoothstep(float x) {
-  x = std::clamp(x, 0.0f, 1.0f);
-  return x * x * (3.0f - 2.0f * x);
+void decay(Offset& o, float y, float dt) {
+  const Vec3 j = o.v + o.x * y;
+  const float e = std::exp(-y * dt);
+  o.x = e * (o.x + j * dt);
+  o.v = e * (o.v - j * y * dt);
 }
 
-Pins pins_of(const Clip& clip, const FootContacts& foot, int marker, int blend) {
-  const int frames = clip.frames();
-  Pins pins{std::vector<Vec3>(size_t(frames), Vec3::Zero()), std::vector<float>(size_t(frames), 0.0f)};
-  for (const FootContact& c : foot.contacts) {
-    const Vec3 at = marker_at(clip.markers, c.begin, marker);
-    for (int t = std::max(c.begin - blend, 0); t < std::min(c.end + blend, frames); ++t) {
-      const float w = t < c.begin ? smoothstep(float(t - (c.begin - blend)) / float(blend + 1))
-                    : t >= c.end  ? smoothstep(float(c.end + blend - t) / float(blend + 1))
-                                  : 1.0f;
-      pins.weight[t] += w;
-      pins.target[t] += w * at;
+// ---------------------------------------------------------------- contact lock
+// One marker's corrected track, as the foot locking of Holden's Motion-Matching demo: the output
+// is the tracked signal plus a decaying offset, where the tracked signal is the pin (still) while
+// locked and the input otherwise. Each switch of the tracked signal adds the difference of the two
+// signals (position and velocity) to the offset, so the output's position and velocity carry on
+// through it and the difference then decays over the half-life: nothing jumps, at touch-down,
+// lift-off or unlock. The marker is planted on contact frames whose step ahead is slower than
+// settle_mps (a contact's first frames may still be the landing, its last the lift-off). Its first
+// planted frame pins it where the output is then (already corrected); the first frame not planted,
+// or a drift from the pin past the unlock radius, releases it, and that contact stays free after.
+struct LockTrack {
+  std::vector<Vec3> out;       // per frame
+  int locks = 0, unlocks = 0;  // contacts pinned; locks released early by the radius
+};
+
+// A marker's horizontal speed over the step from each frame to the next (the last frame's: 0).
+std::vector<float> ahead_speed(const Clip& clip, int marker) {
+  std::vector<float> speed(size_t(clip.frames()), 0.0f);
+  for (int t = 0; t + 1 < clip.frames(); ++t) {
+    const Vec3 step = marker_at(clip.markers, t + 1, marker) - marker_at(clip.markers, t, marker);
+    speed[t] = std::hypot(step.x(), step.z()) * clip.fps;
+  }
+  return speed;
+}
+
+// `drift(t, pin)`: how far pinning frame t at `pin` moves a marker from its raw place, metres.
+template <typename Drift>
+LockTrack lock_track(const std::vector<Vec3>& input, const std::vector<uint8_t>& contact,
+                     const std::vector<float>& speed, float fps, const FootCleanupOptions& o, const Drift& drift) {
+  const int frames = static_cast<int>(input.size());
+  const float y = 2.0f * std::log(2.0f) / o.halflife_s;
+  LockTrack track;
+  track.out.resize(size_t(frames));
+  Offset off;
+  bool locked = false, spent = false;  // spent: this contact has had its lock
+  Vec3 pin = Vec3::Zero();
+  // The input's velocity over the step from frame a to a + 1 (none past the ends).
+  const auto step = [&](int a) { return a >= 0 && a + 1 < frames ? Vec3((input[a + 1] - input[a]) * fps) : Vec3::Zero(); };
+  for (int t = 0; t < frames; ++t) {
+    if (t > 0) decay(off, y, 1.0f / fps);
+    track.out[t] = (locked ? pin : input[t]) + off.x;
+    // The velocity a switch hands over is that of the step the pin replaces: the step after a
+    // touch-down (frame t is the last one free), the step before a release (frame t is the last
+    // one pinned). Then the correction (output - input) keeps its velocity through the switch.
+    const bool planted = contact[t] && speed[t] < o.settle_mps;
+    if (!contact[t]) spent = false;
+    const bool landed = planted && !locked && !spent;
+    if (landed) {  // lock where the output is: the offset's position part becomes zero
+      off.x += input[t] - track.out[t], off.v += step(t);
+      locked = spent = true, pin = track.out[t], ++track.locks;
+    } else if (locked && (!planted || drift(t, pin) > o.unlock_radius_m)) {
+      if (planted) ++track.unlocks;
+      off.x += pin - input[t], off.v -= step(t - 1);
+      locked = false;
     }
   }
-  for (int t = 0; t < frames; ++t)
-    if (pins.weight[t] > 0.0f) pins.target[t] /= pins.weight[t], pins.weight[t] = std::min(pins.weight[t], 1.0f);
-  return pins;
+  return track;
 }
 
 // ---------------------------------------------------------------- two-bone IK
@@ -64,13 +106,15 @@ bool two_bone_ik(const Vec3& hip, const Vec3& knee, const Vec3& heel, Vec3& heel
   if (reach < 1e-6f) return knee_out = knee, false;
   axis /= reach;
   // The longest reach: the leg kept a little bent (a straight knee's position swings fast with the
-  // reach), but never shorter than the raw leg, so a weak pin never jerks a straight leg. Past
-  // `soft` below it the reach eases in exponentially, so the knee never kinks at the limit.
-  const float lo = std::abs(thigh - shin) + 1e-4f;
-  const float hi = std::max(0.985f * (thigh + shin), std::min((heel - hip).norm(), thigh + shin - 1e-4f));
-  const float soft = 0.02f * (thigh + shin);
+  // reach), but never shorter than the raw leg, so a pin never jerks a straight leg, and at most
+  // 2 cm longer (stretching a bent leg swings the knee forward by several times the stretch). Above `start`
+  // the reach eases in exponentially, so the knee never kinks at the limit; `start` is never below
+  // the raw reach, so the raw heel as its own goal is left where it is (no step where IK begins).
+  const float raw_reach = (heel - hip).norm(), lo = std::abs(thigh - shin) + 1e-4f;
+  const float hi = std::min(std::max(0.985f * (thigh + shin), std::min(raw_reach, thigh + shin - 1e-4f)), raw_reach + 0.02f);
+  const float start = std::min(hi, std::max(hi - 0.02f * (thigh + shin), raw_reach)), soft = hi - start;
   const bool reachable = reach <= hi;
-  if (reach > hi - soft) reach = hi - soft * std::exp(-(reach - (hi - soft)) / soft);
+  if (reach > start) reach = soft > 1e-6f ? hi - soft * std::exp(-(reach - start) / soft) : hi;
   reach = std::max(reach, lo);
   heel_goal = hip + axis * reach;
   // Law of cosines: the knee's distance along the axis and away from it.
@@ -86,38 +130,56 @@ bool two_bone_ik(const Vec3& hip, const Vec3& knee, const Vec3& heel, Vec3& heel
 
 // ---------------------------------------------------------------- clean_feet
 Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanupReport* report) {
-  if (!(options.blend_s >= 0 && options.blend_s <= 2))
-    throw Error("foot cleanup: blend_s must be in [0, 2] s, got " + std::to_string(options.blend_s));
+  if (!(options.unlock_radius_m > 0 && options.unlock_radius_m <= 1))
+    throw Error("foot cleanup: unlock_radius_m must be in (0, 1] m, got " + std::to_string(options.unlock_radius_m));
+  if (!(options.halflife_s > 0 && options.halflife_s <= 1))
+    throw Error("foot cleanup: halflife_s must be in (0, 1] s, got " + std::to_string(options.halflife_s));
+  if (!(options.settle_mps > 0))
+    throw Error("foot cleanup: settle_mps must be positive, got " + std::to_string(options.settle_mps));
   FootCleanupReport local;
   FootCleanupReport& r = report ? *report : local;
   r = {};
   Clip out = clip;
   const int frames = clip.frames();
-  const int blend = static_cast<int>(std::lround(options.blend_s * clip.fps));
+  const size_t n = size_t(frames);
+  const auto at = [&](int t, int m) { return marker_at(clip.markers, t, m); };
   for (const Leg& leg : kLegs) {
-    const FootContacts heel_contacts = foot_contacts(clip, leg.heel, options.contacts);
-    const FootContacts toe_contacts = foot_contacts(clip, leg.toe, options.contacts);
-    r.heel_contacts += static_cast<int>(heel_contacts.contacts.size());
-    r.toe_contacts += static_cast<int>(toe_contacts.contacts.size());
-    const Pins heel_pins = pins_of(clip, heel_contacts, leg.heel, blend);
-    const Pins toe_pins = pins_of(clip, toe_contacts, leg.toe, blend);
+    // Heel: pinned while neither it nor the knee its IK bends (a stretched leg swings the knee
+    // forward) moves farther than the radius.
+    std::vector<Vec3> heel_in(n);
+    for (int t = 0; t < frames; ++t) heel_in[t] = at(t, leg.heel);
+    const auto heel_drift = [&](int t, const Vec3& pin) {
+      Vec3 goal = pin, knee = at(t, leg.knee);
+      two_bone_ik(at(t, leg.hip), at(t, leg.knee), at(t, leg.heel), goal, knee);
+      return std::max((goal - at(t, leg.heel)).norm(), (knee - at(t, leg.knee)).norm());
+    };
+      const FootContacts heel_contacts = foot_contacts(clip, leg.heel, options.contacts);
+    const LockTrack heels =
+        lock_track(heel_in, heel_contacts.in_contact, ahead_speed(clip, leg.heel), clip.fps, options, heel_drift);
+    std::vector<Vec3> heel_goal(n), knee_goal(n), toe_in(n);
     for (int t = 0; t < frames; ++t) {
-      const float wh = heel_pins.weight[t], wt = toe_pins.weight[t];
-      if (wh <= 0.0f && wt <= 0.0f) continue;
-      const Vec3 hip = marker_at(clip.markers, t, leg.hip), knee = marker_at(clip.markers, t, leg.knee);
-      const Vec3 heel = marker_at(clip.markers, t, leg.heel), toe = marker_at(clip.markers, t, leg.toe);
-      Vec3 heel_goal = heel + wh * (heel_pins.target[t] - heel), new_knee = knee;
-      if (wh > 0.0f && !two_bone_ik(hip, knee, heel, heel_goal, new_knee)) ++r.unreachable_frames;
-      if (wh <= 0.0f) heel_goal = heel;
-      // The foot keeps its length; it turns toward the toe's pin as far as the toe's weight says.
-      const Vec3 foot = toe - heel;
-      Vec3 aim = foot;
-      if (wt > 0.0f) aim = foot + wt * ((toe_pins.target[t] - heel_goal) - foot);
-      const Vec3 new_toe = aim.norm() > 1e-6f ? Vec3(heel_goal + aim.normalized() * foot.norm()) : Vec3(heel_goal + foot);
-      out.markers.block<3, 1>(3 * leg.knee, t) = new_knee;
-      out.markers.block<3, 1>(3 * leg.heel, t) = heel_goal;
-      out.markers.block<3, 1>(3 * leg.toe, t) = new_toe;
-      r.max_shift_m = std::max({r.max_shift_m, (new_knee - knee).norm(), (heel_goal - heel).norm(), (new_toe - toe).norm()});
+      heel_goal[t] = heels.out[t], knee_goal[t] = at(t, leg.knee);
+      if (heel_goal[t] != at(t, leg.heel) &&
+          !two_bone_ik(at(t, leg.hip), at(t, leg.knee), at(t, leg.heel), heel_goal[t], knee_goal[t]))
+        ++r.unreachable_frames;
+      toe_in[t] = at(t, leg.toe) + (heel_goal[t] - at(t, leg.heel));  // a free toe keeps the raw foot's direction
+    }
+    // Toe: pinned on its own contacts while it stays within the radius of the raw toe; placed at
+    // the foot's own length from the heel, pointing at its track.
+    const auto toe_drift = [&](int t, const Vec3& pin) { return (pin - at(t, leg.toe)).norm(); };
+    const FootContacts toe_contacts = foot_contacts(clip, leg.toe, options.contacts);
+    const LockTrack toes =
+        lock_track(toe_in, toe_contacts.in_contact, ahead_speed(clip, leg.toe), clip.fps, options, toe_drift);
+    r.heel_contacts += heels.locks, r.toe_contacts += toes.locks;
+    r.unlocks += heels.unlocks + toes.unlocks;
+    for (int t = 0; t < frames; ++t) {
+      const Vec3 aim = toes.out[t] - heel_goal[t], foot = at(t, leg.toe) - at(t, leg.heel);
+      const Vec3 toe = aim.norm() > 1e-6f ? Vec3(heel_goal[t] + aim.normalized() * foot.norm()) : Vec3(heel_goal[t] + foot);
+      out.markers.block<3, 1>(3 * leg.knee, t) = knee_goal[t];
+      out.markers.block<3, 1>(3 * leg.heel, t) = heel_goal[t];
+      out.markers.block<3, 1>(3 * leg.toe, t) = toe;
+      r.max_shift_m = std::max({r.max_shift_m, (knee_goal[t] - at(t, leg.knee)).norm(),
+                                (heel_goal[t] - at(t, leg.heel)).norm(), (toe - at(t, leg.toe)).norm()});
     }
   }
   return out;

@@ -2,15 +2,20 @@
 //
 // Optional, and labelled wherever it is used (`generate --clean-feet`, `export --clean-feet`, the
 // viewer's "clean feet" toggle); the evaluation judges raw model output. The reference behaviour
-// is the foot locking of Holden's Motion-Matching demo:
+// is the foot locking of Holden's Motion-Matching demo (controller.cpp's contact lock):
 //   1. contacts of each heel and toe (foot_contact.h);
-//   2. while a heel is in contact it is pinned where it touched down (the toe likewise, where the
-//      toe touched down, at the foot's own length from the heel);
-//   3. the leg follows by a two-bone IK, hip joint -> knee -> heel: the hip joint stays, the knee
-//      stays in the plane the raw leg bent in, and every bone keeps this frame's length; a pin out
-//      of the leg's reach is approached softly (the knee kept slightly bent), never snapped to;
-//   4. pins fade in before touch-down and out after lift-off over blend_s with a smoothstep weight,
-//      so the correction never jumps (its acceleration stays bounded, see the tests).
+//   2. on touch-down a marker is locked where its corrected position is then (so the lock itself
+//      moves nothing) and stays there while in contact; the toe is locked on its own contacts and
+//      placed at the foot's own length from the heel, pointing at its track;
+//   3. a lock is released at lift-off, or early when the raw marker gets farther than
+//      unlock_radius_m from its pin: a real foot that pivots or shuffles is followed, not dragged,
+//      and no marker is moved much more than the radius (the contact stays free until the next);
+//   4. every switch (lock, release) hands the difference between pin and raw marker, position and
+//      velocity, to an offset that decays as a critically damped spring with half-life halflife_s
+//      (inertialization): position and velocity stay continuous, so the correction adds no pops;
+//   5. the leg follows by a two-bone IK, hip joint -> knee -> heel: the hip joint stays, the knee
+//      stays in the plane the raw leg bent in, and every bone keeps this frame's length; a goal out
+//      of the leg's reach is approached softly (the knee kept slightly bent), never snapped to.
 // Only the legs' six markers below the hip joints move. Batch (allocates); not the real-time path.
 #pragma once
 #include "flow/motion/clip.h"
@@ -20,11 +25,19 @@ namespace flow {
 
 struct FootCleanupOptions {
   FootContactOptions contacts;  // what counts as a contact (foot_contact.h)
-  float blend_s = 0.25f;        // fade in before touch-down and out after lift-off
+  // A planted heel of the mocap data rolls ~6 cm over a stance; generated feet slide more. 10 cm
+  // pins the slides of generated stances and the roll of real ones, yet follows a foot that really
+  // moves (a pivot, a shuffle) before the drag shows.
+  float unlock_radius_m = 0.1f;
+  // A contact locks on its first frame slower than this: a landing heel still decelerates from
+  // ~1 m/s on its first contact frames, and a pin there holds the foot short of where it lands.
+  float settle_mps = 0.7f;
+  float halflife_s = 0.1f;  // of the offsets left by a lock or release: 2 frames at 20 fps
 };
 
 struct FootCleanupReport {
   int heel_contacts = 0, toe_contacts = 0;  // pinned
+  int unlocks = 0;             // locks released inside a contact by the unlock radius
   int unreachable_frames = 0;  // heel frames whose pin lay beyond the leg's reach (placed as near as it goes)
   float max_shift_m = 0;       // the largest move of any marker
 };
