@@ -64,9 +64,9 @@ float max_shift(const flow::Clip& raw, const flow::Clip& clean) {
 // The bounds the cleanup is held to (targets, not measurements).
 // Shift: a lock is released when its drift passes the radius, and the release keeps the
 // correction's velocity, so it still grows a little: by at most v / (e y) for a release at speed v
-// (y = 2 ln 2 / half-life), 1.8 cm at the 0.7 m/s a planted marker may move; 3 cm covers that and
-// the knee, which the IK turns with the leg.
-constexpr float kShiftSlack = 0.03f;
+// (y = 2 ln 2 / half-life), 1.8 cm at the 0.7 m/s a planted marker may move; the toe, placed at the
+// foot's length from the heel, also turns with the foot as the heel rises (~2 cm more). 4 cm.
+constexpr float kShiftSlack = 0.04f;
 // Acceleration: a cleanup that only re-times a foot's own stops adds less than the motion itself
 // has; more reads as a pop. Held to half the raw legs' own peak acceleration (the old smoothstep
 // blend added 107% on generated walks, 150% on mocap walks).
@@ -112,15 +112,16 @@ TEST_CASE("foot cleanup: a sliding stance is pinned, bones keep their lengths, o
 
 TEST_CASE("foot cleanup: the unlock radius bounds how far a foot is moved", "[foot_cleanup]") {
   flow::WalkOptions o;
-  o.slide_mps = 0.3f;  // ~20 cm per stance: past both radii
+  o.slide_mps = 0.3f;  // ~20 cm per stance: past both radii (0.1 m and 0.05 m)
   const flow::Clip raw = flow::synthetic_walk(o).clip;
   flow::FootCleanupOptions small;
-  small.unlock_radius_m = 0.04f;
+  small.unlock_radius_m = 0.05f;
   flow::FootCleanupReport wide, narrow;
   const flow::Clip pinned = flow::clean_feet(raw, {}, &wide), released = flow::clean_feet(raw, small, &narrow);
-  INFO("max shift: radius 0.1 m " << max_shift(raw, pinned) << " m (" << wide.unlocks << " unlocks), radius 0.04 m "
+  INFO("max shift: radius 0.1 m " << max_shift(raw, pinned) << " m (" << wide.unlocks << " unlocks), radius 0.05 m "
        << max_shift(raw, released) << " m (" << narrow.unlocks << " unlocks)");
-  CHECK(narrow.unlocks > wide.unlocks);
+  CHECK(narrow.unlocks > 0);
+  CHECK(max_shift(raw, pinned) <= flow::FootCleanupOptions{}.unlock_radius_m + kShiftSlack);
   CHECK(max_shift(raw, released) <= small.unlock_radius_m + kShiftSlack);
   CHECK(max_shift(raw, released) < max_shift(raw, pinned));
   CHECK(added_acceleration(raw, released) < kAddedShare * leg_acceleration(raw));

@@ -164,17 +164,20 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
         ++r.unreachable_frames;
       toe_in[t] = at(t, leg.toe) + (heel_goal[t] - at(t, leg.heel));  // a free toe keeps the raw foot's direction
     }
-    // Toe: pinned on its own contacts while it stays within the radius of the raw toe; placed at
-    // the foot's own length from the heel, pointing at its track.
-    const auto toe_drift = [&](int t, const Vec3& pin) { return (pin - at(t, leg.toe)).norm(); };
+    // Toe: pinned on its own contacts, placed at the foot's own length from the heel, pointing at
+    // its track; pinned while the toe so placed stays within the radius of the raw toe.
+    const auto place_toe = [&](int t, const Vec3& goal) {
+      const Vec3 aim = goal - heel_goal[t], foot = at(t, leg.toe) - at(t, leg.heel);
+      return aim.norm() > 1e-6f ? Vec3(heel_goal[t] + aim.normalized() * foot.norm()) : Vec3(heel_goal[t] + foot);
+    };
+    const auto toe_drift = [&](int t, const Vec3& pin) { return (place_toe(t, pin) - at(t, leg.toe)).norm(); };
     const FootContacts toe_contacts = foot_contacts(clip, leg.toe, options.contacts);
     const LockTrack toes =
         lock_track(toe_in, toe_contacts.in_contact, ahead_speed(clip, leg.toe), clip.fps, options, toe_drift);
     r.heel_contacts += heels.locks, r.toe_contacts += toes.locks;
     r.unlocks += heels.unlocks + toes.unlocks;
     for (int t = 0; t < frames; ++t) {
-      const Vec3 aim = toes.out[t] - heel_goal[t], foot = at(t, leg.toe) - at(t, leg.heel);
-      const Vec3 toe = aim.norm() > 1e-6f ? Vec3(heel_goal[t] + aim.normalized() * foot.norm()) : Vec3(heel_goal[t] + foot);
+      const Vec3 toe = place_toe(t, toes.out[t]);
       out.markers.block<3, 1>(3 * leg.knee, t) = knee_goal[t];
       out.markers.block<3, 1>(3 * leg.heel, t) = heel_goal[t];
       out.markers.block<3, 1>(3 * leg.toe, t) = toe;

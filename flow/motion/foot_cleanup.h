@@ -17,6 +17,14 @@
 //      stays in the plane the raw leg bent in, and every bone keeps this frame's length; a goal out
 //      of the leg's reach is approached softly (the knee kept slightly bent), never snapped to.
 // Only the legs' six markers below the hip joints move. Batch (allocates); not the real-time path.
+// Measured (defaults; tests/test_foot_cleanup.cpp): on the 46 test-split Bandai walks heel skating
+// median / mean 0.048 / 0.133 -> 0.020 / 0.082 m/s, no marker moved more than 9.7 cm (the old
+// pin-at-touch-down moved one 25.5 cm), added acceleration at most 23 m/s^2 against the raw legs'
+// own 52 (old: 59), bones within 0.001 mm. On generated walks (MG, STMG x 2 seeds) 0.31 / 0.37 ->
+// 0.065 / 0.27 m/s, shift at most 13.8 cm, added at most 18 m/s^2 (raw legs 46). Generated heels
+// slide ~18 cm per stance, often faster than settle_mps: a bounded correction pins the slow part
+// of each stance, not the whole slide, so their mean skating stays ~2.5x the data's (the old
+// unbounded pins reached 0.04 m/s by moving feet up to 40 cm).
 #pragma once
 #include "flow/motion/clip.h"
 #include "flow/motion/foot_contact.h"
@@ -29,8 +37,10 @@ struct FootCleanupOptions {
   // pins the slides of generated stances and the roll of real ones, yet follows a foot that really
   // moves (a pivot, a shuffle) before the drag shows.
   float unlock_radius_m = 0.1f;
-  // A contact locks on its first frame slower than this: a landing heel still decelerates from
-  // ~1 m/s on its first contact frames, and a pin there holds the foot short of where it lands.
+  // Planted: a contact frame whose step ahead is slower than this. A landing heel still
+  // decelerates from ~1 m/s on its first contact frames (a pin there holds the foot short of where
+  // it lands) and a lifting one speeds up on its last (a late release drags it); generated stances
+  // slide at 0.3-0.6 m/s. 0.7 pins those and releases a lifting mocap foot within 10 cm.
   float settle_mps = 0.7f;
   float halflife_s = 0.1f;  // of the offsets left by a lock or release: 2 frames at 20 fps
 };
