@@ -50,6 +50,19 @@ void update_reference_bones(ViewerState& state) {
   state.reference_bones = flow::mean_bone_lengths(clip.frames() > 0 ? clip : flow::synthetic_walk().clip);
 }
 
+// Until the user picks a slot's model, the slot follows the view: compare mode drives the paper's
+// STMG against MG; one character and Reconstruct run the robust models (marker dropout in training),
+// the ones meant for missing markers.
+void follow_default_models(ViewerState& state) {
+  const bool paper = state.compare && state.mode != Mode::Reconstruct;
+  for (int s = 0; s < 2; ++s) {
+    const int want = paper ? state.defaults.paper[s] : state.defaults.robust[s];
+    if (state.slot_picked[s] || want < 0 || state.slots[s].choice == want) continue;
+    state.slots[s].choice = want;
+    assign_source(state, s);
+  }
+}
+
 // --model / --compare, else the bundled models, else (--random-models) development models; two
 // models open side by side. Without any, both slots play back and the view says so.
 void choose_models(ViewerState& state) {
@@ -69,10 +82,10 @@ void choose_models(ViewerState& state) {
   if (state.models.empty())
     state.note = "No trained models in assets/models: the characters play poses along the driven root "
                  "(playback, not synthesis). Open a model with --model FILE.safetensors.";
-  state.slots[0].choice = state.models.empty() ? -1 : 0;
-  state.slots[1].choice = state.models.size() > 1 ? 1 : -1;
+  state.defaults = default_choices(state.models);
   state.compare = state.models.size() > 1 && (o.model.empty() || !o.compare_model.empty());
-  for (int s = 0; s < 2; ++s) assign_source(state, s);
+  for (int s = 0; s < 2; ++s) state.slots[s].choice = state.defaults.paper[s], assign_source(state, s);
+  follow_default_models(state);
 }
 
 // ---------------------------------------------------------------- script and mouse
@@ -217,6 +230,7 @@ void set_slot_model(ViewerState& state, int slot, int choice) {
   if (target.choice == choice) return;
   const int previous = target.choice;
   target.choice = choice;
+  state.slot_picked[slot] = true;  // the slot no longer follows the view's default
   try {
     assign_source(state, slot);
   } catch (const flow::Error&) {
@@ -229,12 +243,14 @@ void set_slot_model(ViewerState& state, int slot, int choice) {
 void set_mode(ViewerState& state, Mode mode) {
   if (state.mode == mode) return;
   state.mode = mode;
+  follow_default_models(state);
   reset_simulation(state);
 }
 
 void set_compare(ViewerState& state, bool on) {
   if (state.compare == on) return;
   state.compare = on;
+  follow_default_models(state);
   reset_simulation(state);  // both characters start together, from the same seed
 }
 
@@ -250,7 +266,7 @@ int run_viewer(const ViewerOptions& options) {
   update_reference_bones(state);
   if (!options.clip.empty()) open_clip(state, options.clip);
   reset_simulation(state);
-  if (options.benchmark) state.compare = true, reset_simulation(state);
+  if (options.benchmark) set_compare(state, true);
   if (!options.video.empty() && !engine::is_png_sequence_path(options.video) && !engine::have_ffmpeg())
     throw flow::file_error(options.video, 0, "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
                                              "installs it); a path ending in '/' records a PNG sequence instead");

@@ -90,6 +90,17 @@ std::vector<ModelChoice> bundled_models() {
   return out;
 }
 
+DefaultChoices default_choices(const std::vector<ModelChoice>& models) {
+  DefaultChoices d;
+  const int count = static_cast<int>(models.size());
+  for (int s = 0; s < 2; ++s) d.paper[s] = d.robust[s] = s < count ? s : -1;
+  const char* robust_stems[2] = {"stmg-robust", "mg-robust"};
+  for (int i = 0; i < count; ++i)
+    for (int s = 0; s < 2; ++s)
+      if (!models[i].path.empty() && std::filesystem::path(models[i].path).stem() == robust_stems[s]) d.robust[s] = i;
+  return d;
+}
+
 CharacterSource make_source(const ModelChoice& choice) {
   return choice.path.empty() ? make_development_source(choice.variant) : make_model_source(choice.path);
 }

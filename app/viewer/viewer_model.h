@@ -35,6 +35,16 @@ struct ModelChoice {
 // assets/models/{stmg,mg,smg}.safetensors that exist, in that order, then every other model file there by
 // name (stmg-shift, stmg-robust, ...), named by its file.
 std::vector<ModelChoice> bundled_models();
+
+// The model each of the two slots opens on, by view: `paper` for compare mode (the paper's STMG
+// against MG, the comparison it makes: the list's first two), `robust` for one driven character and
+// Reconstruct (the files named stmg-robust and mg-robust where the list has them, else as `paper`).
+struct DefaultChoices {
+  int paper[2] = {-1, -1};
+  int robust[2] = {-1, -1};
+};
+DefaultChoices default_choices(const std::vector<ModelChoice>& models);
+
 CharacterSource make_source(const ModelChoice& choice);  // throws flow::Error
 
 }  // namespace app

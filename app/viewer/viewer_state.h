@@ -99,6 +99,8 @@ struct ViewerState {
   std::vector<glm::vec3> drive_trail;  // the root's past positions
   Slot slots[2];
   std::vector<ModelChoice> models;  // what a slot can run (bundled, --model/--compare, development)
+  DefaultChoices defaults;          // what each slot runs, by view, until the user picks (viewer_model.h)
+  bool slot_picked[2] = {false, false};
   std::string note;                 // shown over the view when no model is running, and why
   MarkerMask missing{};
   Playback playback;

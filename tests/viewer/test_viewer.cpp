@@ -12,6 +12,7 @@
 #include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 #include <stb/stb_image.h>  // the implementation is Debian's libstb
 
 #include <cmath>
@@ -214,6 +215,24 @@ TEST_CASE("knocking out the left arm of a model shows in its recorded history ma
   }
   CHECK(masked_frames >= 18);  // from t = 1 s to the end
   CHECK(masked_frames <= 22);
+}
+
+// Until the user picks, the left slot follows the view (app/viewer/viewer.cpp, follow_default_models):
+// compare mode opens on the paper's STMG, one character on the robust STMG where it is shipped.
+TEST_CASE("compare mode opens on the paper's STMG and one character on the robust one", "[viewer][model]") {
+  const std::string models = std::string(FLOWSTEP_SOURCE_DIR) + "/assets/models/";
+  if (!std::ifstream(models + "stmg.safetensors")) return;  // no bundled models: nothing to choose between
+  const bool robust = static_cast<bool>(std::ifstream(models + "stmg-robust.safetensors"));
+  auto recorded_model = [](const std::string& name, const std::string& actions) {
+    const std::string take = testdata::temp_dir() + "/" + name + ".npz";
+    REQUIRE(run_view("--size 640x480 --msaa 0 --script " + write_script(name + ".txt", actions) + " --record " + take) == 0);
+    const flow::NpzArchive npz = flow::read_npz(take);
+    const auto& bytes = npz.at("metadata").bytes;
+    return nlohmann::json::parse(std::string(bytes.begin(), bytes.end()))["model"].get<std::string>();
+  };
+  CHECK(recorded_model("defaults_compare", "0.3 quit\n") == "STMG");
+  CHECK(recorded_model("defaults_single", "0 compare off\n0.3 quit\n") == (robust ? "STMG (stmg-robust)" : "STMG"));
+  CHECK(recorded_model("defaults_back", "0 compare off\n0.1 compare on\n0.3 quit\n") == "STMG");
 }
 
 TEST_CASE("compare mode shows two models side by side", "[viewer][model]") {
