@@ -49,7 +49,8 @@ void run_export(const ExportOptions& o) {
   else flow::save_clip_npz(o.output, clip, {"", o.clean_feet});
   std::fprintf(stderr, "%s: %d frames at %g fps -> %s", o.input.c_str(), clip.frames(), clip.fps, o.output.c_str());
   if (o.clean_feet)
-    std::fprintf(stderr, " (feet cleaned: %d heel and %d toe contacts pinned)", cleanup.heel_contacts, cleanup.toe_contacts);
+    std::fprintf(stderr, " (feet cleaned: %d heel and %d toe stances pinned, %d of them followed a slide past the unlock radius)",
+                 cleanup.heel_contacts, cleanup.toe_contacts, cleanup.followed);
   std::fputc('\n', stderr);
 }
 

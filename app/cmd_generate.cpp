@@ -125,7 +125,8 @@ void run_generate(const GenerateOptions& o) {
                static_cast<unsigned long long>(o.seed), o.output.c_str());
   if (diverged) std::fprintf(stderr, " (diverged at frame %lld)", static_cast<long long>(diverged_frame));
   if (o.clean_feet)
-    std::fprintf(stderr, "; feet cleaned: %d heel and %d toe contacts pinned", cleanup.heel_contacts, cleanup.toe_contacts);
+    std::fprintf(stderr, "; feet cleaned: %d heel and %d toe stances pinned, %d of them followed a slide past the unlock radius",
+                 cleanup.heel_contacts, cleanup.toe_contacts, cleanup.followed);
   std::fputc('\n', stderr);
 }
 

@@ -1,5 +1,5 @@
-// foot_cleanup.cpp — contact locks with decaying offsets, two-bone IK per leg.
-//   offset spring · contact lock · two-bone IK · clean_feet
+// foot_cleanup.cpp — one pin per stance, eased in and out by springs; two-bone IK per leg.
+//   offset spring · stance pins · two-bone IK · clean_feet
 #include "flow/motion/foot_cleanup.h"
 
 #include "flow/core/error.h"
@@ -22,33 +22,37 @@ struct Leg {
 constexpr Leg kLegs[2] = {{LHipJoint, LKnee, LHeel, LToe}, {RHipJoint, RKnee, RHeel, RToe}};
 
 // ---------------------------------------------------------------- offset spring
-// An offset (position and velocity) decaying to zero as a critically damped spring with the given
-// half-life: exact over a step dt, so the decay is the same at any frame rate. `y` is half the
-// damping, 2 ln 2 / half-life.
-struct Offset {
-  Vec3 x = Vec3::Zero(), v = Vec3::Zero();
-};
-
-void decay(Offset& o, float y, float dt) {
-  const Vec3 j = o.v + o.x * y;
-  const float e = std::exp(-y * dt);
-  o.x = e * (o.x + j * dt);
-  o.v = e * (o.v - j * y * dt);
+// An offset (position x0, velocity v0) decaying to zero as a critically damped spring with the
+// given half-life, `tau` seconds after it was handed over: exact at any frame rate. `y` is half the
+// damping, 2 ln 2 / half-life. Run forward after a stance and backward (tau counted back in time)
+// before one, it eases a correction out and in with position and velocity continuous.
+Vec3 spring(const Vec3& x0, const Vec3& v0, float y, float tau) {
+  return std::exp(-y * tau) * (x0 + (v0 + y * x0) * tau);
 }
 
-// ---------------------------------------------------------------- contact lock
-// One marker's corrected track, as the foot locking of Holden's Motion-Matching demo: the output
-// is the tracked signal plus a decaying offset, where the tracked signal is the pin (still) while
-// locked and the input otherwise. Each switch of the tracked signal adds the difference of the two
-// signals (position and velocity) to the offset, so the output's position and velocity carry on
-// through it and the difference then decays over the half-life: nothing jumps, at touch-down,
-// lift-off or unlock. The marker is planted on contact frames whose step ahead is slower than
-// settle_mps (a contact's first frames may still be the landing, its last the lift-off). Its first
-// planted frame pins it where the output is then (already corrected); the first frame not planted,
-// or a drift from the pin past the unlock radius, releases it, and that contact stays free after.
-struct LockTrack {
-  std::vector<Vec3> out;       // per frame
-  int locks = 0, unlocks = 0;  // contacts pinned; locks released early by the radius
+// ---------------------------------------------------------------- stance pins
+// One marker's corrected track. The clip is known whole, so each stance (the planted frames of a
+// contact: contact frames whose step ahead is slower than settle_mps; the first may still be the
+// landing, the last the lift-off) gets one pin where the foot is over the whole stance, the mean
+// of its raw planted positions, not where it touched down: a foot sliding a distance L then moves
+// at most ~L/2 either way instead of L, so one pin holds a slide of up to twice the unlock radius.
+// The correction (pin - input) is exact on the stance and handed at both of its ends to a spring:
+// forward after the last planted frame, backward before the first, so far from a stance the offset
+// is zero and the foot arrives at its pin already still. The springs of neighbouring stances add
+// (each is continuous in position and velocity where it starts, so the sum is too); a swing of a
+// few half-lives leaves the next pin a residue of a few mm.
+//
+// The unlock radius stays a bound: no pin is farther than unlock_radius_m from its raw marker.
+// A stance whose mean pin would be (a slide of more than ~2 radii) is centred on the smallest
+// ball around its raw positions and its pin follows the raw marker on a leash of the radius: still
+// while the marker stays inside it, dragged along (at the marker's own speed) only by the excess.
+// For a straight slide L that moves the foot L - 2 radii in all, the least any track held within
+// the radius can; splitting the stance into several still pins would move it more, in steps (a
+// pop or skating bunched into a few frames), and the old release at the radius left the rest of
+// the stance sliding at the raw speed.
+struct PinTrack {
+  std::vector<Vec3> out;           // per frame
+  int stances = 0, followed = 0;  // stances pinned; those whose pin followed the leash somewhere
 };
 
 // A marker's horizontal speed over the step from each frame to the next (the last frame's: 0).
@@ -61,37 +65,73 @@ std::vector<float> ahead_speed(const Clip& clip, int marker) {
   return speed;
 }
 
-// `drift(t, pin)`: how far pinning frame t at `pin` moves a marker from its raw place, metres.
-template <typename Drift>
-LockTrack lock_track(const std::vector<Vec3>& input, const std::vector<uint8_t>& contact,
-                     const std::vector<float>& speed, float fps, const FootCleanupOptions& o, const Drift& drift) {
+// The centre of (nearly) the smallest ball around `p`'s points [s, f] (Badoiu-Clarkson: step
+// towards the farthest point by a shrinking share; within ~1% of the radius after 100 steps).
+Vec3 enclosing_centre(const std::vector<Vec3>& p, int s, int f, Vec3 c) {
+  for (int i = 1; i <= 100; ++i) {
+    int far = s;
+    for (int t = s; t <= f; ++t)
+      if ((p[t] - c).squaredNorm() > (p[far] - c).squaredNorm()) far = t;
+    c += (p[far] - c) / float(i + 1);
+  }
+  return c;
+}
+
+// `input`: the track the output eases from and back to; `raw`: the marker as the clip has it (the
+// pin is representative of it, and held within the radius of it).
+PinTrack pin_track(const std::vector<Vec3>& input, const std::vector<Vec3>& raw, const std::vector<uint8_t>& contact,
+                   const std::vector<float>& speed, float fps, const FootCleanupOptions& o) {
   const int frames = static_cast<int>(input.size());
-  const float y = 2.0f * std::log(2.0f) / o.halflife_s;
-  LockTrack track;
-  track.out.resize(size_t(frames));
-  Offset off;
-  bool locked = false, spent = false;  // spent: this contact has had its lock
-  Vec3 pin = Vec3::Zero();
-  // The input's velocity over the step from frame a to a + 1 (none past the ends).
-  const auto step = [&](int a) { return a >= 0 && a + 1 < frames ? Vec3((input[a + 1] - input[a]) * fps) : Vec3::Zero(); };
-  for (int t = 0; t < frames; ++t) {
-    if (t > 0) decay(off, y, 1.0f / fps);
-    track.out[t] = (locked ? pin : input[t]) + off.x;
-    // The velocity a switch hands over is that of the step the pin replaces: the step after a
-    // touch-down (frame t is the last one free), the step before a release (frame t is the last
-    // one pinned). Then the correction (output - input) keeps its velocity through the switch.
-    const bool planted = contact[t] && speed[t] < o.settle_mps;
-    if (!contact[t]) spent = false;
-    const bool landed = planted && !locked && !spent;
-    if (landed) {  // lock where the output is: the offset's position part becomes zero
-      off.x += input[t] - track.out[t], off.v += step(t);
-      locked = spent = true, pin = track.out[t], ++track.locks;
-    } else if (locked && (!planted || drift(t, pin) > o.unlock_radius_m)) {
-      if (planted) ++track.unlocks;
-      off.x += pin - input[t], off.v -= step(t - 1);
-      locked = false;
+  const float y = 2.0f * std::log(2.0f) / o.halflife_s, R = o.unlock_radius_m;
+  const int reach = static_cast<int>(std::ceil(20.0f * o.halflife_s * fps));  // 20 half-lives: < 1e-4 of an offset
+  std::vector<Vec3> corr(size_t(frames), Vec3::Zero()), pin(size_t(frames), Vec3::Zero());
+  PinTrack track;
+  for (int b = 0; b < frames;) {
+    if (!contact[b]) { ++b; continue; }
+    int e = b;
+    while (e < frames && contact[e]) ++e;
+    int s = e, f = b - 1, planted = 0;  // the stance: first to last planted frame of contact [b, e)
+    Vec3 mean = Vec3::Zero();
+    for (int t = b; t < e; ++t)
+      if (speed[t] < o.settle_mps) s = std::min(s, t), f = t, mean += raw[t], ++planted;
+    b = e;
+    if (planted == 0) continue;
+    ++track.stances;
+    mean /= float(planted);
+    float worst = 0;
+    for (int t = s; t <= f; ++t) worst = std::max(worst, (raw[t] - mean).norm());
+    if (worst > R) mean = enclosing_centre(raw, s, f, mean);
+    // The pin: still at the centre from the frame nearest it, leashed to the radius both ways.
+    int anchor = s;
+    for (int t = s; t <= f; ++t)
+      if ((raw[t] - mean).squaredNorm() < (raw[anchor] - mean).squaredNorm()) anchor = t;
+    bool leashed = false;
+    const auto leash = [&](const Vec3& p, int t) {
+      const Vec3 d = p - raw[t];
+      if (d.norm() <= R) return p;
+      leashed = true;
+      return Vec3(raw[t] + d * (R / d.norm()));
+    };
+    pin[anchor] = leash(mean, anchor);
+    for (int t = anchor + 1; t <= f; ++t) pin[t] = leash(pin[t - 1], t);
+    for (int t = anchor - 1; t >= s; --t) pin[t] = leash(pin[t + 1], t);
+    track.followed += leashed;
+    for (int t = s; t <= f; ++t) corr[t] += pin[t] - input[t];
+    // Hand the correction, position and velocity (of its last step inside), to the springs.
+    const auto inside = [&](int t, int from) { return t >= s && t <= f ? pin[t] : pin[from]; };
+    if (f + 1 < frames) {
+      const Vec3 x0 = pin[f] - input[f];
+      const Vec3 v0 = f > 0 ? Vec3(((pin[f] - inside(f - 1, f)) - (input[f] - input[f - 1])) * fps) : Vec3::Zero();
+      for (int t = f + 1; t < std::min(frames, f + 1 + reach); ++t) corr[t] += spring(x0, v0, y, float(t - f) / fps);
+    }
+    if (s > 0) {
+      const Vec3 x0 = pin[s] - input[s];
+      const Vec3 v0 = s + 1 < frames ? Vec3(((pin[s] - inside(s + 1, s)) - (input[s] - input[s + 1])) * fps) : Vec3::Zero();
+      for (int t = s - 1; t >= std::max(0, s - reach); --t) corr[t] += spring(x0, v0, y, float(s - t) / fps);
     }
   }
+  track.out.resize(size_t(frames));
+  for (int t = 0; t < frames; ++t) track.out[t] = input[t] + corr[t];
   return track;
 }
 
@@ -120,7 +160,12 @@ bool two_bone_ik(const Vec3& hip, const Vec3& knee, const Vec3& heel, Vec3& heel
   // Law of cosines: the knee's distance along the axis and away from it.
   const float along = (thigh * thigh - shin * shin + reach * reach) / (2.0f * reach);
   const float away = std::sqrt(std::max(thigh * thigh - along * along, 0.0f));
-  Vec3 bend = (knee - hip) - axis * axis.dot(knee - hip);  // the raw knee's side of the axis
+  // The raw knee's side of the raw leg (hip -> raw heel), turned with the leg onto the new axis.
+  // Measured against the new axis instead, a knee near it (a straight leg reaching for a goal a
+  // few cm off, as at heel strike) would flip sides between frames.
+  const Vec3 raw_axis = (heel - hip).normalized();
+  Vec3 bend = Eigen::Quaternionf::FromTwoVectors(raw_axis, axis) * ((knee - hip) - raw_axis * raw_axis.dot(knee - hip));
+  bend -= axis * axis.dot(bend);
   if (bend.norm() < 1e-6f) bend = axis.unitOrthogonal();
   knee_out = hip + axis * along + bend.normalized() * away;
   return reachable;
@@ -144,18 +189,11 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
   const size_t n = size_t(frames);
   const auto at = [&](int t, int m) { return marker_at(clip.markers, t, m); };
   for (const Leg& leg : kLegs) {
-    // Heel: pinned while neither it nor the knee its IK bends (a stretched leg swings the knee
-    // forward) moves farther than the radius.
-    std::vector<Vec3> heel_in(n);
-    for (int t = 0; t < frames; ++t) heel_in[t] = at(t, leg.heel);
-    const auto heel_drift = [&](int t, const Vec3& pin) {
-      Vec3 goal = pin, knee = at(t, leg.knee);
-      two_bone_ik(at(t, leg.hip), at(t, leg.knee), at(t, leg.heel), goal, knee);
-      return std::max((goal - at(t, leg.heel)).norm(), (knee - at(t, leg.knee)).norm());
-    };
-      const FootContacts heel_contacts = foot_contacts(clip, leg.heel, options.contacts);
-    const LockTrack heels =
-        lock_track(heel_in, heel_contacts.in_contact, ahead_speed(clip, leg.heel), clip.fps, options, heel_drift);
+    std::vector<Vec3> heel_raw(n), toe_raw(n);
+    for (int t = 0; t < frames; ++t) heel_raw[t] = at(t, leg.heel), toe_raw[t] = at(t, leg.toe);
+    const FootContacts heel_contacts = foot_contacts(clip, leg.heel, options.contacts);
+    const PinTrack heels =
+        pin_track(heel_raw, heel_raw, heel_contacts.in_contact, ahead_speed(clip, leg.heel), clip.fps, options);
     std::vector<Vec3> heel_goal(n), knee_goal(n), toe_in(n);
     for (int t = 0; t < frames; ++t) {
       heel_goal[t] = heels.out[t], knee_goal[t] = at(t, leg.knee);
@@ -164,18 +202,17 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
         ++r.unreachable_frames;
       toe_in[t] = at(t, leg.toe) + (heel_goal[t] - at(t, leg.heel));  // a free toe keeps the raw foot's direction
     }
-    // Toe: pinned on its own contacts, placed at the foot's own length from the heel, pointing at
-    // its track; pinned while the toe so placed stays within the radius of the raw toe.
+    // Toe: pinned on its own stances where the raw toe is (eased from and back to a toe carried
+    // along by the heel), placed at the foot's own length from the heel, pointing at its track.
     const auto place_toe = [&](int t, const Vec3& goal) {
       const Vec3 aim = goal - heel_goal[t], foot = at(t, leg.toe) - at(t, leg.heel);
       return aim.norm() > 1e-6f ? Vec3(heel_goal[t] + aim.normalized() * foot.norm()) : Vec3(heel_goal[t] + foot);
     };
-    const auto toe_drift = [&](int t, const Vec3& pin) { return (place_toe(t, pin) - at(t, leg.toe)).norm(); };
     const FootContacts toe_contacts = foot_contacts(clip, leg.toe, options.contacts);
-    const LockTrack toes =
-        lock_track(toe_in, toe_contacts.in_contact, ahead_speed(clip, leg.toe), clip.fps, options, toe_drift);
-    r.heel_contacts += heels.locks, r.toe_contacts += toes.locks;
-    r.unlocks += heels.unlocks + toes.unlocks;
+    const PinTrack toes =
+        pin_track(toe_in, toe_raw, toe_contacts.in_contact, ahead_speed(clip, leg.toe), clip.fps, options);
+    r.heel_contacts += heels.stances, r.toe_contacts += toes.stances;
+    r.followed += heels.followed + toes.followed;
     for (int t = 0; t < frames; ++t) {
       const Vec3 toe = place_toe(t, toes.out[t]);
       out.markers.block<3, 1>(3 * leg.knee, t) = knee_goal[t];

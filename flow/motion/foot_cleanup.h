@@ -46,8 +46,8 @@ struct FootCleanupOptions {
 };
 
 struct FootCleanupReport {
-  int heel_contacts = 0, toe_contacts = 0;  // pinned
-  int unlocks = 0;             // locks released inside a contact by the unlock radius
+  int heel_contacts = 0, toe_contacts = 0;  // stances pinned (one pin each)
+  int followed = 0;            // of those, stances that slid too far for one pin within unlock_radius_m: the pin followed the foot for the excess
   int unreachable_frames = 0;  // heel frames whose pin lay beyond the leg's reach (placed as near as it goes)
   float max_shift_m = 0;       // the largest move of any marker
 };
