@@ -43,13 +43,14 @@ Vec3 spring(const Vec3& x0, const Vec3& v0, float y, float tau) {
 // few half-lives leaves the next pin a residue of a few mm.
 //
 // The unlock radius stays a bound: no pin is farther than unlock_radius_m from its raw marker.
-// A stance whose mean pin would be (a slide of more than ~2 radii) is centred on the smallest
-// ball around its raw positions and its pin follows the raw marker on a leash of the radius: still
-// while the marker stays inside it, dragged along (at the marker's own speed) only by the excess.
-// For a straight slide L that moves the foot L - 2 radii in all, the least any track held within
-// the radius can; splitting the stance into several still pins would move it more, in steps (a
-// pop or skating bunched into a few frames), and the old release at the radius left the rest of
-// the stance sliding at the raw speed.
+// A stance whose mean lies farther than that from some of its frames (a slide of more than ~2
+// radii, or a lopsided one) is centred on the smallest ball around its raw positions, and its pin
+// follows the raw marker on a leash of the radius: still while the marker stays inside it, dragged
+// along (at the marker's own speed) only by the excess. For a straight slide L that moves the foot
+// L - 2 radii in all, the least any track held within the radius can. Splitting the stance into
+// several still pins would move it more, and in steps (a pop, or skating bunched into a few
+// frames); releasing the pin at the radius (the touch-down pin's way) leaves the rest of the
+// stance sliding at the raw speed.
 struct PinTrack {
   std::vector<Vec3> out;           // per frame
   int stances = 0, followed = 0;  // stances pinned; those whose pin followed the leash somewhere
@@ -83,7 +84,7 @@ PinTrack pin_track(const std::vector<Vec3>& input, const std::vector<Vec3>& raw,
                    const std::vector<float>& speed, float fps, const FootCleanupOptions& o) {
   const int frames = static_cast<int>(input.size());
   const float y = 2.0f * std::log(2.0f) / o.halflife_s, R = o.unlock_radius_m;
-  const int reach = static_cast<int>(std::ceil(20.0f * o.halflife_s * fps));  // 20 half-lives: < 1e-4 of an offset
+  const int reach = static_cast<int>(std::ceil(20.0f * o.halflife_s * fps));  // 20 half-lives: < 1e-10 of an offset is cut
   std::vector<Vec3> corr(size_t(frames), Vec3::Zero()), pin(size_t(frames), Vec3::Zero());
   PinTrack track;
   for (int b = 0; b < frames;) {
