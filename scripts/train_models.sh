@@ -19,15 +19,17 @@ mkdir -p "$work"
   ./build/flowstep dataset build --data "$data" --split "$data/TEST_SPLIT_proposed.txt" -o "$work/bandai.npz"
 
 # name: variant and options. The paper's models have no marker dropout (they never see a missing marker
-# in training); the robust ones knock limbs and random subsets out of the history.
+# in training); the robust ones knock limbs (30 % of windows) and random subsets of 1-8 markers (30 %)
+# out of the history. The shipped robust files were trained this way from the paper models' files
+# (--init assets/models/mg.safetensors, and stmg-shared's checkpoint; --lr 5e-4 --warmup 100 --seed 3).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
   [stmg]="--variant STMG --marker-dropout 0"
   [mg-shift]="--variant MG --shift --marker-dropout 0"
   [stmg-shift]="--variant STMG --shift --marker-dropout 0"
-  [mg-robust]="--variant MG --marker-dropout 0.5 --max-markers 8"
-  [stmg-robust]="--variant STMG --marker-dropout 0.5 --max-markers 8"
+  [mg-robust]="--variant MG --marker-dropout 0.3 --max-markers 8 --limb-dropout 0.3"
+  [stmg-robust]="--variant STMG --marker-dropout 0.3 --max-markers 8 --limb-dropout 0.3"
 )
 names=("$@")
 ((${#names[@]})) || names=(mg smg stmg mg-shift stmg-shift mg-robust stmg-robust)

@@ -5,11 +5,13 @@
 #include "flow/io/safetensors.h"
 #include "trainer/export.h"
 #include "trainer/trainer.h"
+#include "flow/model/marker_set.h"
 #include "tests/test_data.h"
 #include "tests/trainer/train_cache.h"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -226,6 +228,25 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
     CHECK(count <= 2);
   }
   CHECK(max_abs(m.x - b.x) == 0.0);
+
+  // Limb dropout knocks out one whole preset (a leg, both legs, an arm, both arms) for the window.
+  Augmentation limbs;
+  limbs.frame_dropout = 0.0;
+  limbs.marker_dropout = 0.0;
+  limbs.limb_dropout = 1.0;
+  const std::vector<flow::MarkerMask> presets = {flow::parse_markers("left-leg"), flow::parse_markers("right-leg"),
+                                                 flow::parse_markers("legs"), flow::parse_markers("left-arm"),
+                                                 flow::parse_markers("right-arm"), flow::parse_markers("arms")};
+  for (int trial = 0; trial < 4; ++trial) {
+    Batch l = make_batch(data, data.train, windows, shape, &limbs, torch::kCPU);
+    auto lost = (l.context.history != b.context.history).view({16, shape.history, 21, 3}).any(3);  // (row, frame, marker)
+    for (int w = 0; w < 2; ++w) {
+      flow::MarkerMask mask{};
+      for (int j = 0; j < 21; ++j) mask[j] = lost.view({8, 2, shape.history, 21})[0][w].select(1, j).all().item<bool>();
+      CHECK(std::find(presets.begin(), presets.end(), mask) != presets.end());  // the same limb in every frame
+    }
+    CHECK(max_abs(l.x - b.x) == 0.0);
+  }
   std::filesystem::remove_all(dir);
 }
 
