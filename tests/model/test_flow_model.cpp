@@ -14,16 +14,38 @@
 #include <random>
 
 // Counts heap allocations while `counting` is set, to prove the per-frame path allocates nothing.
-// Eigen allocates with malloc, not operator new, so the count interposes malloc itself (glibc).
+// Eigen allocates with malloc, not operator new, so the count interposes malloc itself (glibc);
+// under AddressSanitizer malloc is the sanitizer's, which runs before any of ours, so the count
+// comes from its allocation hook instead (scripts/sanitize.sh).
+#if defined(__SANITIZE_ADDRESS__)
+#define FLOWSTEP_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FLOWSTEP_ASAN 1
+#endif
+#endif
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<long> allocations{0};
+void count_allocation() {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+}
 }  // namespace
+#ifdef FLOWSTEP_ASAN
+// Declared here: GCC 12 ships no <sanitizer/allocator_interface.h>; libasan exports the function.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+namespace {
+const int hooked = __sanitizer_install_malloc_and_free_hooks([](const volatile void*, size_t) { count_allocation(); },
+                                                             nullptr);
+}  // namespace
+#else
 extern "C" void* __libc_malloc(std::size_t size);
 extern "C" void* malloc(std::size_t size) {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  count_allocation();
   return __libc_malloc(size);
 }
+#endif
 
 namespace {
 

@@ -109,9 +109,9 @@ TEST_CASE("world mirroring about x = 0 matches feature mirroring", "[augment]") 
 
 TEST_CASE("augmenting malformed features is an error", "[augment]") {
   Features f = turning_walk_features();
-  f.poses = f.poses.topRows(10);
+  f.poses = f.poses.topRows(10).eval();  // eval: assigning a block of itself would read freed memory
   CHECK_THROWS_AS(mirror(f), Error);
   Features g = turning_walk_features();
-  g.controls = g.controls.topRows(2);
+  g.controls = g.controls.topRows(2).eval();
   CHECK_THROWS_AS(time_reverse(g), Error);
 }

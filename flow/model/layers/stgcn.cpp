@@ -87,10 +87,17 @@ void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Bu
   const int rows = int(block.tcn_weight.rows());  // kernel * F
   forward(block.gcn, ConstBufferView(in, inputs, N), view(u, features, N), Activation::Relu);
   Products<F> sum(3 * features);
-  SmallVector<F> own(features);
+  SmallVector<F> single(features), own(features);  // single: kernel 1's one product
   for (Eigen::Index n = 0; n < N; ++n) {
-    sum.setZero();
-    multiply_add(block.tcn_weight.data(), rows, u.data() + n * features, features, sum);
+    // The accumulator has as many rows as the weight's columns, so that no read passes the last
+    // column (AddressSanitizer caught kernel 1 summing 3F rows of F-row columns).
+    if (rows == features) {
+      single.setZero();
+      multiply_add(block.tcn_weight.data(), rows, u.data() + n * features, features, single);
+    } else {
+      sum.setZero();
+      multiply_add(block.tcn_weight.data(), rows, u.data() + n * features, features, sum);
+    }
     if (block.has_residual_weights) {
       own = block.residual.bias;
       multiply_add(block.residual.weight.data(), features, in + n * inputs, inputs, own);
@@ -99,7 +106,7 @@ void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Bu
     }
     const Eigen::Index column = features * (first + n);
     if (rows == features) {  // kernel 1
-      Vector<F>::Map(cache.own.data() + column, features) = Vector<F>::Map(sum.data(), features) + block.tcn_bias + own;
+      Vector<F>::Map(cache.own.data() + column, features) = single + block.tcn_bias + own;
       continue;
     }
     Vector<F>::Map(cache.to_next.data() + column, features) = Vector<F>::Map(sum.data(), features);
