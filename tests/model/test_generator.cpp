@@ -203,8 +203,11 @@ TEST_CASE("generator: scoring what it generated gives back its log-likelihood", 
     flow::Generator gen = flow::make_generator(model, 1);
     flow::Features clip;
     clip.fps = model.fps;
-    clip.poses = model.seed_poses.leftCols(history + frames);
-    clip.controls = model.seed_controls.leftCols(history + frames);
+    // The seed's history, then the generated frames (the seed has only history + 10 frames).
+    clip.poses.resize(flow::kPoseDim, history + frames);
+    clip.controls.resize(flow::kControlDim, history + frames);
+    clip.poses.leftCols(history) = model.seed_poses.leftCols(history);
+    clip.controls.leftCols(history) = model.seed_controls.leftCols(history);
     Eigen::VectorXf generated(frames);
     for (int t = 0; t < frames; ++t) {
       clip.controls.col(history + t) = walk_controls(1, t);
