@@ -218,6 +218,7 @@ void open_clip(ViewerState& state, const std::string& path) {
   state.playback.clip = flow::load_clip(path, load, &notes);
   if (!notes.warnings.empty()) set_status(state, notes.warnings.front());
   state.playback.path = path;
+  state.playback.origin = notes.origin;
   state.playback.cursor = 0.0;
   for (int s = 0; s < 2; ++s)
     if (state.slots[s].choice < 0) assign_source(state, s);

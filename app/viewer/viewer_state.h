@@ -13,6 +13,7 @@
 #include "engine/input.h"
 #include "flow/motion/foot_contact.h"
 #include "flow/motion/metrics.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/exchange/retarget.h"
 
 #include <deque>
@@ -83,6 +84,7 @@ struct Slot {
 struct Playback {
   flow::Clip clip;
   std::string path;
+  flow::ClipOrigin origin;  // its metadata's: a generated clip is not labelled ground truth
   double cursor = 0.0;  // frame
   bool playing = true;
 };

@@ -199,6 +199,19 @@ std::string upright_warning(const Clip& clip, const std::string& where) {
   return text;
 }
 
+// The origin a flowstep NPZ's metadata states; metadata that does not parse states nothing (it
+// labels a clip and never changes its motion).
+static ClipOrigin read_origin(const NpzArchive& archive) {
+  ClipOrigin origin;
+  const auto it = archive.find("metadata");
+  if (it == archive.end()) return origin;
+  const nlohmann::json meta = nlohmann::json::parse(it->second.bytes.begin(), it->second.bytes.end(), nullptr, false);
+  if (!meta.is_object()) return origin;
+  if (auto m = meta.find("model"); m != meta.end() && m->is_string()) origin.model = m->get<std::string>();
+  if (auto f = meta.find("feet"); f != meta.end() && f->is_string()) origin.feet_cleaned = *f == "cleaned";
+  return origin;
+}
+
 Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* notes) {
   const std::string ext = lower_extension(path);
   Clip clip;
@@ -227,7 +240,7 @@ Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* n
     } else {
       const NpzArchive archive = read_npz(path);
       if (archive.count("clips")) clip = load_edinburgh_npz(archive, path, options.clip_index);
-      else if (archive.count("markers")) clip = load_flowstep_npz(archive, path);
+      else if (archive.count("markers")) clip = load_flowstep_npz(archive, path), note.origin = read_origin(archive);
       else throw file_error(path, 0, "neither 'markers' (flowstep clip) nor 'clips' (Edinburgh) in the archive");
     }
     check_values(clip, path);

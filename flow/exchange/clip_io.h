@@ -29,21 +29,22 @@ struct LoadOptions {
 };
 
 // What loading noticed, for the commands to tell the user.
+// Where a clip came from, for its metadata.
+struct ClipOrigin {
+  std::string model;          // the model file that generated or filled it; "" for data
+  bool feet_cleaned = false;  // went through foot_cleanup.h
+};
+
 struct LoadNotes {
   std::string up = "y";               // the up axis the file was read with
   std::vector<std::string> warnings;  // e.g. a figure that is not upright
+  ClipOrigin origin;                  // from a flowstep NPZ's metadata (a generated clip names its model)
 };
 
 Clip load_clip(const std::string& path, const LoadOptions& options = {}, LoadNotes* notes = nullptr);
 
 // "" for an upright figure; else a one-line warning naming `where` and the head-above-heels direction.
 std::string upright_warning(const Clip& clip, const std::string& where);
-
-// Where a clip came from, for its metadata.
-struct ClipOrigin {
-  std::string model;          // the model file that generated or filled it; "" for data
-  bool feet_cleaned = false;  // went through foot_cleanup.h
-};
 
 // Writes markers (T,21,3) f32 (NaN where unseen), controls (T,3) f32 (computed from the markers when
 // the clip has none), fps (f32 scalar) and metadata (above), atomically.

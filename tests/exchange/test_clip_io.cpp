@@ -57,6 +57,20 @@ TEST_CASE("clip_io: a saved clip loads back with markers, controls and fps", "[c
   CHECK(slow.controls.size() == 0);  // per-frame controls are not resampled
 }
 
+TEST_CASE("clip_io: the origin in a clip's metadata loads back, data has none", "[clip_io]") {
+  const std::string dir = testdata::temp_dir();
+  const flow::Clip clip = line_clip(30, 20, 1.2f);
+  flow::save_clip_npz(dir + "/generated.npz", clip, {"assets/models/stmg.safetensors", true});
+  flow::save_clip_npz(dir + "/data.npz", clip);
+  flow::LoadNotes generated, data;
+  flow::load_clip(dir + "/generated.npz", {}, &generated);
+  flow::load_clip(dir + "/data.npz", {}, &data);
+  CHECK(generated.origin.model == "assets/models/stmg.safetensors");
+  CHECK(generated.origin.feet_cleaned);
+  CHECK(data.origin.model.empty());
+  CHECK_FALSE(data.origin.feet_cleaned);
+}
+
 TEST_CASE("clip_io: (T, 63) markers and the Edinburgh (N, T, 66) format", "[clip_io]") {
   const std::string dir = testdata::temp_dir();
   const flow::Clip clip = line_clip(12, 30, 1.0f);
