@@ -70,7 +70,8 @@ void draw_hud(ViewerState& state, const std::vector<engine::Viewport>& views) {
                                        (origin.feet_cleaned ? ", feet cleaned" : "");
     const std::string name = state.mode == Mode::Drive      ? slot.source.name
                              : state.mode == Mode::Playback ? clip + (origin.model.empty() ? " (ground truth)" : "")
-                                                            : clip + "; ghost: the clip as recorded";
+                                                            : clip + (origin.model.empty() ? "; ghost: the ground truth"
+                                                                                           : "; ghost: the clip as generated");
     ImGui::TextColored(color, "%s %s", views.size() > 1 ? (v ? "B" : "A") : "", name.c_str());
     if (state.mode == Mode::Drive && !slot.source.is_model)
       ImGui::TextDisabled("playback along the driven root, not a model");
