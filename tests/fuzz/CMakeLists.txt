@@ -1,6 +1,6 @@
 # tests/fuzz — libFuzzer targets for every reader, built with AddressSanitizer and UBSan
 # (-DFLOWSTEP_FUZZ=ON with clang; scripts/fuzz.sh builds and runs them). Only the wings the readers
-# need (core, io, motion, model) are compiled, so the sanitized build stays a few minutes on 2 cores.
+# need (core, io, motion, exchange, model) are compiled, so the sanitized build stays a few minutes on 2 cores.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES Clang)
   message(FATAL_ERROR "FLOWSTEP_FUZZ needs clang (CXX=clang++ CC=clang)")
 endif()
@@ -8,7 +8,7 @@ endif()
 set(FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1)
 file(GLOB FUZZ_FLOW_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/flow/core/*.cpp ${PROJECT_SOURCE_DIR}/flow/io/*.cpp
-  ${PROJECT_SOURCE_DIR}/flow/motion/*.cpp ${PROJECT_SOURCE_DIR}/flow/model/*.cpp
+  ${PROJECT_SOURCE_DIR}/flow/motion/*.cpp ${PROJECT_SOURCE_DIR}/flow/exchange/*.cpp ${PROJECT_SOURCE_DIR}/flow/model/*.cpp
   ${PROJECT_SOURCE_DIR}/flow/model/layers/*.cpp)
 add_library(flow_fuzz STATIC EXCLUDE_FROM_ALL ${FUZZ_FLOW_SOURCES})
 target_include_directories(flow_fuzz PUBLIC ${PROJECT_SOURCE_DIR})
