@@ -53,10 +53,14 @@ void update_reference_bones(ViewerState& state) {
 // Until the user picks a slot's model, the slot follows the view: compare mode drives the paper's
 // STMG against MG; one character and Reconstruct run the robust models (marker dropout in training),
 // the ones meant for missing markers.
-void follow_default_models(ViewerState& state) {
+int default_choice(const ViewerState& state, int s) {
   const bool paper = state.compare && state.mode != Mode::Reconstruct;
+  return paper ? state.defaults.paper[s] : state.defaults.robust[s];
+}
+
+void follow_default_models(ViewerState& state) {
   for (int s = 0; s < 2; ++s) {
-    const int want = paper ? state.defaults.paper[s] : state.defaults.robust[s];
+    const int want = default_choice(state, s);
     if (state.slot_picked[s] || want < 0 || state.slots[s].choice == want) continue;
     state.slots[s].choice = want;
     assign_source(state, s);
@@ -84,8 +88,7 @@ void choose_models(ViewerState& state) {
                  "(playback, not synthesis). Open a model with --model FILE.safetensors.";
   state.defaults = default_choices(state.models);
   state.compare = state.models.size() > 1 && (o.model.empty() || !o.compare_model.empty());
-  for (int s = 0; s < 2; ++s) state.slots[s].choice = state.defaults.paper[s], assign_source(state, s);
-  follow_default_models(state);
+  for (int s = 0; s < 2; ++s) state.slots[s].choice = default_choice(state, s), assign_source(state, s);
 }
 
 // ---------------------------------------------------------------- script and mouse

@@ -56,16 +56,6 @@ struct PinTrack {
   int stances = 0, followed = 0;  // stances pinned; those whose pin followed the leash somewhere
 };
 
-// A marker's horizontal speed over the step from each frame to the next (the last frame's: 0).
-std::vector<float> ahead_speed(const Clip& clip, int marker) {
-  std::vector<float> speed(size_t(clip.frames()), 0.0f);
-  for (int t = 0; t + 1 < clip.frames(); ++t) {
-    const Vec3 step = marker_at(clip.markers, t + 1, marker) - marker_at(clip.markers, t, marker);
-    speed[t] = std::hypot(step.x(), step.z()) * clip.fps;
-  }
-  return speed;
-}
-
 // The centre of (nearly) the smallest ball around `p`'s points [s, f] (Badoiu-Clarkson: step
 // towards the farthest point by a shrinking share; within ~1% of the radius after 100 steps).
 Vec3 enclosing_centre(const std::vector<Vec3>& p, int s, int f, Vec3 c) {
@@ -194,7 +184,7 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
     for (int t = 0; t < frames; ++t) heel_raw[t] = at(t, leg.heel), toe_raw[t] = at(t, leg.toe);
     const FootContacts heel_contacts = foot_contacts(clip, leg.heel, options.contacts);
     const PinTrack heels =
-        pin_track(heel_raw, heel_raw, heel_contacts.in_contact, ahead_speed(clip, leg.heel), clip.fps, options);
+        pin_track(heel_raw, heel_raw, heel_contacts.in_contact, ahead_speed(clip.markers, leg.heel, clip.fps), clip.fps, options);
     std::vector<Vec3> heel_goal(n), knee_goal(n), toe_in(n);
     for (int t = 0; t < frames; ++t) {
       heel_goal[t] = heels.out[t], knee_goal[t] = at(t, leg.knee);
@@ -211,7 +201,7 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
     };
     const FootContacts toe_contacts = foot_contacts(clip, leg.toe, options.contacts);
     const PinTrack toes =
-        pin_track(toe_in, toe_raw, toe_contacts.in_contact, ahead_speed(clip, leg.toe), clip.fps, options);
+        pin_track(toe_in, toe_raw, toe_contacts.in_contact, ahead_speed(clip.markers, leg.toe, clip.fps), clip.fps, options);
     r.heel_contacts += heels.stances, r.toe_contacts += toes.stances;
     r.followed += heels.followed + toes.followed;
     for (int t = 0; t < frames; ++t) {

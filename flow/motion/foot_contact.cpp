@@ -44,14 +44,10 @@ double median(std::vector<float>& v) {
 // foot both see the slide.
 std::vector<float> contact_speed(const Eigen::MatrixXf& markers, int marker, float fps) {
   const int n = static_cast<int>(markers.cols());
-  std::vector<float> step(std::max(n - 1, 0));  // step[t]: frame t to t + 1
-  for (int t = 0; t + 1 < n; ++t)
-    step[t] = static_cast<float>(std::hypot(markers(3 * marker, t + 1) - markers(3 * marker, t),
-                                            markers(3 * marker + 2, t + 1) - markers(3 * marker + 2, t)) *
-                                 fps);
+  const std::vector<float> step = ahead_speed(markers, marker, fps);  // step[t]: frame t to t + 1
   std::vector<float> speed(n, 0.0f);
   for (int t = 0; t < n; ++t) {
-    const float back = t > 0 ? step[t - 1] : step.empty() ? 0.0f : step[0];
+    const float back = t > 0 ? step[t - 1] : step[0];
     const float ahead = t + 1 < n ? step[t] : back;
     speed[t] = std::min(back, ahead);
   }
@@ -59,6 +55,16 @@ std::vector<float> contact_speed(const Eigen::MatrixXf& markers, int marker, flo
 }
 
 }  // namespace
+
+std::vector<float> ahead_speed(const Eigen::MatrixXf& markers, int marker, float fps) {
+  const int n = static_cast<int>(markers.cols());
+  std::vector<float> speed(size_t(n), 0.0f);
+  for (int t = 0; t + 1 < n; ++t)
+    speed[t] = static_cast<float>(std::hypot(markers(3 * marker, t + 1) - markers(3 * marker, t),
+                                             markers(3 * marker + 2, t + 1) - markers(3 * marker + 2, t)) *
+                                  fps);
+  return speed;
+}
 
 // ---------------------------------------------------------------- planted height
 

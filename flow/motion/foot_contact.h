@@ -60,6 +60,10 @@ struct FootContacts {
   std::vector<FootContact> contacts;
 };
 
+// A marker's horizontal speed over the step from each frame to the next, m/s (the last frame's: 0);
+// contact speeds take the smaller of a frame's two steps, foot cleanup the step ahead.
+std::vector<float> ahead_speed(const Eigen::MatrixXf& markers, int marker, float fps);
+
 // The planted height of a marker kind: the percentile of the heights of `marker` and its mirror.
 float planted_height(const Clip& clip, int marker, float percentile);
 
