@@ -6,6 +6,7 @@
 // not depend on the values), the model's actnorm initialized as in training. Targets (issue 15, on the
 // project's 2-core machine): STMG >= 2,000 and MG >= 3,000 frames/s.
 #include "trainer/flow.h"
+#include "trainer/trainer.h"
 
 #include <benchmark/benchmark.h>
 
@@ -24,6 +25,7 @@ struct Setup {
 Setup make_setup(Variant variant, bool shift, int64_t batch) {
   flow::Hyperparameters hyper = flow::default_hyperparameters(variant);
   hyper.shift = shift;
+  flow::train::keep_freed_memory();  // as flowstep-train does
   torch::manual_seed(1);
   Setup s;
   s.net = flow::train::FlowNet(flow::train::FlowConfig{variant, hyper});

@@ -7,7 +7,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <malloc.h>
 
 #include <cstdio>
 #include <tuple>
@@ -106,12 +105,7 @@ void add_export_command(CLI::App& root, std::string& checkpoint, std::string& ou
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Training allocates and frees the same tens-of-megabyte activations every step. glibc hands
-  // blocks that big back to the kernel at once, so each step page-faults them in again (zeroed):
-  // keeping them in the heap made STMG training 1.5x faster.
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  mallopt(M_TOP_PAD, 256 << 20);
+  flow::train::keep_freed_memory();  // page faults were a third of a training step (trainer.h)
   CLI::App root{"flowstep-train — train flowstep's MG, SMG and STMG models (libtorch)"};
   root.require_subcommand(1);
   flow::train::TrainOptions options;

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <malloc.h>
 #include <unistd.h>
 
 namespace flow::train {
@@ -136,6 +137,12 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
 }
 
 }  // namespace
+
+void keep_freed_memory() {
+  mallopt(M_MMAP_MAX, 0);                // every block from the heap, which is reused
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);    // never shrink the heap by less than 1 GiB at a time
+  mallopt(M_TOP_PAD, 256 << 20);         // and grow it in steps of 256 MiB
+}
 
 double learning_rate(const TrainOptions& o, int64_t step) {
   if (step < o.warmup) return o.lr * (step + 1) / static_cast<double>(o.warmup);

@@ -45,6 +45,12 @@ struct TrainSummary {
 
 TrainSummary train(const TrainOptions& options);
 
+// Keeps freed memory in the process instead of returning it to the kernel. A training step allocates
+// and frees the same few hundred megabytes of tensors every time; glibc serves blocks over 32 MB by
+// mmap and trims the heap's top, so each step paid page faults on fresh pages: a third of STMG's step
+// time and half its system time (bench_torch_train). Call once, at the start of a training process.
+void keep_freed_memory();
+
 // Learning rate at `step` (0-based) of the schedule.
 double learning_rate(const TrainOptions& options, int64_t step);
 
