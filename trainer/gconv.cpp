@@ -28,17 +28,16 @@ GConvImpl::GConvImpl(int64_t in_channels_, int64_t out_channels_)
   adjacency = register_buffer("adjacency", a);
 }
 
-// One dense product: the partition and the channel weights folded into a single (N·C_in, N·C_out)
-// matrix, W[n·C_in + i, m·C_out + o] = Σ_p Â_p[n, m] W_p[o, i], so that
-//   Y[r, m·C_out + o] = Σ_{n,i} X[r, n·C_in + i] W[n·C_in + i, m·C_out + o] + bias[o].
-// It does ~3× the multiply-adds of aggregating and mixing separately (most of W is zero), but it is
-// one well-shaped GEMM on X as stored, with no permuted copies of the (R, N, P, C) intermediate:
-// forward + backward over a training batch of STMG's history runs ~4× faster (bench_torch_train).
+// Aggregate over the graph first (cheap: C_in is small at the input), then mix channels:
+//   Xa[r, m, p, i] = Σ_n X[r, n, i] Â_p[n, m]         one (R·C_in, N) x (N, P·N) product
+//   Y[r, m, o]     = Σ_{p,i} Xa[r, m, p, i] W_p[o, i]   one (R·N, P·C_in) x (P·C_in, C_out) product
 torch::Tensor GConvImpl::forward(const torch::Tensor& x) {
-  const int64_t rows = x.size(0), nodes = x.size(1);
-  const auto a_hat = adjacency * importance;  // [p, n, m]
-  const auto dense = torch::einsum("pnm,poi->nimo", {a_hat, weight}).reshape({nodes * in_channels, nodes * out_channels});
-  const auto y = torch::addmm(bias.repeat({nodes}), x.reshape({rows, nodes * in_channels}), dense);
+  const int64_t rows = x.size(0), nodes = x.size(1), parts = weight.size(0);
+  auto a_hat = (adjacency * importance).permute({1, 0, 2}).reshape({nodes, parts * nodes});  // [n, p*N+m]
+  auto xt = x.transpose(1, 2).reshape({rows * in_channels, nodes});
+  auto xa = xt.matmul(a_hat).view({rows, in_channels, parts, nodes}).permute({0, 3, 2, 1});
+  auto w = weight.permute({0, 2, 1}).reshape({parts * in_channels, out_channels});  // [p*C_in+i, o]
+  auto y = torch::addmm(bias, xa.reshape({rows * nodes, parts * in_channels}), w);
   return y.view({rows, nodes, out_channels});
 }
 
