@@ -84,6 +84,27 @@ TEST_CASE("a saved model loads back with identical weights, metadata and outputs
   }
 }
 
+// Format 1 had no `encoder` or `shift` in its hyperparameters: SMG read the raw history and STMG had an
+// ST-GCN in every step. The shipped SMG is format 2 now, so a format-1 SMG is made here, not read.
+TEST_CASE("format-1 files load with the encoders they had", "[model_file]") {
+  const std::pair<Variant, flow::HistoryEncoder> cases[] = {{Variant::SMG, flow::HistoryEncoder::Raw},
+                                                            {Variant::STMG, flow::HistoryEncoder::PerStep}};
+  for (const auto& [variant, encoder] : cases) {
+    INFO(flow::variant_name(variant));
+    flow::Hyperparameters hyper = small_hyper();
+    hyper.encoder = encoder;
+    flow::FlowModel model = flow::make_random_model(variant, hyper, 3);
+    flow::SafeTensors file = flow::model_to_safetensors(model);
+    file.metadata["format_version"] = "1";
+    file.metadata["hyperparameters"] = R"({"K": 2, "hidden": 7, "history": 3, "sgcn_layers": 2,
+        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5})";
+    flow::FlowModel back = flow::model_from_safetensors(file, "format1.safetensors");
+    CHECK(back.hyper.encoder == encoder);
+    CHECK_FALSE(back.hyper.shift);
+    CHECK(max_parameter_difference(model, back) == 0.0f);
+  }
+}
+
 TEST_CASE("random models are deterministic for a seed and non-trivial", "[model_file]") {
   flow::FlowModel a = flow::make_random_model(Variant::STMG, small_hyper(), 5);
   flow::FlowModel b = flow::make_random_model(Variant::STMG, small_hyper(), 5);
