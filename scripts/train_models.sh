@@ -22,6 +22,8 @@ mkdir -p "$work"
 # in training); the robust ones knock limbs (30 % of windows) and random subsets of 1-8 markers (30 %)
 # out of the history. The shipped robust files were trained this way from the paper models' files
 # (--init assets/models/mg.safetensors, and stmg-shared's checkpoint; --lr 5e-4 --warmup 100 --seed 3).
+# stmg-robust then had a second stage from its own weights (--lr 2.5e-4 --warmup 50 --seed 4, 8,000 steps).
+# The shipped smg (format 2) is the smg recipe below with FLOWSTEP_TRAIN_STEPS=6500 FLOWSTEP_TRAIN_MINUTES=90.
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
