@@ -7,7 +7,6 @@
 
 #include <CLI/CLI.hpp>
 
-
 #include <cstdio>
 #include <tuple>
 
@@ -105,7 +104,7 @@ void add_export_command(CLI::App& root, std::string& checkpoint, std::string& ou
 }  // namespace
 
 int main(int argc, char** argv) {
-  flow::train::keep_freed_memory();  // page faults were a third of a training step (trainer.h)
+  flow::train::keep_freed_memory();  // without it a step page-faults its tensors in again (trainer.h)
   CLI::App root{"flowstep-train — train flowstep's MG, SMG and STMG models (libtorch)"};
   root.require_subcommand(1);
   flow::train::TrainOptions options;

@@ -140,7 +140,7 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
 
 void keep_freed_memory() {
   mallopt(M_MMAP_MAX, 0);                // every block from the heap, which is reused
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);    // never shrink the heap by less than 1 GiB at a time
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);    // give the heap's top back only when over 1 GiB of it is free
   mallopt(M_TOP_PAD, 256 << 20);         // and grow it in steps of 256 MiB
 }
 

@@ -46,9 +46,9 @@ struct TrainSummary {
 TrainSummary train(const TrainOptions& options);
 
 // Keeps freed memory in the process instead of returning it to the kernel. A training step allocates
-// and frees the same few hundred megabytes of tensors every time; glibc serves blocks over 32 MB by
-// mmap and trims the heap's top, so each step paid page faults on fresh pages: a third of STMG's step
-// time and half its system time (bench_torch_train). Call once, at the start of a training process.
+// and frees the same few hundred megabytes of tensors every time; glibc serves large blocks by mmap
+// and trims the heap's top, so each step paid page faults on fresh pages: without this,
+// bench_torch_train's STMG step took 2.4x as long. Process-wide and idempotent; call before training.
 void keep_freed_memory();
 
 // Learning rate at `step` (0-based) of the schedule.

@@ -11,10 +11,10 @@
 #include "engine/camera.h"
 #include "engine/capture.h"
 #include "engine/input.h"
-#include "flow/motion/foot_contact.h"
-#include "flow/motion/metrics.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/exchange/retarget.h"
+#include "flow/motion/foot_contact.h"
+#include "flow/motion/metrics.h"
 
 #include <deque>
 #include <string>

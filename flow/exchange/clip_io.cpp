@@ -183,6 +183,19 @@ void check_values(Clip& clip, const std::string& path) {
   mark_gaps_from_nan(clip, path);
 }
 
+// The origin a flowstep NPZ's metadata states; metadata that does not parse states nothing (it
+// labels a clip and never changes its motion).
+ClipOrigin read_origin(const NpzArchive& archive) {
+  ClipOrigin origin;
+  const auto it = archive.find("metadata");
+  if (it == archive.end()) return origin;
+  const nlohmann::json meta = nlohmann::json::parse(it->second.bytes.begin(), it->second.bytes.end(), nullptr, false);
+  if (!meta.is_object()) return origin;
+  if (auto m = meta.find("model"); m != meta.end() && m->is_string()) origin.model = m->get<std::string>();
+  if (auto f = meta.find("feet"); f != meta.end() && f->is_string()) origin.feet_cleaned = *f == "cleaned";
+  return origin;
+}
+
 }  // namespace
 
 std::string upright_warning(const Clip& clip, const std::string& where) {
@@ -197,19 +210,6 @@ std::string upright_warning(const Clip& clip, const std::string& where) {
                 "(%.2f, %.2f, %.2f), not +y); for a BVH, try --up y or --up z",
                 where.c_str(), up.x(), up.y(), up.z());
   return text;
-}
-
-// The origin a flowstep NPZ's metadata states; metadata that does not parse states nothing (it
-// labels a clip and never changes its motion).
-static ClipOrigin read_origin(const NpzArchive& archive) {
-  ClipOrigin origin;
-  const auto it = archive.find("metadata");
-  if (it == archive.end()) return origin;
-  const nlohmann::json meta = nlohmann::json::parse(it->second.bytes.begin(), it->second.bytes.end(), nullptr, false);
-  if (!meta.is_object()) return origin;
-  if (auto m = meta.find("model"); m != meta.end() && m->is_string()) origin.model = m->get<std::string>();
-  if (auto f = meta.find("feet"); f != meta.end() && f->is_string()) origin.feet_cleaned = *f == "cleaned";
-  return origin;
 }
 
 Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* notes) {

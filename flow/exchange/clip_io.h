@@ -28,13 +28,13 @@ struct LoadOptions {
   UpAxis up = UpAxis::Auto;   // BVH: the file's up axis (Auto: the joint map's, else detected)
 };
 
-// What loading noticed, for the commands to tell the user.
 // Where a clip came from, for its metadata.
 struct ClipOrigin {
   std::string model;          // the model file that generated or filled it; "" for data
   bool feet_cleaned = false;  // went through foot_cleanup.h
 };
 
+// What loading noticed, for the commands to tell the user.
 struct LoadNotes {
   std::string up = "y";               // the up axis the file was read with
   std::vector<std::string> warnings;  // e.g. a figure that is not upright

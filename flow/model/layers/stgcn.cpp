@@ -89,15 +89,6 @@ void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Bu
   Products<F> sum(3 * features);
   SmallVector<F> single(features), own(features);  // single: kernel 1's one product
   for (Eigen::Index n = 0; n < N; ++n) {
-    // The accumulator has as many rows as the weight's columns, so that no read passes the last
-    // column (AddressSanitizer caught kernel 1 summing 3F rows of F-row columns).
-    if (rows == features) {
-      single.setZero();
-      multiply_add(block.tcn_weight.data(), rows, u.data() + n * features, features, single);
-    } else {
-      sum.setZero();
-      multiply_add(block.tcn_weight.data(), rows, u.data() + n * features, features, sum);
-    }
     if (block.has_residual_weights) {
       own = block.residual.bias;
       multiply_add(block.residual.weight.data(), features, in + n * inputs, inputs, own);
@@ -105,10 +96,16 @@ void frame_products(const StgcnBlock& block, const float* in, Eigen::Index N, Bu
       own = Vector<F>::Map(in + n * features, features);
     }
     const Eigen::Index column = features * (first + n);
+    // Each accumulator has as many rows as the weight's columns, so that no read passes the last
+    // column (AddressSanitizer caught kernel 1 summing 3F rows of F-row columns).
     if (rows == features) {  // kernel 1
+      single.setZero();
+      multiply_add(block.tcn_weight.data(), rows, u.data() + n * features, features, single);
       Vector<F>::Map(cache.own.data() + column, features) = single + block.tcn_bias + own;
       continue;
     }
+    sum.setZero();
+    multiply_add(block.tcn_weight.data(), rows, u.data() + n * features, features, sum);
     Vector<F>::Map(cache.to_next.data() + column, features) = Vector<F>::Map(sum.data(), features);
     Vector<F>::Map(cache.own.data() + column, features) =
         Vector<F>::Map(sum.data() + features, features) + block.tcn_bias + own;
