@@ -100,6 +100,15 @@ TrainingData load_training_data(const std::string& path, int64_t seed_frames) {
   return data;
 }
 
+void restandardize(TrainingData& data, const torch::Tensor& pose_mean, const torch::Tensor& pose_std,
+                   const torch::Tensor& control_mean, const torch::Tensor& control_std) {
+  data.poses = (data.poses * data.pose_std + data.pose_mean - pose_mean) / pose_std;
+  data.controls = (data.controls * data.control_std + data.control_mean - control_mean) / control_std;
+  data.pose_mean = pose_mean.clone(), data.pose_std = pose_std.clone();
+  data.control_mean = control_mean.clone(), data.control_std = control_std.clone();
+  data.masked_pose = -data.pose_mean / data.pose_std;
+}
+
 std::vector<Window> sample_windows(const std::vector<ClipRange>& clips, const WindowShape& shape, int64_t count,
                                    std::mt19937_64& rng) {
   std::vector<int64_t> cumulative;  // cumulative[i] = valid starts in clips [0, i]

@@ -40,6 +40,11 @@ struct TrainingData {
 // Reads and checks the cache; throws flow::Error naming the file and the problem.
 TrainingData load_training_data(const std::string& cache_path, int64_t seed_frames = 200);
 
+// Standardizes the data with other statistics (a model trained further keeps the standardization its
+// weights were learned in): poses, controls and masked_pose are redone, the statistics replaced.
+void restandardize(TrainingData& data, const torch::Tensor& pose_mean, const torch::Tensor& pose_std,
+                   const torch::Tensor& control_mean, const torch::Tensor& control_std);
+
 struct WindowShape {
   int64_t history = 10;  // T_h
   int64_t frames = 40;   // T, scored frames per window

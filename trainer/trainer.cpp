@@ -97,18 +97,29 @@ torch::Device parse_device(const std::string& name) {
   throw Error("--device must be cpu or cuda, not '" + name + "'");
 }
 
-// A model trained further must see its data standardized as before, or its weights mean nothing.
-void check_same_normalization(const Checkpoint& model, const TrainingData& data, const std::string& where) {
-  const std::pair<const char*, const torch::Tensor*> pairs[] = {{"norm.pose_mean", &data.pose_mean},
-                                                                 {"norm.pose_std", &data.pose_std},
-                                                                 {"norm.control_mean", &data.control_mean},
-                                                                 {"norm.control_std", &data.control_std}};
-  for (const auto& [name, ours] : pairs) {
-    const torch::Tensor& theirs = model.tensors.at(name);
-    if (theirs.sizes() != ours->sizes() || !torch::allclose(theirs, *ours, 1e-4, 1e-5))
-      throw Error(where + ": --init model's " + name + " differs from the cache's (" + data.path +
-                  "): it was trained on differently standardized data");
+// A model trained further must see its data standardized as before, or its weights mean nothing. A cache
+// rebuilt from the same data can differ in the last digits (another host's libm), so the earlier
+// model's statistics are kept where they are close to the cache's (means within 5 % of a standard
+// deviation, deviations within 5 %); far from them, it is other data, and that is an error.
+void keep_normalization(const Checkpoint& model, TrainingData& data, const std::string& where) {
+  struct Statistics {
+    const char *mean_name, *std_name;
+    const torch::Tensor &ours_mean, &ours_std;
+  };
+  for (const Statistics& s : {Statistics{"norm.pose_mean", "norm.pose_std", data.pose_mean, data.pose_std},
+                              Statistics{"norm.control_mean", "norm.control_std", data.control_mean, data.control_std}}) {
+    const torch::Tensor &mean = model.tensors.at(s.mean_name), &std = model.tensors.at(s.std_name);
+    if (mean.sizes() != s.ours_mean.sizes() || std.sizes() != s.ours_std.sizes())
+      throw Error(where + ": its " + s.mean_name + " has another shape than the cache's (" + data.path + ")");
+    const double shift = ((mean - s.ours_mean).abs() / s.ours_std).max().item<double>();
+    const double ratio = (std / s.ours_std - 1).abs().max().item<double>();
+    if (!(shift <= 0.05 && ratio <= 0.05))
+      throw Error(where + ": its " + s.mean_name + " / " + s.std_name + " differ from the cache's (" + data.path +
+                  ") by up to " + std::to_string(shift) + " standard deviations / " + std::to_string(100 * ratio) +
+                  " %: it was trained on differently standardized data");
   }
+  restandardize(data, model.tensors.at("norm.pose_mean"), model.tensors.at("norm.pose_std"),
+                model.tensors.at("norm.control_mean"), model.tensors.at("norm.control_std"));
 }
 
 Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, const TrainingData& data) {
@@ -156,7 +167,7 @@ TrainSummary train(const TrainOptions& o) {
   if (o.threads > 0) torch::set_num_threads(o.threads);
   if (o.batch < 1 || o.window.frames < 1) throw Error("--batch and --window must be at least 1");
   const torch::Device device = parse_device(o.device);
-  const TrainingData data = load_training_data(o.cache);
+  TrainingData data = load_training_data(o.cache);
 
   const bool resuming = o.resume && std::filesystem::exists(o.checkpoint);
   FlowConfig config = o.model;
@@ -168,6 +179,7 @@ TrainSummary train(const TrainOptions& o) {
     config = checkpoint_config(saved);
     step = saved.info.value("step", int64_t{0});
     elapsed_before = saved.info.value("elapsed_s", 0.0);
+    keep_normalization(saved, data, o.checkpoint);
   }
   torch::manual_seed(o.seed);  // the initialization is a function of the seed alone
   const bool initializing = !resuming && !o.init.empty();
@@ -175,7 +187,7 @@ TrainSummary train(const TrainOptions& o) {
   FlowNet model{nullptr};
   if (initializing) {
     ImportedModel imported = import_model(o.init);
-    check_same_normalization(imported.checkpoint, data, o.init);
+    keep_normalization(imported.checkpoint, data, o.init);
     config = checkpoint_config(imported.checkpoint);  // the file's variant and sizes win
     model = imported.net;
     const auto& prior = imported.checkpoint.info;

@@ -318,7 +318,7 @@ TEST_CASE("train cli: bad input exits non-zero with a one-line reason", "[train]
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("train init: training goes on from a model file's weights, and refuses foreign normalization",
+TEST_CASE("train init: training goes on from a model file's weights in its standardization, and refuses foreign data",
           "[train]") {
   const std::string dir = testdata::temp_dir();
   testdata::write_synthetic_cache(dir + "/cache.npz");
@@ -347,12 +347,20 @@ TEST_CASE("train init: training goes on from a model file's weights, and refuses
   CHECK(training.at("init").at("model").get<std::string>() == model_path);
   CHECK(training.at("init").at("step").get<int64_t>() == 40);
 
+  // The same data with its statistics stated 1 % off: the file's standardization is kept, so the
+  // validation NLL is still the file's (the cache's own statistics would move it).
+  testdata::write_synthetic_cache(dir + "/jittered.npz", 7, 0.01f);
+  TrainOptions jittered = more;
+  jittered.cache = dir + "/jittered.npz";
+  jittered.checkpoint = dir + "/jittered.ckpt";
+  CHECK(train(jittered).val_nll == Approx(trained.val_nll).margin(1e-3));
+
   // Another cache standardizes differently: the weights would mean nothing there.
   testdata::write_synthetic_cache(dir + "/other.npz", 8);
   TrainOptions foreign = more;
   foreign.cache = dir + "/other.npz";
   foreign.checkpoint = dir + "/foreign.ckpt";
-  CHECK_THROWS_WITH(train(foreign), Catch::Contains("first.safetensors") && Catch::Contains("differs"));
+  CHECK_THROWS_WITH(train(foreign), Catch::Contains("first.safetensors") && Catch::Contains("differ"));
   CHECK_FALSE(std::filesystem::exists(foreign.checkpoint));
   std::filesystem::remove_all(dir);
 }

@@ -1,6 +1,8 @@
 // train_cache.h — a tiny synthetic dataset cache (docs/dataset.md) for the trainer's tests: smooth
 // periodic "motion" whose next frame is predictable from its history, so a few training steps
 // visibly lower the NLL. Clip 5 is validation; clip 6 is shorter than a window (padding).
+// stats_jitter states the same data's statistics a little off (means shifted by that many standard
+// deviations, deviations scaled by 1 + it), as a cache rebuilt on another host can.
 #pragma once
 #include "flow/io/npz.h"
 #include "flow/motion/skeleton.h"
@@ -12,7 +14,7 @@
 
 namespace testdata {
 
-inline void write_synthetic_cache(const std::string& path, uint64_t seed = 7) {
+inline void write_synthetic_cache(const std::string& path, uint64_t seed = 7, float stats_jitter = 0.0f) {
   const std::vector<int64_t> frames = {60, 48, 55, 64, 50, 40, 9};
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
@@ -52,6 +54,7 @@ inline void write_synthetic_cache(const std::string& path, uint64_t seed = 7) {
   std::vector<float> pose_mean, pose_std, control_mean, control_std, bones(flow::kBones, 0.25f);
   stats(poses, flow::kPoseDim, pose_mean, pose_std);
   stats(controls, flow::kControlDim, control_mean, control_std);
+  for (int d = 0; d < flow::kPoseDim; ++d) pose_mean[d] += stats_jitter * pose_std[d], pose_std[d] *= 1 + stats_jitter;
   const int64_t m = static_cast<int64_t>(frames.size());
   const std::string meta = R"json({"names": {"train": ["a_walk_normal_001.bvh", "b.bvh", "c.bvh", "d.bvh",
       "e.bvh", "f.bvh", "g.bvh"], "test": ["t.bvh"]}, "fps": 20, "data_dir": "synthetic", "split_file": "none",
