@@ -1,6 +1,6 @@
 // cmd_reconstruct.cpp — `flowstep reconstruct --model M --clip CLIP --missing MARKERS [--frames A:B]
-// [--mode reverse|forward] [--temperature T] [--seed S] -o OUT.npz`: fill missing markers with the
-// model (flow/model/reconstruct.h). MARKERS are missing on frames [A, B) (default: all; either end may be
+// [--mode reverse|forward] [--no-anchor] [--temperature T] [--seed S] -o OUT.npz`: fill missing markers
+// with the model (flow/model/reconstruct.h; --no-anchor: the paper's fill, holes not anchored). MARKERS are missing on frames [A, B) (default: all; either end may be
 // left out, "A:" or ":B"). `--missing auto` fills exactly the clip's own gaps instead: the markers a
 // mocap take did not see (NaN in its NPZ, empty CSV cells; flow/exchange/gaps.h). Writes
 //   markers (T,21,3) world: observed as given, missing filled; controls (T,3); fps;
@@ -25,6 +25,7 @@ struct ReconstructCliOptions {
   std::string model, clip, missing, frames, mode = "reverse", output;
   float temperature = 0.0f;
   uint64_t seed = 0;
+  bool no_anchor = false;
 };
 
 // One end of "A:B": empty gives `fallback`.
@@ -67,6 +68,7 @@ void run_reconstruct(const ReconstructCliOptions& o) {
   options.mode = *mode;
   options.temperature = o.temperature;
   options.seed = o.seed;
+  options.anchor = !o.no_anchor;
   const std::vector<flow::MarkerMask> missing =
       automatic ? clip.unseen : flow::missing_on_frames(mask, clip.frames(), first, last);
   const flow::Reconstruction result = flow::reconstruct(model, clip, missing, options);
@@ -85,8 +87,9 @@ void run_reconstruct(const ReconstructCliOptions& o) {
   archive["metadata"] = flow::clip_metadata(result.clip.fps, {o.model});
   flow::write_npz(o.output, archive);
 
-  std::fprintf(stderr, "%s: %s missing on frames %d:%d, %s mode with %s -> %s%s\n", o.clip.c_str(),
+  std::fprintf(stderr, "%s: %s missing on frames %d:%d, %s mode%s with %s -> %s%s\n", o.clip.c_str(),
                automatic ? "the clip's gaps" : flow::format_markers(mask).c_str(), first, last, flow::fill_mode_name(*mode),
+               options.anchor ? ", anchored" : "",
                flow::variant_name(model.variant), o.output.c_str(),
                result.diverged_at >= 0 ? (" (diverged at frame " + std::to_string(result.diverged_at) + ")").c_str()
                                        : "");
@@ -105,6 +108,8 @@ void add_reconstruct_command(CLI::App& root) {
   cmd->add_option("--frames", o->frames, "Frames A:B on which they are missing (default: all)");
   cmd->add_option("--mode", o->mode, "reverse (the paper's: over the time-reversed clip) or forward")
       ->capture_default_str();
+  cmd->add_flag("--no-anchor", o->no_anchor,
+               "The paper's fill: holes as generated (default: anchored to their observed neighbours, beyond the paper)");
   cmd->add_option("--temperature", o->temperature, "Sampling temperature (0 = the mode z = 0)")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed (with a temperature above 0)")->capture_default_str();
   cmd->add_option("-o,--output", o->output, "Output .npz (written atomically)")->required();

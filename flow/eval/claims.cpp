@@ -13,7 +13,7 @@ namespace {
 const Row* row_of(const Evaluation& eval, Task task, int model, int config) {
   for (const Row& row : eval.rows)
     if (row.spec.task == task && row.spec.model == model && row.spec.config == config &&
-        (task != Task::Reconstruction || row.spec.fill == FillMode::Reverse))
+        (task != Task::Reconstruction || (row.spec.fill == FillMode::Reverse && !row.spec.anchor)))
       return &row;
   return nullptr;
 }

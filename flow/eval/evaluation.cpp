@@ -219,6 +219,7 @@ void run_reconstruction(Evaluation& eval, const WorkItem& item) {
   }
   ReconstructOptions options;
   options.mode = row.spec.fill;
+  options.anchor = row.spec.anchor;
   options.temperature = eval.options.fill_temperature;
   options.seed = stream_seed(item.seed, item.clips.front());
   const std::vector<Reconstruction> filled = reconstruct(model, clips, missing, options);
@@ -244,18 +245,21 @@ void run_reconstruction(Evaluation& eval, const WorkItem& item) {
 // ---------------------------------------------------------------- running
 void plan_rows(Evaluation& eval) {
   eval.rows.clear();
-  eval.rows.push_back({{Task::GroundTruth, -1, 0, FillMode::Reverse, "gt"}, {}, {}});
+  eval.rows.push_back({{Task::GroundTruth, -1, 0, FillMode::Reverse, false, "gt"}, {}, {}});
   for (int m = 0; m < int(eval.models.size()); ++m) {
     const std::string& model = eval.models[size_t(m)].name;
     for (int c = 0; c < int(eval.configs.size()); ++c)
-      eval.rows.push_back({{Task::Generation, m, c, FillMode::Reverse,
+      eval.rows.push_back({{Task::Generation, m, c, FillMode::Reverse, false,
                             "generation/" + model + "/" + eval.configs[size_t(c)].name}, {}, {}});
     if (eval.options.generation_only) continue;
-    for (FillMode fill : {FillMode::Reverse, FillMode::Forward})
+    // The paper's fills (reverse, forward), then the product's: reverse with anchored holes.
+    const std::pair<FillMode, bool> fills[] = {{FillMode::Reverse, false}, {FillMode::Forward, false},
+                                               {FillMode::Reverse, true}};
+    for (const auto& [fill, anchor] : fills)
       for (int c = 1; c < int(eval.configs.size()); ++c)
-        eval.rows.push_back({{Task::Reconstruction, m, c, fill,
+        eval.rows.push_back({{Task::Reconstruction, m, c, fill, anchor,
                               "reconstruction/" + model + "/" + eval.configs[size_t(c)].name + "/" +
-                                  fill_mode_name(fill)}, {}, {}});
+                                  fill_mode_name(fill) + (anchor ? "-anchored" : "")}, {}, {}});
   }
 }
 

@@ -92,7 +92,8 @@ struct RowSpec {
   int model = -1;   // into Evaluation::models
   int config = 0;   // into Evaluation::configs (0 = complete)
   FillMode fill = FillMode::Reverse;
-  std::string id;   // "gt", "generation/MG/legs", "reconstruction/MG/legs/reverse"
+  bool anchor = false;  // reconstruction with anchored holes (reconstruct.h; beyond the paper)
+  std::string id;   // "gt", "generation/MG/legs", "reconstruction/MG/legs/reverse", ".../reverse-anchored"
 };
 
 // ---------------------------------------------------------------- results

@@ -170,6 +170,7 @@ GapStudy run_gaps(const Evaluation& eval, const GapOptions& options) {
     }
     ReconstructOptions options;
     options.mode = job.mode;
+    options.anchor = false;  // the paper's fills
     const std::vector<Reconstruction> filled = reconstruct(eval.models[size_t(job.model)].model, slices, missing, options);
     GapResult& r = study.results[job.result];
     double sum = 0;

@@ -40,8 +40,10 @@ ProtocolStudy run_protocol(const Evaluation& eval) {
       sequences.push_back(std::move(sequence));
       missing.push_back(missing_on_frames(mask, past + future, 0, past));
     }
+    ReconstructOptions options;
+    options.anchor = false;  // the paper's procedure
     const std::vector<Reconstruction> filled =
-        reconstruct(eval.models[size_t(row.spec.model)].model, sequences, missing, ReconstructOptions{});
+        reconstruct(eval.models[size_t(row.spec.model)].model, sequences, missing, options);
     ProtocolResult& r = study.results[size_t(i)];
     double error = 0, squared = 0, sigma = 0;
     long long markers = 0, entries = 0;

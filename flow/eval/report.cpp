@@ -20,11 +20,13 @@ namespace flow {
 namespace {
 
 // ---------------------------------------------------------------- row lookup and number formatting
-const Row* find_row(const Evaluation& eval, Task task, int model, int config, FillMode fill = FillMode::Reverse) {
+const Row* find_row(const Evaluation& eval, Task task, int model, int config, FillMode fill = FillMode::Reverse,
+                    bool anchor = false) {
   for (const Row& row : eval.rows)
-    if (row.spec.task == task && (task == Task::GroundTruth ||
-                                  (row.spec.model == model && row.spec.config == config &&
-                                   (task != Task::Reconstruction || row.spec.fill == fill))))
+    if (row.spec.task == task &&
+        (task == Task::GroundTruth ||
+         (row.spec.model == model && row.spec.config == config &&
+          (task != Task::Reconstruction || (row.spec.fill == fill && row.spec.anchor == anchor)))))
       return &row;
   return nullptr;
 }
@@ -181,9 +183,9 @@ std::string table_bones(const Evaluation& eval) {
 }
 
 std::string table_fill_error(const Evaluation& eval) {
-  const auto of = [&eval](FillMode fill, Spread RowSummary::*field) {
-    return [&eval, fill, field](const Row& r) -> const Spread* {
-      const Row* row = find_row(eval, Task::Reconstruction, r.spec.model, r.spec.config, fill);
+  const auto of = [&eval](FillMode fill, Spread RowSummary::*field, bool anchor = false) {
+    return [&eval, fill, field, anchor](const Row& r) -> const Spread* {
+      const Row* row = find_row(eval, Task::Reconstruction, r.spec.model, r.spec.config, fill, anchor);
       return row ? &(row->summary.*field) : nullptr;
     };
   };
@@ -193,7 +195,11 @@ std::string table_fill_error(const Evaluation& eval) {
       {"reverse: diverged", of(FillMode::Reverse, &RowSummary::diverged), 1, 1, Best::Lower},
       {"forward: diverged", of(FillMode::Forward, &RowSummary::diverged), 1, 1, Best::Lower},
       {"reverse: log-lik.", of(FillMode::Reverse, &RowSummary::log_likelihood), 1, 1, Best::Higher},
-      {"forward: log-lik.", of(FillMode::Forward, &RowSummary::log_likelihood), 1, 1, Best::Higher}};
+      {"forward: log-lik.", of(FillMode::Forward, &RowSummary::log_likelihood), 1, 1, Best::Higher},
+      {"anchored: filled-marker error (mm)", of(FillMode::Reverse, &RowSummary::fill_error_mm, true), 1, 1,
+       Best::Lower},
+      {"anchored: bone RMSE (mm)", of(FillMode::Reverse, &RowSummary::bone_rmse, true), 2, 1000, Best::Lower},
+      {"anchored: diverged", of(FillMode::Reverse, &RowSummary::diverged, true), 1, 1, Best::Lower}};
   return markdown_table({"missing", "model"}, columns,
                         model_lines(eval, Task::Reconstruction, false, FillMode::Reverse, false), nullptr);
 }
@@ -376,7 +382,10 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, cons
         "over time, averaged over bones and clips. Reconstruction: the markers missing on every frame, filled.\n"
      << "\n## Table III — reconstruction error\n\n"
      << table_fill_error(eval)
-     << "\nMean distance of the filled markers to the truth over every frame (the paper has no such column).\n"
+     << "\nMean distance of the filled markers to the truth over every frame (the paper has no such column). "
+        "Anchored: the reverse fill with each hole moved by the error of its nearest observed markers along the "
+        "skeleton (reconstruct.h; beyond the paper, the product's default); the other columns are the paper's "
+        "procedure.\n"
      << "\n## Table IV — likelihood, generation\n\n"
      << table_likelihood(eval)
      << "\nNats per frame in standardized units; the test clips' likelihood is teacher-forced under the same "
@@ -469,6 +478,7 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks, const
     r["model"] = row.spec.model >= 0 ? nlohmann::json(eval.models[size_t(row.spec.model)].name) : nullptr;
     r["config"] = eval.configs[size_t(row.spec.config)].name;
     r["fill"] = row.spec.task == Task::Reconstruction ? nlohmann::json(fill_mode_name(row.spec.fill)) : nullptr;
+    r["anchored"] = row.spec.anchor;
     const RowSummary& s = row.summary;
     r["summary"] = {{"f_est", spread_json(s.f_est)},
                     {"vtol95", spread_json(s.vtol95)},

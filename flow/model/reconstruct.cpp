@@ -7,6 +7,7 @@
 #include "flow/model/generator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -30,9 +31,10 @@ void copy_state(const FlowState& from, FlowState& to) {  // same shapes: no allo
   }
 }
 
-// The observed markers of frame t of `track` over column b of `pose`.
-void keep_observed(const Track& track, int t, Eigen::Ref<Eigen::VectorXf> pose) {
+// The observed markers of frame t of `track` over column b of `pose`, the holes anchored to them.
+void keep_observed(const Track& track, int t, bool anchor, Eigen::Ref<Eigen::VectorXf> pose) {
   const MarkerMask& missing = track.missing[size_t(t)];
+  if (anchor) anchor_holes(missing, track.run.poses.col(t), pose);
   for (int j = 0; j < kMarkers; ++j)
     if (!missing[size_t(j)]) pose.segment<3>(3 * j) = track.run.poses.col(t).segment<3>(3 * j);
 }
@@ -66,12 +68,15 @@ Eigen::MatrixXf masked_seed(const Track& track, int history) {
   return seed;
 }
 
-Reconstruction finish(const Clip& clip, Track& track, FillMode mode, int history) {
+Reconstruction finish(const Clip& clip, Track& track, const ReconstructOptions& options, int history) {
+  const FillMode mode = options.mode;
   const int frames = clip.frames();
-  for (int t = 0; t < history; ++t)  // the seed's holes, held from the first generated frame
+  for (int t = 0; t < history; ++t) {  // the seed's holes, held from the first generated frame
+    Eigen::VectorXf held = track.filled.col(history);
+    if (options.anchor) anchor_holes(track.missing[size_t(t)], track.run.poses.col(t), held);  // and carried along
     for (int j = 0; j < kMarkers; ++j)
-      if (track.missing[size_t(t)][size_t(j)])
-        track.filled.col(t).segment<3>(3 * j) = track.filled.col(history).segment<3>(3 * j);
+      if (track.missing[size_t(t)][size_t(j)]) track.filled.col(t).segment<3>(3 * j) = held.segment<3>(3 * j);
+  }
   if (mode == FillMode::Reverse) {
     track.filled = track.filled.rowwise().reverse().eval();
     track.log_likelihood = track.log_likelihood.reverse().eval();
@@ -98,6 +103,38 @@ Reconstruction finish(const Clip& clip, Track& track, FillMode mode, int history
 }
 
 }  // namespace
+
+// Breadth-first over the skeleton's tree from each hole, ring by ring, until a ring holds an observed marker.
+void anchor_holes(const MarkerMask& missing, const Eigen::Ref<const Eigen::VectorXf>& observed,
+                  Eigen::Ref<Eigen::VectorXf> pose) {
+  Eigen::Matrix<float, 3, kMarkers> moved;  // the holes' new positions, applied after all are found
+  for (int hole = 0; hole < kMarkers; ++hole) {
+    moved.col(hole) = pose.segment<3>(3 * hole);
+    if (!missing[size_t(hole)]) continue;
+    std::array<bool, kMarkers> seen{};
+    std::vector<int> ring = {hole};
+    seen[size_t(hole)] = true;
+    while (!ring.empty()) {
+      Eigen::Vector3f error = Eigen::Vector3f::Zero();
+      int anchors = 0;
+      std::vector<int> next;
+      for (int j : ring)
+        for (int k = 0; k < kMarkers; ++k) {
+          const bool adjacent = kParents[size_t(k)] == j || kParents[size_t(j)] == k;
+          if (!adjacent || seen[size_t(k)]) continue;
+          seen[size_t(k)] = true;
+          next.push_back(k);
+          if (!missing[size_t(k)]) error += observed.segment<3>(3 * k) - pose.segment<3>(3 * k), ++anchors;
+        }
+      if (anchors > 0) {
+        moved.col(hole) += error / float(anchors);
+        break;
+      }
+      ring = std::move(next);
+    }
+  }
+  for (int j = 0; j < kMarkers; ++j) pose.segment<3>(3 * j) = moved.col(j);
+}
 
 const char* fill_mode_name(FillMode mode) { return mode == FillMode::Reverse ? "reverse" : "forward"; }
 
@@ -149,7 +186,7 @@ std::vector<Reconstruction> reconstruct(const FlowModel& model, const std::vecto
     copy_state(gen.state, before);
     sample_frame(gen, controls);
     for (int b = 0; b < batch; ++b)
-      if (t < tracks[size_t(b)].run.frames()) keep_observed(tracks[size_t(b)], t, gen.pose.col(b));
+      if (t < tracks[size_t(b)].run.frames()) keep_observed(tracks[size_t(b)], t, options.anchor, gen.pose.col(b));
     // Condition the recurrent state on the composite: rerun the frame forward from the same state.
     copy_state(before, gen.state);
     gen.x = ((gen.pose.array().colwise() - model.norm.pose_mean.array()).colwise() / model.norm.pose_std.array());
@@ -163,7 +200,7 @@ std::vector<Reconstruction> reconstruct(const FlowModel& model, const std::vecto
       if (gen.diverged(b) && track.diverged_at < 0) track.diverged_at = t;
     }
   }
-  for (int b = 0; b < batch; ++b) out.push_back(finish(clips[size_t(b)], tracks[size_t(b)], options.mode, history));
+  for (int b = 0; b < batch; ++b) out.push_back(finish(clips[size_t(b)], tracks[size_t(b)], options, history));
   return out;
 }
 

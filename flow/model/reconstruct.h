@@ -11,10 +11,16 @@
 //   Forward  runs in clip order, for comparison.
 // The first T_h frames in running order seed the history (their missing markers are zeroed, as the
 // model was trained to see); having no context of their own, their holes are held, in the body
-// frame, from the first generated frame.
+// frame, from the first generated frame (anchored: and carried along with their observed neighbours).
 // Temperature: 0 by default, i.e. z = 0, the flow's most typical latent. Filling is judged by its
 // error against the truth, and sampling adds variance without making the fill more likely; z = 0
 // is also deterministic, so a reconstruction is reproducible without a seed.
+// Anchoring (beyond the paper; on by default, off for the paper's procedure): the model places a hole
+// from the history alone, not knowing where this frame's observed markers are, so its error of the
+// whole body shows up as a bone between a hole and its observed neighbour, stretched or crushed (a
+// generated heel 3 cm from its observed toe). Anchored, each hole moves by the mean error (observed
+// minus generated) of its nearest observed markers along the skeleton: the generated shape around
+// the hole is kept and joined to what was seen. Holes with no observed marker are left as generated.
 // Clips are batched as columns of one generator (matrix-matrix products); they may differ in length.
 #pragma once
 #include "flow/motion/clip.h"
@@ -36,6 +42,7 @@ struct ReconstructOptions {
   FillMode mode = FillMode::Reverse;
   float temperature = 0.0f;  // see above
   uint64_t seed = 0;         // clip i draws from seed + i (only when temperature > 0)
+  bool anchor = true;        // see above
 };
 
 struct Reconstruction {
@@ -54,5 +61,11 @@ std::vector<Reconstruction> reconstruct(const FlowModel& model, const std::vecto
                                         const ReconstructOptions& options = {});
 Reconstruction reconstruct(const FlowModel& model, const Clip& clip, const std::vector<MarkerMask>& missing,
                            const ReconstructOptions& options = {});
+
+// Anchoring (above) of one frame: moves each missing marker of `pose` by the mean of observed - pose
+// over the observed markers nearest to it along the skeleton. Observed markers are left as they are in
+// `pose` (the caller puts the observations back).
+void anchor_holes(const MarkerMask& missing, const Eigen::Ref<const Eigen::VectorXf>& observed,
+                  Eigen::Ref<Eigen::VectorXf> pose);
 
 }  // namespace flow

@@ -184,7 +184,8 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
   for (const json& m : tables["walk_check"]["models"]) CHECK(m["constants"].size() == 2);  // 1 seed, 2 commands
   REQUIRE(tables["clips"].size() == 2);
   REQUIRE(tables["models"].size() == 3);
-  CHECK(tables["rows"].size() == 1 + 3 * 5 + 3 * 8);  // GT; per model 5 generation and 4 x 2 reconstruction rows
+  // GT; per model 5 generation and 4 x 3 reconstruction rows (reverse, forward, reverse anchored)
+  CHECK(tables["rows"].size() == 1 + 3 * 5 + 3 * 12);
   for (const json& row : tables["rows"]) {
     for (const char* key : {"f_est", "vtol95", "mu", "sigma", "bone_rmse", "bone_sigma", "diverged", "log_likelihood",
                             "truth_log_likelihood", "fill_error_mm", "foot_skate", "slide_cm", "skate_ratio",
@@ -195,6 +196,11 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
     CHECK(row["clips"].size() == 1);
   }
   CHECK(row_by_id(tables, "reconstruction/SMG/random:0.3/forward")["summary"]["fill_error_mm"]["mean"].is_number());
+  const json& anchored = row_by_id(tables, "reconstruction/SMG/random:0.3/reverse-anchored");
+  CHECK(anchored["anchored"].get<bool>());
+  CHECK_FALSE(row_by_id(tables, "reconstruction/SMG/random:0.3/reverse")["anchored"].get<bool>());
+  CHECK(anchored["summary"]["fill_error_mm"]["mean"].get<double>() !=
+        row_by_id(tables, "reconstruction/SMG/random:0.3/reverse")["summary"]["fill_error_mm"]["mean"].get<double>());
 
   // curves.csv: one column per row, one line per tolerance.
   std::istringstream csv(slurp(report + "/curves.csv"));

@@ -74,10 +74,10 @@ TEST_CASE("walk check: clips pass or fail on bone RMSE, footstep rate, skating a
     return s;
   };
   flow::Row truth, generated;
-  truth.spec = {flow::Task::GroundTruth, -1, 0, flow::FillMode::Reverse, "gt"};
+  truth.spec = {flow::Task::GroundTruth, -1, 0, flow::FillMode::Reverse, false, "gt"};
   truth.seeds = {{score(0.0003, 20, -1), score(0.0003, 30, -1), score(0.0003, 20, -1), score(0.0003, 20, -1),
                   score(0.0003, 20, -1)}};
-  generated.spec = {flow::Task::Generation, 0, 0, flow::FillMode::Reverse, "generation/STMG/complete"};
+  generated.spec = {flow::Task::Generation, 0, 0, flow::FillMode::Reverse, false, "generation/STMG/complete"};
   // walk 024 passes (skating 1.4x); run 001 is no walk (ignored); happy 010 steps too often; tired 003
   // diverged; proud 003 skates at 4x the clip's own.
   generated.seeds = {{score(0.012, 25, -1, 0.07f), score(0.5, 1, 40), score(0.012, 27, -1), score(0.012, 20, 60),

@@ -99,3 +99,66 @@ TEST_CASE("reconstruct: bad input is an error", "[reconstruct]") {
   CHECK(flow::parse_fill_mode("reverse") == flow::FillMode::Reverse);
   CHECK_FALSE(flow::parse_fill_mode("backward"));
 }
+
+TEST_CASE("reconstruct: anchoring moves each hole by its nearest observed markers' error", "[reconstruct]") {
+  using flow::kMarkers;
+  Eigen::VectorXf truth(flow::kPoseDim);
+  for (int i = 0; i < flow::kPoseDim; ++i) truth[i] = 0.01f * float(i) - 0.2f;
+  const Eigen::Vector3f offset(0.03f, -0.02f, 0.05f);
+  flow::MarkerMask missing{};
+  missing[flow::RHeel] = missing[flow::LHand] = missing[flow::LHandIndex] = true;
+
+  SECTION("a whole-body error is removed exactly") {
+    Eigen::VectorXf pose = truth;
+    for (int j = 0; j < kMarkers; ++j) pose.segment<3>(3 * j) += offset;
+    flow::anchor_holes(missing, truth, pose);
+    for (int j : {flow::RHeel, flow::LHand, flow::LHandIndex})
+      CHECK((pose.segment<3>(3 * j) - truth.segment<3>(3 * j)).norm() < 1e-6f);
+    CHECK((pose.segment<3>(3 * flow::Hip) - truth.segment<3>(3 * flow::Hip) - offset).norm() < 1e-6f);  // observed: left
+  }
+  SECTION("the nearest observed markers count, equally; farther ones not") {
+    Eigen::VectorXf pose = truth;
+    pose.segment<3>(3 * flow::RKnee) += offset;  // RHeel's two neighbours: RKnee and RToe
+    pose.segment<3>(3 * flow::RHipJoint) += 10 * offset;  // two steps away: ignored
+    pose.segment<3>(3 * flow::LElbow) += offset;  // LHandIndex's nearest observed marker is LElbow, two steps
+    flow::anchor_holes(missing, truth, pose);
+    CHECK((pose.segment<3>(3 * flow::RHeel) - (truth.segment<3>(3 * flow::RHeel) - offset / 2)).norm() < 1e-6f);
+    CHECK((pose.segment<3>(3 * flow::LHandIndex) - (truth.segment<3>(3 * flow::LHandIndex) - offset)).norm() < 1e-6f);
+  }
+  SECTION("with nothing observed the pose is left as generated") {
+    flow::MarkerMask all{};
+    all.fill(true);
+    Eigen::VectorXf pose = truth;
+    pose.segment<3>(3 * flow::Head) += offset;
+    const Eigen::VectorXf before = pose;
+    flow::anchor_holes(all, truth, pose);
+    CHECK(pose == before);
+  }
+}
+
+TEST_CASE("reconstruct: anchored and the paper's fill differ at the holes only", "[reconstruct]") {
+  const flow::FlowModel model = flow::make_development_model(flow::Variant::STMG, 23, flow::small_hyperparameters());
+  const flow::Clip clip = walk_clip(3.0f);
+  const std::vector<flow::MarkerMask> missing =
+      flow::missing_on_frames(flow::parse_markers("RHeel,LHandIndex"), clip.frames(), 0, clip.frames());
+  flow::ReconstructOptions anchored, paper;
+  paper.anchor = false;
+  const flow::Reconstruction a = flow::reconstruct(model, clip, missing, anchored);
+  const flow::Reconstruction p = flow::reconstruct(model, clip, missing, paper);
+  CHECK(changes(clip, a.clip, missing).first == 0.0f);
+  CHECK(changes(clip, p.clip, missing).first == 0.0f);
+  CHECK((a.clip.markers - p.clip.markers).cwiseAbs().maxCoeff() > 1e-4f);
+  // The anchored heel keeps to its observed neighbours: its bones to RKnee and RToe are nearer the clip's.
+  auto bone_error = [&](const flow::Clip& c) {
+    double sum = 0;
+    for (int t = 0; t < c.frames(); ++t)
+      for (int other : {flow::RKnee, flow::RToe}) {
+        auto length = [&](const flow::Clip& k) {
+          return (k.markers.block<3, 1>(3 * flow::RHeel, t) - k.markers.block<3, 1>(3 * other, t)).norm();
+        };
+        sum += std::abs(length(c) - length(clip));
+      }
+    return sum;
+  };
+  CHECK(bone_error(a.clip) < bone_error(p.clip));
+}
