@@ -51,6 +51,10 @@ void draw_drive_panel(ViewerState& state) {
     ImGui::SameLine();
     ImGui::RadioButton("forward", &fill, 1);
     state.reconstruction.mode = static_cast<flow::FillMode>(fill);
+    ImGui::SameLine();
+    ImGui::Checkbox("anchor holes", &state.reconstruction.anchor);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Move each filled marker by the error of its nearest observed markers (beyond the paper)");
   }
 
   if (ImGui::Button(state.paused ? "Resume" : "Pause", ImVec2(80, 0))) state.paused = !state.paused;

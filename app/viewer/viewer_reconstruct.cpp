@@ -45,12 +45,14 @@ bool reconstruction_running(const ReconstructState& state) { return state.pendin
 
 void update_reconstruction(ReconstructState& r, const std::shared_ptr<const flow::FlowModel>& model,
                            const flow::Clip& clip, const MarkerMask& missing, bool wait) {
-  const ReconstructKey wanted{model.get(), clip.markers.data(), clip.frames(), missing, r.mode};
+  const ReconstructKey wanted{model.get(), clip.markers.data(), clip.frames(), missing, r.mode, r.anchor};
   // One job at a time: a change made while one runs is picked up when it lands.
   if (!r.pending.valid() && !(r.key == wanted) && model && clip.frames() > 0 &&
       (any_missing(missing) || clip.has_gaps())) {
     r.pending_key = wanted;
-    const flow::ReconstructOptions options{r.mode};
+    flow::ReconstructOptions options;
+    options.mode = r.mode;
+    options.anchor = r.anchor;
     r.pending = std::async(std::launch::async,
                            [model, truth = clip, missing, options] { return run_job(*model, truth, missing, options); });
   }

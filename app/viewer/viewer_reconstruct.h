@@ -20,8 +20,10 @@ struct ReconstructKey {
   int frames = 0;
   MarkerMask missing{};
   flow::FillMode mode = flow::FillMode::Reverse;
+  bool anchor = true;
   bool operator==(const ReconstructKey& o) const {
-    return model == o.model && clip == o.clip && frames == o.frames && missing == o.missing && mode == o.mode;
+    return model == o.model && clip == o.clip && frames == o.frames && missing == o.missing && mode == o.mode &&
+           anchor == o.anchor;
   }
 };
 
@@ -35,6 +37,7 @@ struct ReconstructResult {
 
 struct ReconstructState {
   flow::FillMode mode = flow::FillMode::Reverse;  // what the next job uses (the panel sets it)
+  bool anchor = true;                             // holes anchored to their observed neighbours
 
   std::future<ReconstructResult> pending;
   ReconstructKey pending_key;
