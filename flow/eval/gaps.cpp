@@ -76,14 +76,6 @@ Slice slice_for(const Evaluation& eval, int clip, int gap, int history) {
   return s;
 }
 
-Clip cut(const Clip& clip, int begin, int end) {
-  Clip out;
-  out.fps = clip.fps;
-  out.markers = clip.markers.middleCols(begin, end - begin);
-  if (clip.controls.cols() == clip.markers.cols()) out.controls = clip.controls.middleCols(begin, end - begin);
-  return out;
-}
-
 double fill_error(const Eigen::MatrixXf& filled, const Eigen::MatrixXf& truth, const MarkerMask& mask, int first,
                   int last, int offset) {
   double sum = 0;
@@ -165,7 +157,7 @@ GapStudy run_gaps(const Evaluation& eval, const GapOptions& options) {
     for (const int clip : study.clips) {
       const Slice s = slice_for(eval, clip, job.gap, history);
       where.push_back(s);
-      slices.push_back(cut(eval.clips[size_t(clip)].world, s.begin, s.gap_last + history));
+      slices.push_back(clip_span(eval.clips[size_t(clip)].world, s.begin, s.gap_last + history));
       missing.push_back(missing_on_frames(mask, slices.back().frames(), s.gap_first - s.begin, s.gap_last - s.begin));
     }
     ReconstructOptions options;

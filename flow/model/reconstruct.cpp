@@ -150,12 +150,12 @@ std::vector<MarkerMask> missing_on_frames(const MarkerMask& mask, int frames, in
   return out;
 }
 
-std::vector<Reconstruction> reconstruct(const FlowModel& model, const std::vector<Clip>& clips,
-                                        const std::vector<std::vector<MarkerMask>>& missing,
-                                        const ReconstructOptions& options) {
-  if (clips.size() != missing.size())
-    throw Error("reconstruct: " + std::to_string(missing.size()) + " mask lists for " + std::to_string(clips.size()) +
-                " clips");
+namespace {
+
+// One pass over the clips in options.mode (the whole of the paper's fill).
+std::vector<Reconstruction> fill_pass(const FlowModel& model, const std::vector<Clip>& clips,
+                                      const std::vector<std::vector<MarkerMask>>& missing,
+                                      const ReconstructOptions& options) {
   const int batch = int(clips.size()), history = model.history();
   std::vector<Reconstruction> out;
   if (batch == 0) return out;
@@ -201,6 +201,55 @@ std::vector<Reconstruction> reconstruct(const FlowModel& model, const std::vecto
     }
   }
   for (int b = 0; b < batch; ++b) out.push_back(finish(clips[size_t(b)], tracks[size_t(b)], options, history));
+  return out;
+}
+
+// Anchored: the first T_h frames in running order (the clip's last T_h in reverse) seeded the pass
+// and had no context of their own. A short pass the other way fills them again: over their span of
+// 3 T_h frames, seeded by the T_h frames farthest from them, which the main pass has filled.
+void refill_seed_frames(const FlowModel& model, std::vector<Reconstruction>& out,
+                        const std::vector<std::vector<MarkerMask>>& missing, const ReconstructOptions& options) {
+  const int h = model.history(), span = 3 * h;
+  const bool reverse = options.mode == FillMode::Reverse;
+  std::vector<Clip> pieces;
+  std::vector<std::vector<MarkerMask>> masks;
+  std::vector<size_t> owners;
+  for (size_t b = 0; b < out.size(); ++b) {
+    const int frames = out[b].clip.frames();
+    if (frames <= span || out[b].diverged_at >= 0) continue;  // too short, or nothing good to seed from
+    const int begin = reverse ? frames - span : 0;
+    pieces.push_back(clip_span(out[b].clip, begin, begin + span));
+    std::vector<MarkerMask> mask(missing[b].begin() + begin, missing[b].begin() + begin + span);
+    const int seed_first = reverse ? 0 : span - h;  // the other way's seed: filled, so complete
+    std::fill(mask.begin() + seed_first, mask.begin() + seed_first + h, MarkerMask{});
+    masks.push_back(std::move(mask));
+    owners.push_back(b);
+  }
+  if (pieces.empty()) return;
+  ReconstructOptions other = options;
+  other.mode = reverse ? FillMode::Forward : FillMode::Reverse;
+  const std::vector<Reconstruction> refilled = fill_pass(model, pieces, masks, other);
+  for (size_t i = 0; i < owners.size(); ++i) {
+    if (refilled[i].diverged_at >= 0) continue;  // keep the held holes
+    Reconstruction& r = out[owners[i]];
+    const int frames = r.clip.frames(), begin = reverse ? frames - span : 0;
+    for (int t = reverse ? frames - h : 0; t < (reverse ? frames : h); ++t)
+      for (int j = 0; j < kMarkers; ++j)
+        if (missing[owners[i]][size_t(t)][size_t(j)])
+          r.clip.markers.block<3, 1>(3 * j, t) = refilled[i].clip.markers.block<3, 1>(3 * j, t - begin);
+  }
+}
+
+}  // namespace
+
+std::vector<Reconstruction> reconstruct(const FlowModel& model, const std::vector<Clip>& clips,
+                                        const std::vector<std::vector<MarkerMask>>& missing,
+                                        const ReconstructOptions& options) {
+  if (clips.size() != missing.size())
+    throw Error("reconstruct: " + std::to_string(missing.size()) + " mask lists for " + std::to_string(clips.size()) +
+                " clips");
+  std::vector<Reconstruction> out = fill_pass(model, clips, missing, options);
+  if (options.anchor) refill_seed_frames(model, out, missing, options);
   return out;
 }
 

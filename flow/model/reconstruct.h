@@ -11,7 +11,7 @@
 //   Forward  runs in clip order, for comparison.
 // The first T_h frames in running order seed the history (their missing markers are zeroed, as the
 // model was trained to see); having no context of their own, their holes are held, in the body
-// frame, from the first generated frame (anchored: and carried along with their observed neighbours).
+// frame, from the first generated frame (anchored: filled again, see below).
 // Temperature: 0 by default, i.e. z = 0, the flow's most typical latent. Filling is judged by its
 // error against the truth, and sampling adds variance without making the fill more likely; z = 0
 // is also deterministic, so a reconstruction is reproducible without a seed.
@@ -21,6 +21,8 @@
 // generated heel 3 cm from its observed toe). Anchored, each hole moves by the mean error (observed
 // minus generated) of its nearest observed markers along the skeleton: the generated shape around
 // the hole is kept and joined to what was seen. Holes with no observed marker are left as generated.
+// And the T_h seed frames, which have no context in running order, are filled again by a short pass
+// the other way over their 3 T_h frames, seeded by filled frames (kept held where a clip is shorter).
 // Clips are batched as columns of one generator (matrix-matrix products); they may differ in length.
 #pragma once
 #include "flow/motion/clip.h"

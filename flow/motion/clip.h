@@ -22,6 +22,16 @@ struct Clip {
   bool has_gaps() const { return !unseen.empty(); }
 };
 
+// Frames [begin, end) of a clip (0 <= begin < end <= frames): markers, controls and gaps.
+inline Clip clip_span(const Clip& clip, int begin, int end) {
+  Clip out;
+  out.fps = clip.fps;
+  out.markers = clip.markers.middleCols(begin, end - begin);
+  if (clip.controls.cols() == clip.markers.cols()) out.controls = clip.controls.middleCols(begin, end - begin);
+  if (clip.has_gaps()) out.unseen.assign(clip.unseen.begin() + begin, clip.unseen.begin() + end);
+  return out;
+}
+
 inline Eigen::Vector3f marker_at(const Eigen::MatrixXf& poses, int frame, int marker) {
   return poses.block<3, 1>(3 * marker, frame);
 }

@@ -149,9 +149,9 @@ TEST_CASE("reconstruct: anchored and the paper's fill differ at the holes only",
   CHECK(changes(clip, p.clip, missing).first == 0.0f);
   CHECK((a.clip.markers - p.clip.markers).cwiseAbs().maxCoeff() > 1e-4f);
   // The anchored heel keeps to its observed neighbours: its bones to RKnee and RToe are nearer the clip's.
-  auto bone_error = [&](const flow::Clip& c) {
+  auto bone_error = [&](const flow::Clip& c, int first = 0) {
     double sum = 0;
-    for (int t = 0; t < c.frames(); ++t)
+    for (int t = first; t < c.frames(); ++t)
       for (int other : {flow::RKnee, flow::RToe}) {
         auto length = [&](const flow::Clip& k) {
           return (k.markers.block<3, 1>(3 * flow::RHeel, t) - k.markers.block<3, 1>(3 * other, t)).norm();
@@ -161,4 +161,17 @@ TEST_CASE("reconstruct: anchored and the paper's fill differ at the holes only",
     return sum;
   };
   CHECK(bone_error(a.clip) < bone_error(p.clip));
+  // The seed frames (the clip's last T_h in reverse) are filled again with context, not held.
+  const int seed_first = clip.frames() - model.history();
+  CHECK(bone_error(a.clip, seed_first) < bone_error(p.clip, seed_first));
+  // As documented: they are what a forward pass over the last 3 T_h frames, seeded by its first T_h
+  // (filled), makes of them.
+  const int h = model.history(), span = 3 * h, begin = clip.frames() - span;
+  std::vector<flow::MarkerMask> piece_missing(missing.end() - span, missing.end());
+  std::fill(piece_missing.begin(), piece_missing.begin() + h, flow::MarkerMask{});
+  flow::ReconstructOptions forward;
+  forward.mode = flow::FillMode::Forward;
+  const flow::Reconstruction piece = flow::reconstruct(model, flow::clip_span(a.clip, begin, clip.frames()), piece_missing, forward);
+  CHECK((a.clip.markers.rightCols(h) - piece.clip.markers.rightCols(h)).cwiseAbs().maxCoeff() < 1e-5f);
+  CHECK((a.clip.markers.rightCols(h) - p.clip.markers.rightCols(h)).cwiseAbs().maxCoeff() > 1e-4f);
 }
