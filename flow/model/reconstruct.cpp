@@ -112,25 +112,26 @@ void anchor_holes(const MarkerMask& missing, const Eigen::Ref<const Eigen::Vecto
     moved.col(hole) = pose.segment<3>(3 * hole);
     if (!missing[size_t(hole)]) continue;
     std::array<bool, kMarkers> seen{};
-    std::vector<int> ring = {hole};
+    std::array<int, kMarkers> ring{hole}, next{};
+    int ring_size = 1;
     seen[size_t(hole)] = true;
-    while (!ring.empty()) {
+    while (ring_size > 0) {
       Eigen::Vector3f error = Eigen::Vector3f::Zero();
-      int anchors = 0;
-      std::vector<int> next;
-      for (int j : ring)
+      int anchors = 0, next_size = 0;
+      for (int r = 0; r < ring_size; ++r)
         for (int k = 0; k < kMarkers; ++k) {
+          const int j = ring[size_t(r)];
           const bool adjacent = kParents[size_t(k)] == j || kParents[size_t(j)] == k;
           if (!adjacent || seen[size_t(k)]) continue;
           seen[size_t(k)] = true;
-          next.push_back(k);
+          next[size_t(next_size++)] = k;
           if (!missing[size_t(k)]) error += observed.segment<3>(3 * k) - pose.segment<3>(3 * k), ++anchors;
         }
       if (anchors > 0) {
         moved.col(hole) += error / float(anchors);
         break;
       }
-      ring = std::move(next);
+      ring = next, ring_size = next_size;
     }
   }
   for (int j = 0; j < kMarkers; ++j) pose.segment<3>(3 * j) = moved.col(j);
