@@ -51,8 +51,7 @@ void draw_drive_panel(ViewerState& state) {
     ImGui::SameLine();
     ImGui::RadioButton("forward", &fill, 1);
     state.reconstruction.mode = static_cast<flow::FillMode>(fill);
-    ImGui::SameLine();
-    ImGui::Checkbox("anchor holes", &state.reconstruction.anchor);
+    ImGui::Checkbox("anchor holes to observed markers", &state.reconstruction.anchor);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Move each filled marker by the error of its nearest observed markers (beyond the paper)");
   }

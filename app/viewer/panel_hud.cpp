@@ -42,8 +42,8 @@ void draw_reconstruction_status(const ViewerState& state) {
   if (!r.error.empty()) ImGui::TextColored(red, "%s", r.error.c_str());
   if (!showing_reconstruction(state)) return;
   const int frame = static_cast<int>(state.playback.cursor);
-  ImGui::TextColored(green, "filled by %s, %s, in %.1f s", left.source.name.c_str(), flow::fill_mode_name(r.key.mode),
-                     r.result.seconds);
+  ImGui::TextColored(green, "filled by %s, %s%s, in %.1f s", left.source.name.c_str(), flow::fill_mode_name(r.key.mode),
+                     r.key.anchor ? ", anchored" : "", r.result.seconds);
   if (state.playback.clip.has_gaps()) ImGui::Text("and the take's gaps (red on the timeline)");
   if (flow::count_missing(r.key.missing) > 0)
     ImGui::Text("error %.0f mm now, %.0f mm mean over %d markers", r.result.error_mm[frame], r.result.mean_error_mm,
