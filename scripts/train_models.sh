@@ -24,6 +24,7 @@ mkdir -p "$work"
 # (--init assets/models/mg.safetensors, and stmg-shared's checkpoint; --lr 5e-4 --warmup 100 --seed 3).
 # stmg-robust then had a second stage from its own weights (--lr 2.5e-4 --warmup 50 --seed 4, 8,000 steps).
 # The tenth session: mg-robust stage 2 from its file (--init, --lr 2.5e-4 --warmup 50 --seed 5, 3,200 steps).
+# and stmg-robust stage 3 from its file (--init, --lr 1.5e-4 --warmup 50 --seed 6, 2,600 steps).
 # The shipped smg (format 2) is the smg recipe below with FLOWSTEP_TRAIN_STEPS=6500 FLOWSTEP_TRAIN_MINUTES=90.
 # The tenth session trained it further: --init assets/models/smg.safetensors --lr 3e-4 --warmup 50 --seed 5 --steps 5000.
 declare -A recipe=(
