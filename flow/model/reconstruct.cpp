@@ -4,10 +4,10 @@
 #include "flow/motion/augment.h"
 #include "flow/core/error.h"
 #include "flow/motion/features.h"
+#include "flow/motion/graph.h"
 #include "flow/model/generator.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 
@@ -102,57 +102,6 @@ Reconstruction finish(const Clip& clip, Track& track, const ReconstructOptions& 
   return out;
 }
 
-}  // namespace
-
-// Breadth-first over the skeleton's tree from each hole, ring by ring, until a ring holds an observed marker.
-void anchor_holes(const MarkerMask& missing, const Eigen::Ref<const Eigen::VectorXf>& observed,
-                  Eigen::Ref<Eigen::VectorXf> pose) {
-  Eigen::Matrix<float, 3, kMarkers> moved;  // the holes' new positions, applied after all are found
-  for (int hole = 0; hole < kMarkers; ++hole) {
-    moved.col(hole) = pose.segment<3>(3 * hole);
-    if (!missing[size_t(hole)]) continue;
-    std::array<bool, kMarkers> seen{};
-    std::array<int, kMarkers> ring{hole}, next{};
-    int ring_size = 1;
-    seen[size_t(hole)] = true;
-    while (ring_size > 0) {
-      Eigen::Vector3f error = Eigen::Vector3f::Zero();
-      int anchors = 0, next_size = 0;
-      for (int r = 0; r < ring_size; ++r)
-        for (int k = 0; k < kMarkers; ++k) {
-          const int j = ring[size_t(r)];
-          const bool adjacent = kParents[size_t(k)] == j || kParents[size_t(j)] == k;
-          if (!adjacent || seen[size_t(k)]) continue;
-          seen[size_t(k)] = true;
-          next[size_t(next_size++)] = k;
-          if (!missing[size_t(k)]) error += observed.segment<3>(3 * k) - pose.segment<3>(3 * k), ++anchors;
-        }
-      if (anchors > 0) {
-        moved.col(hole) += error / float(anchors);
-        break;
-      }
-      ring = next, ring_size = next_size;
-    }
-  }
-  for (int j = 0; j < kMarkers; ++j) pose.segment<3>(3 * j) = moved.col(j);
-}
-
-const char* fill_mode_name(FillMode mode) { return mode == FillMode::Reverse ? "reverse" : "forward"; }
-
-std::optional<FillMode> parse_fill_mode(std::string_view name) {
-  if (name == "reverse") return FillMode::Reverse;
-  if (name == "forward") return FillMode::Forward;
-  return std::nullopt;
-}
-
-std::vector<MarkerMask> missing_on_frames(const MarkerMask& mask, int frames, int first, int last) {
-  std::vector<MarkerMask> out(size_t(std::max(frames, 0)), MarkerMask{});
-  for (int t = std::max(first, 0); t < std::min(last, frames); ++t) out[size_t(t)] = mask;
-  return out;
-}
-
-namespace {
-
 // One pass over the clips in options.mode (the whole of the paper's fill).
 std::vector<Reconstruction> fill_pass(const FlowModel& model, const std::vector<Clip>& clips,
                                       const std::vector<std::vector<MarkerMask>>& missing,
@@ -242,6 +191,40 @@ void refill_seed_frames(const FlowModel& model, std::vector<Reconstruction>& out
 }
 
 }  // namespace
+
+// The skeleton's hop distances (graph.h) pick each hole's nearest observed markers. Anchors are
+// observed, so moving one hole changes no other hole's anchors: the holes move in place.
+void anchor_holes(const MarkerMask& missing, const Eigen::Ref<const Eigen::VectorXf>& observed,
+                  Eigen::Ref<Eigen::VectorXf> pose) {
+  static const Eigen::MatrixXi hops = hop_distances();
+  for (int hole = 0; hole < kMarkers; ++hole) {
+    if (!missing[size_t(hole)]) continue;
+    int nearest = kFarHops;
+    for (int k = 0; k < kMarkers; ++k)
+      if (!missing[size_t(k)]) nearest = std::min(nearest, hops(hole, k));
+    if (nearest == kFarHops) continue;  // nothing observed
+    Eigen::Vector3f error = Eigen::Vector3f::Zero();
+    int anchors = 0;
+    for (int k = 0; k < kMarkers; ++k)
+      if (!missing[size_t(k)] && hops(hole, k) == nearest)
+        error += observed.segment<3>(3 * k) - pose.segment<3>(3 * k), ++anchors;
+    pose.segment<3>(3 * hole) += error / float(anchors);
+  }
+}
+
+const char* fill_mode_name(FillMode mode) { return mode == FillMode::Reverse ? "reverse" : "forward"; }
+
+std::optional<FillMode> parse_fill_mode(std::string_view name) {
+  if (name == "reverse") return FillMode::Reverse;
+  if (name == "forward") return FillMode::Forward;
+  return std::nullopt;
+}
+
+std::vector<MarkerMask> missing_on_frames(const MarkerMask& mask, int frames, int first, int last) {
+  std::vector<MarkerMask> out(size_t(std::max(frames, 0)), MarkerMask{});
+  for (int t = std::max(first, 0); t < std::min(last, frames); ++t) out[size_t(t)] = mask;
+  return out;
+}
 
 std::vector<Reconstruction> reconstruct(const FlowModel& model, const std::vector<Clip>& clips,
                                         const std::vector<std::vector<MarkerMask>>& missing,
