@@ -1,8 +1,9 @@
 // cmd_reconstruct.cpp — `flowstep reconstruct --model M --clip CLIP --missing MARKERS [--frames A:B]
 // [--mode reverse|forward] [--no-anchor] [--temperature T] [--seed S] -o OUT.npz`: fill missing markers
-// with the model (flow/model/reconstruct.h; --no-anchor: the paper's fill, holes not anchored). MARKERS are missing on frames [A, B) (default: all; either end may be
-// left out, "A:" or ":B"). `--missing auto` fills exactly the clip's own gaps instead: the markers a
-// mocap take did not see (NaN in its NPZ, empty CSV cells; flow/exchange/gaps.h). Writes
+// with the model (flow/model/reconstruct.h; --no-anchor: the paper's fill, holes not anchored). MARKERS
+// are missing on frames [A, B) (default: all; either end may be left out, "A:" or ":B"). `--missing
+// auto` fills exactly the clip's own gaps instead: the markers a mocap take did not see (NaN in its
+// NPZ, empty CSV cells; flow/exchange/gaps.h). Writes
 //   markers (T,21,3) world: observed as given, missing filled; controls (T,3); fps;
 //   missing (T,21) bool, the mask used; log_likelihood (T), NaN for the seed frames;
 //   diverged_frame (int64, -1 if none).
