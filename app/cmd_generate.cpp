@@ -1,5 +1,6 @@
 // cmd_generate.cpp — `flowstep generate --model M.safetensors [--seed-clip CLIP] [--controls CLIP |
-// --constant FWD,SIDE,TURN] --frames N [--missing MARKERS] [--seed S] [--temperature T] -o OUT.npz`:
+// --constant FWD,SIDE,TURN] --frames N [--missing MARKERS] [--seed S] [--temperature T] [--lock-feet]
+// [--clean-feet] -o OUT.npz`:
 // N frames from the streaming generator, written as
 //   markers (N,21,3) world, controls (N,3) per-frame units, fps, log_likelihood (N) nats (NaN once
 //   diverged), diverged (int64 0/1), diverged_frame (int64, -1 if none), missing (21,) bool.
@@ -30,7 +31,7 @@ struct GenerateOptions {
   int frames = 0;
   uint64_t seed = 0;
   float temperature = 1.0f;
-  bool clean_feet = false;
+  bool clean_feet = false, lock_feet = false;
 };
 
 // "FWD,SIDE,TURN": m/s, m/s, degrees/s.
@@ -100,8 +101,11 @@ void run_generate(const GenerateOptions& o) {
   out.controls = controls;
   out.markers.resize(flow::kPoseDim, o.frames);
   Eigen::VectorXf log_likelihood(o.frames);
+  flow::FootLock lock = flow::make_foot_lock(model.fps);
   for (int t = 0; t < o.frames; ++t) {
-    flow::step(gen, controls.col(t));
+    flow::sample_frame(gen, controls.col(t));
+    if (o.lock_feet) flow::lock_sampled_feet(gen, 0, lock, flow::next_root(gen, 0));
+    flow::commit_frame(gen);
     out.markers.col(t) = gen.world.col(0);
     log_likelihood[t] = gen.log_likelihood[0];
   }
@@ -117,13 +121,14 @@ void run_generate(const GenerateOptions& o) {
   archive["diverged"] = flow::npy_from_ints({}, &diverged);
   archive["diverged_frame"] = flow::npy_from_ints({}, &diverged_frame);
   archive["missing"] = {"|b1", {flow::kMarkers}, std::vector<uint8_t>(missing.begin(), missing.end())};
-  archive["metadata"] = flow::clip_metadata(out.fps, {o.model, o.clean_feet});
+  archive["metadata"] = flow::clip_metadata(out.fps, {o.model, o.clean_feet, o.lock_feet});
   flow::write_npz(o.output, archive);
 
   std::fprintf(stderr, "%s (%s): %d frames at %g fps, temperature %g, seed %llu -> %s", o.model.c_str(),
                flow::variant_name(model.variant), o.frames, out.fps, o.temperature,
                static_cast<unsigned long long>(o.seed), o.output.c_str());
   if (diverged) std::fprintf(stderr, " (diverged at frame %lld)", static_cast<long long>(diverged_frame));
+  if (o.lock_feet) std::fprintf(stderr, "; feet locked live on %d frames", lock.locked_frames);
   if (o.clean_feet)
     std::fprintf(stderr, "; feet cleaned: %d heel and %d toe stances pinned, %d of them followed a slide past the unlock radius",
                  cleanup.heel_contacts, cleanup.toe_contacts, cleanup.followed);
@@ -152,6 +157,8 @@ void add_generate_command(CLI::App& root) {
   cmd->add_option("--temperature", o->temperature, "Sampling temperature (0 = the mode z = 0)")->capture_default_str();
   cmd->add_flag("--clean-feet", o->clean_feet, "Pin planted feet (foot-contact cleanup, flow/motion/foot_cleanup.h); "
                                              "labelled \"feet\": \"cleaned\" in the metadata");
+  cmd->add_flag("--lock-feet", o->lock_feet, "Lock planted feet live, before each pose joins the history (flow/motion/"
+                                           "foot_lock.h; beyond the paper); labelled \"feet\": \"locked\" in the metadata");
   cmd->add_option("-o,--output", o->output, "Output .npz (written atomically)")->required();
   cmd->callback([o] { run_generate(*o); });
 }

@@ -3,11 +3,13 @@
 //   BM_<V>_generate_batch/B       B sequences per iteration (offline generation)
 //   BM_<V>_reconstruct_single     a 30 s clip (600 frames), one at a time
 //   BM_<V>_reconstruct_batch/B    B such clips as columns of one batch
+//   BM_foot_lock                  live foot locking of one frame (foot_lock.h) on a walk whose stances slide
 // Counters: frames_per_s (generated or reconstructed frames), s_per_frame, and for the stream the
 // memory-bandwidth bound, the weight bytes one frame reads at ~85 GB/s.
 #include "flow/model/generator.h"
 #include "flow/model/reconstruct.h"
 #include "flow/model/development_model.h"
+#include "flow/motion/foot_lock.h"
 #include "flow/motion/synthetic_walk.h"
 
 #include <benchmark/benchmark.h>
@@ -60,6 +62,24 @@ void reconstruct(benchmark::State& state, Variant v, int batch) {
   report(state, double(batch) * frames);
 }
 
+// What the viewer adds to a driven model's frame when it locks the feet: one frame of a 6 s walk per
+// iteration, its heels sliding 0.3 m/s in stance as generated ones do, the lock reset at each loop.
+void BM_foot_lock(benchmark::State& state) {
+  flow::WalkOptions o;
+  o.slide_mps = 0.3f;
+  const flow::Clip walk = flow::synthetic_walk(o).clip;
+  flow::FootLock lock = flow::make_foot_lock(walk.fps);
+  Eigen::VectorXf pose(flow::kPoseDim);
+  int t = 0;
+  for (auto _ : state) {
+    if (t == walk.frames()) t = 0, flow::reset(lock);
+    pose = walk.markers.col(t++);
+    flow::lock_feet(lock, pose.data());
+    benchmark::DoNotOptimize(pose.data());
+  }
+  report(state, 1);
+}
+
 void BM_MG_generate_stream(benchmark::State& s) { generate(s, Variant::MG, 1); }
 void BM_SMG_generate_stream(benchmark::State& s) { generate(s, Variant::SMG, 1); }
 void BM_STMG_generate_stream(benchmark::State& s) { generate(s, Variant::STMG, 1); }
@@ -73,6 +93,7 @@ void BM_STMG_reconstruct_batch(benchmark::State& s) { reconstruct(s, Variant::ST
 
 }  // namespace
 
+BENCHMARK(BM_foot_lock);
 BENCHMARK(BM_MG_generate_stream);
 BENCHMARK(BM_SMG_generate_stream);
 BENCHMARK(BM_STMG_generate_stream);

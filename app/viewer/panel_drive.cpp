@@ -39,6 +39,14 @@ void draw_drive_panel(ViewerState& state) {
   if (mode != static_cast<int>(state.mode)) set_mode(state, static_cast<Mode>(mode));
   bool compare = state.compare;
   if (ImGui::Checkbox("Compare side by side", &compare)) set_compare(state, compare);
+  if (state.mode == Mode::Drive) {  // on the same line: the sidebar must not overflow in compare mode
+    ImGui::SameLine();
+    bool lock = lock_feet_on(state);
+    if (ImGui::Checkbox("lock feet", &lock)) state.lock_feet = lock, state.lock_feet_chosen = true;
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Hold each planted foot still, legs by IK, before the pose joins the model's history\n"
+                        "(beyond the paper; off in compare mode, where the models are compared raw)");
+  }
   if (!state.models.empty()) {
     model_combo(state, 0);
     if (state.compare) model_combo(state, 1);

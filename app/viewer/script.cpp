@@ -9,7 +9,8 @@
 namespace app {
 namespace {
 
-const char* kKinds[] = {"hold", "missing", "toggle", "mode", "compare", "camera", "pause", "screenshot", "record", "quit"};
+const char* kKinds[] = {"hold",  "missing",  "toggle",     "mode",   "compare", "camera",
+                        "pause", "lockfeet", "screenshot", "record", "quit"};
 
 bool needs_argument(ScriptAction::Kind kind) { return kind != ScriptAction::Quit; }
 
@@ -56,7 +57,8 @@ Script parse_script(const std::string& text, const std::string& path) {
         break;
       case ScriptAction::Mode: check_choice(a.argument, {"drive", "playback", "reconstruct"}, path, line, "mode"); break;
       case ScriptAction::Compare:
-      case ScriptAction::Pause: check_choice(a.argument, {"on", "off"}, path, line, "switch"); break;
+      case ScriptAction::Pause:
+      case ScriptAction::LockFeet: check_choice(a.argument, {"on", "off"}, path, line, "switch"); break;
       case ScriptAction::Camera: check_choice(a.argument, {"follow", "orbit", "free"}, path, line, "camera"); break;
       default: break;
     }

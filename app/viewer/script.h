@@ -9,6 +9,7 @@
 //     2    compare on              # on | off
 //     2    camera orbit            # follow | orbit | free
 //     3    pause on                # on | off
+//     3    lockfeet off            # on | off: live foot locking of the driven models
 //     4    screenshot /tmp/a.png
 //     4    record /tmp/a.mp4          # start a video (ffmpeg; a path ending in '/' records PNG frames)
 //     5    record stop                # finish it
@@ -24,7 +25,7 @@
 namespace app {
 
 struct ScriptAction {
-  enum Kind { Hold, Missing, Toggle, Mode, Compare, Camera, Pause, Screenshot, Record, Quit };
+  enum Kind { Hold, Missing, Toggle, Mode, Compare, Camera, Pause, LockFeet, Screenshot, Record, Quit };
   double time = 0.0;
   Kind kind = Quit;
   std::string argument;  // axis, preset / marker list, marker, mode, on/off, camera, path

@@ -111,6 +111,7 @@ void run_script_actions(ViewerState& state) {
                           : a->argument == "orbit" ? engine::CameraMode::Orbit : engine::CameraMode::Free;
         break;
       case ScriptAction::Pause: state.paused = a->argument == "on"; break;
+      case ScriptAction::LockFeet: state.lock_feet = a->argument == "on", state.lock_feet_chosen = true; break;
       case ScriptAction::Screenshot: request_screenshot(state, a->argument); break;
       case ScriptAction::Record: state.pending_video = a->argument; break;
       case ScriptAction::Quit: state.quit = true; break;

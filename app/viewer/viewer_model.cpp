@@ -18,6 +18,7 @@ struct ModelRun {
   flow::Generator generator;
   MarkerMask missing{};
   Eigen::Vector3f control = Eigen::Vector3f::Zero();
+  flow::FootLock lock;  // live foot locking, when asked for (reset whenever it is off)
 };
 
 }  // namespace
@@ -26,6 +27,7 @@ CharacterSource make_model_source(std::shared_ptr<const flow::FlowModel> model, 
   auto run = std::make_shared<ModelRun>();
   run->model = model;
   run->generator = flow::make_generator(*model, 1);
+  run->lock = flow::make_foot_lock(model->fps);
   CharacterSource source;
   source.name = std::move(name);
   source.is_model = true;
@@ -35,14 +37,20 @@ CharacterSource make_model_source(std::shared_ptr<const flow::FlowModel> model, 
     run->missing = missing;
     flow::set_missing(run->generator, 0, missing);
     flow::restart(run->generator, 0, seed);
+    flow::reset(run->lock);
   };
   source.step = [run](const CharacterInput& in, CharacterFrame& out) {
     flow::Generator& gen = run->generator;
     if (in.missing != run->missing) flow::set_missing(gen, 0, run->missing = in.missing);
     gen.options.temperature = in.temperature;
     run->control = in.control;
-    flow::step(gen, run->control);
+    // Locked where it is shown (the driven root), before the pose joins the history.
+    flow::sample_frame(gen, run->control);
+    if (in.lock_feet) flow::lock_sampled_feet(gen, 0, run->lock, in.root);
+    else flow::reset(run->lock);
+    flow::commit_frame(gen);
     flow::place_pose(gen.pose.col(0).data(), in.root, out.markers.data());
+    out.feet_locked = in.lock_feet;
     out.missing = in.missing;
     out.diverged = gen.diverged(0);
     out.log_likelihood = gen.log_likelihood[0];

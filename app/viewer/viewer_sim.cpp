@@ -81,6 +81,7 @@ void record_take(Take& take, const CharacterFrame& frame, const Eigen::Vector3f&
   take.controls.insert(take.controls.end(), control.data(), control.data() + 3);
   take.log_likelihood.push_back(frame.log_likelihood);
   for (bool m : frame.missing) take.missing.push_back(m ? 1 : 0);
+  take.feet_locked = take.feet_locked || frame.feet_locked;
   ++take.frames;
 }
 
@@ -136,6 +137,7 @@ void reset_simulation(ViewerState& state) {
     CharacterInput still;  // the first frame, standing at the origin
     still.missing = state.missing;
     still.temperature = state.temperature;
+    still.lock_feet = lock_feet_on(state);
     slot.current = CharacterFrame{};
     if (slot.source.step) slot.source.step(still, slot.current);
     slot.previous = slot.current;
@@ -155,6 +157,7 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
   input.root = {state.drive.position.x, state.drive.position.z, state.drive.heading};
   input.missing = state.missing;
   input.temperature = state.temperature;
+  input.lock_feet = lock_feet_on(state);
   auto step_slot = [&input](Slot& slot) {
     slot.previous = slot.current;
     if (slot.frozen || !slot.source.step) return;

@@ -65,6 +65,7 @@ struct Take {
   int frames = 0;
   std::string model;                                      // the model that made it ("" for playback)
   bool feet_cleaned = false;                              // markers went through foot_cleanup.h
+  bool feet_locked = false;                               // some frame was made with live foot locking
 };
 
 struct Slot {
@@ -118,6 +119,9 @@ struct ViewerState {
   // Foot-contact cleanup of what the Export panel writes (flow/motion/foot_cleanup.h): the user's
   // choice once made, else on for one character and off in compare mode (models compared raw).
   bool clean_feet = false, clean_feet_chosen = false;
+  // Live foot locking of the driven models (flow/motion/foot_lock.h; beyond the paper): the same
+  // rule, on for one character and off in compare mode until chosen.
+  bool lock_feet = false, lock_feet_chosen = false;
 
   std::deque<float> frame_ms;  // recent frame times for the HUD
   std::string status;          // last message (export written, error)
@@ -130,6 +134,7 @@ struct ViewerState {
 
 int slot_count(const ViewerState& state);  // 2 in compare mode
 inline bool clean_feet_on(const ViewerState& state) { return state.clean_feet_chosen ? state.clean_feet : !state.compare; }
+inline bool lock_feet_on(const ViewerState& state) { return state.lock_feet_chosen ? state.lock_feet : !state.compare; }
 void set_status(ViewerState& state, const std::string& message);
 
 // viewer_sim.cpp

@@ -192,7 +192,11 @@ ClipOrigin read_origin(const NpzArchive& archive) {
   const nlohmann::json meta = nlohmann::json::parse(it->second.bytes.begin(), it->second.bytes.end(), nullptr, false);
   if (!meta.is_object()) return origin;
   if (auto m = meta.find("model"); m != meta.end() && m->is_string()) origin.model = m->get<std::string>();
-  if (auto f = meta.find("feet"); f != meta.end() && f->is_string()) origin.feet_cleaned = *f == "cleaned";
+  if (auto f = meta.find("feet"); f != meta.end() && f->is_string()) {  // "raw", "locked", "cleaned", "locked, cleaned"
+    const std::string feet = f->get<std::string>();
+    origin.feet_cleaned = feet.find("cleaned") != std::string::npos;
+    origin.feet_locked = feet.find("locked") != std::string::npos;
+  }
   return origin;
 }
 
@@ -268,7 +272,10 @@ NpyArray clip_metadata(float fps, const ClipOrigin& origin) {
       {"fps", fps},
       {"controls", {"forward m/frame", "sideways m/frame", "turn rad/frame"}},
       {"model", origin.model},
-      {"feet", origin.feet_cleaned ? "cleaned" : "raw"},
+      {"feet", origin.feet_locked && origin.feet_cleaned ? "locked, cleaned"
+               : origin.feet_locked                      ? "locked"
+               : origin.feet_cleaned                     ? "cleaned"
+                                                         : "raw"},
   };
   return npy_from_bytes(meta.dump());
 }

@@ -32,6 +32,7 @@ struct LoadOptions {
 struct ClipOrigin {
   std::string model;          // the model file that generated or filled it; "" for data
   bool feet_cleaned = false;  // went through foot_cleanup.h
+  bool feet_locked = false;   // made with live foot locking (foot_lock.h)
 };
 
 // What loading noticed, for the commands to tell the user.

@@ -6,6 +6,7 @@
 #include "flow/core/error.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <cstring>
@@ -204,6 +205,24 @@ void commit_frame(Generator& gen) {
     place_pose(gen.pose.col(b).data(), gen.root[s], gen.world.col(b).data());
     ++gen.frames[s];
   }
+}
+
+RootState next_root(const Generator& gen, int column) {
+  return advance_root(gen.root[size_t(column)], gen.control.col(column).data());
+}
+
+void lock_sampled_feet(Generator& gen, int column, FootLock& lock, const RootState& root) {
+  float* pose = gen.pose.col(column).data();
+  if (gen.diverged(column) || !gen.pose.col(column).allFinite()) return;
+  std::array<float, kPoseDim> world, locked, back;
+  place_pose(pose, root, world.data());
+  locked = world;
+  lock_feet(lock, locked.data());
+  body_pose_of(locked.data(), root, back.data());
+  // Only the markers the lock moved are carried back: the round trip would round the others.
+  for (int m = 0; m < kMarkers; ++m)
+    if (!std::equal(&world[size_t(3 * m)], &world[size_t(3 * m + 3)], &locked[size_t(3 * m)]))
+      std::copy(&back[size_t(3 * m)], &back[size_t(3 * m + 3)], pose + 3 * m);
 }
 
 void step(Generator& gen, const Eigen::Ref<const Eigen::MatrixXf>& controls) {

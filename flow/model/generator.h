@@ -20,6 +20,7 @@
 // Contents:  options and state · seeding · stepping · scoring (teacher forcing)
 #pragma once
 #include "flow/motion/features.h"
+#include "flow/motion/foot_lock.h"
 #include "flow/model/flow_model.h"
 #include "flow/model/marker_set.h"
 #include "flow/core/rng.h"
@@ -92,6 +93,14 @@ void step(Generator& gen, const Eigen::Ref<const Eigen::MatrixXf>& controls);
 // columns of `pose`; commit_frame guards, appends `pose` (masked) to the history, advances the root.
 void sample_frame(Generator& gen, const Eigen::Ref<const Eigen::MatrixXf>& controls);
 void commit_frame(Generator& gen);
+
+// Between the two halves: the sampled pose of sequence `column` placed at `root`, its feet locked
+// there (foot_lock.h) and carried back into the body frame, so that the locked pose is what joins
+// the history (beyond the paper: the model then conditions on planted feet, and its own samples
+// slide less). `root` is where the caller shows the frame: next_root for the generator's own.
+// A diverged sequence or a non-finite sample is left alone (the lock does not see it).
+RootState next_root(const Generator& gen, int column);  // the root commit_frame will advance to
+void lock_sampled_feet(Generator& gen, int column, FootLock& lock, const RootState& root);
 
 // ---------------------------------------------------------------- scoring
 // Teacher forcing: log p(x_t | context) of every frame t >= T_h of each clip (NaN before), in nats

@@ -1,10 +1,9 @@
-// foot_cleanup.cpp — one pin per stance, eased in and out by springs; two-bone IK per leg.
-//   offset spring · stance pins · two-bone IK · clean_feet
+// foot_cleanup.cpp — one pin per stance, eased in and out by springs (leg_ik.h); two-bone IK per leg.
+//   stance pins · clean_feet
 #include "flow/motion/foot_cleanup.h"
 
 #include "flow/core/error.h"
-
-#include <Eigen/Geometry>  // unitOrthogonal
+#include "flow/motion/leg_ik.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,15 +19,6 @@ struct Leg {
   int hip, knee, heel, toe;
 };
 constexpr Leg kLegs[2] = {{LHipJoint, LKnee, LHeel, LToe}, {RHipJoint, RKnee, RHeel, RToe}};
-
-// ---------------------------------------------------------------- offset spring
-// An offset (position x0, velocity v0) decaying to zero as a critically damped spring with the
-// given half-life, `tau` seconds after it was handed over: exact at any frame rate. `y` is half the
-// damping, 2 ln 2 / half-life. Run forward after a stance and backward (tau counted back in time)
-// before one, it eases a correction out and in with position and velocity continuous.
-Vec3 spring(const Vec3& x0, const Vec3& v0, float y, float tau) {
-  return std::exp(-y * tau) * (x0 + (v0 + y * x0) * tau);
-}
 
 // ---------------------------------------------------------------- stance pins
 // One marker's corrected track. The clip is known whole, so each stance (the planted frames of a
@@ -73,7 +63,7 @@ Vec3 enclosing_centre(const std::vector<Vec3>& p, int s, int f, Vec3 c) {
 PinTrack pin_track(const std::vector<Vec3>& input, const std::vector<Vec3>& raw, const std::vector<uint8_t>& contact,
                    const std::vector<float>& speed, float fps, const FootCleanupOptions& o) {
   const int frames = static_cast<int>(input.size());
-  const float y = 2.0f * std::log(2.0f) / o.halflife_s, R = o.unlock_radius_m;
+  const float y = spring_damping(o.halflife_s), R = o.unlock_radius_m;
   const int reach = static_cast<int>(std::ceil(20.0f * o.halflife_s * fps));  // 20 half-lives: < 1e-10 of an offset is cut
   std::vector<Vec3> corr(size_t(frames), Vec3::Zero()), pin(size_t(frames), Vec3::Zero());
   PinTrack track;
@@ -113,53 +103,17 @@ PinTrack pin_track(const std::vector<Vec3>& input, const std::vector<Vec3>& raw,
     if (f + 1 < frames) {
       const Vec3 x0 = pin[f] - input[f];
       const Vec3 v0 = f > 0 ? Vec3(((pin[f] - inside(f - 1, f)) - (input[f] - input[f - 1])) * fps) : Vec3::Zero();
-      for (int t = f + 1; t < std::min(frames, f + 1 + reach); ++t) corr[t] += spring(x0, v0, y, float(t - f) / fps);
+      for (int t = f + 1; t < std::min(frames, f + 1 + reach); ++t) corr[t] += spring_offset(x0, v0, y, float(t - f) / fps);
     }
     if (s > 0) {
       const Vec3 x0 = pin[s] - input[s];
       const Vec3 v0 = s + 1 < frames ? Vec3(((pin[s] - inside(s + 1, s)) - (input[s] - input[s + 1])) * fps) : Vec3::Zero();
-      for (int t = s - 1; t >= std::max(0, s - reach); --t) corr[t] += spring(x0, v0, y, float(s - t) / fps);
+      for (int t = s - 1; t >= std::max(0, s - reach); --t) corr[t] += spring_offset(x0, v0, y, float(s - t) / fps);
     }
   }
   track.out.resize(size_t(frames));
   for (int t = 0; t < frames; ++t) track.out[t] = input[t] + corr[t];
   return track;
-}
-
-// ---------------------------------------------------------------- two-bone IK
-// The knee for a heel at `heel_goal`, with the hip fixed and the thigh and shin lengths of the raw
-// frame; the knee stays on the side the raw knee bent to. Moves `heel_goal` in to the leg's reach
-// when it lies beyond it (returns false then).
-bool two_bone_ik(const Vec3& hip, const Vec3& knee, const Vec3& heel, Vec3& heel_goal, Vec3& knee_out) {
-  const float thigh = (knee - hip).norm(), shin = (heel - knee).norm();
-  Vec3 axis = heel_goal - hip;
-  float reach = axis.norm();
-  if (reach < 1e-6f) return knee_out = knee, false;
-  axis /= reach;
-  // The longest reach: the leg kept a little bent (a straight knee's position swings fast with the
-  // reach), but never shorter than the raw leg, so a pin never jerks a straight leg, and at most
-  // 2 cm longer (stretching a bent leg swings the knee forward by several times the stretch). Above `start`
-  // the reach eases in exponentially, so the knee never kinks at the limit; `start` is never below
-  // the raw reach, so the raw heel as its own goal is left where it is (no step where IK begins).
-  const float raw_reach = (heel - hip).norm(), lo = std::abs(thigh - shin) + 1e-4f;
-  const float hi = std::min(std::max(0.985f * (thigh + shin), std::min(raw_reach, thigh + shin - 1e-4f)), raw_reach + 0.02f);
-  const float start = std::min(hi, std::max(hi - 0.02f * (thigh + shin), raw_reach)), soft = hi - start;
-  const bool reachable = reach <= hi;
-  if (reach > start) reach = soft > 1e-6f ? hi - soft * std::exp(-(reach - start) / soft) : hi;
-  reach = std::max(reach, lo);
-  heel_goal = hip + axis * reach;
-  // Law of cosines: the knee's distance along the axis and away from it.
-  const float along = (thigh * thigh - shin * shin + reach * reach) / (2.0f * reach);
-  const float away = std::sqrt(std::max(thigh * thigh - along * along, 0.0f));
-  // The raw knee's side of the raw leg (hip -> raw heel), turned with the leg onto the new axis.
-  // Measured against the new axis instead, a knee near it (a straight leg reaching for a goal a
-  // few cm off, as at heel strike) would flip sides between frames.
-  const Vec3 raw_axis = (heel - hip).normalized();
-  Vec3 bend = Eigen::Quaternionf::FromTwoVectors(raw_axis, axis) * ((knee - hip) - raw_axis * raw_axis.dot(knee - hip));
-  bend -= axis * axis.dot(bend);
-  if (bend.norm() < 1e-6f) bend = axis.unitOrthogonal();
-  knee_out = hip + axis * along + bend.normalized() * away;
-  return reachable;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include "flow/model/model_file.h"
 #include "flow/io/npz.h"
 #include "tests/cli_run.h"
+#include "tests/generated_walk.h"
 #include "tests/test_data.h"
 #include "flow/model/development_model.h"
 #include "flow/motion/synthetic_walk.h"
@@ -82,6 +83,37 @@ TEST_CASE("cli generate: writes the documented arrays", "[cli][generate]") {
   const auto markers = [](const std::string& p) { return flow::npy_to_floats(flow::read_npz(p).at("markers"), p); };
   CHECK(markers(out) == markers(f.dir + "/gen2.npz"));
   CHECK(markers(out) != markers(f.dir + "/gen3.npz"));
+}
+
+TEST_CASE("cli generate: --lock-feet locks the legs only and says so in the metadata", "[cli][generate][foot_lock]") {
+  const Files& f = files();
+  const std::string raw = f.dir + "/raw.npz", locked = f.dir + "/locked.npz";
+  // A shipped model plants its feet, so the lock engages; a random one's feet may never settle.
+  const std::string shipped = testgen::shipped_model("mg");
+  const std::string common = "generate --model " + (shipped.empty() ? f.model : shipped) + " --seed-clip " + f.clip +
+                             " --frames 30 --seed 4 -o ";
+  REQUIRE(flowstep(common + raw).status == 0);
+  const Run r = flowstep(common + locked + " --lock-feet");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.err, Catch::Contains("feet locked live on"));
+  if (!shipped.empty()) CHECK_THAT(r.err, !Catch::Contains("on 0 frames"));
+  const auto feet = [](const std::string& p) {
+    const flow::NpzArchive archive = flow::read_npz(p);
+    const auto& bytes = archive.at("metadata").bytes;
+    return nlohmann::json::parse(std::string(bytes.begin(), bytes.end()))["feet"].get<std::string>();
+  };
+  CHECK(feet(raw) == "raw");
+  CHECK(feet(locked) == "locked");
+  // The first frame: the same sample, only the six leg markers below the hips may differ.
+  const std::vector<float> a = flow::npy_to_floats(flow::read_npz(raw).at("markers"), raw);
+  const std::vector<float> b = flow::npy_to_floats(flow::read_npz(locked).at("markers"), locked);
+  for (int m = 0; m < flow::kMarkers; ++m) {
+    const bool leg = m == flow::LKnee || m == flow::RKnee || m == flow::LHeel || m == flow::RHeel || m == flow::LToe ||
+                     m == flow::RToe;
+    if (!leg)
+      for (int k = 0; k < 3; ++k) CHECK(a[size_t(3 * m + k)] == b[size_t(3 * m + k)]);
+  }
 }
 
 TEST_CASE("cli generate: a seed clip drives it with its own controls", "[cli][generate]") {

@@ -69,6 +69,17 @@ TEST_CASE("clip_io: the origin in a clip's metadata loads back, data has none", 
   CHECK(generated.origin.feet_cleaned);
   CHECK(data.origin.model.empty());
   CHECK_FALSE(data.origin.feet_cleaned);
+  CHECK_FALSE(generated.origin.feet_locked);
+  CHECK_FALSE(data.origin.feet_locked);
+  // Live foot locking, alone and with cleanup, is labelled and read back as such.
+  for (bool cleaned : {false, true}) {
+    const std::string path = dir + "/locked" + std::to_string(cleaned) + ".npz";
+    flow::save_clip_npz(path, clip, {"assets/models/stmg-robust.safetensors", cleaned, true});
+    flow::LoadNotes locked;
+    flow::load_clip(path, {}, &locked);
+    CHECK(locked.origin.feet_locked);
+    CHECK(locked.origin.feet_cleaned == cleaned);
+  }
 }
 
 TEST_CASE("clip_io: (T, 63) markers and the Edinburgh (N, T, 66) format", "[clip_io]") {

@@ -242,3 +242,55 @@ TEST_CASE("generator: STMG's sliding-window cache changes nothing but the time",
     REQUIRE(cached.log_likelihood == fresh.log_likelihood);
   }
 }
+
+TEST_CASE("generator: feet locked between the halves are what joins the history", "[generator][foot_lock]") {
+  const flow::FlowModel model = flow::make_development_model(Variant::STMG, 12, flow::small_hyperparameters());
+  flow::FootLockOptions always;  // every low, slow-enough foot counts as planted: the lock holds throughout
+  always.height_m = always.release_height_m = 10.0f;
+  always.lock_mps = always.release_mps = always.release_rise_mps = 100.0f;
+  always.unlock_radius_m = 1.0f;
+  flow::FootLock lock = flow::make_foot_lock(model.fps, always);
+  flow::Generator locked = flow::make_generator(model, 1), raw = flow::make_generator(model, 1);
+  const float walking[] = {0.3f / model.fps, 0.0f, 0.0f};  // 0.3 m/s forward: 15 cm in 10 frames, within the leg's reach
+  const Eigen::Map<const Eigen::Vector3f> control(walking);
+  Eigen::Vector3f first_heel;
+  float raw_heel_travel = 0;
+  for (int t = 0; t < 10; ++t) {
+    flow::sample_frame(locked, control);
+    flow::sample_frame(raw, control);
+    const Eigen::VectorXf sampled = locked.pose.col(0);
+    flow::lock_sampled_feet(locked, 0, lock, flow::next_root(locked, 0));
+    // Only the legs below the hip joints move.
+    for (int m = 0; m < flow::kMarkers; ++m)
+      if (m != flow::LKnee && m != flow::RKnee && m != flow::LHeel && m != flow::RHeel && m != flow::LToe && m != flow::RToe)
+        REQUIRE(locked.pose.col(0).segment<3>(3 * m) == sampled.segment<3>(3 * m));
+    flow::commit_frame(locked);
+    flow::commit_frame(raw);
+    // The newest history slot is the locked pose, standardized.
+    const Eigen::VectorXf newest = locked.history.col(0).tail(flow::kPoseDim);
+    const Eigen::VectorXf expected = (locked.pose.col(0) - model.norm.pose_mean).cwiseQuotient(model.norm.pose_std);
+    REQUIRE((newest - expected).cwiseAbs().maxCoeff() < 1e-4f);
+    const Eigen::Vector3f heel = locked.world.col(0).segment<3>(3 * flow::LHeel);
+    if (t == 1) first_heel = heel;  // the first frame has no past speed: the lock touches down on the second
+    // Held within the IK's reach of a near-straight mean-pose leg.
+    if (t >= 1) CHECK(std::hypot(heel.x() - first_heel.x(), heel.z() - first_heel.z()) < 2e-3f);
+    raw_heel_travel = std::hypot(raw.world(3 * flow::LHeel, 0) - first_heel.x(), raw.world(3 * flow::LHeel + 2, 0) - first_heel.z());
+  }
+  CHECK(raw_heel_travel > 0.05f);  // unlocked, the heel went with the body
+  CHECK(lock.locked_frames == 9);
+  CHECK((locked.pose - raw.pose).cwiseAbs().maxCoeff() > 1e-3f);  // the locked history changed what came next
+
+  // A diverged sequence is left alone.
+  flow::FlowModel exploding = model;
+  for (flow::FlowStep& step : exploding.steps) step.actnorm.logs.setConstant(-12.0f);
+  flow::prepare(exploding);
+  flow::Generator blown = flow::make_generator(exploding, 1);
+  flow::step(blown, control);
+  REQUIRE(blown.diverged(0));
+  flow::FootLock untouched = flow::make_foot_lock(model.fps, always);
+  flow::sample_frame(blown, control);
+  const Eigen::MatrixXf before = blown.pose;
+  flow::lock_sampled_feet(blown, 0, untouched, flow::next_root(blown, 0));
+  CHECK(blown.pose == before);
+  CHECK(untouched.frames == 0);
+}

@@ -7,6 +7,7 @@
 #include "flow/motion/foot_cleanup.h"
 #include "flow/motion/foot_contact.h"
 #include "tests/generated_walk.h"
+#include "tests/motion/foot_measures.h"
 #include "flow/motion/synthetic_walk.h"
 #include "tests/test_data.h"
 
@@ -17,50 +18,7 @@
 
 namespace {
 
-constexpr int kLegMarkers[] = {flow::LKnee, flow::LHeel, flow::LToe, flow::RKnee, flow::RHeel, flow::RToe};
-
-// The largest change of any bone's length on any frame, metres.
-float bone_change(const flow::Clip& a, const flow::Clip& b) {
-  float worst = 0;
-  for (int t = 0; t < a.frames(); ++t)
-    for (int bone = 0; bone < flow::kBones; ++bone) {
-      const int c = flow::bone_child(bone), p = flow::bone_parent(bone);
-      const float la = (flow::marker_at(a.markers, t, c) - flow::marker_at(a.markers, t, p)).norm();
-      const float lb = (flow::marker_at(b.markers, t, c) - flow::marker_at(b.markers, t, p)).norm();
-      worst = std::max(worst, std::abs(la - lb));
-    }
-  return worst;
-}
-
-// The largest acceleration the cleanup added to any marker, m/s^2: the second difference of the
-// correction (cleaned - raw).
-float added_acceleration(const flow::Clip& raw, const flow::Clip& clean) {
-  const Eigen::MatrixXf d = clean.markers - raw.markers;
-  float worst = 0;
-  for (int t = 1; t + 1 < raw.frames(); ++t)
-    for (int m = 0; m < flow::kMarkers; ++m) {
-      const Eigen::Vector3f a = (d.block<3, 1>(3 * m, t + 1) - 2 * d.block<3, 1>(3 * m, t) + d.block<3, 1>(3 * m, t - 1));
-      worst = std::max(worst, a.norm() * raw.fps * raw.fps);
-    }
-  return worst;
-}
-
-// The largest raw acceleration of the leg markers, m/s^2 (what the motion itself does).
-float leg_acceleration(const flow::Clip& clip) {
-  float worst = 0;
-  for (int t = 1; t + 1 < clip.frames(); ++t)
-    for (int m : kLegMarkers) {
-      const Eigen::Vector3f a = flow::marker_at(clip.markers, t + 1, m) - 2 * flow::marker_at(clip.markers, t, m) +
-                                flow::marker_at(clip.markers, t - 1, m);
-      worst = std::max(worst, a.norm() * clip.fps * clip.fps);
-    }
-  return worst;
-}
-
-// The largest move of any marker, metres.
-float max_shift(const flow::Clip& raw, const flow::Clip& clean) {
-  return (clean.markers - raw.markers).reshaped(3, Eigen::Index(raw.markers.size() / 3)).colwise().norm().maxCoeff();
-}
+using namespace footmeasures;
 
 // The bounds the cleanup is held to (targets, not measurements).
 // Shift: no pin is farther than the radius from its raw marker, but the correction handed to the
@@ -76,16 +34,6 @@ constexpr float kAddedShare = 0.5f;
 // Skating target: the mocap data's own heel skating, median / mean over contact frames, on the 46
 // test-split Bandai walks (0.048 / 0.133 m/s); cleaned motion may skate at most 1.2x that.
 constexpr double kDataMedianMps = 0.048, kDataMeanMps = 0.133, kSkateShare = 1.2;
-
-flow::SkateStats heel_skating(const std::vector<flow::Clip>& clips) {
-  flow::SkatePool pool;
-  for (const flow::Clip& clip : clips) {
-    const flow::FootSkating s = flow::foot_skating(clip);
-    add(pool, s.feet[0]);
-    add(pool, s.feet[1]);
-  }
-  return flow::finish(pool);
-}
 
 }  // namespace
 

@@ -217,6 +217,24 @@ TEST_CASE("knocking out the left arm of a model shows in its recorded history ma
   CHECK(masked_frames <= 22);
 }
 
+// Live foot locking (flow/motion/foot_lock.h): on for one driven character until chosen, switched by
+// script, and labelled in what is recorded.
+TEST_CASE("one driven model locks its feet unless the script turns it off, and the take says which", "[viewer][model]") {
+  auto recorded_feet = [](const std::string& name, const std::string& actions) {
+    const std::string take = testdata::temp_dir() + "/" + name + ".npz";
+    REQUIRE(run_view("--size 640x480 --msaa 0 --model " + model_file(flow::Variant::MG) + " --script " +
+                     write_script(name + ".txt", actions) + " --record " + take) == 0);
+    const flow::NpzArchive npz = flow::read_npz(take);
+    const auto& bytes = npz.at("metadata").bytes;
+    return nlohmann::json::parse(std::string(bytes.begin(), bytes.end()))["feet"].get<std::string>();
+  };
+  CHECK(recorded_feet("lock_default", "0 hold forward 1 1\n1 quit\n") == "locked");
+  CHECK(recorded_feet("lock_off", "0 lockfeet off\n0 hold forward 1 1\n1 quit\n") == "raw");
+  const std::string log = testdata::temp_dir() + "/lock_bad.log";
+  CHECK(run_view("--script " + write_script("lock_bad.txt", "0 lockfeet maybe\n"), log) == 1);
+  CHECK(read_text(log).find("lock_bad.txt:1:") != std::string::npos);
+}
+
 // Until the user picks, the left slot follows the view (app/viewer/viewer.cpp, follow_default_models):
 // compare mode opens on the paper's STMG, one character on the robust STMG where it is shipped.
 TEST_CASE("compare mode opens on the paper's STMG and one character on the robust one", "[viewer][model]") {
