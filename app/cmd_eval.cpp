@@ -1,8 +1,8 @@
 // cmd_eval.cpp — `flowstep eval --models DIR --data DIR --split FILE -o REPORT_DIR [--missing M]...
-// [--seeds N] [--clips N] [--threads N] [--save-clips] [--compare-temperature T]`: the paper's experiment
-// on the held-out test split (flow/eval/evaluation.h), its reconstruction protocol (protocol.h), real
-// gaps against interpolation (gaps.h), optionally the generation rows again at another temperature,
-// and the walk check (flow/eval/walk_check.h), written as a report folder (flow/eval/report.h). A
+// [--seeds N] [--clips N] [--threads N] [--save-clips] [--compare-temperature T] [--compare-locked]`: the
+// paper's experiment on the held-out test split (flow/eval/evaluation.h), its reconstruction protocol
+// (protocol.h), real gaps against interpolation (gaps.h), optionally the generation rows again at another
+// temperature and with feet locked live (what the viewer shows), and the walk check (flow/eval/walk_check.h), written as a report folder (flow/eval/report.h). A
 // progress bar on stderr.
 //   D=../shared/data/bandai_namco_motiondataset_2
 //   flowstep eval --models assets/models --data $D --split $D/TEST_SPLIT_proposed.txt -o docs/results
@@ -23,6 +23,7 @@ struct EvalCommand {
   std::string output;
   bool save_clips = false;
   float compare_temperature = 0;  // 0 = off
+  bool compare_locked = false;    // also the generation rows with feet locked live
   flow::GapOptions gaps;
   bool no_gaps = false;
 };
@@ -77,6 +78,20 @@ void run_eval(EvalCommand c) {
     std::fprintf(stderr, "\neval: generation at temperature %.2f in %.1f s\n", o.temperature, other.run_seconds);
     extras.other_temperature = &other;
   }
+  flow::Evaluation locked;
+  if (c.compare_locked) {  // at the τ comparison's temperature where there is one (the viewer's default τ 0.8)
+    const flow::Evaluation& raw = c.compare_temperature > 0 ? other : eval;
+    locked = eval;
+    locked.options = raw.options;
+    locked.options.generation_only = true;
+    locked.options.lock_feet = true;
+    locked.options.save_clips_dir.clear();
+    flow::run_evaluation(locked);
+    std::fprintf(stderr, "\neval: generation with feet locked live at temperature %.2f in %.1f s\n",
+                 locked.options.temperature, locked.run_seconds);
+    extras.locked = &locked;
+    extras.raw = &raw;
+  }
   const flow::WalkCheck walks = flow::check_walks(eval);
   for (const flow::ModelWalkCheck& m : walks.models)
     std::fprintf(stderr, "walk check %s: %d / %zu walk clips, %d / %zu constant commands passed\n",
@@ -111,6 +126,9 @@ void add_eval_command(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--gap-clips", c->gaps.clips, "Clips for the real-gap rows (those long enough, evenly spaced)")
       ->capture_default_str();
+  cmd->add_flag("--compare-locked", c->compare_locked,
+                "Also run the generation rows with planted feet locked live, as the viewer does (at the "
+                "--compare-temperature where given), and report them beside the raw ones");
   cmd->add_flag("--no-gaps", c->no_gaps, "Skip the real-gap rows");
   cmd->add_flag("--save-clips", c->save_clips, "Also write every scored clip as npz under REPORT_DIR/clips/");
   cmd->callback([c] { run_eval(*c); });

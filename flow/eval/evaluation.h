@@ -61,6 +61,7 @@ struct EvalOptions {
   FootContactOptions contacts;  // foot skating (foot_contact.h)
   int protocol_future_frames = 40;  // generated frames kept per clip for the protocol (protocol.h)
   bool generation_only = false;     // only the ground truth and generation rows (a temperature comparison)
+  bool lock_feet = false;           // generation locks planted feet live, as the viewer does (foot_lock.h; beyond the paper)
   std::string save_clips_dir;  // when set: every scored clip as npz, <dir>/<row id>/seed<s>/<clip>.npz
   std::function<void(int done, int total)> progress;  // called from the running threads, serialized
 };

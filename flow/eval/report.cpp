@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
 #include <sstream>
 
 namespace flow {
@@ -301,28 +302,66 @@ std::string findings(const Evaluation& eval, const ProtocolStudy* protocol) {
   return out.str();
 }
 
-std::string temperature_markdown(const Evaluation& eval, const Evaluation& other) {
-  const std::string a = "τ " + fixed(eval.options.temperature, 1), b = "τ " + fixed(other.options.temperature, 1);
+// The generation rows of two runs of the same models, clips and seeds, a column pair per measure.
+struct PairedColumn {
+  const char* title;
+  Spread RowSummary::*field;
+  int decimals;
+  double scale;
+};
+
+std::string paired_table(const Evaluation& x, const Evaluation& y, const std::string& a, const std::string& b,
+                         std::initializer_list<PairedColumn> columns) {
   std::ostringstream md;
-  md << "## Temperature — generation at " << a << " (this report) and " << b << "\n\n"
-     << "The same clips, seeds and rows, generation only (" << fixed(other.run_seconds, 1) << " s). Mean over seeds.\n\n"
-     << "| input | model | f_est " << a << " | f_est " << b << " | skate × GT " << a << " | skate × GT " << b
-     << " | bone RMSE (mm) " << a << " | bone RMSE (mm) " << b << " | diverged " << a << " | diverged " << b << " |\n"
-     << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
-  const auto cell = [](const Row* r, Spread RowSummary::*field, int decimals, double scale) {
-    return r && std::isfinite((r->summary.*field).mean) ? fixed((r->summary.*field).mean * scale, decimals) : std::string("—");
+  md << "| input | model |";
+  for (const PairedColumn& c : columns) md << " " << c.title << " " << a << " | " << c.title << " " << b << " |";
+  md << "\n|---|---|";
+  for (size_t i = 0; i < columns.size(); ++i) md << "--:|--:|";
+  md << "\n";
+  const auto cell = [](const Row* r, const PairedColumn& c) {
+    return r && std::isfinite((r->summary.*c.field).mean) ? fixed((r->summary.*c.field).mean * c.scale, c.decimals)
+                                                          : std::string("—");
   };
-  for (int c = 0; c < int(eval.configs.size()); ++c)
-    for (int m = 0; m < int(eval.models.size()); ++m) {
-      const Row* x = find_row(eval, Task::Generation, m, c);
-      const Row* y = find_row(other, Task::Generation, m, c);
-      md << "| " << (m == 0 ? eval.configs[size_t(c)].name : "") << " | " << eval.models[size_t(m)].name << " | "
-         << cell(x, &RowSummary::f_est, 1, 1) << " | " << cell(y, &RowSummary::f_est, 1, 1) << " | "
-         << cell(x, &RowSummary::skate_ratio, 1, 1) << " | " << cell(y, &RowSummary::skate_ratio, 1, 1) << " | "
-         << cell(x, &RowSummary::bone_rmse, 2, 1000) << " | " << cell(y, &RowSummary::bone_rmse, 2, 1000) << " | "
-         << cell(x, &RowSummary::diverged, 1, 1) << " | " << cell(y, &RowSummary::diverged, 1, 1) << " |\n";
+  for (int c = 0; c < int(x.configs.size()); ++c)
+    for (int m = 0; m < int(x.models.size()); ++m) {
+      const Row* rx = find_row(x, Task::Generation, m, c);
+      const Row* ry = find_row(y, Task::Generation, m, c);
+      md << "| " << (m == 0 ? x.configs[size_t(c)].name : "") << " | " << x.models[size_t(m)].name << " |";
+      for (const PairedColumn& col : columns) md << " " << cell(rx, col) << " | " << cell(ry, col) << " |";
+      md << "\n";
     }
   return md.str() + "\n";
+}
+
+std::string temperature_markdown(const Evaluation& eval, const Evaluation& other) {
+  const std::string a = "τ " + fixed(eval.options.temperature, 1), b = "τ " + fixed(other.options.temperature, 1);
+  return "## Temperature — generation at " + a + " (this report) and " + b + "\n\n" +
+         "The same clips, seeds and rows, generation only (" + fixed(other.run_seconds, 1) + " s). Mean over seeds.\n\n" +
+         paired_table(eval, other, a, b,
+                      {{"f_est", &RowSummary::f_est, 1, 1},
+                       {"skate × GT", &RowSummary::skate_ratio, 1, 1},
+                       {"bone RMSE (mm)", &RowSummary::bone_rmse, 2, 1000},
+                       {"diverged", &RowSummary::diverged, 1, 1}});
+}
+
+std::string locked_markdown(const Evaluation& raw, const Evaluation& locked) {
+  const Row* truth = find_row(raw, Task::GroundTruth, -1, 0);
+  const std::string truth_skate = truth ? " (the ground truth's: " + fixed(truth->summary.foot_skate.mean, 3) + " and " +
+                                              fixed(truth->summary.foot_skate_mean.mean, 3) + " m/s)"
+                                        : std::string();
+  return "## Live foot locking — what the viewer shows (beyond the paper)\n\n"
+         "The generation rows at τ " + fixed(raw.options.temperature, 1) + " again, each frame's planted feet locked "
+         "before it joins the history, as the viewer does for one driven character (foot_lock.h; " +
+         fixed(locked.run_seconds, 1) + " s). Every other table judges raw output. Skating is the heels' median "
+         "(× the ground truth's) and mean speed over contact frames" + truth_skate +
+         "; the median of locked feet is ~0 by construction, the mean and the footsteps are the test. Mean over "
+         "seeds.\n\n" +
+         paired_table(raw, locked, "raw", "locked",
+                      {{"f_est", &RowSummary::f_est, 1, 1},
+                       {"skate × GT", &RowSummary::skate_ratio, 1, 1},
+                       {"mean skate (m/s)", &RowSummary::foot_skate_mean, 3, 1},
+                       {"bone RMSE (mm)", &RowSummary::bone_rmse, 2, 1000},
+                       {"diverged", &RowSummary::diverged, 1, 1}});
 }
 
 std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, const ReportExtras& extras) {
@@ -393,6 +432,7 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, cons
      << (extras.protocol ? "\n" + protocol_markdown(eval, *extras.protocol) : std::string())
      << (extras.gaps ? "\n" + gaps_markdown(eval, *extras.gaps) : std::string())
      << (extras.other_temperature ? "\n" + temperature_markdown(eval, *extras.other_temperature) : std::string())
+     << (extras.locked ? "\n" + locked_markdown(extras.raw ? *extras.raw : eval, *extras.locked) : std::string())
      << (walks ? "\n" + walk_check_markdown(eval, *walks) : std::string())
      << "\n## Figures\n\n"
      << "- ![Fig. 3 (a)](fig3a_footsteps_complete.svg) footstep count against v_tol, complete past\n"
@@ -511,16 +551,19 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks, const
   if (walks) j["walk_check"] = walk_check_json(eval, *walks);
   if (extras.protocol) j["protocol"] = protocol_json(eval, *extras.protocol);
   if (extras.gaps) j["gaps"] = gaps_json(eval, *extras.gaps);
-  if (extras.other_temperature) {
-    const Evaluation& other = *extras.other_temperature;
+  const auto generation_rows = [](const Evaluation& other) {
     nlohmann::json rows = nlohmann::json::array();
     for (const Row& row : other.rows)
       rows.push_back({{"id", row.spec.id}, {"f_est", spread_json(row.summary.f_est)},
-                      {"foot_skate", spread_json(row.summary.foot_skate)}, {"skate_ratio", spread_json(row.summary.skate_ratio)},
+                      {"foot_skate", spread_json(row.summary.foot_skate)},
+                      {"foot_skate_mean", spread_json(row.summary.foot_skate_mean)},
+                      {"skate_ratio", spread_json(row.summary.skate_ratio)},
                       {"bone_rmse", spread_json(row.summary.bone_rmse)}, {"bone_sigma", spread_json(row.summary.bone_sigma)},
                       {"diverged", spread_json(row.summary.diverged)}});
-    j["other_temperature"] = {{"temperature", other.options.temperature}, {"run_s", other.run_seconds}, {"rows", rows}};
-  }
+    return nlohmann::json{{"temperature", other.options.temperature}, {"run_s", other.run_seconds}, {"rows", rows}};
+  };
+  if (extras.other_temperature) j["other_temperature"] = generation_rows(*extras.other_temperature);
+  if (extras.locked) j["feet_locked"] = generation_rows(*extras.locked);
   std::vector<Claim> claims = check_claims(eval, extras.protocol);
   for (const Claim& c : claims) {
     nlohmann::json checks = nlohmann::json::array();

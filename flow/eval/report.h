@@ -29,6 +29,8 @@ struct ReportExtras {
   const ProtocolStudy* protocol = nullptr;
   const GapStudy* gaps = nullptr;
   const Evaluation* other_temperature = nullptr;  // generation rows at another τ (EvalOptions::generation_only)
+  const Evaluation* locked = nullptr;  // generation rows with feet locked live (EvalOptions::lock_feet), at `raw`'s τ
+  const Evaluation* raw = nullptr;     // the run `locked` is compared with: this report's or other_temperature
 };
 
 // With `walks`, report.md also has the walk check (walk_check.h) and tables.json its numbers.
@@ -37,6 +39,7 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks = null
 std::string curves_csv(const Evaluation& eval);
 std::string findings(const Evaluation& eval, const ProtocolStudy* protocol = nullptr);  // report.md's "Findings"
 std::string temperature_markdown(const Evaluation& eval, const Evaluation& other);       // τ side by side
+std::string locked_markdown(const Evaluation& raw, const Evaluation& locked);           // raw against locked feet
 std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check);  // report.md's section
 nlohmann::json walk_check_json(const Evaluation& eval, const WalkCheck& check);   // tables.json's "walk_check"
 

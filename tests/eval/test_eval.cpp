@@ -151,7 +151,8 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
   int status = 0;
   run(exe + " eval --models " + quoted(models.dir) + models.options + " --data " + quoted(data) + " --split " +
           quoted(data + "/TEST_SPLIT_proposed.txt") + " -o " + quoted(report) +
-          " --clips 2 --seeds 1 --threads 2 --save-clips 2> " + quoted(tmp + "/progress.txt"),
+          " --clips 2 --seeds 1 --threads 2 --save-clips --compare-temperature 0.8 --compare-locked 2> " +
+          quoted(tmp + "/progress.txt"),
       status);
   INFO(slurp(tmp + "/progress.txt"));
   REQUIRE(status == 0);
@@ -163,14 +164,28 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
                            "| legs | MG |", "| random:0.3 | MG |", "| left-arm | MG |", "| STMG |", "**",
                            "## Findings", "## The paper's claims, one by one", "**Claim 3:", "## Table V",
                            "## Real gaps", "literal f_est", "skate × GT", "fig3a_footsteps_complete.svg", "## Walk check",
-                           "| STMG | straight (1.3, 0.0, 0°/s) |"})
+                           "| STMG | straight (1.3, 0.0, 0°/s) |", "## Temperature", "## Live foot locking",
+                           "mean skate (m/s) locked"})
     CHECK(md.find(text) != std::string::npos);
 
   // tables.json: the keys and every row.
   const json tables = json::parse(slurp(report + "/tables.json"));
   for (const char* key : {"format", "settings", "timing", "models", "clips", "vtol", "rows", "walk_check", "claims",
-                          "protocol", "gaps"})
+                          "protocol", "gaps", "other_temperature", "feet_locked"})
     CHECK(tables.contains(key));
+  // The locked run: the generation rows at the compared τ; trained models' locked heels skate less.
+  const json& locked = tables["feet_locked"];
+  CHECK(locked["temperature"].get<double>() == Approx(0.8));
+  const auto generation_row = [](const json& run, const std::string& id) {
+    for (const json& row : run["rows"])
+      if (row["id"] == id) return row;
+    FAIL("no row " << id);
+    throw;
+  };
+  const json locked_stmg = generation_row(locked, "generation/STMG/complete");
+  const json raw_stmg = generation_row(tables["other_temperature"], "generation/STMG/complete");
+  if (models.options.empty())
+    CHECK(locked_stmg["foot_skate_mean"]["mean"].get<double>() < raw_stmg["foot_skate_mean"]["mean"].get<double>());
   REQUIRE(tables["claims"].size() == 3);
   for (const json& claim : tables["claims"]) CHECK(claim["checks"].size() > 0);
   CHECK(tables["protocol"]["results"].size() == 3 * 4);  // every model, every incomplete configuration
