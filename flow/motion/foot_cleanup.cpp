@@ -15,11 +15,6 @@ namespace {
 
 using Vec3 = Eigen::Vector3f;
 
-struct Leg {
-  int hip, knee, heel, toe;
-};
-constexpr Leg kLegs[2] = {{LHipJoint, LKnee, LHeel, LToe}, {RHipJoint, RKnee, RHeel, RToe}};
-
 // ---------------------------------------------------------------- stance pins
 // One marker's corrected track. The clip is known whole, so each stance (the planted frames of a
 // contact: contact frames whose step ahead is slower than settle_mps; the first may still be the

@@ -16,11 +16,6 @@ namespace {
 
 using Vec3 = Eigen::Vector3f;
 
-struct Leg {
-  int hip, knee, heel, toe;
-};
-constexpr Leg kLegs[2] = {{LHipJoint, LKnee, LHeel, LToe}, {RHipJoint, RKnee, RHeel, RToe}};
-
 float horizontal_distance(const Vec3& a, const Vec3& b) { return std::hypot(a.x() - b.x(), a.z() - b.z()); }
 
 void check(bool ok, const std::string& what) {

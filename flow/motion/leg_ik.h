@@ -2,11 +2,19 @@
 // correction in or out. Shared by the offline foot cleanup (foot_cleanup.h) and the live foot lock
 // (foot_lock.h). Plain functions on Eigen vectors; nothing allocates.
 #pragma once
+#include "flow/motion/skeleton.h"
+
 #include <Eigen/Core>
 
 #include <cmath>
 
 namespace flow {
+
+// The markers of one leg, hip joint to toe: kLegs[0] the left, [1] the right.
+struct Leg {
+  int hip, knee, heel, toe;
+};
+inline constexpr Leg kLegs[2] = {{LHipJoint, LKnee, LHeel, LToe}, {RHipJoint, RKnee, RHeel, RToe}};
 
 // The knee for a heel at `heel_goal`, with the hip fixed and the thigh and shin lengths of the raw
 // frame (hip, knee, heel); the knee stays on the side the raw knee bent to. Moves `heel_goal` in to

@@ -7,6 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace footmeasures {
@@ -66,5 +69,30 @@ inline flow::SkateStats heel_skating(const std::vector<flow::Clip>& clips) {
   return flow::finish(pool);
 }
 
+// Raw clips and their corrected versions, with the worst of each measure over all of them.
+struct Corrections {
+  std::vector<flow::Clip> raw, out;
+  float worst_shift = 0, worst_bone = 0, worst_added = 0, worst_leg = 0;
+  float added = 0, leg = 0;  // of the clip added last
+
+  void add(flow::Clip before, flow::Clip after) {
+    raw.push_back(std::move(before)), out.push_back(std::move(after));
+    added = added_acceleration(raw.back(), out.back()), leg = leg_acceleration(raw.back());
+    worst_shift = std::max(worst_shift, max_shift(raw.back(), out.back()));
+    worst_bone = std::max(worst_bone, bone_change(raw.back(), out.back()));
+    worst_added = std::max(worst_added, added), worst_leg = std::max(worst_leg, leg);
+  }
+
+  // For INFO: the heel skating before and after, and the worst of each measure.
+  std::string summary(const char* before, const char* after) const {
+    const flow::SkateStats r = heel_skating(raw), c = heel_skating(out);
+    std::ostringstream s;
+    s << "heel skating, median / mean m/s: " << before << " " << r.median_mps << " / " << r.mean_mps << ", " << after
+      << " " << c.median_mps << " / " << c.mean_mps << "; max shift " << 100 * worst_shift
+      << " cm; bones changed by at most " << 1000 * worst_bone << " mm; added acceleration at most " << worst_added
+      << " m/s^2 (the raw legs' largest " << worst_leg << ")";
+    return s.str();
+  }
+};
 
 }  // namespace footmeasures

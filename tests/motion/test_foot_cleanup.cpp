@@ -105,27 +105,18 @@ TEST_CASE("foot cleanup: test-split mocap walks are not dragged, pop-free and sk
   // Test-split walks (TEST_SPLIT_proposed.txt), among them the two the old cleanup dragged a foot
   // furthest on (turn-right_normal_032: 25.5 cm, walk_active_031: 22.3 cm).
   const flow::FootCleanupOptions options;
-  std::vector<flow::Clip> raw, clean;
-  float worst_shift = 0, worst_bone = 0, worst_added = 0, worst_leg = 0;
+  Corrections k;
   for (const char* name : {"dataset-2_walk-turn-right_normal_032", "dataset-2_walk_active_031",
                            "dataset-2_walk-turn-right_masculine_029", "dataset-2_walk_normal_024",
                            "dataset-2_walk_youthful_026"}) {
-    raw.push_back(flow::load_clip(testdata::bandai_clip(name)));
-    clean.push_back(flow::clean_feet(raw.back(), options));
-    worst_shift = std::max(worst_shift, max_shift(raw.back(), clean.back()));
-    worst_bone = std::max(worst_bone, bone_change(raw.back(), clean.back()));
-    // Per clip: each clip's additions against its own legs.
-    const float added = added_acceleration(raw.back(), clean.back()), leg = leg_acceleration(raw.back());
-    CHECK(added < kAddedShare * leg);
-    worst_added = std::max(worst_added, added), worst_leg = std::max(worst_leg, leg);
+    const flow::Clip raw = flow::load_clip(testdata::bandai_clip(name));
+    k.add(raw, flow::clean_feet(raw, options));
+    CHECK(k.added < kAddedShare * k.leg);  // per clip: each clip's additions against its own legs
   }
-  const flow::SkateStats r = heel_skating(raw), c = heel_skating(clean);
-  INFO("heel skating, median / mean m/s: raw " << r.median_mps << " / " << r.mean_mps << ", cleaned " << c.median_mps
-       << " / " << c.mean_mps << "; max shift " << 100 * worst_shift << " cm; bones changed by at most "
-       << 1000 * worst_bone << " mm; added acceleration at most " << worst_added << " m/s^2 (the raw legs' largest "
-       << worst_leg << ")");
-  CHECK(worst_shift <= options.unlock_radius_m + kShiftSlack);
-  CHECK(worst_bone <= 1e-3f);
+  const flow::SkateStats r = heel_skating(k.raw), c = heel_skating(k.out);
+  INFO(k.summary("raw", "cleaned"));
+  CHECK(k.worst_shift <= options.unlock_radius_m + kShiftSlack);
+  CHECK(k.worst_bone <= 1e-3f);
   CHECK(c.mean_mps <= kSkateShare * r.mean_mps);
   CHECK(c.median_mps <= kSkateShare * r.median_mps);
 }
@@ -138,28 +129,20 @@ TEST_CASE("foot cleanup: generated walks skate no more than the data, within the
     return;
   }
   const flow::FootCleanupOptions options;
-  std::vector<flow::Clip> raw, clean;
-  float worst_shift = 0, worst_bone = 0, worst_added = 0, worst_leg = 0;
+  Corrections k;
   for (const char* name : {"mg", "stmg"})
     for (uint64_t seed : {1, 2}) {
-      raw.push_back(testgen::generated_walk(testgen::shipped_model(name), seed));
-      clean.push_back(flow::clean_feet(raw.back(), options));
-      worst_shift = std::max(worst_shift, max_shift(raw.back(), clean.back()));
-      worst_bone = std::max(worst_bone, bone_change(raw.back(), clean.back()));
-      worst_added = std::max(worst_added, added_acceleration(raw.back(), clean.back()));
-      worst_leg = std::max(worst_leg, leg_acceleration(raw.back()));
+      const flow::Clip raw = testgen::generated_walk(testgen::shipped_model(name), seed);
+      k.add(raw, flow::clean_feet(raw, options));
     }
-  const flow::SkateStats r = heel_skating(raw), c = heel_skating(clean);
-  INFO("heel skating, median / mean m/s: generated " << r.median_mps << " / " << r.mean_mps << ", cleaned "
-       << c.median_mps << " / " << c.mean_mps << "; max shift " << 100 * worst_shift << " cm; bones changed by at most "
-       << 1000 * worst_bone << " mm; added acceleration at most " << worst_added << " m/s^2 (the raw legs' largest "
-       << worst_leg << ")");
-  CHECK(worst_bone <= 1e-3f);
+  const flow::SkateStats c = heel_skating(k.out);
+  INFO(k.summary("generated", "cleaned"));
+  CHECK(k.worst_bone <= 1e-3f);
   // Held to the raw legs' own peak, not half of it as on mocap: generated stances jitter (a planted
   // toe at 0.8 m/s one frame, 0.2 the next), and holding such a foot still adds that jitter,
   // negated, to the correction (~half the legs' peak), though the cleaned legs accelerate less.
-  CHECK(worst_added < worst_leg);
-  CHECK(worst_shift <= options.unlock_radius_m + kShiftSlack);
+  CHECK(k.worst_added < k.worst_leg);
+  CHECK(k.worst_shift <= options.unlock_radius_m + kShiftSlack);
   // Generated heels slide ~18 cm per stance: one pin at each stance's middle holds it within the
   // radius, and the few that slide farther follow only by the excess.
   CHECK(c.median_mps <= kSkateShare * kDataMedianMps);

@@ -147,26 +147,21 @@ TEST_CASE("foot lock: reset starts over exactly; bad options are refused", "[foo
 
 TEST_CASE("foot lock: test-split mocap walks are barely touched and skate no more", "[foot_lock][data]") {
   REQUIRE_SHARED_DATA();
-  std::vector<flow::Clip> raw, out;
-  float worst_shift = 0, worst_bone = 0;
+  Corrections k;
   for (const char* name : {"dataset-2_walk-turn-right_normal_032", "dataset-2_walk_active_031",
                            "dataset-2_walk-turn-right_masculine_029", "dataset-2_walk_normal_024",
                            "dataset-2_walk_youthful_026"}) {
-    raw.push_back(flow::load_clip(testdata::bandai_clip(name)));
-    out.push_back(locked(raw.back()));
-    worst_shift = std::max(worst_shift, max_shift(raw.back(), out.back()));
-    worst_bone = std::max(worst_bone, bone_change(raw.back(), out.back()));
+    const flow::Clip raw = flow::load_clip(testdata::bandai_clip(name));
+    k.add(raw, locked(raw));
     // Held to three quarters of the legs' own peak (foot cleanup, which eases in before touch-down
     // and sees lift-off coming, to half): online, a foot stops on its lock at the speed it landed
     // and is let go a frame after it lifted.
-    CHECK(added_acceleration(raw.back(), out.back()) < 0.75f * leg_acceleration(raw.back()));
+    CHECK(k.added < 0.75f * k.leg);
   }
-  const flow::SkateStats r = heel_skating(raw), c = heel_skating(out);
-  INFO("heel skating, median / mean m/s: raw " << r.median_mps << " / " << r.mean_mps << ", locked " << c.median_mps
-       << " / " << c.mean_mps << "; max shift " << 100 * worst_shift << " cm; bones changed by at most "
-       << 1000 * worst_bone << " mm");
-  CHECK(worst_shift <= flow::FootLockOptions{}.unlock_radius_m + kShiftSlack);
-  CHECK(worst_bone <= 1e-3f);
+  const flow::SkateStats r = heel_skating(k.raw), c = heel_skating(k.out);
+  INFO(k.summary("raw", "locked"));
+  CHECK(k.worst_shift <= flow::FootLockOptions{}.unlock_radius_m + kShiftSlack);
+  CHECK(k.worst_bone <= 1e-3f);
   CHECK(c.mean_mps <= r.mean_mps);
   CHECK(c.median_mps <= r.median_mps);
 }
@@ -176,25 +171,17 @@ TEST_CASE("foot lock: generated walks come out skating about as little as the da
     WARN("skipped: no shipped models in assets/models");
     return;
   }
-  std::vector<flow::Clip> raw, out;
-  float worst_shift = 0, worst_bone = 0, worst_added = 0, worst_leg = 0;
+  Corrections k;
   for (const char* name : {"mg", "stmg"})
     for (uint64_t seed : {1, 2}) {
-      raw.push_back(testgen::generated_walk(testgen::shipped_model(name), seed));
-      out.push_back(locked(raw.back()));
-      worst_shift = std::max(worst_shift, max_shift(raw.back(), out.back()));
-      worst_bone = std::max(worst_bone, bone_change(raw.back(), out.back()));
-      worst_added = std::max(worst_added, added_acceleration(raw.back(), out.back()));
-      worst_leg = std::max(worst_leg, leg_acceleration(raw.back()));
+      const flow::Clip raw = testgen::generated_walk(testgen::shipped_model(name), seed);
+      k.add(raw, locked(raw));
     }
-  const flow::SkateStats r = heel_skating(raw), c = heel_skating(out);
-  INFO("heel skating, median / mean m/s: generated " << r.median_mps << " / " << r.mean_mps << ", locked "
-       << c.median_mps << " / " << c.mean_mps << "; max shift " << 100 * worst_shift << " cm; bones changed by at most "
-       << 1000 * worst_bone << " mm; added acceleration at most " << worst_added << " m/s^2 (the raw legs' largest "
-       << worst_leg << ")");
-  CHECK(worst_bone <= 1e-3f);
-  CHECK(worst_added < worst_leg);
-  CHECK(worst_shift <= flow::FootLockOptions{}.unlock_radius_m + kShiftSlack);
+  const flow::SkateStats c = heel_skating(k.out);
+  INFO(k.summary("generated", "locked"));
+  CHECK(k.worst_bone <= 1e-3f);
+  CHECK(k.worst_added < k.worst_leg);
+  CHECK(k.worst_shift <= flow::FootLockOptions{}.unlock_radius_m + kShiftSlack);
   CHECK(c.median_mps <= 1.5 * kDataMedianMps);
   CHECK(c.mean_mps <= 1.5 * kDataMeanMps);
 }
