@@ -1,11 +1,14 @@
 // test_foot_lock.cpp — live foot locking (flow/motion/foot_lock.h): a sliding stance is held from the
 // past alone, bones keep their lengths, only the legs move, nothing pops, still feet are left alone,
-// and generated walks come out skating about as little as the data.
+// generated walks come out skating about as little as the data, and locked in the loop the model's
+// own samples slide less.
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/motion/foot_contact.h"
 #include "flow/motion/foot_lock.h"
 #include "flow/motion/synthetic_walk.h"
+#include "flow/model/generator.h"
+#include "flow/model/model_file.h"
 #include "tests/generated_walk.h"
 #include "tests/motion/foot_measures.h"
 #include "tests/test_data.h"
@@ -184,4 +187,44 @@ TEST_CASE("foot lock: generated walks come out skating about as little as the da
   CHECK(k.worst_shift <= flow::FootLockOptions{}.unlock_radius_m + kShiftSlack);
   CHECK(c.median_mps <= 1.5 * kDataMedianMps);
   CHECK(c.mean_mps <= 1.5 * kDataMeanMps);
+}
+
+// In the loop, as the viewer runs it: the locked pose joins the history, so the model conditions
+// on planted feet, and its own samples (before their lock) slide less than with a raw history.
+TEST_CASE("foot lock: locked feet in the history make the model's own samples slide less", "[foot_lock][model]") {
+  if (testgen::shipped_model("stmg-robust").empty() || testgen::shipped_model("mg").empty()) {
+    WARN("skipped: no shipped models in assets/models");
+    return;
+  }
+  for (const char* name : {"stmg-robust", "mg"}) {
+    const flow::FlowModel model = flow::load_model(testgen::shipped_model(name));
+    std::vector<flow::Clip> free_samples, locked_samples;
+    for (uint64_t seed : {1, 2, 3}) {
+      flow::GeneratorOptions options;
+      options.temperature = 0.8f;
+      flow::Generator free = flow::make_generator(model, 1, options), held = flow::make_generator(model, 1, options);
+      flow::start_from_model_seed(free, 0, seed);
+      flow::start_from_model_seed(held, 0, seed);
+      flow::FootLock lock = flow::make_foot_lock(model.fps);
+      flow::Clip a, b;
+      a.fps = b.fps = model.fps;
+      a.markers.resize(flow::kPoseDim, 200), b.markers.resize(flow::kPoseDim, 200);
+      for (int t = 0; t < 200; ++t) {
+        const float turn = t < 100 ? 0.0f : float(20 * M_PI / 180) / model.fps;
+        const Eigen::Vector3f control(1.3f / model.fps, 0.0f, turn);
+        flow::step(free, control);
+        a.markers.col(t) = free.world.col(0);
+        flow::sample_frame(held, control);
+        const flow::RootState root = flow::next_root(held, 0);
+        flow::place_pose(held.pose.col(0).data(), root, b.markers.col(t).data());  // the sample, before its lock
+        flow::lock_sampled_feet(held, 0, lock, root);
+        flow::commit_frame(held);
+      }
+      free_samples.push_back(a), locked_samples.push_back(b);
+    }
+    const flow::SkateStats free_skate = heel_skating(free_samples), held_skate = heel_skating(locked_samples);
+    INFO(name << ": the samples' heel skating, median / mean m/s: raw history " << free_skate.median_mps << " / "
+              << free_skate.mean_mps << ", locked history " << held_skate.median_mps << " / " << held_skate.mean_mps);
+    CHECK(held_skate.median_mps < free_skate.median_mps);
+  }
 }
