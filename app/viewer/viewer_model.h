@@ -33,7 +33,7 @@ struct ModelChoice {
 };
 
 // assets/models/{stmg,mg,smg}.safetensors that exist, in that order, then every other model file there by
-// name (stmg-shift, stmg-robust, ...), named by its file.
+// name (stmg-robust, stmg-shared, ...), named by its file.
 std::vector<ModelChoice> bundled_models();
 
 // The model each of the two slots opens on, by view: `paper` for compare mode (the paper's STMG
