@@ -27,12 +27,16 @@ mkdir -p "$work"
 # and stmg-robust stage 3 from its file (--init, --lr 1.5e-4 --warmup 50 --seed 6, 2,600 steps).
 # The shipped smg (format 2) is the smg recipe below with FLOWSTEP_TRAIN_STEPS=6500 FLOWSTEP_TRAIN_MINUTES=90.
 # The tenth session trained it further: --init assets/models/smg.safetensors --lr 3e-4 --warmup 50 --seed 5 --steps 5000.
+# The eleventh session (--warmup 50 each, two runs side by side): stmg-shared stage 3 from its file (--variant STMG
+# --init assets/models/stmg-shared.safetensors --lr 5e-4 --seed 8, 5,800 steps) and mg-robust stage 3 (--init, --lr
+# 1.5e-4 --seed 10, 2,345 steps at its 21-minute cap); stage 3 of MG (--lr 3e-4 --seed 11, 6,000) and SMG (--lr 1.5e-4
+# --seed 9, 1,562 at its cap) were trained and not shipped (README, The models).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
   [stmg]="--variant STMG --marker-dropout 0"
   [mg-shift]="--variant MG --shift --marker-dropout 0"
-  [stmg-shift]="--variant STMG --shift --marker-dropout 0"
+  [stmg-shift]="--variant STMG --shift --marker-dropout 0"   # retired: 137 of 138 walks diverged (git history)
   [mg-robust]="--variant MG --marker-dropout 0.3 --max-markers 8 --limb-dropout 0.3"
   [stmg-robust]="--variant STMG --marker-dropout 0.3 --max-markers 8 --limb-dropout 0.3"
 )
