@@ -101,11 +101,9 @@ void run_generate(const GenerateOptions& o) {
   out.controls = controls;
   out.markers.resize(flow::kPoseDim, o.frames);
   Eigen::VectorXf log_likelihood(o.frames);
-  flow::FootLock lock = flow::make_foot_lock(model.fps);
+  std::vector<flow::FootLock> locks(o.lock_feet ? 1 : 0, flow::make_foot_lock(model.fps));
   for (int t = 0; t < o.frames; ++t) {
-    flow::sample_frame(gen, controls.col(t));
-    if (o.lock_feet) flow::lock_sampled_feet(gen, 0, lock, flow::next_root(gen, 0));
-    flow::commit_frame(gen);
+    flow::step(gen, controls.col(t), locks);
     out.markers.col(t) = gen.world.col(0);
     log_likelihood[t] = gen.log_likelihood[0];
   }
@@ -128,7 +126,7 @@ void run_generate(const GenerateOptions& o) {
                flow::variant_name(model.variant), o.frames, out.fps, o.temperature,
                static_cast<unsigned long long>(o.seed), o.output.c_str());
   if (diverged) std::fprintf(stderr, " (diverged at frame %lld)", static_cast<long long>(diverged_frame));
-  if (o.lock_feet) std::fprintf(stderr, "; feet locked live on %d frames", lock.locked_frames);
+  if (o.lock_feet) std::fprintf(stderr, "; feet locked live on %d frames", locks[0].locked_frames);
   if (o.clean_feet)
     std::fprintf(stderr, "; feet cleaned: %d heel and %d toe stances pinned, %d of them followed a slide past the unlock radius",
                  cleanup.heel_contacts, cleanup.toe_contacts, cleanup.followed);

@@ -172,17 +172,14 @@ void run_generation(Evaluation& eval, const WorkItem& item) {
     spans[size_t(b)].fps = model.fps;
     spans[size_t(b)].markers.resize(kPoseDim, eval.clips[size_t(item.clips[size_t(b)])].features.frames() - first);
   }
-  std::vector<FootLock> locks(size_t(batch), make_foot_lock(model.fps));  // used with options.lock_feet
+  std::vector<FootLock> locks(eval.options.lock_feet ? size_t(batch) : 0, make_foot_lock(model.fps));
   Eigen::MatrixXf controls(kControlDim, batch);
   for (int t = first; t < longest; ++t) {
     for (int b = 0; b < batch; ++b) {  // a clip that has ended repeats its last control, unscored
       const Features& f = eval.clips[size_t(item.clips[size_t(b)])].features;
       controls.col(b) = f.controls.col(std::min(t, f.frames() - 1));
     }
-    sample_frame(gen, controls);
-    if (eval.options.lock_feet)
-      for (int b = 0; b < batch; ++b) lock_sampled_feet(gen, b, locks[size_t(b)], next_root(gen, b));
-    commit_frame(gen);
+    step(gen, controls, locks);
     for (int b = 0; b < batch; ++b) {
       if (t - first >= spans[size_t(b)].frames()) continue;
       spans[size_t(b)].markers.col(t - first) = gen.world.col(b);

@@ -230,6 +230,15 @@ void step(Generator& gen, const Eigen::Ref<const Eigen::MatrixXf>& controls) {
   commit_frame(gen);
 }
 
+void step(Generator& gen, const Eigen::Ref<const Eigen::MatrixXf>& controls, std::vector<FootLock>& locks) {
+  if (!locks.empty() && int(locks.size()) != gen.batch)
+    throw Error("generator: " + std::to_string(locks.size()) + " foot locks for " + std::to_string(gen.batch) +
+                " sequences");
+  sample_frame(gen, controls);
+  for (int b = 0; b < int(locks.size()); ++b) lock_sampled_feet(gen, b, locks[size_t(b)], next_root(gen, b));
+  commit_frame(gen);
+}
+
 // ---------------------------------------------------------------- scoring
 std::vector<Eigen::VectorXf> score(const FlowModel& model, const std::vector<Features>& clips,
                                    const MarkerMask& missing) {

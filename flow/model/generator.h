@@ -102,6 +102,10 @@ void commit_frame(Generator& gen);
 RootState next_root(const Generator& gen, int column);  // the root commit_frame will advance to
 void lock_sampled_feet(Generator& gen, int column, FootLock& lock, const RootState& root);
 
+// step() with every sequence's feet locked at its own next root: one FootLock per column, or
+// none for the raw step. (The viewer keeps the three calls: it locks at the root it drives.)
+void step(Generator& gen, const Eigen::Ref<const Eigen::MatrixXf>& controls, std::vector<FootLock>& locks);
+
 // ---------------------------------------------------------------- scoring
 // Teacher forcing: log p(x_t | context) of every frame t >= T_h of each clip (NaN before), in nats
 // in standardized units, with `missing` applied to the history. Clips run as columns of one batch.

@@ -294,3 +294,33 @@ TEST_CASE("generator: feet locked between the halves are what joins the history"
   CHECK(blown.pose == before);
   CHECK(untouched.frames == 0);
 }
+
+TEST_CASE("generator: step with foot locks is the three halves, column by column", "[generator][foot_lock]") {
+  const flow::FlowModel model = flow::make_development_model(Variant::MG, 13, flow::small_hyperparameters());
+  flow::Generator batched = flow::make_generator(model, 2), by_hand = flow::make_generator(model, 2);
+  std::vector<flow::FootLock> locks(2, flow::make_foot_lock(model.fps)), hand_locks = locks;
+  for (int b = 0; b < 2; ++b) {
+    flow::start_from_model_seed(batched, b, 31 + b);
+    flow::start_from_model_seed(by_hand, b, 31 + b);
+  }
+  for (int t = 0; t < 40; ++t) {
+    flow::step(batched, walk_controls(2, t), locks);
+    flow::sample_frame(by_hand, walk_controls(2, t));
+    for (int b = 0; b < 2; ++b) flow::lock_sampled_feet(by_hand, b, hand_locks[size_t(b)], flow::next_root(by_hand, b));
+    flow::commit_frame(by_hand);
+    REQUIRE(batched.world == by_hand.world);
+  }
+  CHECK(locks[0].frames == 40);
+  CHECK(locks[1].frames == 40);
+
+  std::vector<flow::FootLock> none;  // no locks: the raw step
+  flow::Generator raw = flow::make_generator(model, 2), plain = flow::make_generator(model, 2);
+  for (int t = 0; t < 5; ++t) {
+    flow::step(raw, walk_controls(2, t), none);
+    flow::step(plain, walk_controls(2, t));
+  }
+  CHECK(raw.world == plain.world);
+
+  std::vector<flow::FootLock> one(1, flow::make_foot_lock(model.fps));
+  CHECK_THROWS_WITH(flow::step(raw, walk_controls(2, 0), one), Catch::Contains("1 foot locks for 2 sequences"));
+}
