@@ -1,10 +1,11 @@
-// report.cpp — report.md, tables.json and curves.csv from an Evaluation (see report.h).
+// report.cpp — report.md from an Evaluation, and the report folder written whole (see report.h).
 //
-// Contents:  row lookup and number formatting · markdown tables with bold bests · the tables ·
-//            findings · the walk check · tables.json · curves.csv · writing the folder
+// Contents:  markdown tables with bold bests · the tables · findings · report.md · writing the folder
+// (report_compare.cpp: two runs side by side; report_json.cpp: tables.json and curves.csv)
 #include "flow/eval/report.h"
 
 #include "flow/eval/claims.h"
+#include "flow/eval/report_format.h"
 
 #include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
@@ -14,45 +15,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
-#include <initializer_list>
 #include <sstream>
 
 namespace flow {
+using namespace report_format;
 namespace {
-
-// ---------------------------------------------------------------- row lookup and number formatting
-const Row* find_row(const Evaluation& eval, Task task, int model, int config, FillMode fill = FillMode::Reverse,
-                    bool anchor = false) {
-  for (const Row& row : eval.rows)
-    if (row.spec.task == task &&
-        (task == Task::GroundTruth ||
-         (row.spec.model == model && row.spec.config == config &&
-          (task != Task::Reconstruction || (row.spec.fill == fill && row.spec.anchor == anchor)))))
-      return &row;
-  return nullptr;
-}
-
-std::string fixed(double v, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
-  return buffer;
-}
-
-bool has_number(const nlohmann::json& object, const char* key) {
-  return object.is_object() && object.contains(key) && object[key].is_number();
-}
-
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-double rounded(double v, int decimals) { return std::round(v * std::pow(10.0, decimals)) / std::pow(10.0, decimals); }
-
-// "12.3 ± 0.4" over several seeds, "12.3" over one, "—" when not applicable.
-std::string format_spread(const Spread& s, int decimals, double scale) {
-  if (!std::isfinite(s.mean)) return "—";
-  std::string text = fixed(s.mean * scale, decimals);
-  if (s.per_seed.size() > 1) text += " ± " + fixed(s.std * scale, decimals);
-  return text;
-}
 
 // ---------------------------------------------------------------- markdown tables with bold bests
 enum class Best { None, Lower, Higher, NearTruth };
@@ -302,68 +269,6 @@ std::string findings(const Evaluation& eval, const ProtocolStudy* protocol) {
   return out.str();
 }
 
-// The generation rows of two runs of the same models, clips and seeds, a column pair per measure.
-struct PairedColumn {
-  const char* title;
-  Spread RowSummary::*field;
-  int decimals;
-  double scale;
-};
-
-std::string paired_table(const Evaluation& x, const Evaluation& y, const std::string& a, const std::string& b,
-                         std::initializer_list<PairedColumn> columns) {
-  std::ostringstream md;
-  md << "| input | model |";
-  for (const PairedColumn& c : columns) md << " " << c.title << " " << a << " | " << c.title << " " << b << " |";
-  md << "\n|---|---|";
-  for (size_t i = 0; i < columns.size(); ++i) md << "--:|--:|";
-  md << "\n";
-  const auto cell = [](const Row* r, const PairedColumn& c) {
-    return r && std::isfinite((r->summary.*c.field).mean) ? fixed((r->summary.*c.field).mean * c.scale, c.decimals)
-                                                          : std::string("—");
-  };
-  for (int c = 0; c < int(x.configs.size()); ++c)
-    for (int m = 0; m < int(x.models.size()); ++m) {
-      const Row* rx = find_row(x, Task::Generation, m, c);
-      const Row* ry = find_row(y, Task::Generation, m, c);
-      md << "| " << (m == 0 ? x.configs[size_t(c)].name : "") << " | " << x.models[size_t(m)].name << " |";
-      for (const PairedColumn& col : columns) md << " " << cell(rx, col) << " | " << cell(ry, col) << " |";
-      md << "\n";
-    }
-  return md.str() + "\n";
-}
-
-std::string temperature_markdown(const Evaluation& eval, const Evaluation& other) {
-  const std::string a = "τ " + fixed(eval.options.temperature, 1), b = "τ " + fixed(other.options.temperature, 1);
-  return "## Temperature — generation at " + a + " (this report) and " + b + "\n\n" +
-         "The same clips, seeds and rows, generation only (" + fixed(other.run_seconds, 1) + " s). Mean over seeds.\n\n" +
-         paired_table(eval, other, a, b,
-                      {{"f_est", &RowSummary::f_est, 1, 1},
-                       {"skate × GT", &RowSummary::skate_ratio, 1, 1},
-                       {"bone RMSE (mm)", &RowSummary::bone_rmse, 2, 1000},
-                       {"diverged", &RowSummary::diverged, 1, 1}});
-}
-
-std::string locked_markdown(const Evaluation& raw, const Evaluation& locked) {
-  const Row* truth = find_row(raw, Task::GroundTruth, -1, 0);
-  const std::string truth_skate = truth ? " (the ground truth's: " + fixed(truth->summary.foot_skate.mean, 3) + " and " +
-                                              fixed(truth->summary.foot_skate_mean.mean, 3) + " m/s)"
-                                        : std::string();
-  return "## Live foot locking — what the viewer shows (beyond the paper)\n\n"
-         "The generation rows at τ " + fixed(raw.options.temperature, 1) + " again, each frame's planted feet locked "
-         "before it joins the history, as the viewer does for one driven character (foot_lock.h; " +
-         fixed(locked.run_seconds, 1) + " s). Every other table judges raw output. Skating is the heels' median "
-         "(× the ground truth's) and mean speed over contact frames" + truth_skate +
-         "; the median of locked feet is ~0 by construction, the mean and the footsteps are the test. Mean over "
-         "seeds.\n\n" +
-         paired_table(raw, locked, "raw", "locked",
-                      {{"f_est", &RowSummary::f_est, 1, 1},
-                       {"skate × GT", &RowSummary::skate_ratio, 1, 1},
-                       {"mean skate (m/s)", &RowSummary::foot_skate_mean, 3, 1},
-                       {"bone RMSE (mm)", &RowSummary::bone_rmse, 2, 1000},
-                       {"diverged", &RowSummary::diverged, 1, 1}});
-}
-
 std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, const ReportExtras& extras) {
   std::ostringstream md;
   const EvalOptions& o = eval.options;
@@ -445,154 +350,6 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, cons
   return md.str();
 }
 
-namespace {
-
-nlohmann::json spread_json(const Spread& s) {
-  nlohmann::json per_seed = nlohmann::json::array();
-  for (double v : s.per_seed) per_seed.push_back(number(v));
-  return {{"mean", number(s.mean)}, {"std", number(s.std)}, {"per_seed", per_seed}};
-}
-
-nlohmann::json training_json(const std::string& text) {  // the model's JSON, or the text if it is not JSON
-  nlohmann::json parsed = nlohmann::json::parse(text, nullptr, false);
-  return parsed.is_discarded() ? nlohmann::json(text) : parsed;
-}
-
-nlohmann::json skate_of(const ClipScore& c) {  // the clip's heels' median contact speed, null without contacts
-  const SkateStats s = finish(c.skate);
-  return s.valid() ? nlohmann::json(s.median_mps) : nlohmann::json(nullptr);
-}
-
-nlohmann::json clip_json(const Evaluation& eval, const ClipScore& c) {
-  return {{"clip", eval.clips[size_t(c.clip)].name},
-          {"frames", c.frames},
-          {"f_est", c.steps.f_est},
-          {"vtol95", number(c.steps.vtol95)},
-          {"mu", number(c.steps.mu)},
-          {"sigma", number(c.steps.sigma)},
-          {"bone_rmse", number(c.bones.rmse)},
-          {"bone_sigma", number(c.bones.sigma)},
-          {"log_likelihood", number(c.log_likelihood)},
-          {"truth_log_likelihood", number(c.truth_log_likelihood)},
-          {"diverged_at", c.diverged_at},
-          {"fill_error_mm", number(c.fill_count ? 1000 * c.fill_error_sum / c.fill_count : std::nan(""))},
-          {"f_est_literal", c.steps_literal.f_est},
-          {"foot_skate", skate_of(c)},
-          {"file", c.saved_path}};
-}
-
-}  // namespace
-
-nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks, const ReportExtras& extras) {
-  const EvalOptions& o = eval.options;
-  nlohmann::json j;
-  j["format"] = "flowstep-eval";
-  j["version"] = 1;
-  j["units"] = "metres, seconds, m/s; fill_error_mm in millimetres; log-likelihoods in nats per frame (standardized)";
-  nlohmann::json configs = nlohmann::json::array();
-  for (const MissingConfig& c : eval.configs) configs.push_back({{"name", c.name}, {"markers", format_markers(c.mask)}});
-  j["settings"] = {{"models_dir", o.models_dir},   {"data_dir", o.data_dir},
-                   {"split_file", o.split_file},   {"seeds", o.seeds},
-                   {"temperature", o.temperature}, {"fill_temperature", o.fill_temperature},
-                   {"batch", o.batch},             {"threads", eval.threads},
-                   {"history", eval.history},      {"fps", eval.fps},
-                   {"configs", configs},
-                   {"footsteps", {{"vtol_min", o.footsteps.vtol_min}, {"vtol_max", o.footsteps.vtol_max},
-                                  {"vtol_step", o.footsteps.vtol_step}, {"median_s", o.footsteps.median_s},
-                                  {"min_step_s", o.footsteps.min_step_s}}},
-                   {"foot_contact", {{"height_m", o.contacts.height_m}, {"swing_mps", o.contacts.swing_mps},
-                                     {"ground_percentile", o.contacts.ground_percentile},
-                                     {"max_gap_s", o.contacts.max_gap_s}, {"min_contact_s", o.contacts.min_contact_s}}}};
-  j["timing"] = {{"load_s", eval.load_seconds}, {"run_s", eval.run_seconds}, {"generated_frames", eval.generated_frames}};
-  for (const EvalModel& m : eval.models)
-    j["models"].push_back({{"name", m.name},
-                           {"path", m.path},
-                           {"variant", variant_name(m.model.variant)},
-                           {"parameters", parameter_count(m.model)},
-                           {"history", m.model.history()},
-                           {"training", training_json(m.model.training)}});
-  for (const EvalClip& c : eval.clips) j["clips"].push_back({{"name", c.name}, {"frames", c.world.frames()}});
-  j["vtol"] = eval.vtol;
-  for (const Row& row : eval.rows) {
-    nlohmann::json r = {{"id", row.spec.id}, {"task", task_name(row.spec.task)}, {"seeds", row.seeds.size()}};
-    r["model"] = row.spec.model >= 0 ? nlohmann::json(eval.models[size_t(row.spec.model)].name) : nullptr;
-    r["config"] = eval.configs[size_t(row.spec.config)].name;
-    r["fill"] = row.spec.task == Task::Reconstruction ? nlohmann::json(fill_mode_name(row.spec.fill)) : nullptr;
-    r["anchored"] = row.spec.anchor;
-    const RowSummary& s = row.summary;
-    r["summary"] = {{"f_est", spread_json(s.f_est)},
-                    {"vtol95", spread_json(s.vtol95)},
-                    {"mu", spread_json(s.mu)},
-                    {"sigma", spread_json(s.sigma)},
-                    {"bone_rmse", spread_json(s.bone_rmse)},
-                    {"bone_sigma", spread_json(s.bone_sigma)},
-                    {"diverged", spread_json(s.diverged)},
-                    {"log_likelihood", spread_json(s.log_likelihood)},
-                    {"truth_log_likelihood", spread_json(s.truth_log_likelihood)},
-                    {"fill_error_mm", spread_json(s.fill_error_mm)},
-                    {"foot_skate", spread_json(s.foot_skate)},
-                    {"foot_skate_mean", spread_json(s.foot_skate_mean)},
-                    {"slide_cm", spread_json(s.slide_cm)},
-                    {"skate_ratio", spread_json(s.skate_ratio)},
-                    {"f_est_literal", spread_json(s.f_est_literal)},
-                    {"vtol95_literal", spread_json(s.vtol95_literal)},
-                    {"mu_literal", spread_json(s.mu_literal)},
-                    {"sigma_literal", spread_json(s.sigma_literal)}};
-    r["curve"] = s.curve;
-    r["curve_literal"] = s.curve_literal;
-    r["bone_rmse_over_time"] = s.bone_rmse_over_time;
-    for (const std::vector<ClipScore>& seed : row.seeds) {
-      nlohmann::json clips = nlohmann::json::array();
-      for (const ClipScore& c : seed) clips.push_back(clip_json(eval, c));
-      r["clips"].push_back(clips);
-    }
-    j["rows"].push_back(r);
-  }
-  if (walks) j["walk_check"] = walk_check_json(eval, *walks);
-  if (extras.protocol) j["protocol"] = protocol_json(eval, *extras.protocol);
-  if (extras.gaps) j["gaps"] = gaps_json(eval, *extras.gaps);
-  const auto generation_rows = [](const Evaluation& other) {
-    nlohmann::json rows = nlohmann::json::array();
-    for (const Row& row : other.rows)
-      rows.push_back({{"id", row.spec.id}, {"f_est", spread_json(row.summary.f_est)},
-                      {"foot_skate", spread_json(row.summary.foot_skate)},
-                      {"foot_skate_mean", spread_json(row.summary.foot_skate_mean)},
-                      {"skate_ratio", spread_json(row.summary.skate_ratio)},
-                      {"bone_rmse", spread_json(row.summary.bone_rmse)}, {"bone_sigma", spread_json(row.summary.bone_sigma)},
-                      {"diverged", spread_json(row.summary.diverged)}});
-    return nlohmann::json{{"temperature", other.options.temperature}, {"run_s", other.run_seconds}, {"rows", rows}};
-  };
-  if (extras.other_temperature) j["other_temperature"] = generation_rows(*extras.other_temperature);
-  if (extras.locked) j["feet_locked"] = generation_rows(*extras.locked);
-  std::vector<Claim> claims = check_claims(eval, extras.protocol);
-  for (const Claim& c : claims) {
-    nlohmann::json checks = nlohmann::json::array();
-    for (const ClaimCheck& k : c.checks)
-      checks.push_back({{"model", k.model}, {"measure", k.measure}, {"comparison", k.comparison}, {"values_mm", k.values},
-                        {"holds", k.holds}});
-    j["claims"].push_back({{"statement", c.statement}, {"test", c.test}, {"verdict", c.verdict()}, {"held", c.held()},
-                           {"checks", checks}});
-  }
-  return j;
-}
-
-// ---------------------------------------------------------------- curves.csv
-std::string curves_csv(const Evaluation& eval) {
-  std::ostringstream csv;
-  csv << "vtol";
-  for (const Row& row : eval.rows) csv << ',' << row.spec.id;
-  csv << '\n';
-  for (size_t i = 0; i < eval.vtol.size(); ++i) {
-    csv << fixed(eval.vtol[i], 4);
-    for (const Row& row : eval.rows) {
-      const double v = i < row.summary.curve.size() ? row.summary.curve[i] : std::nan("");
-      csv << ',' << (std::abs(v - std::round(v)) < 1e-9 ? fixed(v, 0) : fixed(v, 4));
-    }
-    csv << '\n';
-  }
-  return csv.str();
-}
-
 // ---------------------------------------------------------------- writing the folder
 void write_report(const std::string& dir, const Evaluation& eval, const WalkCheck* walks, const ReportExtras& extras) {
   std::error_code error;
@@ -606,5 +363,6 @@ void write_report(const std::string& dir, const Evaluation& eval, const WalkChec
   write_figures(dir, eval);
   write_text("report.md", report_markdown(eval, walks, extras));
 }
+
 
 }  // namespace flow

@@ -1,22 +1,16 @@
 // walk_check_report.cpp — the walk check's section of report.md and its tables.json object (report.h).
 #include "flow/eval/report.h"
+#include "flow/eval/report_format.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 namespace flow {
+using namespace report_format;
 namespace {
 
-std::string fixed(double v, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
-  return buffer;
-}
-
 std::string yes_no(bool ok) { return ok ? "yes" : "**no**"; }
-
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 // "1.8 (0.9 – 6.2)": the median and range of ratios, "—" for none.
 std::string ratio_summary(std::vector<double> v) {
