@@ -31,6 +31,9 @@ mkdir -p "$work"
 # --init assets/models/stmg-shared.safetensors --lr 5e-4 --seed 8, 5,800 steps) and mg-robust stage 3 (--init, --lr
 # 1.5e-4 --seed 10, 2,345 steps at its 21-minute cap); stage 3 of MG (--lr 3e-4 --seed 11, 6,000) and SMG (--lr 1.5e-4
 # --seed 9, 1,562 at its cap) were trained and not shipped (README, The models).
+# The twelfth session (two runs side by side): stmg-shared stage 4 resumed its stage-3 checkpoint with its Adam state
+# (--resume of that checkpoint, the cosine stretched to --steps 10800 with --lr 4e-4, --seed 13: 5,000 more steps), and
+# stmg-robust stage 4 from its file (--init, --lr 1.5e-4 --warmup 50 --seed 14 --steps 3000, --limb-dropout 0.5).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
