@@ -33,7 +33,8 @@ mkdir -p "$work"
 # --seed 9, 1,562 at its cap) were trained and not shipped (README, The models).
 # The twelfth session (two runs side by side): stmg-shared stage 4 resumed its stage-3 checkpoint with its Adam state
 # (--resume of that checkpoint, the cosine stretched to --steps 10800 with --lr 4e-4, --seed 13: 5,000 more steps), and
-# stmg-robust stage 4 from its file (--init, --lr 1.5e-4 --warmup 50 --seed 14 --steps 3000, --limb-dropout 0.5).
+# stmg-robust stage 4 from its file (--init, --lr 1.5e-4 --warmup 50 --seed 14 --steps 3000, --limb-dropout 0.5); then
+# mg-robust stage 4 resumed its stage-3 checkpoint (--resume, --lr 1.5e-4 --steps 6000 --seed 15, --threads 2).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
