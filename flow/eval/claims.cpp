@@ -2,27 +2,17 @@
 //
 // Contents:  the comparisons · the claims · markdown
 #include "flow/eval/claims.h"
+#include "flow/eval/report_format.h"
 
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 namespace flow {
+using namespace report_format;
 namespace {
 
-const Row* row_of(const Evaluation& eval, Task task, int model, int config) {
-  for (const Row& row : eval.rows)
-    if (row.spec.task == task && row.spec.model == model && row.spec.config == config &&
-        (task != Task::Reconstruction || (row.spec.fill == FillMode::Reverse && !row.spec.anchor)))
-      return &row;
-  return nullptr;
-}
-
-std::string mm(double metres) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.2f", 1000 * metres);
-  return text;
-}
+std::string mm(double metres) { return fixed(1000 * metres, 2); }
 
 int model_of(const Evaluation& eval, Variant variant) {
   for (int m = 0; m < int(eval.models.size()); ++m)
@@ -60,9 +50,9 @@ std::vector<Claim> check_claims(const Evaluation& eval, const ProtocolStudy* pro
                 "each model's complete-input value is below MG's under every missing-marker configuration", {}};
     for (int m : {mg, smg, stmg})
       for (int metric = 0; metric < 2; ++metric) {
-        const double value = bone_value(row_of(eval, Task::Generation, m, 0), metric == 0);
+        const double value = bone_value(find_row(eval, Task::Generation, m, 0), metric == 0);
         for (int c = 1; c < int(eval.configs.size()); ++c) {
-          const double bad = bone_value(row_of(eval, Task::Generation, mg, c), metric == 0);
+          const double bad = bone_value(find_row(eval, Task::Generation, mg, c), metric == 0);
           claim.checks.push_back({eval.models[size_t(m)].name, metric_names[metric], "complete vs MG " + eval.configs[size_t(c)].name,
                                   mm(value) + " < " + mm(bad), value < bad});
         }
@@ -76,14 +66,14 @@ std::vector<Claim> check_claims(const Evaluation& eval, const ProtocolStudy* pro
                 "MG's value rises over its complete one; each graph model's value is below MG's and rises by a smaller factor", {}};
     for (int c = 1; c < int(eval.configs.size()); ++c)
       for (int metric = 0; metric < 2; ++metric) {
-        const double mg_full = bone_value(row_of(eval, Task::Generation, mg, 0), metric == 0);
-        const double mg_cut = bone_value(row_of(eval, Task::Generation, mg, c), metric == 0);
+        const double mg_full = bone_value(find_row(eval, Task::Generation, mg, 0), metric == 0);
+        const double mg_cut = bone_value(find_row(eval, Task::Generation, mg, c), metric == 0);
         const std::string& config = eval.configs[size_t(c)].name;
         claim.checks.push_back({"MG", metric_names[metric], config + " vs complete", mm(mg_cut) + " > " + mm(mg_full),
                                 mg_cut > mg_full});
         for (int m : graph_models) {
-          const double full = bone_value(row_of(eval, Task::Generation, m, 0), metric == 0);
-          const double cut = bone_value(row_of(eval, Task::Generation, m, c), metric == 0);
+          const double full = bone_value(find_row(eval, Task::Generation, m, 0), metric == 0);
+          const double cut = bone_value(find_row(eval, Task::Generation, m, c), metric == 0);
           char rise[96];
           std::snprintf(rise, sizeof rise, "; rise %.2f× vs MG's %.2f×", cut / full, mg_cut / mg_full);
           claim.checks.push_back({eval.models[size_t(m)].name, metric_names[metric], config + " vs MG",
@@ -102,8 +92,8 @@ std::vector<Claim> check_claims(const Evaluation& eval, const ProtocolStudy* pro
       for (int metric = 0; metric < 2; ++metric)
         for (int m : graph_models) {
           const std::string& config = eval.configs[size_t(c)].name;
-          const double value = bone_value(row_of(eval, Task::Reconstruction, m, c), metric == 0);
-          const double reference = bone_value(row_of(eval, Task::Reconstruction, mg, c), metric == 0);
+          const double value = bone_value(find_row(eval, Task::Reconstruction, m, c), metric == 0);
+          const double reference = bone_value(find_row(eval, Task::Reconstruction, mg, c), metric == 0);
           claim.checks.push_back({eval.models[size_t(m)].name, metric_names[metric], config + ", whole clip",
                                   mm(value) + " vs MG " + mm(reference), value < reference});
           const ProtocolResult* p = protocol_of(protocol, m, c);

@@ -2,6 +2,7 @@
 //
 // Contents:  interpolation · the clips and slices · running
 #include "flow/eval/gaps.h"
+#include "flow/eval/report_format.h"
 
 #include "flow/core/error.h"
 #include "flow/core/parallel_for.h"
@@ -11,9 +12,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 
 namespace flow {
+using namespace report_format;
 
 const char* gap_fill_name(GapFill fill) {
   switch (fill) {
@@ -189,12 +190,6 @@ const GapResult* find_result(const GapStudy& study, int config, int gap, GapFill
   return nullptr;
 }
 
-std::string one_decimal(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f", v);
-  return text;
-}
-
 }  // namespace
 
 std::string gaps_markdown(const Evaluation& eval, const GapStudy& study) {
@@ -210,7 +205,7 @@ std::string gaps_markdown(const Evaluation& eval, const GapStudy& study) {
         std::to_string(study.options.spline_context) +
         " frames on each side (Eigen SplineFitting); the models fill a slice of T_h frames, the gap and T_h frames, "
         "over the reversed slice (reverse, the paper's) or forward. Best per line in **bold**. " +
-        one_decimal(study.run_seconds) + " s.\n\n";
+        fixed(study.run_seconds, 1) + " s.\n\n";
   for (int c = 0; c < int(study.configs.size()); ++c) {
     md += "**" + study.configs[size_t(c)].name + "** (" + format_markers(study.configs[size_t(c)].mask) + ")\n\n| gap | frames | linear | spline |";
     for (const EvalModel& m : eval.models) md += " " + m.name + " reverse | " + m.name + " forward |";
@@ -231,16 +226,16 @@ std::string gaps_markdown(const Evaluation& eval, const GapStudy& study) {
         }
       const double best_baseline = std::min(line[0]->error_mm, line[1]->error_mm);
       if (crossover < 0 && best_model < best_baseline) crossover = gap;
-      md += "| " + one_decimal(gap / eval.fps) + " s | " + std::to_string(gap) + " |";
+      md += "| " + fixed(gap / eval.fps, 1) + " s | " + std::to_string(gap) + " |";
       for (const GapResult* r : line) {
-        const std::string text = r ? one_decimal(r->error_mm) + (r->diverged ? " (" + std::to_string(r->diverged) + " div.)" : "") : "—";
+        const std::string text = r ? fixed(r->error_mm, 1) + (r->diverged ? " (" + std::to_string(r->diverged) + " div.)" : "") : "—";
         md += " " + (r && std::round(r->error_mm * 10) / 10 <= best ? "**" + text + "**" : text) + " |";
       }
       md += "\n";
     }
     md += "\n" + (crossover < 0 ? std::string("Interpolation is the better fill at every gap length measured here.")
-                                 : "The best model beats both interpolations from a gap of " + one_decimal(crossover / eval.fps) +
-                                       " s (" + std::to_string(crossover) + " frames at " + one_decimal(eval.fps) + " fps) on.") +
+                                 : "The best model beats both interpolations from a gap of " + fixed(crossover / eval.fps, 1) +
+                                       " s (" + std::to_string(crossover) + " frames at " + fixed(eval.fps, 1) + " fps) on.") +
           "\n\n";
   }
   return md;

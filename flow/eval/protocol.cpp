@@ -1,5 +1,6 @@
 // protocol.cpp — the paper's reconstruction protocol (see protocol.h).
 #include "flow/eval/protocol.h"
+#include "flow/eval/report_format.h"
 
 #include "flow/core/error.h"
 #include "flow/core/parallel_for.h"
@@ -7,9 +8,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 
 namespace flow {
+using namespace report_format;
 
 ProtocolStudy run_protocol(const Evaluation& eval) {
   const auto start = std::chrono::steady_clock::now();
@@ -89,19 +90,14 @@ std::string protocol_markdown(const Evaluation& eval, const ProtocolStudy& study
     bool first = true;
     for (const ProtocolResult& r : study.results) {
       if (r.config != c) continue;
-      char cells[160];
       const double error = std::round(r.fill_error_mm * 10) / 10, rmse = std::round(r.bone_rmse * 1e5) / 100,
                    sigma = std::round(r.bone_sigma * 1e5) / 100;
-      const auto bold = [](double v, double best, const char* text) {
-        return v <= best ? "**" + std::string(text) + "**" : std::string(text);
+      const auto bold = [](double v, double best, int decimals) {
+        return v <= best ? "**" + fixed(v, decimals) + "**" : fixed(v, decimals);
       };
-      char e[32], b[32], s[32];
-      std::snprintf(e, sizeof e, "%.1f", error);
-      std::snprintf(b, sizeof b, "%.2f", rmse);
-      std::snprintf(s, sizeof s, "%.2f", sigma);
-      std::snprintf(cells, sizeof cells, " | %d |", r.diverged);
       md += "| " + (first ? eval.configs[size_t(c)].name : std::string()) + " | " + eval.models[size_t(r.model)].name + " | " +
-            bold(error, best_error, e) + " | " + bold(rmse, best_rmse, b) + " | " + bold(sigma, best_sigma, s) + cells + "\n";
+            bold(error, best_error, 1) + " | " + bold(rmse, best_rmse, 2) + " | " + bold(sigma, best_sigma, 2) + " | " +
+            std::to_string(r.diverged) + " |\n";
       first = false;
     }
   }

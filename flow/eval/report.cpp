@@ -1,7 +1,7 @@
 // report.cpp — report.md from an Evaluation, and the report folder written whole (see report.h).
 //
-// Contents:  markdown tables with bold bests · the tables · findings · report.md · writing the folder
-// (report_compare.cpp: two runs side by side; report_json.cpp: tables.json and curves.csv)
+// Contents:  number formatting · markdown tables with bold bests · the tables · findings · report.md ·
+//            writing the folder (report_compare.cpp: two runs side by side; report_json.cpp: tables.json and curves.csv)
 #include "flow/eval/report.h"
 
 #include "flow/eval/claims.h"
@@ -20,6 +20,21 @@
 namespace flow {
 using namespace report_format;
 namespace {
+
+// ---------------------------------------------------------------- number formatting
+bool has_number(const nlohmann::json& object, const char* key) {
+  return object.is_object() && object.contains(key) && object[key].is_number();
+}
+
+double rounded(double v, int decimals) { return std::round(v * std::pow(10.0, decimals)) / std::pow(10.0, decimals); }
+
+// "12.3 ± 0.4" over several seeds, "12.3" over one, "—" when not applicable.
+std::string format_spread(const Spread& s, int decimals, double scale) {
+  if (!std::isfinite(s.mean)) return "—";
+  std::string text = fixed(s.mean * scale, decimals);
+  if (s.per_seed.size() > 1) text += " ± " + fixed(s.std * scale, decimals);
+  return text;
+}
 
 // ---------------------------------------------------------------- markdown tables with bold bests
 enum class Best { None, Lower, Higher, NearTruth };
