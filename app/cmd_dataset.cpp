@@ -1,8 +1,10 @@
 // cmd_dataset.cpp — `flowstep dataset build --data DIR --split FILE -o CACHE [--fps 20] [--threads N]`:
-// the training/test cache of docs/dataset.md (flow/exchange/dataset.h).
+// the training/test cache of docs/dataset.md (flow/exchange/dataset.h); `flowstep dataset validation
+// --data DIR --split FILE -o LIST`: the validation clips as a split file, for model selection.
 #include "app/commands.h"
 #include "flow/exchange/dataset.h"
 #include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 
 #include <chrono>
 #include <cstdio>
@@ -37,6 +39,17 @@ void run_build(const BuildOptions& o) {
                cache.test.names.size(), static_cast<long long>(cache.test.poses.cols()), cache.fps, seconds);
 }
 
+void run_validation(const BuildOptions& o) {
+  const std::vector<std::string> clips = flow::validation_clips(o.dataset);
+  flow::write_file_atomically(o.output, [&](std::ostream& out) {
+    out << "# The validation clips of the training split (one in " << o.dataset.validation_every
+        << " training clips, by name; no model trains on them), beside the test split " << o.dataset.split_file
+        << ".\n# Select models on these, never on the test split: flowstep eval --split THIS_FILE\n";
+    for (const std::string& clip : clips) out << clip << "\n";
+  });
+  std::fprintf(stderr, "%s: %zu validation clips\n", o.output.c_str(), clips.size());
+}
+
 }  // namespace
 
 void add_dataset_command(CLI::App& root) {
@@ -56,6 +69,14 @@ void add_dataset_command(CLI::App& root) {
       "Full Bandai build:\n  flowstep dataset build --data ../shared/data/bandai_namco_motiondataset_2 \\\n"
       "    --split ../shared/data/bandai_namco_motiondataset_2/TEST_SPLIT_proposed.txt -o bandai.npz\n");
   build->callback([options] { run_build(*options); });
+
+  CLI::App* validation = dataset->add_subcommand(
+      "validation", "Write the training split's validation clips (never trained on) as a split file for flowstep eval");
+  validation->add_option("--data", options->dataset.data_dir, "Folder of .bvh/.npz clips (searched recursively)")
+      ->required();
+  validation->add_option("--split", options->dataset.split_file, "Test split, as for dataset build")->required();
+  validation->add_option("-o,--output", options->output, "Split file to write (atomically)")->required();
+  validation->callback([options] { run_validation(*options); });
 }
 
 }  // namespace app

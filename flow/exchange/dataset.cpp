@@ -60,6 +60,11 @@ std::set<std::string> read_split(const std::string& split_file, const std::strin
   return {listed.begin(), listed.end()};
 }
 
+// Every n-th training source clip, by sorted name, is validation (0: none).
+bool is_validation(size_t train_index, int every) {
+  return every > 0 && static_cast<int>(train_index % size_t(every)) == every - 1;
+}
+
 // ---------------------------------------------------------------- per-clip work
 struct Processed {
   std::vector<Features> versions;  // in Augment order; the test split keeps only the original
@@ -191,8 +196,7 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   int64_t bone_frames = 0;
   for (size_t k = 0; k < sources.size(); ++k) {
     DatasetSplit& split = is_train[k] ? cache.train : cache.test;
-    const bool val = is_train[k] && options.validation_every > 0 &&
-                     static_cast<int>(split.names.size()) % options.validation_every == options.validation_every - 1;
+    const bool val = is_train[k] && is_validation(split.names.size(), options.validation_every);
     split.names.push_back(sources[k].name);
     (is_train[k] ? train : test).push_back(&processed[k]);
     (is_train[k] ? train_val : test_val).push_back(val);
@@ -218,6 +222,19 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   cache.meta["feature_options"] = {{"smoothing_s", std::round(options.features.smoothing_s * 1e6) / 1e6}};
   cache.meta["validation_every"] = options.validation_every;
   return cache;
+}
+
+std::vector<std::string> validation_clips(const DatasetOptions& options) {
+  const std::vector<Source> sources = find_clips(options.data_dir);
+  const std::set<std::string> test_paths = read_split(options.split_file, options.data_dir);
+  std::vector<std::string> validation;
+  size_t train_index = 0;
+  for (const Source& source : sources) {
+    if (test_paths.count(source.relative)) continue;
+    if (is_validation(train_index++, options.validation_every)) validation.push_back(source.relative);
+  }
+  if (train_index == 0) throw file_error(options.split_file, 0, "every clip is in the test split: nothing to train on");
+  return validation;
 }
 
 void save_dataset_cache(const std::string& path, const DatasetCache& cache) {

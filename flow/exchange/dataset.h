@@ -55,6 +55,11 @@ struct DatasetOptions {
 
 DatasetCache build_dataset(const DatasetOptions& options);
 
+// The training split's validation clips, which no model trains on, as paths relative to data_dir
+// in name order: build_dataset's rule, without building. Model selection belongs on these, never
+// on the test split (`flowstep dataset validation` writes them as a split file for `flowstep eval`).
+std::vector<std::string> validation_clips(const DatasetOptions& options);
+
 // The clips a split file lists, as normalized paths relative to data_dir, in file order ('#'
 // comments and blank lines allowed). A clip that does not exist or is listed twice is an error.
 std::vector<std::string> read_split_file(const std::string& split_file, const std::string& data_dir);

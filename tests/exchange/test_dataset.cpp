@@ -85,6 +85,9 @@ TEST_CASE("dataset: splits, augmentations, validation slice and statistics", "[d
   const flow::ClipSpan& mirrored = cache.train.clips[1];
   CHECK(cache.train.poses(3 * flow::Head, mirrored.start) == Approx(-cache.train.poses(3 * flow::Head, original.start)));
 
+  // validation_clips() names the same clip without building: the one model selection may use.
+  CHECK(flow::validation_clips(options_for(d)) == std::vector<std::string>{"data/" + cache.train.names[19]});
+
   REQUIRE(cache.test.clips.size() == 2);
   for (const flow::ClipSpan& c : cache.test.clips) CHECK(c.augment == flow::kOriginal);
   CHECK(cache.test.poses.cols() == cache.test.clips[0].frames + cache.test.clips[1].frames);
@@ -173,6 +176,17 @@ TEST_CASE("dataset: flowstep dataset build", "[dataset][cli][data]") {
   CHECK(std::system((exe + " dataset build --data " + d.dir + " --split /nonexistent -o " + out + " 2> /dev/null")
                         .c_str()) != 0);
   CHECK(flow::load_dataset_cache(out).train.names.size() == 2);  // the failed run left the cache alone
+
+  // The validation clips as a split file that flowstep eval reads (2 training clips: none is validation
+  // at one in 20, so a folder of 22 is used).
+  const TempData big = make_data("cli-validation", 22, {3, 10});
+  const std::string list = big.dir + "/validation.txt";
+  REQUIRE(std::system((exe + " dataset validation --data " + big.dir + " --split " + big.split + " -o " + list +
+                       " 2> /dev/null").c_str()) == 0);
+  CHECK(flow::read_split_file(list, big.dir) == std::vector<std::string>{"data/" + take(22)});
+  CHECK(std::system((exe + " dataset validation --data " + big.dir + " --split /nonexistent -o " + list +
+                     " 2> /dev/null").c_str()) != 0);
+  CHECK(flow::read_split_file(list, big.dir).size() == 1);  // the failed run left the list alone
 }
 
 TEST_CASE("dataset: the full Bandai build (716 clips)", "[dataset][data][.slow]") {
