@@ -35,6 +35,11 @@ mkdir -p "$work"
 # (--resume of that checkpoint, the cosine stretched to --steps 10800 with --lr 4e-4, --seed 13: 5,000 more steps), and
 # stmg-robust stage 4 from its file (--init, --lr 1.5e-4 --warmup 50 --seed 14 --steps 3000, --limb-dropout 0.5); then
 # mg-robust stage 4 resumed its stage-3 checkpoint (--resume, --lr 1.5e-4 --steps 6000 --seed 15, --threads 2).
+# The thirteenth session (one thread each): mg-robust stage 5 resumed its stage-4 checkpoint (--resume, --lr 1.5e-4
+# --steps 9000 --seed 17); MG stage 4 resumed its stage-3 checkpoint (--resume, --lr 3e-4 --steps 10000 --seed 16),
+# and format-1 STMG stage 3 from its file (--init assets/models/stmg.safetensors --lr 3e-4 --seed 18 --steps 2100),
+# neither shipped (README); stmg-robust stage 5 resumed its stage-4 checkpoint (--resume, --lr 1.5e-4 --steps 7000
+# --seed 19, --limb-dropout 0.5). Checkpoints were chosen on the validation clips (flowstep dataset validation).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
