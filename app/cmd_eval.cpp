@@ -107,7 +107,10 @@ void add_eval_command(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand("eval", "Reproduce the paper's experiments on the test split as a report");
   cmd->add_option("--models", c->eval.models_dir, "Folder of *.safetensors models (one per variant)")->required();
   cmd->add_option("--data", c->eval.data_dir, "Dataset folder the split's paths are relative to")->required();
-  cmd->add_option("--split", c->eval.split_file, "Test split file (one clip path per line)")->required();
+  cmd->add_option("--split", c->eval.split_file,
+                  "Split file, one clip path per line: the test split, or the validation clips for model "
+                  "selection (flowstep dataset validation)")
+      ->required();
   cmd->add_option("-o,--output", c->output, "Report folder (report.md, tables.json, curves.csv, figures)")->required();
   cmd->add_option("--missing", c->eval.missing,
                   "Missing-marker configurations, one MARKERS text each (repeat the option; 'a;b' also splits)")
