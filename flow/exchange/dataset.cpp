@@ -60,9 +60,31 @@ std::set<std::string> read_split(const std::string& split_file, const std::strin
   return {listed.begin(), listed.end()};
 }
 
-// Every n-th training source clip, by sorted name, is validation (0: none).
-bool is_validation(size_t train_index, int every) {
-  return every > 0 && static_cast<int>(train_index % size_t(every)) == every - 1;
+// What each clip under data_dir is for: the test split lists it; otherwise every n-th training clip by
+// sorted name is validation (never trained on); the rest train. build_dataset and validation_clips
+// both read this, so they cannot disagree.
+enum class Role { Train, Validation, Test };
+
+struct SplitPlan {
+  std::vector<Source> sources;  // sorted by name
+  std::vector<Role> roles;      // one per source
+};
+
+SplitPlan plan_split(const DatasetOptions& options) {
+  SplitPlan plan{find_clips(options.data_dir), {}};
+  const std::set<std::string> test_paths = read_split(options.split_file, options.data_dir);
+  const int every = options.validation_every;
+  size_t train_index = 0;
+  for (const Source& source : plan.sources) {
+    if (test_paths.count(source.relative)) {
+      plan.roles.push_back(Role::Test);
+      continue;
+    }
+    const bool validation = every > 0 && static_cast<int>(train_index++ % size_t(every)) == every - 1;
+    plan.roles.push_back(validation ? Role::Validation : Role::Train);
+  }
+  if (train_index == 0) throw file_error(options.split_file, 0, "every clip is in the test split: nothing to train on");
+  return plan;
 }
 
 // ---------------------------------------------------------------- per-clip work
@@ -180,10 +202,10 @@ DatasetSplit load_split(const NpzArchive& a, const std::string& prefix, const nl
 }  // namespace
 
 DatasetCache build_dataset(const DatasetOptions& options) {
-  const std::vector<Source> sources = find_clips(options.data_dir);
-  const std::set<std::string> test_paths = read_split(options.split_file, options.data_dir);
+  const SplitPlan plan = plan_split(options);  // fails before the slow part when nothing would train
+  const std::vector<Source>& sources = plan.sources;
   std::vector<bool> is_train(sources.size());
-  for (size_t k = 0; k < sources.size(); ++k) is_train[k] = !test_paths.count(sources[k].relative);
+  for (size_t k = 0; k < sources.size(); ++k) is_train[k] = plan.roles[k] != Role::Test;
   std::vector<Processed> processed(sources.size());  // the first failure in source order is rethrown
   parallel_for(int(sources.size()), std::clamp(options.threads, 1, 64),
                [&](int k) { processed[size_t(k)] = process(sources[size_t(k)], is_train[size_t(k)], options); });
@@ -196,7 +218,7 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   int64_t bone_frames = 0;
   for (size_t k = 0; k < sources.size(); ++k) {
     DatasetSplit& split = is_train[k] ? cache.train : cache.test;
-    const bool val = is_train[k] && is_validation(split.names.size(), options.validation_every);
+    const bool val = plan.roles[k] == Role::Validation;
     split.names.push_back(sources[k].name);
     (is_train[k] ? train : test).push_back(&processed[k]);
     (is_train[k] ? train_val : test_val).push_back(val);
@@ -205,7 +227,6 @@ DatasetCache build_dataset(const DatasetOptions& options) {
       bone_frames += processed[k].frames;
     }
   }
-  if (train.empty()) throw file_error(options.split_file, 0, "every clip is in the test split: nothing to train on");
   fill_split(cache.train, train, train_val);
   fill_split(cache.test, test, test_val);
   RowStats pose = training_stats(cache.train.poses, cache.train.clips, kPoseStdFloor);
@@ -225,15 +246,10 @@ DatasetCache build_dataset(const DatasetOptions& options) {
 }
 
 std::vector<std::string> validation_clips(const DatasetOptions& options) {
-  const std::vector<Source> sources = find_clips(options.data_dir);
-  const std::set<std::string> test_paths = read_split(options.split_file, options.data_dir);
+  const SplitPlan plan = plan_split(options);
   std::vector<std::string> validation;
-  size_t train_index = 0;
-  for (const Source& source : sources) {
-    if (test_paths.count(source.relative)) continue;
-    if (is_validation(train_index++, options.validation_every)) validation.push_back(source.relative);
-  }
-  if (train_index == 0) throw file_error(options.split_file, 0, "every clip is in the test split: nothing to train on");
+  for (size_t k = 0; k < plan.sources.size(); ++k)
+    if (plan.roles[k] == Role::Validation) validation.push_back(plan.sources[k].relative);
   return validation;
 }
 
