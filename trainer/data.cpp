@@ -155,27 +155,33 @@ static torch::Tensor limb_presets() {
 
 // The history frames' poses after data dropout: whole frames, a few markers or a whole limb for
 // the whole window become "missing" (raw position 0, the engine's convention), plus optional noise.
-static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Tensor& masked, const Augmentation& a) {
+// `anchor` gets the same poses with only the markers missing (what the engine would see: it never
+// drops a frame or adds noise), for the shift's anchor.
+static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Tensor& masked, const Augmentation& a,
+                                     torch::Tensor& anchor) {
   const int64_t batch = poses.size(0), length = poses.size(1);
-  auto missing = torch::zeros({batch, length, kMarkers}, torch::kBool);
-  if (a.frame_dropout > 0)
-    missing |= (torch::rand({batch, length, 1}) < a.frame_dropout).expand({batch, length, kMarkers});
+  auto markers = torch::zeros({batch, kMarkers}, torch::kBool);  // missing for the whole window
   if (a.marker_dropout > 0 && a.max_markers > 0) {
     auto chosen = torch::rand({batch}) < a.marker_dropout;
     auto count = torch::randint(1, a.max_markers + 1, {batch}, torch::kLong);
     auto rank = torch::rand({batch, kMarkers}).argsort(int64_t{1}).argsort(int64_t{1});  // a random permutation per window
-    auto knocked = (rank < count.unsqueeze(1)) & chosen.unsqueeze(1);
-    missing |= knocked.unsqueeze(1).expand({batch, length, kMarkers});
+    markers |= (rank < count.unsqueeze(1)) & chosen.unsqueeze(1);
   }
   if (a.limb_dropout > 0) {
     static const torch::Tensor presets = limb_presets();
     auto chosen = torch::rand({batch}) < a.limb_dropout;
     auto knocked = presets.index_select(0, torch::randint(0, presets.size(0), {batch}, torch::kLong));
-    knocked &= chosen.unsqueeze(1);
-    missing |= knocked.unsqueeze(1).expand({batch, length, kMarkers});
+    markers |= knocked & chosen.unsqueeze(1);
   }
-  auto per_value = missing.unsqueeze(3).expand({batch, length, kMarkers, 3}).reshape({batch, length, kPoseDim});
-  auto out = torch::where(per_value, masked.view({1, 1, kPoseDim}).expand_as(poses), poses);
+  auto missing = markers.unsqueeze(1).expand({batch, length, kMarkers});
+  const auto mask_poses = [&](const torch::Tensor& which) {
+    auto per_value = which.unsqueeze(3).expand({batch, length, kMarkers, 3}).reshape({batch, length, kPoseDim});
+    return torch::where(per_value, masked.view({1, 1, kPoseDim}).expand_as(poses), poses);
+  };
+  anchor = mask_poses(missing);
+  if (a.frame_dropout > 0)
+    missing = missing | (torch::rand({batch, length, 1}) < a.frame_dropout).expand({batch, length, kMarkers});
+  auto out = mask_poses(missing);
   if (a.noise > 0) out = out + a.noise * torch::randn_like(out);
   return out;
 }
@@ -199,7 +205,8 @@ Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, 
   auto flat = index.view({-1});
   auto poses = data.poses.index_select(0, flat).view({batch, length, kPoseDim});
   auto controls = data.controls.index_select(0, flat).view({batch, length, kControlDim});
-  auto past = augment ? augment_history(poses, data.masked_pose, *augment) : poses;
+  torch::Tensor anchored;
+  auto past = augment ? augment_history(poses, data.masked_pose, *augment, anchored) : poses;
 
   // Frame t's history is window frames [t, t + T_h), its controls [t, t + T_h]; rows time-major.
   auto history = past.narrow(1, 0, length - 1).unfold(1, th, 1).permute({1, 0, 3, 2}).reshape({frames * batch, th, kPoseDim});
@@ -207,7 +214,9 @@ Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, 
   auto x = poses.narrow(1, th, frames).transpose(0, 1).reshape({frames * batch, kPoseDim});
   Batch out;
   out.x = x.to(device);
-  out.context = {history.to(device), ctrl.to(device), frames, {}};
+  out.context = {history.to(device), ctrl.to(device), frames, {}, {}};
+  if (augment)  // frame t's newest history frame is window frame t + T_h - 1
+    out.context.anchor = anchored.narrow(1, th - 1, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
   out.weight = weight.t().reshape({frames * batch}).to(device);
   return out;
 }

@@ -19,7 +19,8 @@ FlowConfig config_from_json(Variant variant, const nlohmann::json& j) {
 torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm) {
   const int64_t rows = ctx.history.size(0);
   const auto mean = norm.pose_mean.view({kMarkers, 3}), std = norm.pose_std.view({kMarkers, 3});
-  const auto p = ctx.history.select(1, -1).view({rows, kMarkers, 3}) * std + mean;
+  const auto newest = ctx.anchor.defined() ? ctx.anchor : ctx.history.select(1, -1);
+  const auto p = newest.view({rows, kMarkers, 3}) * std + mean;
   const auto c = ctx.controls.narrow(1, ctx.controls.size(1) - kControlDim, kControlDim) * norm.control_std +
                  norm.control_mean;
   const auto forward = c.narrow(1, 0, 1), sideways = c.narrow(1, 1, 1), turn = c.narrow(1, 2, 1);  // (M, 1)

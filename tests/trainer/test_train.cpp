@@ -213,6 +213,12 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
   CHECK(max_abs(d.context.history - data.masked_pose.view({1, 1, 63})) == 0.0);
   CHECK(max_abs(d.x - b.x) == 0.0);
   CHECK(max_abs(data.masked_pose + data.pose_mean / data.pose_std) == 0.0);
+  // The shift's anchor is each frame's newest history frame as the engine sees it: never dropped, no noise.
+  drop_all.noise = 0.5;
+  Batch a = make_batch(data, data.train, windows, shape, &drop_all, torch::kCPU);
+  REQUIRE(a.context.anchor.defined());
+  CHECK(max_abs(a.context.anchor - b.context.history.select(1, -1)) == 0.0);
+  CHECK(!b.context.anchor.defined());  // no augmentation: the history's own newest frame
 
   // Marker dropout knocks out whole markers (3 values) for the window, never the target.
   Augmentation markers;
@@ -228,6 +234,7 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
     CHECK(count <= 2);
   }
   CHECK(max_abs(m.x - b.x) == 0.0);
+  CHECK(max_abs(m.context.anchor - m.context.history.select(1, -1)) == 0.0);  // knocked-out markers stay out
 
   // Limb dropout knocks out one whole preset (a leg, both legs, an arm, both arms) for the window.
   Augmentation limbs;
