@@ -40,17 +40,21 @@ mkdir -p "$work"
 # and format-1 STMG stage 3 from its file (--init assets/models/stmg.safetensors --lr 3e-4 --seed 18 --steps 2100),
 # neither shipped (README); stmg-robust stage 5 resumed its stage-4 checkpoint (--resume, --lr 1.5e-4 --steps 7000
 # --seed 19, --limb-dropout 0.5). Checkpoints were chosen on the validation clips (flowstep dataset validation).
+# The fourteenth: mg-robust stage 6 resumed its stage-5 checkpoint at the learning rate it had ended on (--resume,
+# --lr 3e-5 --lr-final 0.25 --steps 12000 --seed 22: 10.8e-6 down to 7.5e-6, no jump); mg-shift and
+# mg-shift-horizontal from scratch (2,000 steps each, beside a retrained mg at the same budget), not shipped (README).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
   [stmg]="--variant STMG --marker-dropout 0"
-  [mg-shift]="--variant MG --shift --marker-dropout 0"
+  [mg-shift]="--variant MG --shift --marker-dropout 0"                        # diverges free-running (README)
+  [mg-shift-horizontal]="--variant MG --shift-horizontal --marker-dropout 0"  # diverges free-running (README)
   [stmg-shift]="--variant STMG --shift --marker-dropout 0"   # retired: 137 of 138 walks diverged (git history)
   [mg-robust]="--variant MG --marker-dropout 0.3 --max-markers 8 --limb-dropout 0.3"
   [stmg-robust]="--variant STMG --marker-dropout 0.3 --max-markers 8 --limb-dropout 0.3"
 )
 names=("$@")
-((${#names[@]})) || names=(mg smg stmg mg-shift stmg-shift mg-robust stmg-robust)
+((${#names[@]})) || names=(mg smg stmg mg-robust stmg-robust)
 
 for name in "${names[@]}"; do
   [[ -n "${recipe[$name]:-}" ]] || { echo "train_models.sh: no recipe '$name'" >&2; exit 1; }

@@ -14,6 +14,7 @@
 namespace flow::train {
 
 using flow::Variant;  // the engine's: one list of variants for both sides
+using flow::Shift;
 
 // The context of M = T·B frames, time-major (row t·B + b is frame t of sequence b).
 struct Context {

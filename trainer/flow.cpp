@@ -16,7 +16,7 @@ FlowConfig config_from_json(Variant variant, const nlohmann::json& j) {
   return {variant, parse_hyperparameters(variant, j)};
 }
 
-torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm) {
+torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, Shift kind) {
   const int64_t rows = ctx.history.size(0);
   const auto mean = norm.pose_mean.view({kMarkers, 3}), std = norm.pose_std.view({kMarkers, 3});
   const auto newest = ctx.anchor.defined() ? ctx.anchor : ctx.history.select(1, -1);
@@ -28,7 +28,9 @@ torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm) 
   const auto cos_turn = torch::cos(turn), sin_turn = torch::sin(turn);
   const auto carried = torch::stack({cos_turn * mx - sin_turn * mz, my, sin_turn * mx + cos_turn * mz}, 2);
   const auto observed = (p.square().sum(2, true) >= kMissingMarkerEpsilon).to(p.dtype());  // (M, 21, 1)
-  return ((carried - mean) / std * observed).reshape({rows, kPoseDim});
+  auto shift = (carried - mean) / std * observed;
+  if (kind == Shift::Horizontal) shift = shift * torch::tensor({1.0f, 0.0f, 1.0f}).view({1, 1, 3});  // heights absolute
+  return shift.reshape({rows, kPoseDim});
 }
 
 StepImpl::StepImpl(const FlowConfig& config, int index) {
@@ -77,7 +79,7 @@ Context FlowNetImpl::encoded(const Context& ctx) {
 
 torch::Tensor FlowNetImpl::shift(const Context& ctx) {
   if (!norm.pose_std.defined()) throw Error("a model with the shift needs its normalization (set_normalization)");
-  return carried_pose_shift(ctx, norm);
+  return carried_pose_shift(ctx, norm, config.hyper.shift);
 }
 
 FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& context, LstmStates* states) {
@@ -85,7 +87,7 @@ FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& 
   LstmStates& s = states ? *states : fresh;
   s.resize(steps.size());
   const Context ctx = encoded(context);
-  auto z = config.hyper.shift ? x - shift(ctx) : x;  // log-determinant 0
+  auto z = config.hyper.shift != Shift::None ? x - shift(ctx) : x;  // log-determinant 0
   auto logdet = torch::zeros({x.size(0)}, x.options());
   for (size_t k = 0; k < steps.size(); ++k) z = steps[k]->forward(z, ctx, s[k], logdet);
   return {z, logdet};
@@ -98,7 +100,7 @@ torch::Tensor FlowNetImpl::inverse(const torch::Tensor& z, const Context& contex
   const Context ctx = encoded(context);
   auto x = z;
   for (size_t k = steps.size(); k-- > 0;) x = steps[k]->inverse(x, ctx, s[k]);
-  return config.hyper.shift ? x + shift(ctx) : x;
+  return config.hyper.shift != Shift::None ? x + shift(ctx) : x;
 }
 
 void FlowNetImpl::request_actnorm_init() {

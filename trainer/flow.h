@@ -27,8 +27,9 @@ Variant variant_from_name(const std::string& name);  // throws flow::Error unles
 FlowConfig config_from_json(Variant variant, const nlohmann::json& hyperparameters);
 
 // The last history frame carried into frame t's body frame by c_t, standardized, (M, 63); zero for
-// markers missing there (flow/model/flow_model.h carried_pose_shift, the engine's twin).
-torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm);
+// markers missing there, and zero heights for Shift::Horizontal (flow/model/flow_model.h
+// carried_pose_shift, the engine's twin).
+torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, Shift kind);
 
 using LstmStates = std::vector<std::optional<LstmState>>;  // one per step; nullopt = zeros
 

@@ -41,7 +41,11 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--stgcn-channels", m.stgcn_channels, "History encoder channels F_p");
   cmd->add_option("--encoder", encoder, "History encoder: shared (default), per_step (STMG, format 1), raw (SMG, format 1)")
       ->check(CLI::IsMember({"shared", "per_step", "raw"}));
-  cmd->add_flag("--shift", m.shift, "Model x_t minus the previous pose carried by the controls (beyond the paper)");
+  auto* full = cmd->add_flag_callback("--shift", [&m] { m.shift = flow::Shift::Full; },
+                                      "Model x_t minus the previous pose carried by the controls (beyond the paper)");
+  cmd->add_flag_callback("--shift-horizontal", [&m] { m.shift = flow::Shift::Horizontal; },
+                         "The shift on the horizontal coordinates only, heights absolute")
+      ->excludes(full);
   cmd->add_option("--batch", o.batch, "Windows per batch")->capture_default_str();
   cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")->capture_default_str();
   cmd->add_option("--steps", o.steps, "Optimizer steps (the schedule's length)")->capture_default_str();

@@ -35,6 +35,15 @@ const char* encoder_name(HistoryEncoder encoder) {
   return "?";
 }
 
+const char* shift_name(Shift shift) {
+  switch (shift) {
+    case Shift::None: return "none";
+    case Shift::Full: return "full";
+    case Shift::Horizontal: return "horizontal";
+  }
+  return "?";
+}
+
 // ---------------------------------------------------------------- hyperparameters
 Hyperparameters default_hyperparameters(Variant variant) {
   Hyperparameters hyper;
@@ -111,7 +120,7 @@ nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& h) {
           {"stgcn_layers", h.stgcn_layers},
           {"stgcn_channels", h.stgcn_channels},
           {"encoder", encoder_name(history_encoder(variant, h))},
-          {"shift", h.shift}};
+          {"shift", h.shift == Shift::Horizontal ? nlohmann::json("horizontal") : nlohmann::json(h.shift == Shift::Full)}};
 }
 
 Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j) {
@@ -136,8 +145,10 @@ Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j) 
   }
   hyper.encoder = history_encoder(variant, hyper);
   if (j.contains("shift")) {
-    if (!j["shift"].is_boolean()) throw fail("'shift' is not true or false");
-    hyper.shift = j["shift"].get<bool>();
+    const nlohmann::json& s = j["shift"];
+    if (s.is_boolean()) hyper.shift = s.get<bool>() ? Shift::Full : Shift::None;
+    else if (s.is_string() && s.get<std::string>() == "horizontal") hyper.shift = Shift::Horizontal;
+    else throw fail("'shift' is not true, false or \"horizontal\"");
   }
   validate(variant, hyper);
   return hyper;

@@ -25,6 +25,17 @@ std::optional<Variant> parse_variant(std::string_view name);
 enum class HistoryEncoder { Raw, PerStep, Shared };
 const char* encoder_name(HistoryEncoder encoder);  // "raw", "per_step", "shared"
 
+// The conditional shift (beyond the paper): the flow models x_t minus the previous pose carried into
+// frame t's body frame by c_t (markers observed in the previous frame only), a translation that is
+// exactly invertible with log-determinant 0. A planted foot's residual is then ~0.
+//   None        the paper's models: x_t itself
+//   Full        every coordinate a residual
+//   Horizontal  the horizontal coordinates (x, z) residuals, heights absolute: the controls move nothing
+//               vertically, and a foot's lift-off is then read from the body's phase, not from its
+//               own last height (Full learns "a planted foot stays planted" and, free-running, never lifts)
+enum class Shift { None, Full, Horizontal };
+const char* shift_name(Shift shift);  // "none", "full", "horizontal"
+
 // ---------------------------------------------------------------- hyperparameters
 struct Hyperparameters {
   int steps = 8;            // K
@@ -35,10 +46,7 @@ struct Hyperparameters {
   int stgcn_layers = 2;     // L_p: the history's graph network (SMG and STMG when not Raw)
   int stgcn_channels = 16;  // F_p
   HistoryEncoder encoder = HistoryEncoder::Shared;  // SMG and STMG; MG's history is always raw
-  // The conditional shift (beyond the paper): the flow models x_t minus the previous pose carried into
-  // frame t's body frame by c_t (markers observed in the previous frame only), a translation that is
-  // exactly invertible with log-determinant 0. A planted foot's residual is then ~0.
-  bool shift = false;
+  Shift shift = Shift::None;
 };
 
 // The shipped sizes: MG K=8, H=128 on raw history; SMG and STMG K=8, H=128, F_g=16, L_g=2 and a shared
@@ -69,7 +77,8 @@ InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step
 // ---------------------------------------------------------------- JSON
 // The model file's `hyperparameters` metadata (and the trainer's checkpoints). Keys: K, hidden, history,
 // sgcn_layers, sgcn_channels, stgcn_layers, stgcn_channels (integers), encoder ("raw" | "per_step" |
-// "shared"), shift (bool). Without "encoder" and "shift" (format 1): the format-1 model of the variant
+// "shared"), shift (false | true | "horizontal": None, Full, Horizontal). Without "encoder" and "shift"
+// (format 1): the format-1 model of the variant
 // (MG and SMG raw, STMG per step, no shift). parse throws flow::Error("hyperparameters: ...").
 nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& hyper);  // the encoder it has
 Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j);

@@ -186,7 +186,7 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
   const Stgcn& history_net = model.steps.empty() || !model.encoder.blocks.empty() ? model.encoder
                                                                                 : model.steps[0].cond.stgcn;
   work.stgcn = make_stgcn_scratch(history_net, max_batch);
-  work.shift = Buffer::Zero(model.hyper.shift ? kPoseDim * max_batch : 0);
+  work.shift = Buffer::Zero(model.hyper.shift != Shift::None ? kPoseDim * max_batch : 0);
   work.encoded = Buffer::Zero(model.encoder.blocks.empty() ? 0 : kMarkers * model.encoder.outputs() * max_batch);
   return work;
 }
@@ -282,7 +282,7 @@ void read_history(const FlowModel& model, ConstMatrixRef history, FlowState& sta
 
 // The shift of the columns (Hyperparameters::shift) into work.shift, if the model has one.
 const float* shift_of(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls, FlowWorkspace& work) {
-  if (!model.hyper.shift) return nullptr;
+  if (model.hyper.shift == Shift::None) return nullptr;
   BufferView shift = view(work.shift, kPoseDim, history.cols());
   carried_pose_shift(model, history, controls, shift);
   return shift.data();
@@ -303,6 +303,7 @@ void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMat
                         Eigen::Ref<Eigen::MatrixXf> shift) {
   const Normalization& norm = model.norm;
   const Eigen::Index last = model.history_rows() - kPoseDim, c_t = model.control_rows() - kControlDim;
+  const bool horizontal = model.hyper.shift == Shift::Horizontal;
   for (Eigen::Index b = 0; b < history.cols(); ++b) {
     const Eigen::Vector3f c = controls.col(b).segment<3>(c_t).cwiseProduct(norm.control_std.head<3>()) +
                               norm.control_mean.head<3>();
@@ -318,6 +319,7 @@ void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMat
       const Eigen::Vector3f carried(cos_turn * moved.x() - sin_turn * moved.z(), moved.y(),
                                     sin_turn * moved.x() + cos_turn * moved.z());  // R_y(-turn)
       shift.col(b).segment<3>(3 * j) = (carried - mean).cwiseQuotient(std);
+      if (horizontal) shift(3 * j + 1, b) = 0.0f;  // the height stays absolute
     }
   }
 }

@@ -146,7 +146,8 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
 // The shift of Hyperparameters::shift, standardized (kPoseDim x B): each marker of the last history frame
 // carried into frame t's body frame by c_t (the last control of C_t): R_y(-turn) (p - (sideways, 0,
 // forward)), a planted foot's position in the new frame. Zero for a marker missing there (its raw
-// position within kMissingMarkerEpsilon of the origin, squared: how a zeroed marker reads back).
+// position within kMissingMarkerEpsilon of the origin, squared: how a zeroed marker reads back), and
+// zero heights for Shift::Horizontal.
 constexpr float kMissingMarkerEpsilon = 1e-10f;
 void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls,
                         Eigen::Ref<Eigen::MatrixXf> shift);

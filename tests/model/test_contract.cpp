@@ -47,7 +47,7 @@ TEST_CASE("contract: one table of ranges, checked for the blocks a model has", "
   CHECK(error_of(Variant::SMG, h).empty());
   h.encoder = HistoryEncoder::PerStep;
   CHECK_THAT(error_of(Variant::SMG, h), Catch::Contains("encoder = per_step is not one SMG has"));
-  CHECK_THAT(error_of(Variant::STMG, flow::Hyperparameters{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Raw, false}),
+  CHECK_THAT(error_of(Variant::STMG, flow::Hyperparameters{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Raw, flow::Shift::None}),
              Catch::Contains("not one STMG has"));
   // The engine and the trainer build from this one rule: a model the contract accepts is one the engine makes.
   CHECK_THROWS_WITH(flow::make_flow_model(Variant::MG, flow::Hyperparameters{100}), Catch::Contains("K = 100"));
@@ -57,18 +57,19 @@ TEST_CASE("contract: JSON round trip, and format 1 read as the models it describ
   for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
     flow::Hyperparameters h = flow::default_hyperparameters(v);
     h.hidden = 77;
-    h.shift = v != Variant::SMG;
+    h.shift = v == Variant::MG ? flow::Shift::Full : v == Variant::SMG ? flow::Shift::None : flow::Shift::Horizontal;
     const nlohmann::json j = flow::hyperparameters_json(v, h);
     const flow::Hyperparameters back = flow::parse_hyperparameters(v, j);
     CHECK(back.hidden == 77);
     CHECK(back.shift == h.shift);
+    CHECK(j.at("shift") == (v == Variant::MG ? nlohmann::json(true) : v == Variant::SMG ? nlohmann::json(false) : nlohmann::json("horizontal")));
     CHECK(back.encoder == flow::history_encoder(v, h));
     nlohmann::json old = j;  // format 1: no encoder, no shift
     old.erase("encoder");
     old.erase("shift");
     const flow::Hyperparameters legacy = flow::parse_hyperparameters(v, old);
     CHECK(legacy.encoder == (v == Variant::STMG ? HistoryEncoder::PerStep : HistoryEncoder::Raw));
-    CHECK_FALSE(legacy.shift);
+    CHECK(legacy.shift == flow::Shift::None);
   }
   CHECK(flow::hyperparameters_json(Variant::MG, flow::Hyperparameters{}).at("encoder") == "raw");
   nlohmann::json bad = flow::hyperparameters_json(Variant::STMG, flow::default_hyperparameters(Variant::STMG));
@@ -76,11 +77,13 @@ TEST_CASE("contract: JSON round trip, and format 1 read as the models it describ
   CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'encoder' is not one of"));
   bad["encoder"] = "shared";
   bad["shift"] = 1;
-  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true or false"));
+  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true, false or \"horizontal\""));
+  bad["shift"] = "vertical";
+  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true"));
 }
 
 TEST_CASE("contract: the blocks and LSTM input of each variant", "[contract]") {
-  const flow::Hyperparameters h{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Shared, false};
+  const flow::Hyperparameters h{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Shared, flow::Shift::None};
   CHECK(flow::input_layout(Variant::MG, h, 0).total() == 31 + 630 + 33);
   CHECK(flow::input_layout(Variant::MG, h, 1).total() == 32 + 630 + 33);
   CHECK(flow::input_layout(Variant::SMG, h, 0).total() == 21 * 16 + 21 * 16 + 33);
@@ -121,7 +124,7 @@ TEST_CASE("the shift carries the previous pose by the controls: a world-fixed po
 
   flow::Hyperparameters h = flow::default_hyperparameters(Variant::MG);
   h.history = 2;
-  h.shift = true;
+  h.shift = flow::Shift::Full;
   flow::FlowModel model = flow::make_random_model(Variant::MG, h, 9);  // non-trivial normalization
   const flow::Normalization& n = model.norm;
   const auto standardize = [&](const Eigen::VectorXf& v, const Eigen::VectorXf& mean, const Eigen::VectorXf& std) {
@@ -146,6 +149,17 @@ TEST_CASE("the shift carries the previous pose by the controls: a world-fixed po
     Eigen::VectorXf others = shift.col(0) - expected;
     others.segment<3>(12).setZero();
     CHECK(metres(others) < 1e-5f);
+
+    // The horizontal shift carries x and z alike and leaves every height absolute (a zero shift).
+    flow::FlowModel flat = model;
+    flat.hyper.shift = flow::Shift::Horizontal;
+    Eigen::MatrixXf horizontal(flow::kPoseDim, 1);
+    flow::carried_pose_shift(flat, history, c, horizontal);
+    for (int j = 0; j < flow::kMarkers; ++j) {
+      CHECK(horizontal(3 * j + 1, 0) == 0.0f);
+      CHECK(horizontal(3 * j, 0) == shift(3 * j, 0));
+      CHECK(horizontal(3 * j + 2, 0) == shift(3 * j + 2, 0));
+    }
   }
 }
 

@@ -100,7 +100,7 @@ TEST_CASE("format-1 files load with the encoders they had", "[model_file]") {
         "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5})";
     flow::FlowModel back = flow::model_from_safetensors(file, "format1.safetensors");
     CHECK(back.hyper.encoder == encoder);
-    CHECK_FALSE(back.hyper.shift);
+    CHECK(back.hyper.shift == flow::Shift::None);
     CHECK(max_parameter_difference(model, back) == 0.0f);
   }
 }

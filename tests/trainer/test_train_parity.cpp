@@ -35,19 +35,22 @@ TEST_CASE("train parity: the engine and libtorch agree on log-likelihoods and on
   struct Case {
     flow::Variant variant;
     HistoryEncoder encoder;
-    bool shift;
+    flow::Shift shift;
   };
   // Every encoder each variant may have, with and without the shift.
-  const Case cases[] = {{flow::Variant::MG, HistoryEncoder::Raw, false},
-                        {flow::Variant::MG, HistoryEncoder::Raw, true},
-                        {flow::Variant::SMG, HistoryEncoder::Shared, false},
-                        {flow::Variant::SMG, HistoryEncoder::Raw, false},
-                        {flow::Variant::STMG, HistoryEncoder::Shared, false},
-                        {flow::Variant::STMG, HistoryEncoder::Shared, true},
-                        {flow::Variant::STMG, HistoryEncoder::PerStep, false}};
+  using flow::Shift;
+  const Case cases[] = {{flow::Variant::MG, HistoryEncoder::Raw, Shift::None},
+                        {flow::Variant::MG, HistoryEncoder::Raw, Shift::Full},
+                        {flow::Variant::MG, HistoryEncoder::Raw, Shift::Horizontal},
+                        {flow::Variant::SMG, HistoryEncoder::Shared, Shift::None},
+                        {flow::Variant::SMG, HistoryEncoder::Raw, Shift::None},
+                        {flow::Variant::STMG, HistoryEncoder::Shared, Shift::None},
+                        {flow::Variant::STMG, HistoryEncoder::Shared, Shift::Full},
+                        {flow::Variant::STMG, HistoryEncoder::Shared, Shift::Horizontal},
+                        {flow::Variant::STMG, HistoryEncoder::PerStep, Shift::None}};
   for (const Case& c : cases) {
     const flow::Variant variant = c.variant;
-    INFO(flow::variant_name(variant) << " encoder " << flow::encoder_name(c.encoder) << " shift " << c.shift);
+    INFO(flow::variant_name(variant) << " encoder " << flow::encoder_name(c.encoder) << " shift " << flow::shift_name(c.shift));
     TrainOptions o;
     o.cache = dir + "/cache.npz";
     o.checkpoint = dir + "/parity.ckpt";
