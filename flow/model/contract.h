@@ -31,8 +31,8 @@ const char* encoder_name(HistoryEncoder encoder);  // "raw", "per_step", "shared
 //   None        the paper's models: x_t itself
 //   Full        every coordinate a residual
 //   Horizontal  the horizontal coordinates (x, z) residuals, heights absolute: the controls move nothing
-//               vertically, and a foot's lift-off is then read from the body's phase, not from its
-//               own last height (Full learns "a planted foot stays planted" and, free-running, never lifts)
+//               vertically, so a foot's lift-off is read from the body's phase, not from its own last
+//               height. Free-running, both forms still let the feet drift behind the body (README).
 enum class Shift { None, Full, Horizontal };
 const char* shift_name(Shift shift);  // "none", "full", "horizontal"
 
