@@ -22,7 +22,7 @@ struct Setup {
   flow::train::Context ctx;
 };
 
-Setup make_setup(Variant variant, bool shift, int64_t batch) {
+Setup make_setup(Variant variant, flow::Shift shift, int64_t batch) {
   flow::Hyperparameters hyper = flow::default_hyperparameters(variant);
   hyper.shift = shift;
   flow::train::keep_freed_memory();  // as flowstep-train does
@@ -34,14 +34,14 @@ Setup make_setup(Variant variant, bool shift, int64_t batch) {
   const int64_t frames = 40, rows = frames * batch, history = hyper.history;
   s.x = torch::randn({rows, flow::kPoseDim});
   s.ctx = {torch::randn({rows, history, flow::kPoseDim}), torch::randn({rows, flow::kControlDim * (history + 1)}),
-           frames, {}};
+           frames, {}, {}};
   s.net->request_actnorm_init();
   torch::NoGradGuard no_grad;
   s.net->forward(s.x, s.ctx);
   return s;
 }
 
-void BM_train_step(benchmark::State& state, Variant variant, bool shift) {
+void BM_train_step(benchmark::State& state, Variant variant, flow::Shift shift) {
   const int64_t batch = state.range(0);
   torch::set_num_threads(int(state.range(1)));
   Setup s = make_setup(variant, shift, batch);
@@ -67,10 +67,10 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_train_step, MG, Variant::MG, false)->Apply(sizes);
-BENCHMARK_CAPTURE(BM_train_step, MG_shift, Variant::MG, true)->Apply(sizes);
-BENCHMARK_CAPTURE(BM_train_step, SMG, Variant::SMG, false)->Apply(sizes);
-BENCHMARK_CAPTURE(BM_train_step, STMG, Variant::STMG, false)->Apply(sizes);
-BENCHMARK_CAPTURE(BM_train_step, STMG_shift, Variant::STMG, true)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_train_step, MG, Variant::MG, flow::Shift::None)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_train_step, MG_shift, Variant::MG, flow::Shift::Full)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_train_step, SMG, Variant::SMG, flow::Shift::None)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_train_step, STMG, Variant::STMG, flow::Shift::None)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_train_step, STMG_shift, Variant::STMG, flow::Shift::Full)->Apply(sizes);
 
 BENCHMARK_MAIN();
