@@ -204,11 +204,10 @@ DatasetSplit load_split(const NpzArchive& a, const std::string& prefix, const nl
 DatasetCache build_dataset(const DatasetOptions& options) {
   const SplitPlan plan = plan_split(options);  // fails before the slow part when nothing would train
   const std::vector<Source>& sources = plan.sources;
-  std::vector<bool> is_train(sources.size());
-  for (size_t k = 0; k < sources.size(); ++k) is_train[k] = plan.roles[k] != Role::Test;
+  const auto is_train = [&](size_t k) { return plan.roles[k] != Role::Test; };
   std::vector<Processed> processed(sources.size());  // the first failure in source order is rethrown
   parallel_for(int(sources.size()), std::clamp(options.threads, 1, 64),
-               [&](int k) { processed[size_t(k)] = process(sources[size_t(k)], is_train[size_t(k)], options); });
+               [&](int k) { processed[size_t(k)] = process(sources[size_t(k)], is_train(size_t(k)), options); });
 
   DatasetCache cache;
   cache.fps = options.fps;
@@ -217,12 +216,12 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   Eigen::VectorXd bone_sum = Eigen::VectorXd::Zero(kBones);
   int64_t bone_frames = 0;
   for (size_t k = 0; k < sources.size(); ++k) {
-    DatasetSplit& split = is_train[k] ? cache.train : cache.test;
+    DatasetSplit& split = is_train(k) ? cache.train : cache.test;
     const bool val = plan.roles[k] == Role::Validation;
     split.names.push_back(sources[k].name);
-    (is_train[k] ? train : test).push_back(&processed[k]);
-    (is_train[k] ? train_val : test_val).push_back(val);
-    if (is_train[k] && !val) {
+    (is_train(k) ? train : test).push_back(&processed[k]);
+    (is_train(k) ? train_val : test_val).push_back(val);
+    if (is_train(k) && !val) {
       bone_sum += processed[k].bone_length_sum;
       bone_frames += processed[k].frames;
     }
