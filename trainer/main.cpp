@@ -62,6 +62,13 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--noise", o.augment.noise, "Gaussian noise std on the history (standardized)")->capture_default_str();
+  cmd->add_option("--contact-loss", o.contact_weight,
+                  "Weight of a planted-foot loss on the flow's mode, per cm² (0: maximum likelihood only; beyond the paper)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--contact-tolerance", o.contact_tolerance_m, "Metres a frame under which a foot marker counts as planted")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--val-every", o.val_every, "Steps between validation / log rows")->capture_default_str();
   cmd->add_option("--val-windows", o.val_windows, "Validation windows")->capture_default_str();
   cmd->add_option("--checkpoint-minutes", o.checkpoint_minutes, "Minutes between checkpoints")->capture_default_str();

@@ -5,6 +5,7 @@
 #include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
 #include "trainer/checkpoint.h"
+#include "trainer/contact_loss.h"
 #include "trainer/import.h"
 
 #include <chrono>
@@ -140,6 +141,8 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
               {"frame_dropout", o.augment.frame_dropout}, {"marker_dropout", o.augment.marker_dropout},
               {"max_markers", o.augment.max_markers},
               {"limb_dropout", o.augment.limb_dropout}, {"noise", o.augment.noise}, {"seed", o.seed}}}};
+  if (o.contact_weight > 0)
+    c.info["options"]["contact_loss"] = {{"weight", o.contact_weight}, {"tolerance_m", o.contact_tolerance_m}};
   c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
                {"norm.control_mean", data.control_mean}, {"norm.control_std", data.control_std},
                {"seed.poses", data.seed_poses},      {"seed.controls", data.seed_controls},
@@ -225,6 +228,7 @@ TrainSummary train(const TrainOptions& o) {
   const auto start = Clock::now();
   auto last_checkpoint = start, last_print = start;
   double train_seconds = 0, interval_loss = 0, interval_frames = 0, total_frames = 0, recent_nll = std::nan("");
+  double recent_contact = std::nan("");  // the contact term's running mean, cm², for the progress line
   int64_t interval_steps = 0, bad_steps = 0;
   bool first_interval = true;
   const bool tty = isatty(fileno(stderr));
@@ -248,7 +252,13 @@ TrainSummary train(const TrainOptions& o) {
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     Batch batch = make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
     auto loss = frame_nll(*model, batch);
-    const double value = loss.item<double>();
+    const double value = loss.item<double>();  // logged: the NLL alone
+    if (o.contact_weight > 0) {
+      const ContactLoss contact = contact_loss(*model, batch, o.contact_tolerance_m);
+      recent_contact = std::isfinite(recent_contact) ? 0.95 * recent_contact + 0.05 * contact.loss.item<double>()
+                                                     : contact.loss.item<double>();
+      loss = loss + o.contact_weight * contact.loss;
+    }
     optimizer.zero_grad();
     if (!std::isfinite(value)) {  // skip the batch; a run that keeps producing NaN has diverged
       if (++bad_steps >= 20) throw Error("training diverged: 20 consecutive non-finite losses at step " + std::to_string(step));
@@ -278,6 +288,9 @@ TrainSummary train(const TrainOptions& o) {
       summary.val_nll = validate(*model, data, val_windows, shape, o.batch, device);
       model->train();
       log.add(step, elapsed_before + seconds_since(start), lr, summary.train_nll, summary.val_nll, summary.frames_per_s);
+      if (o.contact_weight > 0)
+        std::fprintf(stderr, "step %lld: planted-foot error of the mode %.2f cm (rms, running mean)\n",
+                     static_cast<long long>(step), std::sqrt(recent_contact));
       interval_loss = interval_frames = 0;
       interval_steps = 0;
     }

@@ -1,6 +1,7 @@
 // trainer.h — maximum-likelihood training of a FlowNet on the dataset cache.
 //
-// Loss: the mean negative log-likelihood per scored frame (nats, standardized units). Adam with a
+// Loss: the mean negative log-likelihood per scored frame (nats, standardized units), plus, if asked,
+// contact_loss.h's planted-foot term on the flow's mode. Adam with a
 // linear warm-up, then cosine decay to lr·lr_final_fraction at `steps`; gradient-norm clipping.
 // A progress line (loss, frames/s, ETA) on stderr, a CSV log of training and validation NLL, and a
 // checkpoint every few minutes and at the end; `resume` continues from the checkpoint.
@@ -26,6 +27,8 @@ struct TrainOptions {
   int64_t warmup = 500;
   double clip_norm = 5.0;
   Augmentation augment;
+  double contact_weight = 0;            // weight of contact_loss.h's cm² beside the NLL (0: maximum likelihood only)
+  double contact_tolerance_m = 0.01;    // a foot marker moving less than this a frame counts as planted
   int64_t val_every = 500, val_windows = 256;
   double checkpoint_minutes = 5;
   uint64_t seed = 1;

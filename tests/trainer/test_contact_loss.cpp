@@ -1,0 +1,109 @@
+// test_contact_loss.cpp — the planted-foot loss on the flow's mode (trainer/contact_loss.h): what
+// it counts as planted, that it is the mode's distance to the data, and that training on it moves
+// the mode's planted feet toward the data.
+#include "trainer/contact_loss.h"
+#include "trainer/export.h"
+#include "trainer/import.h"
+#include "trainer/trainer.h"
+
+#include "flow/motion/skeleton.h"
+#include "tests/test_data.h"
+#include "tests/trainer/train_cache.h"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+using namespace flow::train;
+
+namespace {
+
+TrainOptions tiny_run(const std::string& dir, const std::string& name, double contact_weight) {
+  TrainOptions o;
+  o.cache = dir + "/cache.npz";
+  o.checkpoint = dir + "/" + name + ".ckpt";
+  o.model = {flow::Variant::MG, {3, 12, 4, 2, 4, 2, 5}};  // K, hidden, history, L_g, F_g, L_p, F_p
+  o.window.frames = 8;
+  o.batch = 8;
+  o.steps = 40;
+  o.lr = 3e-3;
+  o.warmup = 5;
+  o.val_every = 20;
+  o.val_windows = 8;
+  o.progress = false;
+  o.threads = 1;
+  o.contact_weight = contact_weight;
+  o.contact_tolerance_m = 10.0;  // the synthetic "feet" move ~6 cm a frame: all of them count
+  return o;
+}
+
+struct Trained {
+  ImportedModel model;
+  Batch batch;  // the validation clip's windows, unaugmented
+};
+
+Trained trained(const std::string& dir, const TrainOptions& o, const TrainingData& data) {
+  train(o);
+  export_model(o.checkpoint, dir + "/m.safetensors", flow::WeightFormat::F32, "test export");
+  ImportedModel m = import_model(dir + "/m.safetensors");
+  m.net->set_normalization({data.pose_mean, data.pose_std, data.control_mean, data.control_std});
+  const WindowShape shape{o.model.hyper.history, o.window.frames};
+  Batch b = make_batch(data, data.validation, tiled_windows(data.validation, shape, 8), shape, nullptr, torch::kCPU);
+  return {std::move(m), std::move(b)};
+}
+
+}  // namespace
+
+TEST_CASE("contact loss: the mode's squared distance to the data at the planted foot markers", "[train]") {
+  const std::string dir = testdata::temp_dir();
+  testdata::write_synthetic_cache(dir + "/cache.npz");
+  const TrainingData data = load_training_data(dir + "/cache.npz");
+  Trained t = trained(dir, tiny_run(dir, "mle", 0.0), data);
+  FlowNetImpl& net = *t.model.net;
+  torch::NoGradGuard no_grad;
+  const double real_frames = t.batch.weight.sum().item<double>();
+  REQUIRE(real_frames > 0);
+
+  // Everything within 10 m of where it was: every foot marker of every real frame is planted, and the
+  // loss is the plain mean over them, written out here from the mode and the data.
+  const ContactLoss all = contact_loss(net, t.batch, 10.0);
+  CHECK(all.planted == Approx(4 * real_frames));
+  const int64_t rows = t.batch.x.size(0);
+  auto metres = [&](const torch::Tensor& s) { return s * data.pose_std + data.pose_mean; };
+  const auto mode = metres(net.inverse(torch::zeros_like(t.batch.x), t.batch.context)).view({rows, 21, 3});
+  const auto truth = metres(t.batch.x).view({rows, 21, 3});
+  double sum = 0;
+  for (int64_t r = 0; r < rows; ++r)
+    for (int marker : {flow::LHeel, flow::LToe, flow::RHeel, flow::RToe})
+      sum += t.batch.weight[r].item<double>() * (mode[r][marker] - truth[r][marker]).square().sum().item<double>() * 1e4;
+  CHECK(all.loss.item<double>() == Approx(sum / all.planted).epsilon(1e-4));
+  CHECK(all.loss.item<double>() > 0);
+
+  // A tolerance no frame meets: nothing planted, nothing to hold.
+  const ContactLoss none = contact_loss(net, t.batch, 1e-6);
+  CHECK(none.planted == 0);
+  CHECK(none.loss.item<double>() == 0);
+
+  // A marker the history misses has no carried position: it is never planted.
+  Batch masked = t.batch;
+  masked.context.anchor = masked.context.history.select(1, -1).clone();
+  auto heel = masked.context.anchor.view({rows, 21, 3}).select(1, flow::LHeel);
+  heel.copy_(data.masked_pose.view({21, 3})[flow::LHeel].expand_as(heel));
+  CHECK(contact_loss(net, masked, 10.0).planted == Approx(3 * real_frames));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("contact loss: training on it brings the mode's planted feet closer to the data", "[train]") {
+  const std::string dir = testdata::temp_dir();
+  testdata::write_synthetic_cache(dir + "/cache.npz");
+  const TrainingData data = load_training_data(dir + "/cache.npz");
+  double loss[2];
+  for (int weighted = 0; weighted < 2; ++weighted) {
+    Trained t = trained(dir, tiny_run(dir, weighted ? "contact" : "mle", weighted ? 20.0 : 0.0), data);
+    torch::NoGradGuard no_grad;
+    loss[weighted] = contact_loss(*t.model.net, t.batch, 10.0).loss.item<double>();
+  }
+  INFO("maximum likelihood " << loss[0] << " cm², with the contact loss " << loss[1] << " cm²");
+  CHECK(loss[1] < 0.7 * loss[0]);
+  std::filesystem::remove_all(dir);
+}

@@ -1,0 +1,32 @@
+#include "trainer/contact_loss.h"
+
+#include "flow/motion/skeleton.h"
+
+namespace flow::train {
+
+ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m) {
+  const int64_t rows = batch.x.size(0);
+  const Normalization& norm = model.norm;
+  const auto mean = norm.pose_mean.view({1, kMarkers, 3}), std = norm.pose_std.view({1, kMarkers, 3});
+  const auto metres = [&](const torch::Tensor& standardized) { return standardized.view({rows, kMarkers, 3}) * std + mean; };
+  const auto feet = torch::tensor({int64_t{LHeel}, int64_t{LToe}, int64_t{RHeel}, int64_t{RToe}},
+                                  torch::TensorOptions().device(batch.x.device()));
+
+  const auto truth = metres(batch.x).index_select(1, feet);  // (M, 4, 3)
+  torch::Tensor planted;
+  {
+    torch::NoGradGuard no_grad;
+    // Zero where the anchor misses the marker: such a foot has no "where it was" to hold to.
+    const auto shift = carried_pose_shift(batch.context, norm, Shift::Full).view({rows, kMarkers, 3});
+    const auto observed = shift.index_select(1, feet).abs().sum(2) > 0;
+    const auto carried = metres(shift).index_select(1, feet);
+    planted = ((truth - carried).norm(2, 2) < tolerance_m).logical_and(observed).to(batch.x.dtype()) *
+              batch.weight.view({rows, 1});  // (M, 4)
+  }
+  const auto mode = metres(model.inverse(torch::zeros_like(batch.x), batch.context)).index_select(1, feet);
+  const auto squared_cm = (mode - truth).square().sum(2) * 1e4;  // (M, 4)
+  const double count = planted.sum().item<double>();
+  return {(squared_cm * planted).sum() / std::max(count, 1.0), count};
+}
+
+}  // namespace flow::train

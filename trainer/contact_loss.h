@@ -1,0 +1,25 @@
+// contact_loss.h — an auxiliary loss beyond maximum likelihood (beyond the paper): where the data's
+// foot is planted, the flow's mode must keep it there.
+//
+// The mode is z = 0 inverted through the flow with the window's true history and controls: the pose
+// that generation at temperature 0 draws, and the centre of every sample at τ > 0. A heel or toe
+// counts as planted in frame t when the data moves it less than `tolerance_m` from where frame
+// t−1 put it, carried into frame t's body frame by the controls (carried_pose_shift). The loss is
+// the mean squared distance, in cm², between those planted markers of the mode and the data.
+// Maximum likelihood alone leaves the mode's planted heel 1–3 cm a frame off where it stood; the
+// likelihood barely feels a centimetre that an animator sees as a slide.
+#pragma once
+#include "trainer/data.h"
+#include "trainer/flow.h"
+
+namespace flow::train {
+
+struct ContactLoss {
+  torch::Tensor loss;    // scalar, cm² (0 when no marker is planted)
+  double planted = 0;    // planted foot markers counted, over the real frames of the batch
+};
+
+// One extra inverse pass through `model` (and its backward, once the loss is added to the NLL).
+ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m);
+
+}  // namespace flow::train
