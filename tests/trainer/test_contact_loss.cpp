@@ -19,19 +19,10 @@ using namespace flow::train;
 namespace {
 
 TrainOptions tiny_run(const std::string& dir, const std::string& name, double contact_weight) {
-  TrainOptions o;
-  o.cache = dir + "/cache.npz";
+  TrainOptions o = testdata::tiny_training(dir, flow::Variant::MG, 40);
   o.checkpoint = dir + "/" + name + ".ckpt";
-  o.model = {flow::Variant::MG, {3, 12, 4, 2, 4, 2, 5}};  // K, hidden, history, L_g, F_g, L_p, F_p
-  o.window.frames = 8;
-  o.batch = 8;
-  o.steps = 40;
-  o.lr = 3e-3;
-  o.warmup = 5;
   o.val_every = 20;
   o.val_windows = 8;
-  o.progress = false;
-  o.threads = 1;
   o.contact_weight = contact_weight;
   o.contact_tolerance_m = 10.0;  // the synthetic "feet" move ~6 cm a frame: all of them count
   return o;

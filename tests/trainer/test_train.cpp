@@ -19,14 +19,10 @@
 #include <set>
 
 using namespace flow::train;
+using testdata::tiny_config;
+using testdata::tiny_training;
 
 namespace {
-
-FlowConfig tiny_config(flow::Variant variant) {
-  FlowConfig c{variant, {}};
-  c.hyper = {3, 12, 4, 2, 4, 2, 5};  // K, hidden, history, L_g, F_g, L_p, F_p
-  return c;
-}
 
 // Random weights everywhere (a fresh model's couplings are the identity, which tests nothing),
 // scaled by 1/sqrt(fan-in) so that MG's 63x63 LU factors stay well conditioned.
@@ -102,23 +98,6 @@ std::vector<std::vector<double>> read_csv(const std::string& path) {
     rows.push_back(row);
   }
   return rows;
-}
-
-TrainOptions tiny_training(const std::string& dir, flow::Variant variant, int64_t steps) {
-  TrainOptions o;
-  o.cache = dir + "/cache.npz";
-  o.checkpoint = dir + "/" + flow::variant_name(variant) + ".ckpt";
-  o.model = tiny_config(variant);
-  o.window.frames = 8;
-  o.batch = 8;
-  o.steps = steps;
-  o.lr = 3e-3;
-  o.warmup = 5;
-  o.val_every = 10;
-  o.val_windows = 16;
-  o.progress = false;
-  o.threads = 1;
-  return o;
 }
 
 }  // namespace

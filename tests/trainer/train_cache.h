@@ -3,9 +3,11 @@
 // visibly lower the NLL. Clip 5 is validation; clip 6 is shorter than a window (padding).
 // stats_jitter states the same data's statistics a little off (means shifted by that many standard
 // deviations, deviations scaled by 1 + it), as a cache rebuilt on another host can.
+// tiny_training: a few seconds' run on it (dir/cache.npz) of a model a few kilobytes large.
 #pragma once
 #include "flow/io/npz.h"
 #include "flow/motion/skeleton.h"
+#include "trainer/trainer.h"
 
 #include <cmath>
 #include <random>
@@ -79,6 +81,30 @@ inline void write_synthetic_cache(const std::string& path, uint64_t seed = 7, fl
   npz["test_source"] = flow::npy_from_int32({1}, &test_source);
   npz["meta_json"] = flow::npy_from_bytes(meta);
   flow::write_npz(path, npz);
+}
+
+// K 3, LSTM 12, T_h 4, 2 SGCN layers of 4, 2 encoder blocks of 5: every part of a variant, tiny.
+inline flow::train::FlowConfig tiny_config(flow::Variant variant) {
+  flow::train::FlowConfig c{variant, {}};
+  c.hyper = {3, 12, 4, 2, 4, 2, 5};  // K, hidden, history, L_g, F_g, L_p, F_p
+  return c;
+}
+
+inline flow::train::TrainOptions tiny_training(const std::string& dir, flow::Variant variant, int64_t steps) {
+  flow::train::TrainOptions o;
+  o.cache = dir + "/cache.npz";
+  o.checkpoint = dir + "/" + flow::variant_name(variant) + ".ckpt";
+  o.model = tiny_config(variant);
+  o.window.frames = 8;
+  o.batch = 8;
+  o.steps = steps;
+  o.lr = 3e-3;
+  o.warmup = 5;
+  o.val_every = 10;
+  o.val_windows = 16;
+  o.progress = false;
+  o.threads = 1;
+  return o;
 }
 
 }  // namespace testdata
