@@ -23,6 +23,9 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// An exponential running mean over the last ~20 steps; NaN until the first value.
+void running_mean(double& mean, double value) { mean = std::isfinite(mean) ? 0.95 * mean + 0.05 * value : value; }
+
 // The CSV log: rows kept in memory and the whole file rewritten atomically, so a crash never
 // leaves a torn line. On resume the rows up to the checkpoint's step are kept.
 struct CsvLog {
@@ -228,7 +231,7 @@ TrainSummary train(const TrainOptions& o) {
   const auto start = Clock::now();
   auto last_checkpoint = start, last_print = start;
   double train_seconds = 0, interval_loss = 0, interval_frames = 0, total_frames = 0, recent_nll = std::nan("");
-  double recent_contact = std::nan("");  // the contact term's running mean, cm², for the progress line
+  double recent_contact = std::nan("");  // the contact term's running mean, cm², for the log's lines
   int64_t interval_steps = 0, bad_steps = 0;
   bool first_interval = true;
   const bool tty = isatty(fileno(stderr));
@@ -253,14 +256,14 @@ TrainSummary train(const TrainOptions& o) {
     Batch batch = make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
     auto loss = frame_nll(*model, batch);
     const double value = loss.item<double>();  // logged: the NLL alone
-    if (o.contact_weight > 0) {
+    double contact_cm2 = 0;
+    if (o.contact_weight > 0 && std::isfinite(value)) {
       const ContactLoss contact = contact_loss(*model, batch, o.contact_tolerance_m);
-      recent_contact = std::isfinite(recent_contact) ? 0.95 * recent_contact + 0.05 * contact.loss.item<double>()
-                                                     : contact.loss.item<double>();
+      contact_cm2 = contact.loss.item<double>();
       loss = loss + o.contact_weight * contact.loss;
     }
     optimizer.zero_grad();
-    if (!std::isfinite(value)) {  // skip the batch; a run that keeps producing NaN has diverged
+    if (!std::isfinite(value) || !std::isfinite(contact_cm2)) {  // skip the batch; a run that keeps producing NaN has diverged
       if (++bad_steps >= 20) throw Error("training diverged: 20 consecutive non-finite losses at step " + std::to_string(step));
       continue;
     }
@@ -277,7 +280,8 @@ TrainSummary train(const TrainOptions& o) {
     interval_frames += frames;
     ++interval_steps;
     summary.frames_per_s = total_frames / train_seconds;
-    recent_nll = std::isfinite(recent_nll) ? 0.95 * recent_nll + 0.05 * value : value;
+    running_mean(recent_nll, value);
+    if (o.contact_weight > 0) running_mean(recent_contact, contact_cm2);
 
     const bool last = step >= o.steps || out_of_time();
     if (step % o.val_every == 0 || last) {
