@@ -12,7 +12,7 @@
 namespace flow::train {
 
 struct Checkpoint {
-  // {"variant", "hyperparameters", "step", "elapsed_s", "train_nll", "val_nll", "frames_per_s",
+  // {"variant", "hyperparameters", "step", "elapsed_s", "train_nll", "val_nll", "val_planted_cm", "frames_per_s",
   //  "fps", "cache", "data" (the cache's meta_json), "seed_clip", "options", "command"}
   nlohmann::json info;
   // "norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std",

@@ -55,6 +55,7 @@ SafeTensors model_file(FlowNetImpl& model, const Checkpoint& c, const std::strin
                              {"steps", info.value("step", int64_t{0})},
                              {"final_nll", info.value("train_nll", nlohmann::json())},
                              {"validation_nll", info.value("val_nll", nlohmann::json())},
+                             {"validation_planted_cm", info.value("val_planted_cm", nlohmann::json())},
                              {"wall_time_s", info.value("elapsed_s", 0.0)},
                              {"frames_per_s", info.value("frames_per_s", 0.0)},
                              {"seed_clip", info.value("seed_clip", std::string())},

@@ -37,8 +37,9 @@ nlohmann::json checkpoint_info(const FlowModel& engine) {
   if (!training.is_object()) return info;
   const std::pair<const char*, const char*> renamed[] = {
       {"steps", "step"},          {"final_nll", "train_nll"},       {"validation_nll", "val_nll"},
-      {"wall_time_s", "elapsed_s"}, {"frames_per_s", "frames_per_s"}, {"seed_clip", "seed_clip"},
-      {"options", "options"},     {"command", "command"}};
+      {"validation_planted_cm", "val_planted_cm"},                  {"wall_time_s", "elapsed_s"},
+      {"frames_per_s", "frames_per_s"}, {"seed_clip", "seed_clip"}, {"options", "options"},
+      {"command", "command"}};
   for (const auto& [from, to] : renamed)
     if (training.contains(from)) info[to] = training[from];
   nlohmann::json data = nlohmann::json::object();

@@ -91,8 +91,9 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
     if (encoder == "per_step") h.encoder = flow::HistoryEncoder::PerStep;
     if (encoder == "raw") h.encoder = flow::HistoryEncoder::Raw;
     const auto s = flow::train::train(o);
-    std::printf("trained %lld steps in %.0f s: train NLL %.4f, validation NLL %.4f, %.0f frames/s -> %s\n",
-                static_cast<long long>(s.steps), s.seconds, s.train_nll, s.val_nll, s.frames_per_s,
+    std::printf("trained %lld steps in %.0f s: train NLL %.4f, validation NLL %.4f (planted feet of the mode %.2f cm off), "
+                "%.0f frames/s -> %s\n",
+                static_cast<long long>(s.steps), s.seconds, s.train_nll, s.val_nll, s.val_planted_cm, s.frames_per_s,
                 o.checkpoint.c_str());
   });
 }

@@ -8,6 +8,7 @@
 #include "trainer/contact_loss.h"
 #include "trainer/import.h"
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,23 +28,25 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 void running_mean(double& mean, double value) { mean = std::isfinite(mean) ? 0.95 * mean + 0.05 * value : value; }
 
 // The CSV log: rows kept in memory and the whole file rewritten atomically, so a crash never
-// leaves a torn line. On resume the rows up to the checkpoint's step are kept.
+// leaves a torn line. On resume the rows up to the checkpoint's step are kept (a log from before the
+// val_planted_cm column keeps its six-column rows under the new header).
 struct CsvLog {
   std::string path;
   std::vector<std::string> rows;
 
-  static constexpr const char* kHeader = "step,elapsed_s,lr,train_nll,val_nll,frames_per_s";
+  static constexpr const char* kHeader = "step,elapsed_s,lr,train_nll,val_nll,frames_per_s,val_planted_cm";
 
   void load(int64_t up_to_step) {
     std::ifstream in(path);
     std::string line;
     while (std::getline(in, line))
-      if (!line.empty() && line != kHeader && std::stoll(line) <= up_to_step) rows.push_back(line);
+      if (!line.empty() && std::isdigit(static_cast<unsigned char>(line[0])) && std::stoll(line) <= up_to_step)
+        rows.push_back(line);
   }
-  void add(int64_t step, double elapsed, double lr, double train_nll, double val_nll, double fps) {
+  void add(int64_t step, double elapsed, double lr, double train_nll, double val_nll, double fps, double planted_cm) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%lld,%.1f,%.6g,%.5f,%.5f,%.1f", static_cast<long long>(step), elapsed, lr,
-                  train_nll, val_nll, fps);
+    std::snprintf(buf, sizeof buf, "%lld,%.1f,%.6g,%.5f,%.5f,%.1f,%.3f", static_cast<long long>(step), elapsed, lr,
+                  train_nll, val_nll, fps, planted_cm);
     rows.push_back(buf);
     write_file_atomically(path, [&](std::ostream& out) {
       out << kHeader << '\n';
@@ -76,20 +79,32 @@ torch::Tensor frame_nll(FlowNetImpl& model, const Batch& batch) {
   return -(log_likelihood(model.forward(batch.x, batch.context)) * batch.weight).sum() / batch.weight.sum();
 }
 
-// Mean NLL per real frame over a fixed set of validation windows, without augmentation.
-double validate(FlowNetImpl& model, const TrainingData& data, const std::vector<Window>& windows,
-                const WindowShape& shape, int64_t batch_size, torch::Device device) {
-  if (windows.empty()) return std::nan("");
+struct Validation {
+  double nll = std::nan("");         // mean NLL per real frame
+  double planted_cm = std::nan("");  // rms distance of the mode's planted foot markers to the data (contact_loss.h)
+};
+
+// Over a fixed set of validation windows, without augmentation (the history clean, as the engine's).
+// The planted-foot error of the mode costs one inverse pass: foot contact, seen at every log row.
+Validation validate(FlowNetImpl& model, const TrainingData& data, const std::vector<Window>& windows,
+                    const WindowShape& shape, int64_t batch_size, double tolerance_m, torch::Device device) {
+  Validation v;
+  if (windows.empty()) return v;
   torch::NoGradGuard no_grad;
-  double total = 0, frames = 0;
+  double total = 0, frames = 0, squared_cm = 0, planted = 0;
   for (size_t i = 0; i < windows.size(); i += batch_size) {
     std::vector<Window> part(windows.begin() + i, windows.begin() + std::min(windows.size(), i + batch_size));
     Batch b = make_batch(data, data.validation, part, shape, nullptr, device);
     const double n = b.weight.sum().item<double>();
     total += frame_nll(model, b).item<double>() * n;
     frames += n;
+    const ContactLoss contact = contact_loss(model, b, tolerance_m);
+    squared_cm += contact.loss.item<double>() * contact.planted;
+    planted += contact.planted;
   }
-  return total / frames;
+  v.nll = total / frames;
+  if (planted > 0) v.planted_cm = std::sqrt(squared_cm / planted);
+  return v;
 }
 
 torch::Device parse_device(const std::string& name) {
@@ -227,7 +242,7 @@ TrainSummary train(const TrainOptions& o) {
   Checkpoint contents = checkpoint_contents(o, config, data);
   if (!init_record.is_null()) contents.info["init"] = init_record;
   TrainSummary summary;
-  summary.val_nll = std::nan("");
+  summary.val_nll = summary.val_planted_cm = std::nan("");
   const auto start = Clock::now();
   auto last_checkpoint = start, last_print = start;
   double train_seconds = 0, interval_loss = 0, interval_frames = 0, total_frames = 0, recent_nll = std::nan("");
@@ -241,6 +256,8 @@ TrainSummary train(const TrainOptions& o) {
     contents.info["elapsed_s"] = elapsed_before + seconds_since(start);
     contents.info["train_nll"] = summary.train_nll;
     contents.info["val_nll"] = std::isfinite(summary.val_nll) ? nlohmann::json(summary.val_nll) : nlohmann::json();
+    contents.info["val_planted_cm"] =
+        std::isfinite(summary.val_planted_cm) ? nlohmann::json(summary.val_planted_cm) : nlohmann::json();
     contents.info["frames_per_s"] = summary.frames_per_s;
     save_checkpoint(o.checkpoint, *model, &optimizer, contents);
     last_checkpoint = Clock::now();
@@ -289,9 +306,12 @@ TrainSummary train(const TrainOptions& o) {
       if (first_interval) summary.first_nll = summary.train_nll;
       first_interval = false;
       model->eval();
-      summary.val_nll = validate(*model, data, val_windows, shape, o.batch, device);
+      const Validation v = validate(*model, data, val_windows, shape, o.batch, o.contact_tolerance_m, device);
+      summary.val_nll = v.nll;
+      summary.val_planted_cm = v.planted_cm;
       model->train();
-      log.add(step, elapsed_before + seconds_since(start), lr, summary.train_nll, summary.val_nll, summary.frames_per_s);
+      log.add(step, elapsed_before + seconds_since(start), lr, summary.train_nll, summary.val_nll, summary.frames_per_s,
+              summary.val_planted_cm);
       if (o.contact_weight > 0)
         std::fprintf(stderr, "step %lld: planted-foot error of the mode %.2f cm (rms, running mean)\n",
                      static_cast<long long>(step), std::sqrt(recent_contact));

@@ -3,7 +3,8 @@
 // Loss: the mean negative log-likelihood per scored frame (nats, standardized units), plus, if asked,
 // contact_loss.h's planted-foot term on the flow's mode. Adam with a
 // linear warm-up, then cosine decay to lr·lr_final_fraction at `steps`; gradient-norm clipping.
-// A progress line (loss, frames/s, ETA) on stderr, a CSV log of training and validation NLL, and a
+// A progress line (loss, frames/s, ETA) on stderr, a CSV log of training and validation NLL (and the
+// validation's planted-foot error of the mode, contact_loss.h), and a
 // checkpoint every few minutes and at the end; `resume` continues from the checkpoint.
 #pragma once
 #include "trainer/data.h"
@@ -28,7 +29,7 @@ struct TrainOptions {
   double clip_norm = 5.0;
   Augmentation augment;
   double contact_weight = 0;            // weight of contact_loss.h's cm² beside the NLL (0: maximum likelihood only)
-  double contact_tolerance_m = 0.01;    // a foot marker moving less than this a frame counts as planted
+  double contact_tolerance_m = 0.01;    // a foot marker moving less than this a frame counts as planted (also in validation)
   int64_t val_every = 500, val_windows = 256;
   double checkpoint_minutes = 5;
   uint64_t seed = 1;
@@ -42,6 +43,7 @@ struct TrainOptions {
 struct TrainSummary {
   int64_t steps = 0;
   double train_nll = 0, val_nll = 0;  // last logged values (val: NaN without validation clips)
+  double val_planted_cm = 0;          // the mode's planted-foot error on them (NaN: none planted)
   double seconds = 0, frames_per_s = 0;
   double first_nll = 0;               // mean NLL over the first logged interval of this run
 };

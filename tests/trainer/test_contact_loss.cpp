@@ -6,13 +6,16 @@
 #include "trainer/import.h"
 #include "trainer/trainer.h"
 
+#include "flow/io/safetensors.h"
 #include "flow/motion/skeleton.h"
 #include "tests/test_data.h"
 #include "tests/trainer/train_cache.h"
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 
 using namespace flow::train;
 
@@ -29,18 +32,19 @@ TrainOptions tiny_run(const std::string& dir, const std::string& name, double co
 }
 
 struct Trained {
+  TrainSummary summary;
   ImportedModel model;
-  Batch batch;  // the validation clip's windows, unaugmented
+  Batch batch;  // the validation clip's windows, unaugmented: the run's own validation batch
 };
 
 Trained trained(const std::string& dir, const TrainOptions& o, const TrainingData& data) {
-  train(o);
+  const TrainSummary summary = train(o);
   export_model(o.checkpoint, dir + "/m.safetensors", flow::WeightFormat::F32, "test export");
   ImportedModel m = import_model(dir + "/m.safetensors");
   m.net->set_normalization({data.pose_mean, data.pose_std, data.control_mean, data.control_std});
   const WindowShape shape{o.model.hyper.history, o.window.frames};
   Batch b = make_batch(data, data.validation, tiled_windows(data.validation, shape, 8), shape, nullptr, torch::kCPU);
-  return {std::move(m), std::move(b)};
+  return {summary, std::move(m), std::move(b)};
 }
 
 }  // namespace
@@ -96,5 +100,26 @@ TEST_CASE("contact loss: training on it brings the mode's planted feet closer to
   }
   INFO("maximum likelihood " << loss[0] << " cm², with the contact loss " << loss[1] << " cm²");
   CHECK(loss[1] < 0.7 * loss[0]);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("contact loss: every validation reports the mode's planted-foot error, in the log and the model file", "[train]") {
+  const std::string dir = testdata::temp_dir();
+  testdata::write_synthetic_cache(dir + "/cache.npz");
+  const TrainingData data = load_training_data(dir + "/cache.npz");
+  const TrainOptions o = tiny_run(dir, "mle", 0.0);  // reported without the loss too
+  Trained t = trained(dir, o, data);
+  torch::NoGradGuard no_grad;
+  const double expected = std::sqrt(contact_loss(*t.model.net, t.batch, o.contact_tolerance_m).loss.item<double>());
+  CHECK(t.summary.val_planted_cm == Approx(expected).epsilon(1e-4));
+  const auto training = nlohmann::json::parse(flow::read_safetensors(dir + "/m.safetensors").metadata.at("training"));
+  CHECK(training.at("validation_planted_cm").get<double>() == Approx(expected).epsilon(1e-4));
+
+  std::ifstream log(std::filesystem::path(o.checkpoint).replace_extension(".csv"));
+  std::string header, row, last;
+  std::getline(log, header);
+  CHECK(header == "step,elapsed_s,lr,train_nll,val_nll,frames_per_s,val_planted_cm");
+  while (std::getline(log, row)) last = row;
+  CHECK(std::stod(last.substr(last.rfind(',') + 1)) == Approx(expected).margin(1e-3));  // printed to 3 decimals
   std::filesystem::remove_all(dir);
 }

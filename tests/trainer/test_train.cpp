@@ -250,7 +250,15 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
     CHECK(std::isfinite(rows.back()[4]));                      // validation NLL reported
     CHECK(rows.back()[3] < rows.front()[3] - (mg ? 10 : 1));  // the training NLL falls
 
-    if (mg) {  // resume continues the step count and the log
+    if (mg) {  // resume continues the step count and the log, also one written before its last column
+      const std::string csv = std::filesystem::path(o.checkpoint).replace_extension(".csv").string();
+      std::string text;
+      {
+        std::ifstream in(csv);
+        text.assign(std::istreambuf_iterator<char>(in), {});
+      }
+      text.replace(0, text.find('\n'), "step,elapsed_s,lr,train_nll,val_nll,frames_per_s");
+      std::ofstream(csv) << text;
       o.steps = 70;
       o.resume = true;
       CHECK(train(o).steps == 70);
