@@ -69,6 +69,9 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--contact-tolerance", o.contact_tolerance_m, "Metres a frame under which a foot marker counts as planted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--own-history", o.own_history,
+                  "Histories hold the model's own samples (at this temperature) of the window's frames (beyond the paper)")
+      ->check(CLI::Range(0.0, 2.0));
   cmd->add_option("--val-every", o.val_every, "Steps between validation / log rows")->capture_default_str();
   cmd->add_option("--val-windows", o.val_windows, "Validation windows")->capture_default_str();
   cmd->add_option("--checkpoint-minutes", o.checkpoint_minutes, "Minutes between checkpoints")->capture_default_str();

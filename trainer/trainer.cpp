@@ -7,6 +7,7 @@
 #include "trainer/checkpoint.h"
 #include "trainer/contact_loss.h"
 #include "trainer/import.h"
+#include "trainer/own_history.h"
 
 #include <cctype>
 #include <chrono>
@@ -159,6 +160,7 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
               {"frame_dropout", o.augment.frame_dropout}, {"marker_dropout", o.augment.marker_dropout},
               {"max_markers", o.augment.max_markers},
               {"limb_dropout", o.augment.limb_dropout}, {"noise", o.augment.noise}, {"seed", o.seed}}}};
+  if (o.own_history >= 0) c.info["options"]["own_history_temperature"] = o.own_history;
   if (o.contact_weight > 0)
     c.info["options"]["contact_loss"] = {{"weight", o.contact_weight}, {"tolerance_m", o.contact_tolerance_m}};
   c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
@@ -271,6 +273,8 @@ TrainSummary train(const TrainOptions& o) {
     const double lr = learning_rate(o, step);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     Batch batch = make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
+    if (o.own_history >= 0 && !model->steps.front()->actnorm->needs_init)  // a fresh model inverts once initialized
+      batch.context.history = own_history(*model, batch, data.masked_pose.to(device), o.own_history);
     auto loss = frame_nll(*model, batch);
     const double value = loss.item<double>();  // logged: the NLL alone
     double contact_cm2 = 0;
