@@ -26,6 +26,7 @@ struct Context {
   // dropout, no noise. The shift's anchor (undefined: the history's newest frame), so that training's
   // data dropout regularizes what conditions the flow without moving the residual it models.
   torch::Tensor anchor;
+  torch::Tensor newest() const { return anchor.defined() ? anchor : history.select(1, -1); }  // (M, 63)
 };
 
 // The standardization, which the shift needs to carry raw positions (each a 1-D float tensor).

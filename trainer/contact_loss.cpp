@@ -16,10 +16,9 @@ ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double toleranc
   torch::Tensor planted;
   {
     torch::NoGradGuard no_grad;
-    // Zero where the anchor misses the marker: such a foot has no "where it was" to hold to.
-    const auto shift = carried_pose_shift(batch.context, norm, Shift::Full).view({rows, kMarkers, 3});
-    const auto observed = shift.index_select(1, feet).abs().sum(2) > 0;
-    const auto carried = metres(shift).index_select(1, feet);
+    // A foot the anchor misses has no "where it was" to hold to.
+    const auto observed = observed_markers(batch.context.newest(), norm).index_select(1, feet);
+    const auto carried = metres(carried_pose_shift(batch.context, norm, Shift::Full)).index_select(1, feet);
     planted = ((truth - carried).norm(2, 2) < tolerance_m).logical_and(observed).to(batch.x.dtype()) *
               batch.weight.view({rows, 1});  // (M, 4)
   }

@@ -16,10 +16,15 @@ FlowConfig config_from_json(Variant variant, const nlohmann::json& j) {
   return {variant, parse_hyperparameters(variant, j)};
 }
 
+torch::Tensor observed_markers(const torch::Tensor& poses, const Normalization& norm) {
+  const auto p = poses.view({poses.size(0), kMarkers, 3}) * norm.pose_std.view({kMarkers, 3}) + norm.pose_mean.view({kMarkers, 3});
+  return p.square().sum(2) >= kMissingMarkerEpsilon;
+}
+
 torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, Shift kind) {
   const int64_t rows = ctx.history.size(0);
   const auto mean = norm.pose_mean.view({kMarkers, 3}), std = norm.pose_std.view({kMarkers, 3});
-  const auto newest = ctx.anchor.defined() ? ctx.anchor : ctx.history.select(1, -1);
+  const auto newest = ctx.newest();
   const auto p = newest.view({rows, kMarkers, 3}) * std + mean;
   const auto c = ctx.controls.narrow(1, ctx.controls.size(1) - kControlDim, kControlDim) * norm.control_std +
                  norm.control_mean;
@@ -27,7 +32,7 @@ torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, 
   const auto mx = p.select(2, 0) - sideways, my = p.select(2, 1), mz = p.select(2, 2) - forward;   // (M, 21)
   const auto cos_turn = torch::cos(turn), sin_turn = torch::sin(turn);
   const auto carried = torch::stack({cos_turn * mx - sin_turn * mz, my, sin_turn * mx + cos_turn * mz}, 2);
-  const auto observed = (p.square().sum(2, true) >= kMissingMarkerEpsilon).to(p.dtype());  // (M, 21, 1)
+  const auto observed = observed_markers(newest, norm).unsqueeze(2).to(p.dtype());  // (M, 21, 1)
   auto shift = (carried - mean) / std * observed;
   if (kind == Shift::Horizontal) shift = shift * torch::tensor({1.0f, 0.0f, 1.0f}).view({1, 1, 3});  // heights absolute
   return shift.reshape({rows, kPoseDim});

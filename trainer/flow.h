@@ -31,6 +31,10 @@ FlowConfig config_from_json(Variant variant, const nlohmann::json& hyperparamete
 // carried_pose_shift, the engine's twin).
 torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, Shift kind);
 
+// (M, 21) bool: the markers of standardized poses (M, 63) that are observed, by the engine's rule (raw
+// position off the origin: flow_model.h kMissingMarkerEpsilon).
+torch::Tensor observed_markers(const torch::Tensor& poses, const Normalization& norm);
+
 using LstmStates = std::vector<std::optional<LstmState>>;  // one per step; nullopt = zeros
 
 struct StepImpl : torch::nn::Module {

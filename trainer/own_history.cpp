@@ -11,9 +11,9 @@ torch::Tensor own_history(FlowNetImpl& model, const Batch& batch, const torch::T
   torch::NoGradGuard no_grad;
   const int64_t rows = batch.x.size(0), frames = ctx.frames, windows = rows / frames, th = ctx.history.size(1);
   auto sampled = model.inverse(temperature * torch::randn_like(batch.x), ctx);
-  // The window's missing markers: exactly the masked value in the anchor (it has no noise).
+  // The window's missing markers: those its anchor misses (it has no frame dropout and no noise).
   const auto masked = masked_pose.to(sampled.device()).view({1, kPoseDim}).expand_as(sampled);
-  const auto missing = (ctx.anchor.view({rows, kMarkers, 3}) == masked.view({rows, kMarkers, 3})).all(2);
+  const auto missing = observed_markers(ctx.anchor, model.norm).logical_not();
   sampled = torch::where(missing.unsqueeze(2).expand({rows, kMarkers, 3}).reshape({rows, kPoseDim}), masked, sampled);
 
   // Rows are time-major (t·B + b). Frame t's history slot T_h − j is the window's scored frame t − j.

@@ -29,8 +29,8 @@ struct TrainOptions {
   double clip_norm = 5.0;
   Augmentation augment;
   double contact_weight = 0;            // weight of contact_loss.h's cm² beside the NLL (0: maximum likelihood only)
-  double own_history = -1;              // τ ≥ 0: histories hold the model's own samples of the window's frames (own_history.h)
   double contact_tolerance_m = 0.01;    // a foot marker moving less than this a frame counts as planted (also in validation)
+  double own_history = -1;              // τ ≥ 0: histories hold the model's own samples of the window's frames (own_history.h)
   int64_t val_every = 500, val_windows = 256;
   double checkpoint_minutes = 5;
   uint64_t seed = 1;
