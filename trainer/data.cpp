@@ -7,6 +7,7 @@
 #include "flow/motion/skeleton.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace flow::train {
 namespace {
@@ -153,6 +154,16 @@ static torch::Tensor limb_presets() {
   return presets;
 }
 
+// (batch, length, 63): each value an AR(1) over the frames, stationary with std `sigma`, its correlation
+// falling by 1/e every `frames` frames.
+static torch::Tensor wandering_error(int64_t batch, int64_t length, double sigma, double frames) {
+  const double rho = std::exp(-1.0 / frames);
+  auto steps = torch::randn({batch, length, kPoseDim}) * (sigma * std::sqrt(1.0 - rho * rho));
+  std::vector<torch::Tensor> error{torch::randn({batch, kPoseDim}) * sigma};
+  for (int64_t j = 1; j < length; ++j) error.push_back(rho * error.back() + steps.select(1, j));
+  return torch::stack(error, 1);
+}
+
 // The history frames' poses after data dropout: whole frames, a few markers or a whole limb for
 // the whole window become "missing" (raw position 0, the engine's convention), plus optional noise.
 // `anchor` gets the same poses with only the markers missing (what the engine would see: it never
@@ -174,14 +185,17 @@ static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Te
     markers |= knocked & chosen.unsqueeze(1);
   }
   auto missing = markers.unsqueeze(1).expand({batch, length, kMarkers});
-  const auto mask_poses = [&](const torch::Tensor& which) {
+  // Missing markers take the masked value; observed ones carry the drift, if any (a missing marker stays
+  // exactly missing, as in the engine, so the shift never mistakes it for an observed one).
+  const auto mask_poses = [&](const torch::Tensor& which, const torch::Tensor& drift) {
     auto per_value = which.unsqueeze(3).expand({batch, length, kMarkers, 3}).reshape({batch, length, kPoseDim});
-    return torch::where(per_value, masked.view({1, 1, kPoseDim}).expand_as(poses), poses);
+    return torch::where(per_value, masked.view({1, 1, kPoseDim}).expand_as(poses), drift.defined() ? poses + drift : poses);
   };
-  anchor = mask_poses(missing);
+  const torch::Tensor drift = a.drift > 0 ? wandering_error(batch, length, a.drift, a.drift_frames) : torch::Tensor();
+  anchor = mask_poses(missing, drift);
   if (a.frame_dropout > 0)
     missing = missing | (torch::rand({batch, length, 1}) < a.frame_dropout).expand({batch, length, kMarkers});
-  auto out = mask_poses(missing);
+  auto out = mask_poses(missing, drift);
   if (a.noise > 0) out = out + a.noise * torch::randn_like(out);
   return out;
 }
@@ -214,9 +228,12 @@ Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, 
   auto x = poses.narrow(1, th, frames).transpose(0, 1).reshape({frames * batch, kPoseDim});
   Batch out;
   out.x = x.to(device);
-  out.context = {history.to(device), ctrl.to(device), frames, {}, {}};
-  if (augment)  // frame t's newest history frame is window frame t + T_h - 1
-    out.context.anchor = anchored.narrow(1, th - 1, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
+  out.context = {history.to(device), ctrl.to(device), frames, {}, {}, {}, {}};
+  const auto anchor_at = [&](int64_t age) {  // frame t's newest history frame is window frame t + T_h - 1
+    return anchored.narrow(1, th - age, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
+  };
+  if (augment) out.context.anchor = anchor_at(1);
+  if (augment && th >= 2) out.context.anchor_before = anchor_at(2);
   out.weight = weight.t().reshape({frames * batch}).to(device);
   return out;
 }

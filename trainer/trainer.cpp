@@ -161,6 +161,8 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
               {"max_markers", o.augment.max_markers},
               {"limb_dropout", o.augment.limb_dropout}, {"noise", o.augment.noise}, {"seed", o.seed}}}};
   if (o.own_history >= 0) c.info["options"]["own_history_temperature"] = o.own_history;
+  if (o.augment.drift > 0)
+    c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};
   if (o.contact_weight > 0)
     c.info["options"]["contact_loss"] = {{"weight", o.contact_weight}, {"tolerance_m", o.contact_tolerance_m}};
   c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},

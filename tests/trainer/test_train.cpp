@@ -34,11 +34,11 @@ void perturb(FlowNetImpl& model, double scale = 0.2) {
 
 Context random_context(int64_t frames, int64_t batch, int64_t history, torch::Dtype dtype = torch::kFloat32) {
   const int64_t rows = frames * batch;
-  return {torch::randn({rows, history, 63}, dtype), torch::randn({rows, 3 * (history + 1)}, dtype), frames, {}, {}};
+  return {torch::randn({rows, history, 63}, dtype), torch::randn({rows, 3 * (history + 1)}, dtype), frames, {}, {}, {}, {}};
 }
 
 Context frame_context(const Context& ctx, int64_t t, int64_t batch) {
-  return {ctx.history.narrow(0, t * batch, batch), ctx.controls.narrow(0, t * batch, batch), 1, {}, {}};
+  return {ctx.history.narrow(0, t * batch, batch), ctx.controls.narrow(0, t * batch, batch), 1, {}, {}, {}, {}};
 }
 
 double max_abs(const torch::Tensor& t) { return t.abs().max().item<double>(); }
@@ -233,6 +233,31 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
     }
     CHECK(max_abs(l.x - b.x) == 0.0);
   }
+
+  // Drift: history and anchor carry one slowly wandering error (the anchor is the history's newest frame
+  // plus it), of the stated std and frame-to-frame correlation; knocked-out markers stay exactly missing.
+  Augmentation drift;
+  drift.frame_dropout = 0.0;
+  drift.marker_dropout = 1.0;
+  drift.max_markers = 3;
+  drift.drift = 0.2;
+  drift.drift_frames = 10.0;
+  const std::vector<Window> many(400, Window{0, 3});
+  Batch clean = make_batch(data, data.train, many, shape, nullptr, torch::kCPU);
+  Batch w = make_batch(data, data.train, many, shape, &drift, torch::kCPU);
+  CHECK(max_abs(w.x - clean.x) == 0.0);
+  CHECK(max_abs(w.context.anchor - w.context.history.select(1, -1)) == 0.0);
+  auto error = (w.context.history - clean.context.history).view({shape.frames, 400, shape.history, 21, 3});
+  auto missing = (w.context.history == data.masked_pose.view({1, 1, 63})).view({shape.frames, 400, shape.history, 21, 3})
+                     .all(4).all(2).all(0);  // (window, marker): masked in every frame
+  const int64_t knocked_out = missing.sum().item<int64_t>();
+  CHECK(knocked_out >= 400);
+  CHECK(knocked_out <= 3 * 400);
+  auto observed = error.select(0, 0).permute({0, 2, 1, 3}).index({~missing});  // (observed markers, T_h, 3)
+  const double sigma = observed.std().item<double>();
+  CHECK(sigma == Approx(0.2).epsilon(0.05));
+  const double rho = (observed.narrow(1, 1, 3) * observed.narrow(1, 0, 3)).mean().item<double>() / (sigma * sigma);
+  CHECK(rho == Approx(std::exp(-0.1)).epsilon(0.05));
   std::filesystem::remove_all(dir);
 }
 
