@@ -37,7 +37,7 @@ struct Fixture {
 };
 
 Fixture make_fixture(flow::Variant variant, int batch, flow::WeightFormat weights) {
-  Fixture f{flow::make_random_model(variant, flow::default_hyperparameters(variant), 1), {}, {}, {}, {}, {}};
+  Fixture f{flow::make_random_model(variant, flow::default_hyperparameters(variant), 1), {}, {}, {}, {}};
   flow::set_weight_format(f.model, weights);
   std::mt19937 rng(1);
   std::normal_distribution<float> normal;

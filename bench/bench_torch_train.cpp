@@ -34,7 +34,7 @@ Setup make_setup(Variant variant, flow::Shift shift, int64_t batch) {
   const int64_t frames = 40, rows = frames * batch, history = hyper.history;
   s.x = torch::randn({rows, flow::kPoseDim});
   s.ctx = {torch::randn({rows, history, flow::kPoseDim}), torch::randn({rows, flow::kControlDim * (history + 1)}),
-           frames, {}, {}, {}, {}};
+           frames, {}, {}};
   s.net->request_actnorm_init();
   torch::NoGradGuard no_grad;
   s.net->forward(s.x, s.ctx);

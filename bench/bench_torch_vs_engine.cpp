@@ -77,7 +77,7 @@ double parity(Subject& s, int frames) {
   flow::train::LstmStates states;
   flow::FlowState engine_state = flow::make_flow_state(s.engine, 1);
   flow::FlowWorkspace work = flow::make_flow_workspace(s.engine, 1);
-  const flow::train::Context ctx{s.history, s.controls, 1, {}, {}, {}, {}};
+  const flow::train::Context ctx{s.history, s.controls, 1, {}, {}};
   Eigen::MatrixXf x(flow::kPoseDim, 1);
   Eigen::VectorXf ll(1);
   double worst = 0;
@@ -97,7 +97,7 @@ void torch_generate(benchmark::State& state, Variant v) {
   Subject& s = subject(v);
   torch::InferenceMode inference;
   flow::train::LstmStates states;
-  const flow::train::Context ctx{s.history, s.controls, 1, {}, {}, {}, {}};
+  const flow::train::Context ctx{s.history, s.controls, 1, {}, {}};
   for (auto _ : state) {
     torch::Tensor x = s.net->inverse(s.z, ctx, &states);
     benchmark::DoNotOptimize(x.data_ptr<float>());

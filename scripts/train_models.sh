@@ -43,6 +43,8 @@ mkdir -p "$work"
 # The fourteenth: mg-robust stage 6 resumed its stage-5 checkpoint at the learning rate it had ended on (--resume,
 # --lr 3e-5 --lr-final 0.25 --steps 12000 --seed 22: 10.8e-6 down to 7.5e-6, no jump); mg-shift and
 # mg-shift-horizontal from scratch (2,000 steps each, beside a retrained mg at the same budget), not shipped (README).
+# The sixteenth: mg-shift with --drift 0.1 and 0.3, and a planted shift (since taken out), from scratch at 2,000 steps
+# beside mg retrained the same way, none shipped (README).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"

@@ -27,9 +27,7 @@ torch::Tensor CondNetImpl::forward(const torch::Tensor& x_b1, const Context& ctx
   auto past = stgcn                                          ? stgcn->forward(ctx.history)
               : ctx.encoded.defined()                          ? ctx.encoded
                                                                : ctx.history.reshape({rows, -1});
-  std::vector<torch::Tensor> parts{pose, past, ctx.controls};
-  if (ctx.planted.defined()) parts.push_back(ctx.planted);
-  auto e = torch::cat(parts, 1).view({ctx.frames, rows / ctx.frames, -1});
+  auto e = torch::cat({pose, past, ctx.controls}, 1).view({ctx.frames, rows / ctx.frames, -1});
   auto [seq, next] = state ? lstm->forward(e, *state) : lstm->forward(e);
   state = next;
   return out->forward(seq.reshape({rows, int64_t(config.hyper.hidden)}));

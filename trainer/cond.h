@@ -22,14 +22,11 @@ struct Context {
   torch::Tensor controls;  // (M, 3·(T_h+1)) standardized controls, frame-major, oldest first
   int64_t frames = 1;      // T; the batch is M / T
   torch::Tensor encoded;   // (M, 21·F_p): the shared history encoder's output (set by the flow)
-  torch::Tensor planted;   // (M, 4): Shift::Planted's gate, the last part of every step's input (set by the flow)
   // (M, 63) the newest history frame as the engine would see it: its missing markers masked, no frame
   // dropout, no noise. The shift's anchor (undefined: the history's newest frame), so that training's
   // data dropout regularizes what conditions the flow without moving the residual it models.
   torch::Tensor anchor;
-  torch::Tensor anchor_before;  // (M, 63) the frame before it, the same way (Shift::Planted reads both)
   torch::Tensor newest() const { return anchor.defined() ? anchor : history.select(1, -1); }  // (M, 63)
-  torch::Tensor before_newest() const { return anchor_before.defined() ? anchor_before : history.select(1, -2); }
 };
 
 // The standardization, which the shift needs to carry raw positions (each a 1-D float tensor).

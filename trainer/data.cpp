@@ -228,12 +228,9 @@ Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, 
   auto x = poses.narrow(1, th, frames).transpose(0, 1).reshape({frames * batch, kPoseDim});
   Batch out;
   out.x = x.to(device);
-  out.context = {history.to(device), ctrl.to(device), frames, {}, {}, {}, {}};
-  const auto anchor_at = [&](int64_t age) {  // frame t's newest history frame is window frame t + T_h - 1
-    return anchored.narrow(1, th - age, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
-  };
-  if (augment) out.context.anchor = anchor_at(1);
-  if (augment && th >= 2) out.context.anchor_before = anchor_at(2);
+  out.context = {history.to(device), ctrl.to(device), frames, {}, {}};
+  if (augment)  // frame t's newest history frame is window frame t + T_h - 1
+    out.context.anchor = anchored.narrow(1, th - 1, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
   out.weight = weight.t().reshape({frames * batch}).to(device);
   return out;
 }

@@ -21,56 +21,21 @@ torch::Tensor observed_markers(const torch::Tensor& poses, const Normalization& 
   return p.square().sum(2) >= kMissingMarkerEpsilon;
 }
 
-namespace {
-
-// R_y(-turn) (p - (sideways, 0, forward)) of raw (M, 21, 3) positions: where still points lie after the step c.
-torch::Tensor carry(const torch::Tensor& p, const torch::Tensor& c) {
+torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, Shift kind) {
+  const int64_t rows = ctx.history.size(0);
+  const auto mean = norm.pose_mean.view({kMarkers, 3}), std = norm.pose_std.view({kMarkers, 3});
+  const auto newest = ctx.newest();
+  const auto p = newest.view({rows, kMarkers, 3}) * std + mean;
+  const auto c = ctx.controls.narrow(1, ctx.controls.size(1) - kControlDim, kControlDim) * norm.control_std +
+                 norm.control_mean;
   const auto forward = c.narrow(1, 0, 1), sideways = c.narrow(1, 1, 1), turn = c.narrow(1, 2, 1);  // (M, 1)
   const auto mx = p.select(2, 0) - sideways, my = p.select(2, 1), mz = p.select(2, 2) - forward;   // (M, 21)
   const auto cos_turn = torch::cos(turn), sin_turn = torch::sin(turn);
-  return torch::stack({cos_turn * mx - sin_turn * mz, my, sin_turn * mx + cos_turn * mz}, 2);
-}
-
-torch::Tensor raw_control(const Context& ctx, const Normalization& norm, int64_t age) {  // (M, 3): c_t, c_{t-1}, ...
-  return ctx.controls.narrow(1, ctx.controls.size(1) - (age + 1) * kControlDim, kControlDim) * norm.control_std +
-         norm.control_mean;
-}
-
-torch::Tensor raw_markers(const torch::Tensor& poses, const Normalization& norm) {  // (M, 63) -> (M, 21, 3)
-  return poses.view({poses.size(0), kMarkers, 3}) * norm.pose_std.view({kMarkers, 3}) + norm.pose_mean.view({kMarkers, 3});
-}
-
-// (M, 21) bool: Shift::Planted's rule for every marker (is_foot_marker picks the feet).
-torch::Tensor stood_still(const Context& ctx, const Normalization& norm) {
-  const auto newest = ctx.newest(), before = ctx.before_newest();
-  const auto moved = (carry(raw_markers(before, norm), raw_control(ctx, norm, 1)) - raw_markers(newest, norm)).norm(2, 2);
-  return observed_markers(newest, norm) & observed_markers(before, norm) & (moved < kPlantedShiftTolerance);
-}
-
-}  // namespace
-
-torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, Shift kind) {
-  const int64_t rows = ctx.history.size(0);
-  const auto newest = ctx.newest();
-  torch::Tensor carried_here;  // (M, 21)
-  if (kind == Shift::Planted) {
-    auto feet = torch::zeros({1, kMarkers}, torch::kBool);
-    for (int j = 0; j < kMarkers; ++j) feet[0][j] = is_foot_marker(j);
-    carried_here = stood_still(ctx, norm) & feet.to(newest.device());
-  } else {
-    carried_here = observed_markers(newest, norm);
-  }
-  const auto carried = carry(raw_markers(newest, norm), raw_control(ctx, norm, 0));
-  auto shift = (carried - norm.pose_mean.view({kMarkers, 3})) / norm.pose_std.view({kMarkers, 3}) *
-               carried_here.unsqueeze(2).to(newest.dtype());
+  const auto carried = torch::stack({cos_turn * mx - sin_turn * mz, my, sin_turn * mx + cos_turn * mz}, 2);
+  const auto observed = observed_markers(newest, norm).unsqueeze(2).to(p.dtype());  // (M, 21, 1)
+  auto shift = (carried - mean) / std * observed;
   if (kind == Shift::Horizontal) shift = shift * torch::tensor({1.0f, 0.0f, 1.0f}).view({1, 1, 3});  // heights absolute
   return shift.reshape({rows, kPoseDim});
-}
-
-torch::Tensor planted_feet(const Context& ctx, const Normalization& norm) {
-  const auto feet = torch::tensor(std::vector<int64_t>(kFootMarkers.begin(), kFootMarkers.end()),
-                                  torch::TensorOptions().device(ctx.history.device()));
-  return stood_still(ctx, norm).index_select(1, feet).to(ctx.history.dtype());
 }
 
 StepImpl::StepImpl(const FlowConfig& config, int index) {
@@ -114,10 +79,6 @@ void FlowNetImpl::set_normalization(const Normalization& n) { norm = n; }
 Context FlowNetImpl::encoded(const Context& ctx) {
   Context out = ctx;
   if (encoder) out.encoded = encoder->forward(ctx.history);
-  if (config.hyper.shift == Shift::Planted) {
-    if (!norm.pose_std.defined()) throw Error("a model with the shift needs its normalization (set_normalization)");
-    out.planted = planted_feet(ctx, norm);
-  }
   return out;
 }
 

@@ -30,8 +30,6 @@ FlowConfig config_from_json(Variant variant, const nlohmann::json& hyperparamete
 // markers missing there, and zero heights for Shift::Horizontal (flow/model/flow_model.h
 // carried_pose_shift, the engine's twin).
 torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, Shift kind);
-// (M, 4) float, 1 or 0: Shift::Planted's gate in kFootMarkers' order (flow_model.h planted_feet, the engine's twin).
-torch::Tensor planted_feet(const Context& ctx, const Normalization& norm);
 
 // (M, 21) bool: the markers of standardized poses (M, 63) that are observed, by the engine's rule (raw
 // position off the origin: flow_model.h kMissingMarkerEpsilon).

@@ -43,13 +43,9 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
       ->check(CLI::IsMember({"shared", "per_step", "raw"}));
   auto* full = cmd->add_flag_callback("--shift", [&m] { m.shift = flow::Shift::Full; },
                                       "Model x_t minus the previous pose carried by the controls (beyond the paper)");
-  auto* horizontal = cmd->add_flag_callback("--shift-horizontal", [&m] { m.shift = flow::Shift::Horizontal; },
+  cmd->add_flag_callback("--shift-horizontal", [&m] { m.shift = flow::Shift::Horizontal; },
                          "The shift on the horizontal coordinates only, heights absolute")
       ->excludes(full);
-  cmd->add_flag_callback("--shift-planted", [&m] { m.shift = flow::Shift::Planted; },
-                         "The shift on a heel or toe that stood still over the last two history frames only")
-      ->excludes(full)
-      ->excludes(horizontal);
   cmd->add_option("--batch", o.batch, "Windows per batch")->capture_default_str();
   cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")->capture_default_str();
   cmd->add_option("--steps", o.steps, "Optimizer steps (the schedule's length)")->capture_default_str();

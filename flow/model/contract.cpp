@@ -40,7 +40,6 @@ const char* shift_name(Shift shift) {
     case Shift::None: return "none";
     case Shift::Full: return "full";
     case Shift::Horizontal: return "horizontal";
-    case Shift::Planted: return "planted";
   }
   return "?";
 }
@@ -84,9 +83,6 @@ void validate(Variant variant, const Hyperparameters& hyper) {
   if (!allowed)
     throw Error(std::string("hyperparameter encoder = ") + encoder_name(hyper.encoder) + " is not one " +
                 variant_name(variant) + " has (SMG: shared or raw; STMG: shared or per_step)");
-  if (hyper.shift == Shift::Planted && hyper.history < 2)
-    throw Error("hyperparameter history = " + std::to_string(hyper.history) +
-                " is too short for shift \"planted\", which reads the last two frames");
   for (const Range& r : kRanges) {
     if (r.sizes == Sizes::PoseGraph && !has_pose_sgcn(variant)) continue;
     if (r.sizes == Sizes::HistoryGraph && history_encoder(variant, hyper) == HistoryEncoder::Raw) continue;
@@ -111,7 +107,6 @@ InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step
   layout.history = history_encoder(variant, hyper) == HistoryEncoder::Raw ? kPoseDim * hyper.history
                                                                          : kMarkers * hyper.stgcn_channels;
   layout.controls = kControlDim * (hyper.history + 1);
-  layout.planted = hyper.shift == Shift::Planted ? int(kFootMarkers.size()) : 0;
   return layout;
 }
 
@@ -125,8 +120,7 @@ nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& h) {
           {"stgcn_layers", h.stgcn_layers},
           {"stgcn_channels", h.stgcn_channels},
           {"encoder", encoder_name(history_encoder(variant, h))},
-          {"shift", h.shift == Shift::Horizontal || h.shift == Shift::Planted ? nlohmann::json(shift_name(h.shift))
-                                                                               : nlohmann::json(h.shift == Shift::Full)}};
+          {"shift", h.shift == Shift::Horizontal ? nlohmann::json("horizontal") : nlohmann::json(h.shift == Shift::Full)}};
 }
 
 Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j) {
@@ -154,8 +148,7 @@ Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j) 
     const nlohmann::json& s = j["shift"];
     if (s.is_boolean()) hyper.shift = s.get<bool>() ? Shift::Full : Shift::None;
     else if (s.is_string() && s.get<std::string>() == "horizontal") hyper.shift = Shift::Horizontal;
-    else if (s.is_string() && s.get<std::string>() == "planted") hyper.shift = Shift::Planted;
-    else throw fail("'shift' is not true, false, \"horizontal\" or \"planted\"");
+    else throw fail("'shift' is not true, false or \"horizontal\"");
   }
   validate(variant, hyper);
   return hyper;

@@ -33,13 +33,8 @@ const char* encoder_name(HistoryEncoder encoder);  // "raw", "per_step", "shared
 //   Horizontal  the horizontal coordinates (x, z) residuals, heights absolute: the controls move nothing
 //               vertically, so a foot's lift-off is read from the body's phase, not from its own last
 //               height. Free-running, both forms still let the feet drift behind the body (README).
-//   Planted     only a heel or toe that stood still in the history (its last two frames within
-//               kPlantedShiftTolerance of each other, carried by the controls): held exactly by the
-//               flow's mode, while every swinging foot and the body stay absolute, so no stance can
-//               inherit the last one's error
-enum class Shift { None, Full, Horizontal, Planted };
-const char* shift_name(Shift shift);  // "none", "full", "horizontal", "planted"
-constexpr float kPlantedShiftTolerance = 0.01f;  // metres a frame: 0.2 m/s at 20 fps
+enum class Shift { None, Full, Horizontal };
+const char* shift_name(Shift shift);  // "none", "full", "horizontal"
 
 // ---------------------------------------------------------------- hyperparameters
 struct Hyperparameters {
@@ -75,8 +70,7 @@ int coupling_c1(int channels, int step);
 // shared encoder output) and flatten(C_t), in that order.
 struct InputLayout {
   int pass_through = 0, history = 0, controls = 0;
-  int planted = 0;  // Shift::Planted: which feet (kFootMarkers) the shift carries, 1 or 0, so no step has to guess
-  int total() const { return pass_through + history + controls + planted; }
+  int total() const { return pass_through + history + controls; }
 };
 InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step);
 

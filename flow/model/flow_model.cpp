@@ -187,7 +187,6 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
                                                                                 : model.steps[0].cond.stgcn;
   work.stgcn = make_stgcn_scratch(history_net, max_batch);
   work.shift = Buffer::Zero(model.hyper.shift != Shift::None ? kPoseDim * max_batch : 0);
-  work.planted = Buffer::Zero(model.hyper.shift == Shift::Planted ? Eigen::Index(kFootMarkers.size()) * max_batch : 0);
   work.encoded = Buffer::Zero(model.encoder.blocks.empty() ? 0 : kMarkers * model.encoder.outputs() * max_batch);
   return work;
 }
@@ -238,8 +237,6 @@ BufferView condition(const FlowModel& model, size_t step_index, const BufferView
     }
   }
   input.middleRows(layout.pass_through + layout.history, layout.controls) = controls;
-  if (layout.planted > 0)  // filled by shift_of, before the first step
-    input.middleRows(layout.total() - layout.planted, layout.planted) = view(work.planted, layout.planted, B);
 
   forward(cond.lstm, input, view(work.gates, cond.lstm.weight.rows(), B), lstm);
   BufferView h = view(work.coupling, cond.out.weight.rows(), B);
@@ -288,7 +285,6 @@ const float* shift_of(const FlowModel& model, ConstMatrixRef history, ConstMatri
   if (model.hyper.shift == Shift::None) return nullptr;
   BufferView shift = view(work.shift, kPoseDim, history.cols());
   carried_pose_shift(model, history, controls, shift);
-  if (model.hyper.shift == Shift::Planted) planted_feet(model, history, controls, view(work.planted, kFootMarkers.size(), history.cols()));
   return shift.data();
 }
 
@@ -303,60 +299,29 @@ void gaussian_log_likelihood(ConstMatrixRef z, const Eigen::Ref<const Eigen::Vec
 }  // namespace
 
 // ---------------------------------------------------------------- the shift
-namespace {
-
-// R_y(-turn) (p - (sideways, 0, forward)): where a point that stood still lies after the root's step c.
-Eigen::Vector3f carry(const Eigen::Vector3f& p, const Eigen::Vector3f& c) {
-  const float cos_turn = std::cos(c[2]), sin_turn = std::sin(c[2]);
-  const Eigen::Vector3f moved = p - Eigen::Vector3f(c[1], 0.0f, c[0]);
-  return {cos_turn * moved.x() - sin_turn * moved.z(), moved.y(), sin_turn * moved.x() + cos_turn * moved.z()};
-}
-
-// Raw (de-standardized) values of column b: a control at `row` of C_t, marker j of the history frame at `row`.
-Eigen::Vector3f raw_control(const Normalization& norm, ConstMatrixRef controls, Eigen::Index b, Eigen::Index row) {
-  return controls.col(b).segment<3>(row).cwiseProduct(norm.control_std.head<3>()) + norm.control_mean.head<3>();
-}
-Eigen::Vector3f raw_marker(const Normalization& norm, ConstMatrixRef history, Eigen::Index b, Eigen::Index row, int j) {
-  return history.col(b).segment<3>(row + 3 * j).cwiseProduct(norm.pose_std.segment<3>(3 * j)) + norm.pose_mean.segment<3>(3 * j);
-}
-bool observed(const Eigen::Vector3f& p) { return p.squaredNorm() >= kMissingMarkerEpsilon; }  // not a zeroed marker
-
-// Shift::Planted's gate: marker j observed in the last two history frames, the older one carried by
-// c_{t-1} within kPlantedShiftTolerance of the newer.
-bool stood_still(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls, Eigen::Index b, int j) {
-  const Eigen::Index last = model.history_rows() - kPoseDim, c_before = model.control_rows() - 2 * kControlDim;
-  const Eigen::Vector3f p = raw_marker(model.norm, history, b, last, j), before = raw_marker(model.norm, history, b, last - kPoseDim, j);
-  return observed(p) && observed(before) &&
-         (carry(before, raw_control(model.norm, controls, b, c_before)) - p).norm() < kPlantedShiftTolerance;
-}
-
-}  // namespace
-
 void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls,
                         Eigen::Ref<Eigen::MatrixXf> shift) {
   const Normalization& norm = model.norm;
   const Eigen::Index last = model.history_rows() - kPoseDim, c_t = model.control_rows() - kControlDim;
-  const bool horizontal = model.hyper.shift == Shift::Horizontal, planted_only = model.hyper.shift == Shift::Planted;
+  const bool horizontal = model.hyper.shift == Shift::Horizontal;
   for (Eigen::Index b = 0; b < history.cols(); ++b) {
-    const Eigen::Vector3f c = raw_control(norm, controls, b, c_t);
+    const Eigen::Vector3f c = controls.col(b).segment<3>(c_t).cwiseProduct(norm.control_std.head<3>()) +
+                              norm.control_mean.head<3>();
+    const float cos_turn = std::cos(c[2]), sin_turn = std::sin(c[2]);
     for (int j = 0; j < kMarkers; ++j) {
-      const Eigen::Vector3f p = raw_marker(norm, history, b, last, j);
-      const bool carried = planted_only ? is_foot_marker(j) && stood_still(model, history, controls, b, j)
-                                        : observed(p);  // missing there: nothing to carry
-      if (!carried) {
+      const Eigen::Vector3f mean = norm.pose_mean.segment<3>(3 * j), std = norm.pose_std.segment<3>(3 * j);
+      const Eigen::Vector3f p = history.col(b).segment<3>(last + 3 * j).cwiseProduct(std) + mean;
+      if (p.squaredNorm() < kMissingMarkerEpsilon) {  // missing there: nothing to carry
         shift.col(b).segment<3>(3 * j).setZero();
         continue;
       }
-      shift.col(b).segment<3>(3 * j) = (carry(p, c) - norm.pose_mean.segment<3>(3 * j)).cwiseQuotient(norm.pose_std.segment<3>(3 * j));
+      const Eigen::Vector3f moved = p - Eigen::Vector3f(c[1], 0.0f, c[0]);  // the root's step: sideways, forward
+      const Eigen::Vector3f carried(cos_turn * moved.x() - sin_turn * moved.z(), moved.y(),
+                                    sin_turn * moved.x() + cos_turn * moved.z());  // R_y(-turn)
+      shift.col(b).segment<3>(3 * j) = (carried - mean).cwiseQuotient(std);
       if (horizontal) shift(3 * j + 1, b) = 0.0f;  // the height stays absolute
     }
   }
-}
-
-void planted_feet(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls, Eigen::Ref<Eigen::MatrixXf> planted) {
-  for (Eigen::Index b = 0; b < history.cols(); ++b)
-    for (size_t f = 0; f < kFootMarkers.size(); ++f)
-      planted(Eigen::Index(f), b) = stood_still(model, history, controls, b, kFootMarkers[f]) ? 1.0f : 0.0f;
 }
 
 // ---------------------------------------------------------------- forward / inverse
@@ -398,7 +363,6 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
   auto logdet = work.logdet.head(B);
   y = z;
   logdet.setZero();
-  const float* shift = shift_of(model, history, controls, work);  // before the steps: they read its gate
   for (size_t k = model.steps.size(); k-- > 0;) {
     const FlowStep& step = model.steps[k];
     BufferView pass = view(work.pass_through, model.nodes * step.coupling.c1, B);
@@ -410,7 +374,7 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
     inverse(step.actnorm, y);
     logdet.array() += step.actnorm.logdet + float(model.nodes) * step.invconv.logdet_per_node;
   }
-  if (shift) y += ConstBufferView(shift, kPoseDim, B);
+  if (const float* shift = shift_of(model, history, controls, work)) y += ConstBufferView(shift, kPoseDim, B);
   x = y;
   gaussian_log_likelihood(z, logdet, log_likelihood);
 }

@@ -19,7 +19,6 @@
 #pragma once
 #include "flow/model/contract.h"
 #include "flow/motion/graph.h"
-#include "flow/motion/skeleton.h"
 #include "flow/model/layers/actnorm.h"
 #include "flow/model/layers/coupling.h"
 #include "flow/model/layers/invconv.h"
@@ -121,7 +120,6 @@ struct FlowWorkspace {
   int max_batch = 0;
   Buffer x, rotated, logdet, pass_through, lstm_input, gates, coupling;
   Buffer shift;    // kPoseDim x B (Hyperparameters::shift)
-  Buffer planted;  // 4 x B: Shift::Planted's gate, 1 where a foot (kFootMarkers) is carried
   Buffer encoded;  // the shared encoder's output, (N F_p) x B
   SgcnScratch sgcn;
   StgcnScratch stgcn;
@@ -149,14 +147,9 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
 // carried into frame t's body frame by c_t (the last control of C_t): R_y(-turn) (p - (sideways, 0,
 // forward)), a planted foot's position in the new frame. Zero for a marker missing there (its raw
 // position within kMissingMarkerEpsilon of the origin, squared: how a zeroed marker reads back), and
-// zero heights for Shift::Horizontal. Shift::Planted carries only a heel or toe observed in both of
-// the last two history frames that moved less than kPlantedShiftTolerance between them (the older frame
-// carried by c_{t-1}), and is zero elsewhere.
+// zero heights for Shift::Horizontal.
 constexpr float kMissingMarkerEpsilon = 1e-10f;
-constexpr bool is_foot_marker(int marker) { return marker == LHeel || marker == LToe || marker == RHeel || marker == RToe; }
 void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls,
                         Eigen::Ref<Eigen::MatrixXf> shift);
-// Shift::Planted's gate (4 x B, 1 or 0, in kFootMarkers' order), also an input of every step's LSTM.
-void planted_feet(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls, Eigen::Ref<Eigen::MatrixXf> planted);
 
 }  // namespace flow

@@ -33,6 +33,8 @@
 
 namespace flow {
 
+constexpr std::array<int, 4> kFootMarkers = {LHeel, RHeel, LToe, RToe};
+
 // ---------------------------------------------------------------- options
 struct FootContactOptions {
   float height_m = 0.02f;           // above the planted height

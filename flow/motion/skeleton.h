@@ -19,7 +19,6 @@ enum Marker : int {
   Hip, LHipJoint, LKnee, LHeel, LToe, RHipJoint, RKnee, RHeel, RToe, LowerBack, Spine, Neck, Head,
   LShoulder, LElbow, LHand, LHandIndex, RShoulder, RElbow, RHand, RHandIndex
 };
-constexpr std::array<int, 4> kFootMarkers = {LHeel, RHeel, LToe, RToe};  // what touches the ground
 
 constexpr std::array<std::string_view, kMarkers> kMarkerNames = {
     "Hip",      "LHipJoint", "LKnee",  "LHeel",  "LToe",      "RHipJoint", "RKnee",

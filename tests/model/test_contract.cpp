@@ -77,7 +77,7 @@ TEST_CASE("contract: JSON round trip, and format 1 read as the models it describ
   CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'encoder' is not one of"));
   bad["encoder"] = "shared";
   bad["shift"] = 1;
-  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true, false, \"horizontal\" or \"planted\""));
+  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true, false or \"horizontal\""));
   bad["shift"] = "vertical";
   CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true"));
 }
@@ -159,27 +159,6 @@ TEST_CASE("the shift carries the previous pose by the controls: a world-fixed po
       CHECK(horizontal(3 * j + 1, 0) == 0.0f);
       CHECK(horizontal(3 * j, 0) == shift(3 * j, 0));
       CHECK(horizontal(3 * j + 2, 0) == shift(3 * j + 2, 0));
-    }
-
-    // The planted shift carries only a heel or toe that stood still over the last two frames. Every point
-    // here is fixed in the world, so the three observed feet are carried (LToe is missing, above); moved
-    // 2 cm in the older frame a heel is not, moved 5 mm it still is.
-    flow::FlowModel feet = model;
-    feet.hyper.shift = flow::Shift::Planted;
-    Eigen::MatrixXf planted(flow::kPoseDim, 1);
-    flow::carried_pose_shift(feet, history, c, planted);
-    for (int j = 0; j < flow::kMarkers; ++j) {
-      INFO("marker " << j);
-      const bool carried = j == flow::LHeel || j == flow::RHeel || j == flow::RToe;
-      const Eigen::Vector3f expected = carried ? Eigen::Vector3f(shift.col(0).segment<3>(3 * j)) : Eigen::Vector3f::Zero();
-      CHECK(planted.col(0).segment<3>(3 * j) == expected);
-    }
-    for (const auto& [moved_m, carried] : {std::pair{0.02f, false}, std::pair{0.005f, true}}) {
-      Eigen::MatrixXf moved = history;
-      moved(3 * flow::RHeel, 0) += moved_m / n.pose_std[3 * flow::RHeel];
-      flow::carried_pose_shift(feet, moved, c, planted);
-      CHECK(planted.col(0).segment<3>(3 * flow::RHeel).isZero() == !carried);
-      CHECK(planted.col(0).segment<3>(3 * flow::LHeel) == shift.col(0).segment<3>(3 * flow::LHeel));
     }
   }
 }

@@ -81,8 +81,6 @@ std::vector<Case> cases() {
     out.push_back({v, small, std::string(flow::variant_name(v)) + " small, shift"});
     small.shift = flow::Shift::Horizontal;
     out.push_back({v, small, std::string(flow::variant_name(v)) + " small, horizontal shift"});
-    small.shift = flow::Shift::Planted;
-    out.push_back({v, small, std::string(flow::variant_name(v)) + " small, planted shift"});
     if (v == Variant::MG) continue;
     small.shift = flow::Shift::None;  // format 1: SMG on the raw history, STMG one ST-GCN per step
     small.encoder = v == Variant::SMG ? flow::HistoryEncoder::Raw : flow::HistoryEncoder::PerStep;

@@ -34,11 +34,11 @@ void perturb(FlowNetImpl& model, double scale = 0.2) {
 
 Context random_context(int64_t frames, int64_t batch, int64_t history, torch::Dtype dtype = torch::kFloat32) {
   const int64_t rows = frames * batch;
-  return {torch::randn({rows, history, 63}, dtype), torch::randn({rows, 3 * (history + 1)}, dtype), frames, {}, {}, {}, {}};
+  return {torch::randn({rows, history, 63}, dtype), torch::randn({rows, 3 * (history + 1)}, dtype), frames, {}, {}};
 }
 
 Context frame_context(const Context& ctx, int64_t t, int64_t batch) {
-  return {ctx.history.narrow(0, t * batch, batch), ctx.controls.narrow(0, t * batch, batch), 1, {}, {}, {}, {}};
+  return {ctx.history.narrow(0, t * batch, batch), ctx.controls.narrow(0, t * batch, batch), 1, {}, {}};
 }
 
 double max_abs(const torch::Tensor& t) { return t.abs().max().item<double>(); }

@@ -71,7 +71,7 @@ TEST_CASE("train import: the imported net generates the engine's frames with the
       double worst = 0;
       for (int frame = 0; frame < 5; ++frame) {
         const Context ctx{torch::randn({1, kTiny.history, flow::kPoseDim}),
-                          torch::randn({1, flow::kControlDim * (kTiny.history + 1)}), 1, {}, {}, {}, {}};
+                          torch::randn({1, flow::kControlDim * (kTiny.history + 1)}), 1, {}, {}};
         const torch::Tensor z = 0.8 * torch::randn({1, flow::kPoseDim});
         const torch::Tensor torch_x = imported.net->inverse(z, ctx, &states).contiguous();
         using Map = Eigen::Map<const Eigen::MatrixXf>;

@@ -42,13 +42,11 @@ TEST_CASE("train parity: the engine and libtorch agree on log-likelihoods and on
   const Case cases[] = {{flow::Variant::MG, HistoryEncoder::Raw, Shift::None},
                         {flow::Variant::MG, HistoryEncoder::Raw, Shift::Full},
                         {flow::Variant::MG, HistoryEncoder::Raw, Shift::Horizontal},
-                        {flow::Variant::MG, HistoryEncoder::Raw, Shift::Planted},
                         {flow::Variant::SMG, HistoryEncoder::Shared, Shift::None},
                         {flow::Variant::SMG, HistoryEncoder::Raw, Shift::None},
                         {flow::Variant::STMG, HistoryEncoder::Shared, Shift::None},
                         {flow::Variant::STMG, HistoryEncoder::Shared, Shift::Full},
                         {flow::Variant::STMG, HistoryEncoder::Shared, Shift::Horizontal},
-                        {flow::Variant::STMG, HistoryEncoder::Shared, Shift::Planted},
                         {flow::Variant::STMG, HistoryEncoder::PerStep, Shift::None}};
   for (const Case& c : cases) {
     const flow::Variant variant = c.variant;
@@ -85,27 +83,8 @@ TEST_CASE("train parity: the engine and libtorch agree on log-likelihoods and on
     const WindowShape shape{o.model.hyper.history, 8};
     const auto windows = tiled_windows(data.train, shape, 6);
     const int64_t batch = static_cast<int64_t>(windows.size());
-    Batch b = make_batch(data, data.train, windows, shape, nullptr, torch::kCPU);
+    const Batch b = make_batch(data, data.train, windows, shape, nullptr, torch::kCPU);
     torch::NoGradGuard no_grad;
-    if (c.shift == Shift::Planted) {
-      // The synthetic feet never stand still: every other row's markers stand still over its last two
-      // frames (the older frame the newest, the root not moving), so both sides' gates open somewhere.
-      using torch::indexing::Slice;
-      const auto even = torch::arange(0, b.x.size(0), 2);
-      b.context.history.index_put_({even, -2}, b.context.history.index({even, -1}));
-      const int64_t cols = b.context.controls.size(1);
-      b.context.controls.index_put_({even, Slice(cols - 2 * flow::kControlDim, cols - flow::kControlDim)},
-                                    -data.control_mean / data.control_std);
-      const auto shift = carried_pose_shift(b.context, {data.pose_mean, data.pose_std, data.control_mean, data.control_std},
-                                            Shift::Planted);
-      CHECK((shift.abs().sum(1) > 0).sum().item<int64_t>() == even.size(0));  // the held rows, and only they
-      const auto gate = planted_feet(b.context, {data.pose_mean, data.pose_std, data.control_mean, data.control_std});
-      Eigen::MatrixXf engine_gate(4, batch);
-      for (int64_t t = 0; t < shape.frames; ++t) {
-        flow::planted_feet(engine, frame_columns(b.context.history, t, batch), frame_columns(b.context.controls, t, batch), engine_gate);
-        CHECK((engine_gate - frame_columns(gate.contiguous(), t, batch)).cwiseAbs().maxCoeff() == 0.0f);
-      }
-    }
     const auto torch_ll = log_likelihood(model->forward(b.x, b.context)).contiguous();
     const auto z = (0.8 * torch::randn_like(b.x)).contiguous();
     const auto torch_x = model->inverse(z, b.context).contiguous();
