@@ -185,17 +185,17 @@ static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Te
     markers |= knocked & chosen.unsqueeze(1);
   }
   auto missing = markers.unsqueeze(1).expand({batch, length, kMarkers});
-  // Missing markers take the masked value; observed ones carry the drift, if any (a missing marker stays
-  // exactly missing, as in the engine, so the shift never mistakes it for an observed one).
-  const auto mask_poses = [&](const torch::Tensor& which, const torch::Tensor& drift) {
+  // Observed markers carry the drift, if any; missing ones take the masked value exactly, as in the
+  // engine, so the shift never mistakes one for an observed marker.
+  const auto drifted = a.drift > 0 ? poses + wandering_error(batch, length, a.drift, a.drift_frames) : poses;
+  const auto mask_poses = [&](const torch::Tensor& which) {
     auto per_value = which.unsqueeze(3).expand({batch, length, kMarkers, 3}).reshape({batch, length, kPoseDim});
-    return torch::where(per_value, masked.view({1, 1, kPoseDim}).expand_as(poses), drift.defined() ? poses + drift : poses);
+    return torch::where(per_value, masked.view({1, 1, kPoseDim}).expand_as(poses), drifted);
   };
-  const torch::Tensor drift = a.drift > 0 ? wandering_error(batch, length, a.drift, a.drift_frames) : torch::Tensor();
-  anchor = mask_poses(missing, drift);
+  anchor = mask_poses(missing);
   if (a.frame_dropout > 0)
     missing = missing | (torch::rand({batch, length, 1}) < a.frame_dropout).expand({batch, length, kMarkers});
-  auto out = mask_poses(missing, drift);
+  auto out = mask_poses(missing);
   if (a.noise > 0) out = out + a.noise * torch::randn_like(out);
   return out;
 }

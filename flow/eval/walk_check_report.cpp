@@ -28,8 +28,9 @@ std::string ratio_summary(std::vector<double> v) {
 std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check) {
   const WalkLimits& l = check.limits;
   std::string md = "## Walk check — do the models walk?\n\n";
-  md += "Every walk clip of the split `" + std::filesystem::path(eval.options.split_file).filename().string() + "` (" +
-        std::to_string(check.walk_clips.size()) + " clips), generated from its own first frames with a complete past and driven by its own controls, at "
+  const std::string split = std::filesystem::path(eval.options.split_file).filename().string();
+  md += "Every walk clip of the split `" + split + "` (" + std::to_string(check.walk_clips.size()) +
+        " clips), generated from its own first frames with a complete past and driven by its own controls, at "
         "temperature " + fixed(eval.options.temperature, 2) + ", " + std::to_string(eval.options.seeds) +
         " seed(s): a clip passes with bone-length RMSE under " + fixed(l.bone_rmse_m * 100, 1) +
         " cm, footsteps per second within ±" + fixed(l.footstep_ratio * 100, 0) +
