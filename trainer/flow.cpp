@@ -67,6 +67,7 @@ FlowNetImpl::FlowNetImpl(const FlowConfig& config_) : config(config_) {
   if (history_encoder(config.variant, h) == HistoryEncoder::Shared)
     encoder = register_module("encoder",
                               Stgcn(h.history, h.stgcn_channels, h.stgcn_layers, temporal_kernel(config.variant)));
+  if (h.predictor > 0) predictor = register_module("predictor", PosePredictor(h.history, h.predictor));
   auto list = register_module("steps", torch::nn::ModuleList());
   for (int k = 0; k < config.hyper.steps; ++k) {
     steps.push_back(Step(config, k));
@@ -87,6 +88,14 @@ torch::Tensor FlowNetImpl::shift(const Context& ctx) {
   return carried_pose_shift(ctx, norm, config.hyper.shift);
 }
 
+PosePredictorImpl::Affine FlowNetImpl::predict(const Context& ctx) {
+  if (!norm.pose_std.defined()) throw Error("a model with the predictor needs its normalization (set_normalization)");
+  // It carries the clean anchor, as the shift does: the engine carries its own last frame, which no
+  // frame dropout or noise touches. Carried from the augmented frame, a dropped frame became a confident
+  // wrong prediction, and such windows' NLL swamped the batch.
+  return predictor->forward(ctx, carried_pose_shift(ctx, norm, Shift::Full));
+}
+
 FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& context, LstmStates* states) {
   LstmStates fresh(steps.size());
   LstmStates& s = states ? *states : fresh;
@@ -94,6 +103,11 @@ FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& 
   const Context ctx = encoded(context);
   auto z = config.hyper.shift != Shift::None ? x - shift(ctx) : x;  // log-determinant 0
   auto logdet = torch::zeros({x.size(0)}, x.options());
+  if (predictor) {
+    const auto [mean, log_scale] = predict(ctx);
+    z = (z - mean) * torch::exp(-log_scale);
+    logdet = logdet - log_scale.sum(1);
+  }
   for (size_t k = 0; k < steps.size(); ++k) z = steps[k]->forward(z, ctx, s[k], logdet);
   return {z, logdet};
 }
@@ -105,6 +119,10 @@ torch::Tensor FlowNetImpl::inverse(const torch::Tensor& z, const Context& contex
   const Context ctx = encoded(context);
   auto x = z;
   for (size_t k = steps.size(); k-- > 0;) x = steps[k]->inverse(x, ctx, s[k]);
+  if (predictor) {
+    const auto [mean, log_scale] = predict(ctx);
+    x = x * torch::exp(log_scale) + mean;
+  }
   return config.hyper.shift != Shift::None ? x + shift(ctx) : x;
 }
 

@@ -8,6 +8,7 @@
 #include "trainer/actnorm.h"
 #include "trainer/cond.h"
 #include "trainer/invconv.h"
+#include "trainer/predictor.h"
 
 #include <nlohmann/json.hpp>
 
@@ -54,7 +55,7 @@ TORCH_MODULE(Step);
 struct FlowNetImpl : torch::nn::Module {
   explicit FlowNetImpl(const FlowConfig& config);
 
-  // Needed before forward/inverse when config.hyper.shift (the training data's, or a model file's).
+  // Needed before forward/inverse with the shift or the predictor (the training data's, or a model file's).
   void set_normalization(const Normalization& norm);
 
   struct Latent {
@@ -71,12 +72,14 @@ struct FlowNetImpl : torch::nn::Module {
 
   FlowConfig config;
   Stgcn encoder{nullptr};  // HistoryEncoder::Shared: "encoder.*"
+  PosePredictor predictor{nullptr};  // hyper.predictor > 0: "predictor.*"
   std::vector<Step> steps;
   Normalization norm;
 
  private:
   Context encoded(const Context& ctx);  // ctx with the shared encoder's output
   torch::Tensor shift(const Context& ctx);
+  PosePredictorImpl::Affine predict(const Context& ctx);
 };
 TORCH_MODULE(FlowNet);
 

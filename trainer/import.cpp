@@ -88,4 +88,18 @@ ImportedModel import_model(const SafeTensors& narrow_file, const std::string& wh
 
 ImportedModel import_model(const std::string& path) { return import_model(read_safetensors(path), path); }
 
+FlowNet add_predictor(const FlowNet& net, int width) {
+  FlowConfig config = net->config;
+  if (config.hyper.predictor > 0) throw Error("the model already has a pose predictor");
+  config.hyper.predictor = width;
+  FlowNet out(config);
+  torch::NoGradGuard no_grad;
+  auto params = net->named_parameters(), buffers = net->named_buffers();
+  for (auto& p : out->named_parameters())
+    if (params.contains(p.key())) p.value().copy_(params[p.key()]);  // all but predictor.*
+  for (auto& b : out->named_buffers()) b.value().copy_(buffers[b.key()]);
+  out->set_normalization(net->norm);
+  return out;
+}
+
 }  // namespace flow::train

@@ -21,4 +21,8 @@ struct ImportedModel {
 ImportedModel import_model(const SafeTensors& file, const std::string& where);
 ImportedModel import_model(const std::string& path);
 
+// The same net with a pose predictor of `width` added (predictor.h: the identity until trained), so a
+// trained model can learn one from where it stands. `net` must not have one.
+FlowNet add_predictor(const FlowNet& net, int width);
+
 }  // namespace flow::train

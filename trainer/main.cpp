@@ -46,6 +46,10 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_flag_callback("--shift-horizontal", [&m] { m.shift = flow::Shift::Horizontal; },
                          "The shift on the horizontal coordinates only, heights absolute")
       ->excludes(full);
+  cmd->add_option("--predictor", m.predictor,
+                  "Hidden width of a pose predictor below the flow (0: none; with --init, added to the file's model; "
+                  "beyond the paper)")
+      ->check(CLI::Range(0, 4096));
   cmd->add_option("--batch", o.batch, "Windows per batch")->capture_default_str();
   cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")->capture_default_str();
   cmd->add_option("--steps", o.steps, "Optimizer steps (the schedule's length)")->capture_default_str();
@@ -98,6 +102,7 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                                  {"--stgcn-channels", &m.stgcn_channels, &h.stgcn_channels}})
       if (cmd->count(name) > 0) *to = *from;
     h.shift = m.shift;
+    h.predictor = m.predictor;
     if (encoder == "per_step") h.encoder = flow::HistoryEncoder::PerStep;
     if (encoder == "raw") h.encoder = flow::HistoryEncoder::Raw;
     const auto s = flow::train::train(o);

@@ -215,6 +215,10 @@ TrainSummary train(const TrainOptions& o) {
     keep_normalization(imported.checkpoint, data, o.init);
     config = checkpoint_config(imported.checkpoint);  // the file's variant and sizes win
     model = imported.net;
+    if (o.model.hyper.predictor > 0 && config.hyper.predictor == 0) {  // but a predictor can be added
+      model = add_predictor(model, o.model.hyper.predictor);
+      config = model->config;
+    }
     const auto& prior = imported.checkpoint.info;
     init_record = {{"model", o.init},
                    {"step", prior.value("step", int64_t{0})},

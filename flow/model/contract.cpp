@@ -91,6 +91,10 @@ void validate(Variant variant, const Hyperparameters& hyper) {
       throw Error(std::string("hyperparameter ") + r.key + " = " + std::to_string(value) + " is outside [" +
                   std::to_string(r.lo) + ", " + std::to_string(r.hi) + "]");
   }
+  if (hyper.predictor < 0 || hyper.predictor > 4096)
+    throw Error("hyperparameter predictor = " + std::to_string(hyper.predictor) + " is outside [0, 4096]");
+  if (hyper.predictor > 0 && hyper.shift != Shift::None)
+    throw Error("hyperparameters: a model has either the pose predictor or the shift, not both");
 }
 
 // ---------------------------------------------------------------- blocks and layout
@@ -112,7 +116,7 @@ InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step
 
 // ---------------------------------------------------------------- JSON
 nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& h) {
-  return {{"K", h.steps},
+  nlohmann::json j = {{"K", h.steps},
           {"hidden", h.hidden},
           {"history", h.history},
           {"sgcn_layers", h.sgcn_layers},
@@ -121,6 +125,8 @@ nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& h) {
           {"stgcn_channels", h.stgcn_channels},
           {"encoder", encoder_name(history_encoder(variant, h))},
           {"shift", h.shift == Shift::Horizontal ? nlohmann::json("horizontal") : nlohmann::json(h.shift == Shift::Full)}};
+  if (h.predictor > 0) j["predictor"] = h.predictor;  // files without one read as they were written
+  return j;
 }
 
 Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j) {
@@ -149,6 +155,12 @@ Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j) 
     if (s.is_boolean()) hyper.shift = s.get<bool>() ? Shift::Full : Shift::None;
     else if (s.is_string() && s.get<std::string>() == "horizontal") hyper.shift = Shift::Horizontal;
     else throw fail("'shift' is not true, false or \"horizontal\"");
+  }
+  if (j.contains("predictor")) {
+    if (!j["predictor"].is_number_integer()) throw fail("'predictor' is not an integer");
+    const int64_t v = j["predictor"].get<int64_t>();
+    if (v < 0 || v > 1000000) throw fail("'predictor' = " + std::to_string(v) + " is out of range");
+    hyper.predictor = int(v);
   }
   validate(variant, hyper);
   return hyper;

@@ -36,6 +36,14 @@ const char* encoder_name(HistoryEncoder encoder);  // "raw", "per_step", "shared
 enum class Shift { None, Full, Horizontal };
 const char* shift_name(Shift shift);  // "none", "full", "horizontal"
 
+// The pose predictor (beyond the paper; Hyperparameters::predictor > 0, never with a shift): one
+// conditional affine below the flow, x' = (x - mu) * exp(-s), mu and s per coordinate from a small
+// network over the context. It is the shift made learnt: mu can carry a planted foot by the controls
+// and leave a swinging one absolute, and s can make a planted foot's distribution narrow. Exact, with
+// log-determinant -sum(s) (docs/model.md).
+constexpr int kPredictorOutputs = 3 * 63;  // [u, a, raw_s] per coordinate: mu = u * carried + a
+constexpr float kPredictorMaxLogScale = 5.0f;  // s = 5 tanh(raw_s / 5): the residual's scale within e^±5
+
 // ---------------------------------------------------------------- hyperparameters
 struct Hyperparameters {
   int steps = 8;            // K
@@ -47,6 +55,7 @@ struct Hyperparameters {
   int stgcn_channels = 16;  // F_p
   HistoryEncoder encoder = HistoryEncoder::Shared;  // SMG and STMG; MG's history is always raw
   Shift shift = Shift::None;
+  int predictor = 0;        // the pose predictor's hidden width (0: none; beyond the paper, below)
 };
 
 // The shipped sizes: MG K=8, H=128 on raw history; SMG and STMG K=8, H=128, F_g=16, L_g=2 and a shared
@@ -79,7 +88,8 @@ InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step
 // sgcn_layers, sgcn_channels, stgcn_layers, stgcn_channels (integers), encoder ("raw" | "per_step" |
 // "shared"), shift (false | true | "horizontal": None, Full, Horizontal). Without "encoder" and "shift"
 // (format 1): the format-1 model of the variant
-// (MG and SMG raw, STMG per step, no shift). parse throws flow::Error("hyperparameters: ...").
+// (MG and SMG raw, STMG per step, no shift). "predictor" (an integer) is optional: absent, 0.
+// parse throws flow::Error("hyperparameters: ...").
 nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& hyper);  // the encoder it has
 Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j);
 

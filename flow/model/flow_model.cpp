@@ -36,6 +36,7 @@ FlowModel make_flow_model(Variant variant, const Hyperparameters& hyper) {
   };
   const HistoryEncoder encoder = history_encoder(variant, hyper);
   if (encoder == HistoryEncoder::Shared) model.encoder = history_network();
+  if (hyper.predictor > 0) model.predictor = make_pose_predictor(hyper.history, hyper.predictor);
 
   for (int k = 0; k < hyper.steps; ++k) {
     FlowStep step;
@@ -61,6 +62,7 @@ FlowModel make_flow_model(Variant variant, const Hyperparameters& hyper) {
 
 void prepare(FlowModel& model) {
   prepare(model.encoder, model.partition);
+  prepare(model.predictor);
   for (FlowStep& step : model.steps) {
     prepare(step.actnorm);
     prepare(step.invconv);
@@ -96,6 +98,7 @@ std::optional<WeightFormat> parse_weight_format(std::string_view name) {
 Parameters list_parameters(FlowModel& model) {
   Parameters out;
   if (!model.encoder.blocks.empty()) list_parameters(model.encoder, "encoder", out);
+  if (model.hyper.predictor > 0) list_parameters(model.predictor, "predictor", out);
   for (size_t k = 0; k < model.steps.size(); ++k) {
     FlowStep& step = model.steps[k];
     const std::string prefix = "steps." + std::to_string(k);
@@ -130,6 +133,7 @@ int64_t float_count(const Stgcn& net) {
 int64_t frame_weight_bytes(const FlowModel& model) {
   // halves: the LSTM and output matrices in 2-byte units; bytes: int8 ones
   int64_t floats = float_count(model.encoder), halves = 0, bytes = 0;
+  for (const Linear* l : {&model.predictor.hidden, &model.predictor.out}) floats += l->weight.size() + l->bias.size();
   for (const FlowStep& step : model.steps) {
     floats += 2 * step.actnorm.bias.size() + step.invconv.W.size();
     for (const GConv& g : step.cond.sgcn.layers) floats += g.weight.size() + g.bias.size() + 2 * g.edges.size();
@@ -186,7 +190,10 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
   const Stgcn& history_net = model.steps.empty() || !model.encoder.blocks.empty() ? model.encoder
                                                                                 : model.steps[0].cond.stgcn;
   work.stgcn = make_stgcn_scratch(history_net, max_batch);
-  work.shift = Buffer::Zero(model.hyper.shift != Shift::None ? kPoseDim * max_batch : 0);
+  const bool predictor = model.hyper.predictor > 0;
+  work.shift = Buffer::Zero(model.hyper.shift != Shift::None || predictor ? kPoseDim * max_batch : 0);
+  work.mean = work.log_scale = Buffer::Zero(predictor ? kPoseDim * max_batch : 0);
+  if (predictor) work.predictor = make_predictor_scratch(model.predictor, max_batch);
   work.encoded = Buffer::Zero(model.encoder.blocks.empty() ? 0 : kMarkers * model.encoder.outputs() * max_batch);
   return work;
 }
@@ -288,6 +295,17 @@ const float* shift_of(const FlowModel& model, ConstMatrixRef history, ConstMatri
   return shift.data();
 }
 
+// The predictor's mean and log-scale of the columns into work.mean / work.log_scale; false without one.
+bool predict_of(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls, FlowWorkspace& work) {
+  if (model.hyper.predictor == 0) return false;
+  const Eigen::Index B = history.cols();
+  BufferView carried = view(work.shift, kPoseDim, B);
+  carried_pose_shift(model, history, controls, carried);  // shift None: every coordinate carried
+  predict(model.predictor, history, controls, carried, work.predictor, view(work.mean, kPoseDim, B),
+          view(work.log_scale, kPoseDim, B));
+  return true;
+}
+
 // log N(z; 0, I) per column plus the accumulated log-determinant.
 void gaussian_log_likelihood(ConstMatrixRef z, const Eigen::Ref<const Eigen::VectorXf>& logdet,
                              Eigen::Ref<Eigen::VectorXf> out) {
@@ -337,6 +355,11 @@ void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, C
   y = x;
   if (const float* shift = shift_of(model, history, controls, work)) y -= ConstBufferView(shift, kPoseDim, B);
   logdet.setZero();
+  if (predict_of(model, history, controls, work)) {
+    const BufferView log_scale = view(work.log_scale, kPoseDim, B);
+    y = (y - view(work.mean, kPoseDim, B)).cwiseProduct((-log_scale).array().exp().matrix());
+    logdet -= log_scale.colwise().sum().transpose();
+  }
   for (size_t k = 0; k < model.steps.size(); ++k) {
     const FlowStep& step = model.steps[k];
     forward(step.actnorm, y);
@@ -373,6 +396,11 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
     channels = rotated;
     inverse(step.actnorm, y);
     logdet.array() += step.actnorm.logdet + float(model.nodes) * step.invconv.logdet_per_node;
+  }
+  if (predict_of(model, history, controls, work)) {
+    const BufferView log_scale = view(work.log_scale, kPoseDim, B);
+    y = y.cwiseProduct(log_scale.array().exp().matrix()) + view(work.mean, kPoseDim, B);
+    logdet -= log_scale.colwise().sum().transpose();
   }
   if (const float* shift = shift_of(model, history, controls, work)) y += ConstBufferView(shift, kPoseDim, B);
   x = y;

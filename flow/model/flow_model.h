@@ -8,7 +8,8 @@
 // E is the model's one history encoder, computed once per frame and read by every step: an ST-GCN
 // for STMG, the same blocks with temporal kernel 1 (a graph network per frame) for SMG. Format-1
 // files also load: their SMG reads the raw history, their STMG one ST-GCN per step.
-// The optional shift (Hyperparameters::shift) is the previous pose carried into this frame by c_t.
+// The optional shift (Hyperparameters::shift) is the previous pose carried into this frame by c_t;
+// the optional pose predictor (Hyperparameters::predictor) a learnt affine in its place.
 //
 // Running it: the model is read-only; a FlowState holds the carried LSTM state of B sequences (one
 // per column) and a FlowWorkspace the scratch for up to max_batch columns. After make_*, forward and
@@ -24,6 +25,7 @@
 #include "flow/model/layers/invconv.h"
 #include "flow/model/layers/linear.h"
 #include "flow/model/layers/lstm.h"
+#include "flow/model/layers/predictor.h"
 #include "flow/model/layers/sgcn.h"
 #include "flow/model/layers/stgcn.h"
 
@@ -61,6 +63,7 @@ struct FlowModel {
   int nodes = 1, channels = kPoseDim;  // the pose as a graph: MG 1 x 63, SMG/STMG 21 x 3
   std::vector<FlowStep> steps;
   Stgcn encoder;                       // HistoryEncoder::Shared: "encoder.*", read by every step
+  PosePredictor predictor;             // hyper.predictor > 0: "predictor.*", below the steps
   Partition partition;                 // ST-GCN spatial partition (graph variants)
 
   Normalization norm;
@@ -119,7 +122,9 @@ void reset(FlowState& state);  // every sequence starts again (LSTM state zero, 
 struct FlowWorkspace {
   int max_batch = 0;
   Buffer x, rotated, logdet, pass_through, lstm_input, gates, coupling;
-  Buffer shift;    // kPoseDim x B (Hyperparameters::shift)
+  Buffer shift;    // kPoseDim x B (Hyperparameters::shift; the predictor's carried pose)
+  Buffer mean, log_scale;  // kPoseDim x B: the predictor's affine
+  PredictorScratch predictor;
   Buffer encoded;  // the shared encoder's output, (N F_p) x B
   SgcnScratch sgcn;
   StgcnScratch stgcn;
@@ -133,8 +138,8 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch);
 //   controls          control_rows() x B, flatten(C_t)
 //   log_likelihood    B: log p(x | context) = log N(z; 0, I) + Σ logdet, nats, standardized units
 // forward maps x -> z; inverse maps z -> x (to sample, z ~ N(0, τ² I)); both advance `state` by
-// one frame and fill log_likelihood for the x they saw or made. The shift has log-determinant 0, so
-// the likelihood is that of x itself.
+// one frame and fill log_likelihood for the x they saw or made. The shift has log-determinant 0 and
+// the predictor's is -Σ s, so the likelihood is that of x itself.
 using ConstMatrixRef = const Eigen::Ref<const Eigen::MatrixXf>&;
 void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, ConstMatrixRef controls,
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> z,

@@ -293,6 +293,7 @@ float random_scale(const ParameterView& p, const FlowModel& model) {
   if (ends_with(n, "invconv.L") || ends_with(n, "invconv.U")) return 0.3f / std::sqrt(float(model.channels));
   if (n.find(".lstm.") != std::string::npos) return 1.0f / std::sqrt(float(model.hyper.hidden));
   if (ends_with(n, "cond.out.weight")) return 0.5f / std::sqrt(float(model.hyper.hidden));
+  if (ends_with(n, "predictor.out.weight")) return 0.2f / std::sqrt(float(p.shape[1]));  // near the identity
   if (ends_with(n, "bias")) return 0.1f;
   if (ends_with(n, "importance")) return 0.1f;  // around 1, added below
   // Convolutions and projections: 1/sqrt(fan in); fan in = the product of all but the first axis.

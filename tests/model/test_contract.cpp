@@ -82,6 +82,22 @@ TEST_CASE("contract: JSON round trip, and format 1 read as the models it describ
   CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true"));
 }
 
+TEST_CASE("contract: the pose predictor is optional in the JSON, sized, and never with the shift", "[contract]") {
+  flow::Hyperparameters h = flow::default_hyperparameters(Variant::MG);
+  CHECK_FALSE(flow::hyperparameters_json(Variant::MG, h).contains("predictor"));  // files without one unchanged
+  h.predictor = 256;
+  const nlohmann::json j = flow::hyperparameters_json(Variant::MG, h);
+  CHECK(j.at("predictor") == 256);
+  CHECK(flow::parse_hyperparameters(Variant::MG, j).predictor == 256);
+  nlohmann::json bad = j;
+  bad["predictor"] = "wide";
+  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::MG, bad), Catch::Contains("'predictor' is not an integer"));
+  bad["predictor"] = 5000;
+  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::MG, bad), Catch::Contains("predictor = 5000 is outside [0, 4096]"));
+  h.shift = flow::Shift::Full;
+  CHECK_THAT(error_of(Variant::MG, h), Catch::Contains("either the pose predictor or the shift"));
+}
+
 TEST_CASE("contract: the blocks and LSTM input of each variant", "[contract]") {
   const flow::Hyperparameters h{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Shared, flow::Shift::None};
   CHECK(flow::input_layout(Variant::MG, h, 0).total() == 31 + 630 + 33);

@@ -81,8 +81,11 @@ std::vector<Case> cases() {
     out.push_back({v, small, std::string(flow::variant_name(v)) + " small, shift"});
     small.shift = flow::Shift::Horizontal;
     out.push_back({v, small, std::string(flow::variant_name(v)) + " small, horizontal shift"});
-    if (v == Variant::MG) continue;
-    small.shift = flow::Shift::None;  // format 1: SMG on the raw history, STMG one ST-GCN per step
+    small.shift = flow::Shift::None;
+    small.predictor = 7;
+    out.push_back({v, small, std::string(flow::variant_name(v)) + " small, pose predictor"});
+    small.predictor = 0;
+    if (v == Variant::MG) continue;  // format 1: SMG on the raw history, STMG one ST-GCN per step
     small.encoder = v == Variant::SMG ? flow::HistoryEncoder::Raw : flow::HistoryEncoder::PerStep;
     out.push_back({v, small, std::string(flow::variant_name(v)) + " small, format-1 encoder"});
   }

@@ -85,6 +85,38 @@ TEST_CASE("train import: the imported net generates the engine's frames with the
     }
 }
 
+TEST_CASE("train import: a pose predictor added to a model starts as that model and then learns", "[train][import]") {
+  for (auto variant : {Variant::MG, Variant::STMG}) {
+    INFO(flow::variant_name(variant));
+    ImportedModel imported = import_model(flow::model_to_safetensors(flow::make_random_model(variant, kTiny, 7)), "random");
+    FlowNet with = add_predictor(imported.net, 9);
+    CHECK(with->config.hyper.predictor == 9);
+    CHECK_THROWS_WITH(add_predictor(with, 9), Catch::Contains("already has a pose predictor"));
+    torch::manual_seed(4);
+    const int64_t rows = 16;
+    const Context ctx{0.5 * torch::randn({rows, kTiny.history, flow::kPoseDim}),
+                      0.5 * torch::randn({rows, flow::kControlDim * (kTiny.history + 1)}), 1, {}, {}};
+    const torch::Tensor x = torch::randn({rows, flow::kPoseDim});
+    {
+      torch::NoGradGuard no_grad;
+      CHECK(torch::allclose(log_likelihood(with->forward(x, ctx)), log_likelihood(imported.net->forward(x, ctx))));
+    }
+    // One optimizer step moves only the predictor (the rest frozen here) and raises the likelihood.
+    for (auto& p : with->named_parameters()) p.value().set_requires_grad(p.key().rfind("predictor.", 0) == 0);
+    std::vector<torch::Tensor> trained;
+    for (auto& p : with->parameters())
+      if (p.requires_grad()) trained.push_back(p);
+    torch::optim::Adam adam(trained, torch::optim::AdamOptions(1e-3));
+    const double before = log_likelihood(with->forward(x, ctx)).mean().item<double>();
+    for (int i = 0; i < 20; ++i) {
+      adam.zero_grad();
+      (-log_likelihood(with->forward(x, ctx)).mean()).backward();
+      adam.step();
+    }
+    CHECK(log_likelihood(with->forward(x, ctx)).mean().item<double>() > before + 1.0);
+  }
+}
+
 TEST_CASE("train import: a broken model file is an error naming the tensor", "[train][import]") {
   flow::SafeTensors file = flow::model_to_safetensors(flow::make_random_model(Variant::SMG, kTiny, 3));
   SECTION("missing tensor") {
