@@ -36,8 +36,10 @@ struct Fixture {
   }
 };
 
-Fixture make_fixture(flow::Variant variant, int batch, flow::WeightFormat weights) {
-  Fixture f{flow::make_random_model(variant, flow::default_hyperparameters(variant), 1), {}, {}, {}, {}};
+Fixture make_fixture(flow::Variant variant, int batch, flow::WeightFormat weights, int predictor = 0) {
+  flow::Hyperparameters hyper = flow::default_hyperparameters(variant);
+  hyper.predictor = predictor;
+  Fixture f{flow::make_random_model(variant, hyper, 1), {}, {}, {}, {}};
   flow::set_weight_format(f.model, weights);
   std::mt19937 rng(1);
   std::normal_distribution<float> normal;
@@ -75,9 +77,9 @@ void report(benchmark::State& state, const flow::FlowModel& model) {
   state.counters["host_read_us"] = host_read_us(bytes);
 }
 
-void generate(benchmark::State& state, flow::Variant variant, flow::WeightFormat weights) {
+void generate(benchmark::State& state, flow::Variant variant, flow::WeightFormat weights, int predictor = 0) {
   Eigen::setNbThreads(1);
-  Fixture f = make_fixture(variant, 1, weights);
+  Fixture f = make_fixture(variant, 1, weights, predictor);
   flow::FlowState flow_state = flow::make_flow_state(f.model, 1);
   flow::FlowWorkspace work = flow::make_flow_workspace(f.model, 1);
   Eigen::MatrixXf x(flow::kPoseDim, 1);
@@ -176,11 +178,14 @@ int main(int argc, char** argv) {
     const std::string name = std::string("BM_") + flow::variant_name(v);
     for (WeightFormat weights : {WeightFormat::I8, WeightFormat::F16, WeightFormat::F32}) {
       const std::string suffix = weights == WeightFormat::I8 ? "" : std::string("_") + flow::weight_format_name(weights);
-      benchmark::RegisterBenchmark((name + "_generate" + suffix).c_str(), generate, v, weights)
+      benchmark::RegisterBenchmark((name + "_generate" + suffix).c_str(), generate, v, weights, 0)
           ->Unit(benchmark::kMicrosecond);
       benchmark::RegisterBenchmark((name + "_matvec_floor" + suffix).c_str(), matvec_floor, v, weights)
           ->Unit(benchmark::kMicrosecond);
     }
+    // The pose predictor of width 256 (beyond the paper) on the shipped formats.
+    benchmark::RegisterBenchmark((name + "_generate_predictor").c_str(), generate, v, WeightFormat::I8, 256)
+        ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark((name + "_forward_batch").c_str(), forward_batch, v)
         ->Arg(64)
         ->Unit(benchmark::kMicrosecond);

@@ -50,6 +50,9 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                   "Hidden width of a pose predictor below the flow (0: none; with --init, added to the file's model; "
                   "beyond the paper)")
       ->check(CLI::Range(0, 4096));
+  cmd->add_option("--predictor-lr", o.predictor_lr, "The pose predictor's learning rate as a fraction of --lr")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--batch", o.batch, "Windows per batch")->capture_default_str();
   cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")->capture_default_str();
   cmd->add_option("--steps", o.steps, "Optimizer steps (the schedule's length)")->capture_default_str();

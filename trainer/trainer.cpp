@@ -161,6 +161,7 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
               {"max_markers", o.augment.max_markers},
               {"limb_dropout", o.augment.limb_dropout}, {"noise", o.augment.noise}, {"seed", o.seed}}}};
   if (o.own_history >= 0) c.info["options"]["own_history_temperature"] = o.own_history;
+  if (config.hyper.predictor > 0) c.info["options"]["predictor_lr"] = o.predictor_lr;
   if (o.augment.drift > 0)
     c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};
   if (o.contact_weight > 0)
@@ -235,7 +236,14 @@ TrainSummary train(const TrainOptions& o) {
   model->to(device);
   model->set_normalization({data.pose_mean.to(device), data.pose_std.to(device), data.control_mean.to(device),
                             data.control_std.to(device)});
-  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr));
+  // The pose predictor has a group of its own, at --predictor-lr of the rate: added to a trained model,
+  // it moves the flow's input under it, and at the full rate it did so faster than the flow could follow.
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(std::vector<torch::Tensor>{});
+  for (auto& p : model->named_parameters())
+    if (p.key().rfind("predictor.", 0) != 0) groups.back().params().push_back(p.value());
+  if (model->predictor) groups.emplace_back(model->predictor->parameters());
+  torch::optim::Adam optimizer(groups, torch::optim::AdamOptions(o.lr));
   if (resuming) load_optimizer(o.checkpoint, optimizer);
   else if (!initializing) model->request_actnorm_init();
 
@@ -277,7 +285,8 @@ TrainSummary train(const TrainOptions& o) {
   while (step < o.steps && !out_of_time()) {
     const auto t0 = Clock::now();
     const double lr = learning_rate(o, step);
-    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    for (size_t g = 0; g < optimizer.param_groups().size(); ++g)
+      static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[g].options()).lr(g == 0 ? lr : lr * o.predictor_lr);
     Batch batch = make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
     if (o.own_history >= 0 && !model->steps.front()->actnorm->needs_init)  // a fresh model inverts once initialized
       batch.context.history = own_history(*model, batch, data.masked_pose.to(device), o.own_history);

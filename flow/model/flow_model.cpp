@@ -74,10 +74,13 @@ void prepare(FlowModel& model) {
 }
 
 void set_weight_format(FlowModel& model, WeightFormat format) {
+  const WeightFormat dense = format == WeightFormat::I8 ? WeightFormat::F16 : format;
   for (FlowStep& step : model.steps) {
     set_format(step.cond.lstm, format);
-    set_format(step.cond.out, format == WeightFormat::I8 ? WeightFormat::F16 : format);
+    set_format(step.cond.out, dense);
   }
+  set_format(model.predictor.hidden, dense);  // like the output layers: it makes the affine directly
+  set_format(model.predictor.out, dense);
 }
 
 WeightFormat weight_format(const FlowModel& model) {
@@ -133,7 +136,10 @@ int64_t float_count(const Stgcn& net) {
 int64_t frame_weight_bytes(const FlowModel& model) {
   // halves: the LSTM and output matrices in 2-byte units; bytes: int8 ones
   int64_t floats = float_count(model.encoder), halves = 0, bytes = 0;
-  for (const Linear* l : {&model.predictor.hidden, &model.predictor.out}) floats += l->weight.size() + l->bias.size();
+  for (const Linear* l : {&model.predictor.hidden, &model.predictor.out}) {
+    floats += l->bias.size();
+    halves += l->weight.size() * (l->packed.empty() ? 2 : 1);
+  }
   for (const FlowStep& step : model.steps) {
     floats += 2 * step.actnorm.bias.size() + step.invconv.W.size();
     for (const GConv& g : step.cond.sgcn.layers) floats += g.weight.size() + g.bias.size() + 2 * g.edges.size();

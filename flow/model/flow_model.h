@@ -96,6 +96,7 @@ int64_t frame_weight_bytes(const FlowModel& model);  // bytes of weights one fra
 //   I8    the LSTM int8 with per-row scales, the output layer float16: ~0.27 of F32. The output layer
 //         makes the couplings' scale and bias directly; as int8 it cost the shipped STMG 0.46 nats per
 //         frame of likelihood instead of 0.03 (on training-split clips), for 2 % of the bytes.
+// The pose predictor's two layers follow the output layers (F16 under I8).
 void set_weight_format(FlowModel& model, WeightFormat format);
 WeightFormat weight_format(const FlowModel& model);  // the LSTMs' (F32 when they differ or no steps)
 std::optional<WeightFormat> parse_weight_format(std::string_view name);  // "f32", "f16", "int8"
