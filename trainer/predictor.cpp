@@ -17,7 +17,8 @@ PosePredictorImpl::Affine PosePredictorImpl::forward(const Context& ctx, const t
   const int64_t rows = carried.size(0);
   const auto e = torch::cat({ctx.history.reshape({rows, -1}), ctx.controls, carried}, 1);
   const auto h = out->forward(torch::cat({torch::relu(hidden->forward(e)), e}, 1));
-  const auto u = h.narrow(1, 0, kPoseDim), a = h.narrow(1, kPoseDim, kPoseDim), raw_s = h.narrow(1, 2 * kPoseDim, kPoseDim);
+  const auto u = h.narrow(1, 0, kPoseDim), a = h.narrow(1, kPoseDim, kPoseDim);
+  const auto raw_s = h.narrow(1, 2 * kPoseDim, kPoseDim);
   return {u * carried + a, kPredictorMaxLogScale * torch::tanh(raw_s / kPredictorMaxLogScale)};
 }
 

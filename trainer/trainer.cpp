@@ -285,8 +285,10 @@ TrainSummary train(const TrainOptions& o) {
   while (step < o.steps && !out_of_time()) {
     const auto t0 = Clock::now();
     const double lr = learning_rate(o, step);
-    for (size_t g = 0; g < optimizer.param_groups().size(); ++g)
-      static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[g].options()).lr(g == 0 ? lr : lr * o.predictor_lr);
+    for (size_t g = 0; g < optimizer.param_groups().size(); ++g) {
+      auto& options = static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[g].options());
+      options.lr(g == 0 ? lr : lr * o.predictor_lr);  // group 1: the predictor
+    }
     Batch batch = make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
     if (o.own_history >= 0 && !model->steps.front()->actnorm->needs_init)  // a fresh model inverts once initialized
       batch.context.history = own_history(*model, batch, data.masked_pose.to(device), o.own_history);

@@ -117,14 +117,14 @@ InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step
 // ---------------------------------------------------------------- JSON
 nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& h) {
   nlohmann::json j = {{"K", h.steps},
-          {"hidden", h.hidden},
-          {"history", h.history},
-          {"sgcn_layers", h.sgcn_layers},
-          {"sgcn_channels", h.sgcn_channels},
-          {"stgcn_layers", h.stgcn_layers},
-          {"stgcn_channels", h.stgcn_channels},
-          {"encoder", encoder_name(history_encoder(variant, h))},
-          {"shift", h.shift == Shift::Horizontal ? nlohmann::json("horizontal") : nlohmann::json(h.shift == Shift::Full)}};
+                      {"hidden", h.hidden},
+                      {"history", h.history},
+                      {"sgcn_layers", h.sgcn_layers},
+                      {"sgcn_channels", h.sgcn_channels},
+                      {"stgcn_layers", h.stgcn_layers},
+                      {"stgcn_channels", h.stgcn_channels},
+                      {"encoder", encoder_name(history_encoder(variant, h))}};
+  j["shift"] = h.shift == Shift::Horizontal ? nlohmann::json("horizontal") : nlohmann::json(h.shift == Shift::Full);
   if (h.predictor > 0) j["predictor"] = h.predictor;  // files without one read as they were written
   return j;
 }

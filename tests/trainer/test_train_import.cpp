@@ -88,7 +88,8 @@ TEST_CASE("train import: the imported net generates the engine's frames with the
 TEST_CASE("train import: a pose predictor added to a model starts as that model and then learns", "[train][import]") {
   for (auto variant : {Variant::MG, Variant::STMG}) {
     INFO(flow::variant_name(variant));
-    ImportedModel imported = import_model(flow::model_to_safetensors(flow::make_random_model(variant, kTiny, 7)), "random");
+    const flow::FlowModel engine = flow::make_random_model(variant, kTiny, 7);
+    ImportedModel imported = import_model(flow::model_to_safetensors(engine), "random");
     FlowNet with = add_predictor(imported.net, 9);
     CHECK(with->config.hyper.predictor == 9);
     CHECK_THROWS_WITH(add_predictor(with, 9), Catch::Contains("already has a pose predictor"));
