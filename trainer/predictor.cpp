@@ -2,8 +2,6 @@
 
 namespace flow::train {
 
-int64_t predictor_inputs(int history) { return int64_t(kPoseDim) * history + kControlDim * (history + 1) + kPoseDim; }
-
 PosePredictorImpl::PosePredictorImpl(int history, int width) {
   const int64_t inputs = predictor_inputs(history);
   hidden = register_module("hidden", torch::nn::Linear(inputs, width));

@@ -24,7 +24,4 @@ struct PosePredictorImpl : torch::nn::Module {
 };
 TORCH_MODULE(PosePredictor);
 
-// The predictor's input width for a history of T_h frames: 63 T_h + 3 (T_h + 1) + 63.
-int64_t predictor_inputs(int history);
-
 }  // namespace flow::train

@@ -114,6 +114,8 @@ InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step
   return layout;
 }
 
+int predictor_inputs(int history) { return kPoseDim * history + kControlDim * (history + 1) + kPoseDim; }
+
 // ---------------------------------------------------------------- JSON
 nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& h) {
   nlohmann::json j = {{"K", h.steps},

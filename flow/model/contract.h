@@ -43,6 +43,8 @@ const char* shift_name(Shift shift);  // "none", "full", "horizontal"
 // log-determinant -sum(s) (docs/model.md).
 constexpr int kPredictorOutputs = 3 * 63;  // [u, a, raw_s] per coordinate: mu = u * carried + a
 constexpr float kPredictorMaxLogScale = 5.0f;  // s = 5 tanh(raw_s / 5): the residual's scale within e^±5
+// Its input e = [flatten(H_t), flatten(C_t), carried]: 63 T_h + 3 (T_h + 1) + 63 numbers.
+int predictor_inputs(int history);
 
 // ---------------------------------------------------------------- hyperparameters
 struct Hyperparameters {

@@ -8,7 +8,7 @@
 namespace flow {
 
 PosePredictor make_pose_predictor(int history, int width) {
-  const int inputs = kPoseDim * history + kControlDim * (history + 1) + kPoseDim;
+  const int inputs = predictor_inputs(history);
   return {make_linear(inputs, width), make_linear(width + inputs, kPredictorOutputs)};
 }
 
