@@ -47,7 +47,7 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                          "The shift on the horizontal coordinates only, heights absolute")
       ->excludes(full);
   cmd->add_option("--predictor", m.predictor,
-                  "Hidden width of a pose predictor below the flow (0: none; with --init, added to the file's model; "
+                  "Hidden width of a pose predictor below the flow (0: none; with --init, added to a file without one; "
                   "beyond the paper)")
       ->check(CLI::Range(0, 4096));
   cmd->add_option("--predictor-lr", o.predictor_lr, "The pose predictor's learning rate as a fraction of --lr")

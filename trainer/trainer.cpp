@@ -216,9 +216,13 @@ TrainSummary train(const TrainOptions& o) {
     keep_normalization(imported.checkpoint, data, o.init);
     config = checkpoint_config(imported.checkpoint);  // the file's variant and sizes win
     model = imported.net;
-    if (o.model.hyper.predictor > 0 && config.hyper.predictor == 0) {  // but a predictor can be added
-      model = add_predictor(model, o.model.hyper.predictor);
+    const int asked_predictor = o.model.hyper.predictor;
+    if (asked_predictor > 0 && config.hyper.predictor == 0) {  // but a predictor can be added
+      model = add_predictor(model, asked_predictor);
       config = model->config;
+    } else if (asked_predictor > 0 && asked_predictor != config.hyper.predictor) {
+      throw Error(o.init + ": the model has a pose predictor of width " + std::to_string(config.hyper.predictor) +
+                  ", not the " + std::to_string(asked_predictor) + " asked for (--predictor)");
     }
     const auto& prior = imported.checkpoint.info;
     init_record = {{"model", o.init},

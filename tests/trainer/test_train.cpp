@@ -381,5 +381,19 @@ TEST_CASE("train init: training goes on from a model file's weights in its stand
   foreign.checkpoint = dir + "/foreign.ckpt";
   CHECK_THROWS_WITH(train(foreign), Catch::Contains("first.safetensors") && Catch::Contains("differ"));
   CHECK_FALSE(std::filesystem::exists(foreign.checkpoint));
+
+  // A pose predictor is added to a file without one; a file's own predictor is not resized.
+  TrainOptions predicted = more;
+  predicted.model.hyper.predictor = 8;
+  predicted.checkpoint = dir + "/predicted.ckpt";
+  train(predicted);
+  export_model(predicted.checkpoint, dir + "/predicted.safetensors", flow::WeightFormat::F32, "test export");
+  TrainOptions resized = predicted;
+  resized.init = dir + "/predicted.safetensors";
+  resized.model.hyper.predictor = 16;
+  resized.checkpoint = dir + "/resized.ckpt";
+  CHECK_THROWS_WITH(train(resized), Catch::Contains("predicted.safetensors") && Catch::Contains("width 8"));
+  resized.model.hyper.predictor = 8;  // the file's own width: training goes on
+  CHECK(train(resized).steps == 10);
   std::filesystem::remove_all(dir);
 }
