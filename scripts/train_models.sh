@@ -45,6 +45,11 @@ mkdir -p "$work"
 # mg-shift-horizontal from scratch (2,000 steps each, beside a retrained mg at the same budget), not shipped (README).
 # The sixteenth: mg-shift with --drift 0.1 and 0.3, and a planted shift (since taken out), from scratch at 2,000 steps
 # beside mg retrained the same way, none shipped (README).
+# The eighteenth (one thread each, side by side; every run adds --predictor 256 --predictor-lr 0.1 --drift 0.05 to
+# the model's own recipe): mg-robust stage 7 from its file (--init, --lr 1e-4 --warmup 50 --seed 23 --steps 5000),
+# stage 8 resumed it at the rate it had ended on (--resume, --lr 1e-5 --lr-final 0.5 --steps 8000 --seed 25);
+# stmg-robust stage 7 from its file (--init, --lr 1e-4 --warmup 50 --seed 24 --steps 3000, --limb-dropout 0.5), stage 8
+# resumed it the same way (--resume, --lr 1e-5 --lr-final 0.5 --steps 6000 --seed 26).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
