@@ -8,7 +8,6 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
-#include <tuple>
 
 namespace {
 
@@ -98,14 +97,15 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
     o.model.variant = flow::train::variant_from_name(variant);
     o.model.hyper = flow::default_hyperparameters(o.model.variant);
     auto& h = o.model.hyper;
-    for (auto [name, from, to] : {std::tuple{"--K", &m.steps, &h.steps}, {"--hidden", &m.hidden, &h.hidden},
-                                 {"--history", &m.history, &h.history}, {"--sgcn-layers", &m.sgcn_layers, &h.sgcn_layers},
-                                 {"--sgcn-channels", &m.sgcn_channels, &h.sgcn_channels},
-                                 {"--stgcn-layers", &m.stgcn_layers, &h.stgcn_layers},
-                                 {"--stgcn-channels", &m.stgcn_channels, &h.stgcn_channels}})
-      if (cmd->count(name) > 0) *to = *from;
+    for (const auto& size : flow::train::kSizeOptions)
+      if (cmd->count(size.name) > 0) {
+        h.*size.field = m.*size.field;
+        o.sizes_asked.insert(size.name);
+      }
+    for (const char* name : {"--variant", "--encoder"})
+      if (cmd->count(name) > 0) o.sizes_asked.insert(name);
+    if (cmd->count("--shift") + cmd->count("--shift-horizontal") > 0) o.sizes_asked.insert("--shift");
     h.shift = m.shift;
-    h.predictor = m.predictor;
     if (encoder == "per_step") h.encoder = flow::HistoryEncoder::PerStep;
     if (encoder == "raw") h.encoder = flow::HistoryEncoder::Raw;
     const auto s = flow::train::train(o);

@@ -142,6 +142,26 @@ void keep_normalization(const Checkpoint& model, TrainingData& data, const std::
                 model.tensors.at("norm.control_mean"), model.tensors.at("norm.control_std"));
 }
 
+// A model option's value in `config`, spelt as on the command line.
+std::string option_value(const FlowConfig& config, const std::string& option) {
+  if (option == "--variant") return variant_name(config.variant);
+  if (option == "--encoder") return encoder_name(history_encoder(config.variant, config.hyper));
+  if (option == "--shift") return shift_name(config.hyper.shift);
+  for (const SizeOption& size : kSizeOptions)
+    if (option == size.name) return std::to_string(config.hyper.*size.field);
+  throw Error("internal: " + option + " is not a model option");
+}
+
+// A continued run keeps its model's sizes (TrainOptions::sizes_asked): one asked for otherwise is refused.
+void check_sizes_asked(const TrainOptions& o, const FlowConfig& continued, const std::string& where) {
+  for (const std::string& option : o.sizes_asked) {
+    const std::string has = option_value(continued, option), asked = option_value(o.model, option);
+    if (has != asked)
+      throw Error(where + " has " + option + " " + has + ", not the " + asked +
+                  " asked for; a continued run keeps its model's sizes (drop the option, or train a new checkpoint)");
+  }
+}
+
 Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, const TrainingData& data) {
   Checkpoint c;
   nlohmann::json source = nlohmann::json::object();
@@ -206,6 +226,7 @@ TrainSummary train(const TrainOptions& o) {
     step = saved.info.value("step", int64_t{0});
     elapsed_before = saved.info.value("elapsed_s", 0.0);
     keep_normalization(saved, data, o.checkpoint);
+    check_sizes_asked(o, config, o.checkpoint + ": the checkpoint");
   }
   torch::manual_seed(o.seed);  // the initialization is a function of the seed alone
   const bool initializing = !resuming && !o.init.empty();
@@ -216,14 +237,11 @@ TrainSummary train(const TrainOptions& o) {
     keep_normalization(imported.checkpoint, data, o.init);
     config = checkpoint_config(imported.checkpoint);  // the file's variant and sizes win
     model = imported.net;
-    const int asked_predictor = o.model.hyper.predictor;
-    if (asked_predictor > 0 && config.hyper.predictor == 0) {  // but a predictor can be added
-      model = add_predictor(model, asked_predictor);
+    if (o.sizes_asked.count("--predictor") && o.model.hyper.predictor > 0 && config.hyper.predictor == 0) {
+      model = add_predictor(model, o.model.hyper.predictor);  // the one change a file may take
       config = model->config;
-    } else if (asked_predictor > 0 && asked_predictor != config.hyper.predictor) {
-      throw Error(o.init + ": the model has a pose predictor of width " + std::to_string(config.hyper.predictor) +
-                  ", not the " + std::to_string(asked_predictor) + " asked for (--predictor)");
     }
+    check_sizes_asked(o, config, o.init + ": the model file");
     const auto& prior = imported.checkpoint.info;
     init_record = {{"model", o.init},
                    {"step", prior.value("step", int64_t{0})},

@@ -10,9 +10,26 @@
 #include "trainer/data.h"
 #include "trainer/flow.h"
 
+#include <set>
 #include <string>
 
 namespace flow::train {
+
+// The model options that are plain sizes, with their fields: the CLI's and the continuation check's table.
+struct SizeOption {
+  const char* name;
+  int Hyperparameters::*field;
+};
+inline constexpr SizeOption kSizeOptions[] = {
+    {"--K", &Hyperparameters::steps},
+    {"--hidden", &Hyperparameters::hidden},
+    {"--history", &Hyperparameters::history},
+    {"--sgcn-layers", &Hyperparameters::sgcn_layers},
+    {"--sgcn-channels", &Hyperparameters::sgcn_channels},
+    {"--stgcn-layers", &Hyperparameters::stgcn_layers},
+    {"--stgcn-channels", &Hyperparameters::stgcn_channels},
+    {"--predictor", &Hyperparameters::predictor},
+};
 
 struct TrainOptions {
   std::string cache;                    // dataset cache (docs/dataset.md)
@@ -20,6 +37,10 @@ struct TrainOptions {
   std::string log_csv;                  // default: checkpoint path + ".csv"
   std::string init;                     // a model file to start from (its weights and sizes), not fresh ones
   FlowConfig model;
+  // The model options given (kSizeOptions' names, "--variant", "--encoder", "--shift"). A run continued
+  // from a checkpoint (resume) or a model file (init) keeps that model's sizes, and an option asking for
+  // another is an error, not ignored. The one change allowed: --predictor adds one to a file without.
+  std::set<std::string> sizes_asked;
   WindowShape window;                   // window.history is taken from model.hyper.history
   int64_t batch = 32;
   int64_t steps = 20000;                // schedule length; training stops here

@@ -3,6 +3,7 @@
 // test that trains tiny models on a synthetic cache, resumes, and exports.
 #include "flow/model/model_file.h"
 #include "flow/io/safetensors.h"
+#include "trainer/checkpoint.h"
 #include "trainer/export.h"
 #include "trainer/trainer.h"
 #include "flow/model/marker_set.h"
@@ -288,6 +289,19 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
       o.resume = true;
       CHECK(train(o).steps == 70);
       CHECK(read_csv(std::filesystem::path(o.checkpoint).replace_extension(".csv").string()).size() == 7);
+
+      // A size asked for that the checkpoint does not have is refused, and the checkpoint is left as it was.
+      TrainOptions wider = o;
+      wider.steps = 80;
+      wider.model.hyper.hidden += 4;
+      wider.sizes_asked = {"--hidden"};
+      CHECK_THROWS_WITH(train(wider), Catch::Contains("MG.ckpt") && Catch::Contains("--hidden " +
+                                      std::to_string(o.model.hyper.hidden) + ", not the " +
+                                      std::to_string(wider.model.hyper.hidden)));
+      CHECK(read_checkpoint(o.checkpoint).info.at("step").get<int64_t>() == 70);
+      wider.model.hyper.hidden = o.model.hyper.hidden;  // asked for the size it has: it goes on
+      CHECK(train(wider).steps == 80);
+      o.steps = wider.steps;
     }
 
     const std::string model_path = dir + "/model.safetensors";
@@ -347,7 +361,7 @@ TEST_CASE("train init: training goes on from a model file's weights in its stand
   export_model(first.checkpoint, model_path, flow::WeightFormat::F32, "test export");
 
   // A near-zero learning rate: the run's validation NLL is the file's, not a fresh model's.
-  TrainOptions more = tiny_training(dir, flow::Variant::MG, 10);  // the file's variant wins
+  TrainOptions more = tiny_training(dir, flow::Variant::MG, 10);  // the file's variant wins, when not asked for
   more.checkpoint = dir + "/more.ckpt";
   more.init = model_path;
   more.lr = 1e-9;
@@ -358,6 +372,10 @@ TEST_CASE("train init: training goes on from a model file's weights in its stand
   fresh.model = tiny_config(flow::Variant::SMG);
   fresh.checkpoint = dir + "/fresh.ckpt";
   CHECK(train(fresh).val_nll > trained.val_nll + 1.0);
+  TrainOptions asked = more;
+  asked.sizes_asked = {"--variant"};
+  asked.checkpoint = dir + "/asked.ckpt";
+  CHECK_THROWS_WITH(train(asked), Catch::Contains("first.safetensors") && Catch::Contains("--variant SMG, not the MG"));
 
   export_model(more.checkpoint, dir + "/more.safetensors", flow::WeightFormat::F32, "test export");
   const flow::SafeTensors file = flow::read_safetensors(dir + "/more.safetensors");
@@ -385,6 +403,7 @@ TEST_CASE("train init: training goes on from a model file's weights in its stand
   // A pose predictor is added to a file without one; a file's own predictor is not resized.
   TrainOptions predicted = more;
   predicted.model.hyper.predictor = 8;
+  predicted.sizes_asked = {"--predictor"};
   predicted.checkpoint = dir + "/predicted.ckpt";
   train(predicted);
   export_model(predicted.checkpoint, dir + "/predicted.safetensors", flow::WeightFormat::F32, "test export");
@@ -392,7 +411,7 @@ TEST_CASE("train init: training goes on from a model file's weights in its stand
   resized.init = dir + "/predicted.safetensors";
   resized.model.hyper.predictor = 16;
   resized.checkpoint = dir + "/resized.ckpt";
-  CHECK_THROWS_WITH(train(resized), Catch::Contains("predicted.safetensors") && Catch::Contains("width 8"));
+  CHECK_THROWS_WITH(train(resized), Catch::Contains("predicted.safetensors") && Catch::Contains("--predictor 8, not the 16"));
   resized.model.hyper.predictor = 8;  // the file's own width: training goes on
   CHECK(train(resized).steps == 10);
   std::filesystem::remove_all(dir);
