@@ -229,13 +229,8 @@ Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, 
   Batch out;
   out.x = x.to(device);
   out.context = {history.to(device), ctrl.to(device), frames, {}, {}};
-  const auto newest = [&](const torch::Tensor& p) {  // frame t's newest history frame is window frame t + T_h - 1
-    return p.narrow(1, th - 1, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
-  };
-  if (augment) {
-    out.context.anchor = newest(anchored);
-    out.previous = newest(poses);
-  }
+  if (augment)  // frame t's newest history frame is window frame t + T_h - 1
+    out.context.anchor = anchored.narrow(1, th - 1, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
   out.weight = weight.t().reshape({frames * batch}).to(device);
   return out;
 }

@@ -81,7 +81,6 @@ struct Batch {
   torch::Tensor x;       // (T·B, 63) standardized poses of the scored frames, time-major
   Context context;       // their histories and controls
   torch::Tensor weight;  // (T·B) 1 for a real frame, 0 for padding
-  torch::Tensor previous;  // (T·B, 63) the data's frame before each, unaugmented (augmented batches only)
 };
 
 // Gathers the windows into a batch on `device`; `augment` null: no augmentation (validation).

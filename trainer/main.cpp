@@ -82,8 +82,6 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--contact-tolerance", o.contact_tolerance_m, "Metres a frame under which a foot marker counts as planted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_flag("--hold-planted", o.hold_planted,
-                "Targets keep a planted foot where the history's drift put it; the body is pulled back (beyond the paper)");
   cmd->add_option("--own-history", o.own_history,
                   "Histories hold the model's own samples (at this temperature) of the window's frames (beyond the paper)")
       ->check(CLI::Range(0.0, 2.0));

@@ -6,7 +6,6 @@
 #include "flow/core/error.h"
 #include "trainer/checkpoint.h"
 #include "trainer/contact_loss.h"
-#include "trainer/held_feet.h"
 #include "trainer/import.h"
 #include "trainer/own_history.h"
 
@@ -182,7 +181,6 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
               {"max_markers", o.augment.max_markers},
               {"limb_dropout", o.augment.limb_dropout}, {"noise", o.augment.noise}, {"seed", o.seed}}}};
   if (o.own_history >= 0) c.info["options"]["own_history_temperature"] = o.own_history;
-  if (o.hold_planted) c.info["options"]["hold_planted"] = {{"tolerance_m", o.contact_tolerance_m}};
   if (config.hyper.predictor > 0) c.info["options"]["predictor_lr"] = o.predictor_lr;
   if (o.augment.drift > 0)
     c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};
@@ -314,7 +312,6 @@ TrainSummary train(const TrainOptions& o) {
       options.lr(g == 0 ? lr : lr * o.predictor_lr);  // group 1: the predictor
     }
     Batch batch = make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
-    if (o.hold_planted) hold_planted_feet(batch, model->norm, o.contact_tolerance_m);
     if (o.own_history >= 0 && !model->steps.front()->actnorm->needs_init)  // a fresh model inverts once initialized
       batch.context.history = own_history(*model, batch, data.masked_pose.to(device), o.own_history);
     auto loss = frame_nll(*model, batch);

@@ -1,8 +1,7 @@
 // trainer.h — maximum-likelihood training of a FlowNet on the dataset cache.
 //
 // Loss: the mean negative log-likelihood per scored frame (nats, standardized units), plus, if asked,
-// contact_loss.h's planted-foot term on the flow's mode; the targets' planted feet held if asked
-// (held_feet.h). Adam with a
+// contact_loss.h's planted-foot term on the flow's mode. Adam with a
 // linear warm-up, then cosine decay to lr·lr_final_fraction at `steps`; gradient-norm clipping.
 // A progress line (loss, frames/s, ETA) on stderr, a CSV log of training and validation NLL (and the
 // validation's planted-foot error of the mode, contact_loss.h), and a
@@ -53,7 +52,6 @@ struct TrainOptions {
   double contact_weight = 0;            // weight of contact_loss.h's cm² beside the NLL (0: maximum likelihood only)
   double contact_tolerance_m = 0.01;    // a foot marker moving less than this a frame counts as planted (also in validation)
   double predictor_lr = 1.0;            // the pose predictor's learning rate, a fraction of the schedule's
-  bool hold_planted = false;             // planted feet stay where the augmented anchor put them (held_feet.h)
   double own_history = -1;              // τ ≥ 0: histories hold the model's own samples of the window's frames (own_history.h)
   int64_t val_every = 500, val_windows = 256;
   double checkpoint_minutes = 5;
