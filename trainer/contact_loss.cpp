@@ -4,7 +4,7 @@
 
 namespace flow::train {
 
-ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m) {
+ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m, double temperature) {
   const int64_t rows = batch.x.size(0);
   const Normalization& norm = model.norm;
   const auto mean = norm.pose_mean.view({1, kMarkers, 3}), std = norm.pose_std.view({1, kMarkers, 3});
@@ -22,8 +22,9 @@ ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double toleranc
     planted = ((truth - carried).norm(2, 2) < tolerance_m).logical_and(observed).to(batch.x.dtype()) *
               batch.weight.view({rows, 1});  // (M, 4)
   }
-  const auto mode = metres(model.inverse(torch::zeros_like(batch.x), batch.context)).index_select(1, feet);
-  const auto squared_cm = (mode - truth).square().sum(2) * 1e4;  // (M, 4)
+  const auto z = temperature > 0 ? temperature * torch::randn_like(batch.x) : torch::zeros_like(batch.x);
+  const auto drawn = metres(model.inverse(z, batch.context)).index_select(1, feet);
+  const auto squared_cm = (drawn - truth).square().sum(2) * 1e4;  // (M, 4)
   const double count = planted.sum().item<double>();
   return {(squared_cm * planted).sum() / std::max(count, 1.0), count};
 }

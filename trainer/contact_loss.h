@@ -20,6 +20,9 @@ struct ContactLoss {
 };
 
 // One extra inverse pass through `model` (and its backward, once the loss is added to the NLL).
-ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m);
+// `temperature` > 0 scores a sample, z ~ N(0, τ²) inverted, in place of the mode: its expected value is
+// the mode's squared error plus the sample's variance at those markers, so it narrows the planted
+// foot's distribution too (the reparameterized sample carries the gradient).
+ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m, double temperature = 0);
 
 }  // namespace flow::train

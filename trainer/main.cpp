@@ -79,6 +79,10 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                   "Weight of a planted-foot loss on the flow's mode, per cm² (0: maximum likelihood only; beyond the paper)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--contact-temperature", o.contact_temperature,
+                  "The contact loss scores a sample at this temperature (0: the flow's mode)")
+      ->check(CLI::Range(0.0, 2.0))
+      ->capture_default_str();
   cmd->add_option("--contact-tolerance", o.contact_tolerance_m, "Metres a frame under which a foot marker counts as planted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

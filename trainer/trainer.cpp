@@ -185,7 +185,8 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
   if (o.augment.drift > 0)
     c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};
   if (o.contact_weight > 0)
-    c.info["options"]["contact_loss"] = {{"weight", o.contact_weight}, {"tolerance_m", o.contact_tolerance_m}};
+    c.info["options"]["contact_loss"] = {
+        {"weight", o.contact_weight}, {"tolerance_m", o.contact_tolerance_m}, {"temperature", o.contact_temperature}};
   c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
                {"norm.control_mean", data.control_mean}, {"norm.control_std", data.control_std},
                {"seed.poses", data.seed_poses},      {"seed.controls", data.seed_controls},
@@ -318,7 +319,7 @@ TrainSummary train(const TrainOptions& o) {
     const double value = loss.item<double>();  // logged: the NLL alone
     double contact_cm2 = 0;
     if (o.contact_weight > 0 && std::isfinite(value)) {
-      const ContactLoss contact = contact_loss(*model, batch, o.contact_tolerance_m);
+      const ContactLoss contact = contact_loss(*model, batch, o.contact_tolerance_m, o.contact_temperature);
       contact_cm2 = contact.loss.item<double>();
       loss = loss + o.contact_weight * contact.loss;
     }
@@ -356,7 +357,7 @@ TrainSummary train(const TrainOptions& o) {
       log.add(step, elapsed_before + seconds_since(start), lr, summary.train_nll, summary.val_nll, summary.frames_per_s,
               summary.val_planted_cm);
       if (o.contact_weight > 0)
-        std::fprintf(stderr, "step %lld: planted-foot error of the mode %.2f cm (rms, running mean)\n",
+        std::fprintf(stderr, "step %lld: planted-foot error of the contact loss %.2f cm (rms, running mean)\n",
                      static_cast<long long>(step), std::sqrt(recent_contact));
       interval_loss = interval_frames = 0;
       interval_steps = 0;

@@ -1,6 +1,7 @@
-// test_contact_loss.cpp — the planted-foot loss on the flow's mode (trainer/contact_loss.h): what
-// it counts as planted, that it is the mode's distance to the data, and that training on it moves
-// the mode's planted feet toward the data.
+// test_contact_loss.cpp — the planted-foot loss on the flow's mode or a sample (trainer/contact_loss.h):
+// what it counts as planted, that it is the mode's (or the sample's) distance to the data, and that
+// training on it moves the mode's planted feet toward the data.
+#include "trainer/checkpoint.h"
 #include "trainer/contact_loss.h"
 #include "trainer/export.h"
 #include "trainer/import.h"
@@ -67,12 +68,24 @@ TEST_CASE("contact loss: the mode's squared distance to the data at the planted 
   auto metres = [&](const torch::Tensor& s) { return s * data.pose_std + data.pose_mean; };
   const auto mode = metres(net.inverse(torch::zeros_like(t.batch.x), t.batch.context)).view({rows, 21, 3});
   const auto truth = metres(t.batch.x).view({rows, 21, 3});
-  double sum = 0;
-  for (int64_t r = 0; r < rows; ++r)
-    for (int marker : {flow::LHeel, flow::LToe, flow::RHeel, flow::RToe})
-      sum += t.batch.weight[r].item<double>() * (mode[r][marker] - truth[r][marker]).square().sum().item<double>() * 1e4;
-  CHECK(all.loss.item<double>() == Approx(sum / all.planted).epsilon(1e-4));
+  auto squared_cm = [&](const torch::Tensor& drawn) {  // summed over the real frames' foot markers
+    double sum = 0;
+    for (int64_t r = 0; r < rows; ++r)
+      for (int marker : {flow::LHeel, flow::LToe, flow::RHeel, flow::RToe})
+        sum += t.batch.weight[r].item<double>() * (drawn[r][marker] - truth[r][marker]).square().sum().item<double>() * 1e4;
+    return sum;
+  };
+  CHECK(all.loss.item<double>() == Approx(squared_cm(mode) / all.planted).epsilon(1e-4));
   CHECK(all.loss.item<double>() > 0);
+
+  // At τ > 0 it scores one sample, z ~ N(0, τ²) inverted: the same draw gives the same distance.
+  torch::manual_seed(5);
+  const ContactLoss drawn = contact_loss(net, t.batch, 10.0, 0.8);
+  torch::manual_seed(5);
+  const auto sample = metres(net.inverse(0.8 * torch::randn_like(t.batch.x), t.batch.context)).view({rows, 21, 3});
+  CHECK(drawn.planted == all.planted);
+  CHECK(drawn.loss.item<double>() == Approx(squared_cm(sample) / drawn.planted).epsilon(1e-4));
+  CHECK(drawn.loss.item<double>() != Approx(all.loss.item<double>()).epsilon(1e-3));
 
   // A tolerance no frame meets: nothing planted, nothing to hold.
   const ContactLoss none = contact_loss(net, t.batch, 1e-6);
@@ -100,6 +113,13 @@ TEST_CASE("contact loss: training on it brings the mode's planted feet closer to
   }
   INFO("maximum likelihood " << loss[0] << " cm², with the contact loss " << loss[1] << " cm²");
   CHECK(loss[1] < 0.7 * loss[0]);
+
+  // On a sample (--contact-temperature): it trains, and the run records the temperature.
+  TrainOptions sampled = tiny_run(dir, "sampled", 20.0);
+  sampled.contact_temperature = 0.8;
+  CHECK(train(sampled).steps == sampled.steps);
+  const auto options = read_checkpoint(sampled.checkpoint).info.at("options").at("contact_loss");
+  CHECK(options.at("temperature").get<double>() == 0.8);
   std::filesystem::remove_all(dir);
 }
 
