@@ -50,6 +50,10 @@ mkdir -p "$work"
 # stage 8 resumed it at the rate it had ended on (--resume, --lr 1e-5 --lr-final 0.5 --steps 8000 --seed 25);
 # stmg-robust stage 7 from its file (--init, --lr 1e-4 --warmup 50 --seed 24 --steps 3000, --limb-dropout 0.5), stage 8
 # resumed it the same way (--resume, --lr 1e-5 --lr-final 0.5 --steps 6000 --seed 26).
+# The nineteenth (the same, plus the contact loss on a sample): stmg-robust stage 9 from its file (--init,
+# --contact-loss 6 --contact-temperature 0.8 --lr 5e-5 --lr-final 0.2 --warmup 50 --seed 31 --steps 1000,
+# --limb-dropout 0.5); mg-robust stage 9 from its file (--init, --contact-loss 2 --contact-temperature 0.8, the same
+# schedule, --seed 32), resumed at the rate it had ended on (--resume, --lr 1e-5 --lr-final 0.5 --steps 1800 --seed 33).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
