@@ -1,5 +1,5 @@
 // contact_loss.h — an auxiliary loss beyond maximum likelihood (beyond the paper): where the data's
-// foot is planted, the flow's mode must keep it there.
+// foot is planted, the flow's mode (or, at a temperature, its sample) must keep it there.
 //
 // The mode is z = 0 inverted through the flow with the window's true history and controls: the pose
 // that generation at temperature 0 draws, and the centre of every sample at τ > 0. A heel or toe

@@ -76,7 +76,8 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--contact-loss", o.contact_weight,
-                  "Weight of a planted-foot loss on the flow's mode, per cm² (0: maximum likelihood only; beyond the paper)")
+                  "Weight of a planted-foot loss on the flow's mode (or a sample: --contact-temperature), per cm² "
+                  "(0: maximum likelihood only; beyond the paper)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--contact-temperature", o.contact_temperature,

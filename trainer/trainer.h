@@ -1,7 +1,7 @@
 // trainer.h — maximum-likelihood training of a FlowNet on the dataset cache.
 //
 // Loss: the mean negative log-likelihood per scored frame (nats, standardized units), plus, if asked,
-// contact_loss.h's planted-foot term on the flow's mode. Adam with a
+// contact_loss.h's planted-foot term on the flow's mode or a sample. Adam with a
 // linear warm-up, then cosine decay to lr·lr_final_fraction at `steps`; gradient-norm clipping.
 // A progress line (loss, frames/s, ETA) on stderr, a CSV log of training and validation NLL (and the
 // validation's planted-foot error of the mode, contact_loss.h), and a
