@@ -4,7 +4,8 @@
 
 namespace flow::train {
 
-ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m, double temperature) {
+ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m, double temperature,
+                         bool unobserved) {
   const int64_t rows = batch.x.size(0);
   const Normalization& norm = model.norm;
   const auto mean = norm.pose_mean.view({1, kMarkers, 3}), std = norm.pose_std.view({1, kMarkers, 3});
@@ -16,9 +17,13 @@ ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double toleranc
   torch::Tensor planted;
   {
     torch::NoGradGuard no_grad;
-    // A foot the anchor misses has no "where it was" to hold to.
-    const auto observed = observed_markers(batch.context.newest(), norm).index_select(1, feet);
-    const auto carried = metres(carried_pose_shift(batch.context, norm, Shift::Full)).index_select(1, feet);
+    // Where it was: the anchor (a foot it misses has nothing to hold to), or the data's previous frame.
+    Context judged = batch.context;
+    const int64_t columns = rows / batch.context.frames;
+    if (unobserved && rows > columns)  // rows are time-major: row r's previous frame is row r - columns
+      judged.anchor = torch::cat({judged.newest().narrow(0, 0, columns), batch.x.narrow(0, 0, rows - columns)}, 0);
+    const auto observed = observed_markers(judged.newest(), norm).index_select(1, feet);
+    const auto carried = metres(carried_pose_shift(judged, norm, Shift::Full)).index_select(1, feet);
     planted = ((truth - carried).norm(2, 2) < tolerance_m).logical_and(observed).to(batch.x.dtype()) *
               batch.weight.view({rows, 1});  // (M, 4)
   }

@@ -6,6 +6,10 @@
 // counts as planted in frame t when the data moves it less than `tolerance_m` from where frame
 // t−1 put it, carried into frame t's body frame by the controls (carried_pose_shift). The loss is
 // the mean squared distance, in cm², between those planted markers of the mode and the data.
+// By default a foot the history misses (marker dropout) is never planted: nothing observed says where
+// it stood. `unobserved` judges planted against the data's own previous frame instead (the scored frame
+// before it in the window, which the batch holds complete), so the loss also acts where only the LSTM's
+// memory of the pose can keep the foot in place; a window's first frame keeps the history's rule.
 // Maximum likelihood alone leaves the mode's planted heel 1–3 cm a frame off where it stood; the
 // likelihood barely feels a centimetre that an animator sees as a slide.
 #pragma once
@@ -23,6 +27,7 @@ struct ContactLoss {
 // `temperature` > 0 scores a sample, z ~ N(0, τ²) inverted, in place of the mode: its expected value is
 // the mode's squared error plus the sample's variance at those markers, so it narrows the planted
 // foot's distribution too (the reparameterized sample carries the gradient).
-ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m, double temperature = 0);
+ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m, double temperature = 0,
+                         bool unobserved = false);
 
 }  // namespace flow::train

@@ -84,6 +84,8 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                   "The contact loss scores a sample at this temperature (0: the flow's mode)")
       ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
+  cmd->add_flag("--contact-unobserved", o.contact_unobserved,
+               "The contact loss also holds a foot the history misses, judged planted from the data's previous frame");
   cmd->add_option("--contact-tolerance", o.contact_tolerance_m, "Metres a frame under which a foot marker counts as planted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

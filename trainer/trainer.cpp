@@ -184,9 +184,11 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
   if (config.hyper.predictor > 0) c.info["options"]["predictor_lr"] = o.predictor_lr;
   if (o.augment.drift > 0)
     c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};
-  if (o.contact_weight > 0)
+  if (o.contact_weight > 0) {
     c.info["options"]["contact_loss"] = {
         {"weight", o.contact_weight}, {"tolerance_m", o.contact_tolerance_m}, {"temperature", o.contact_temperature}};
+    if (o.contact_unobserved) c.info["options"]["contact_loss"]["unobserved"] = true;
+  }
   c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
                {"norm.control_mean", data.control_mean}, {"norm.control_std", data.control_std},
                {"seed.poses", data.seed_poses},      {"seed.controls", data.seed_controls},
@@ -319,7 +321,8 @@ TrainSummary train(const TrainOptions& o) {
     const double value = loss.item<double>();  // logged: the NLL alone
     double contact_cm2 = 0;
     if (o.contact_weight > 0 && std::isfinite(value)) {
-      const ContactLoss contact = contact_loss(*model, batch, o.contact_tolerance_m, o.contact_temperature);
+      const ContactLoss contact = contact_loss(*model, batch, o.contact_tolerance_m, o.contact_temperature,
+                                                 o.contact_unobserved);
       contact_cm2 = contact.loss.item<double>();
       loss = loss + o.contact_weight * contact.loss;
     }

@@ -51,6 +51,7 @@ struct TrainOptions {
   Augmentation augment;
   double contact_weight = 0;            // weight of contact_loss.h's cm² beside the NLL (0: maximum likelihood only)
   double contact_temperature = 0;       // τ of contact_loss.h's frame: 0 the mode, > 0 a sample
+  bool contact_unobserved = false;      // contact_loss.h's `unobserved`: also a foot the history misses
   double contact_tolerance_m = 0.01;    // a foot marker moving less than this a frame counts as planted (also in validation)
   double predictor_lr = 1.0;            // the pose predictor's learning rate, a fraction of the schedule's
   double own_history = -1;              // τ ≥ 0: histories hold the model's own samples of the window's frames (own_history.h)

@@ -1,6 +1,6 @@
 // test_contact_loss.cpp — the planted-foot loss on the flow's mode or a sample (trainer/contact_loss.h):
-// what it counts as planted, that it is the mode's (or the sample's) distance to the data, and that
-// training on it moves the mode's planted feet toward the data.
+// what it counts as planted (from the history's foot or the data's), that it is the mode's (or the
+// sample's) distance to the data, and that training on it moves the mode's planted feet toward the data.
 #include "trainer/checkpoint.h"
 #include "trainer/contact_loss.h"
 #include "trainer/export.h"
@@ -98,6 +98,23 @@ TEST_CASE("contact loss: the mode's squared distance to the data at the planted 
   auto heel = masked.context.anchor.view({rows, 21, 3}).select(1, flow::LHeel);
   heel.copy_(data.masked_pose.view({21, 3})[flow::LHeel].expand_as(heel));
   CHECK(contact_loss(net, masked, 10.0).planted == Approx(3 * real_frames));
+
+  // --contact-unobserved judges it from the data's previous frame, which the window holds for every
+  // frame but its first: the missed heel is planted there too.
+  const int64_t columns = rows / t.batch.context.frames;
+  const double first_frames = t.batch.weight.narrow(0, 0, columns).sum().item<double>();
+  REQUIRE(first_frames < real_frames);
+  CHECK(contact_loss(net, masked, 10.0, 0, true).planted == Approx(4 * real_frames - first_frames));
+  // Where the history is complete and clean (validation), the data's previous frame is the history's
+  // newest: both rules count the same markers, at a tolerance that splits them.
+  int split = 0;
+  for (double tolerance : {0.02, 0.05, 0.1}) {
+    const ContactLoss judged = contact_loss(net, t.batch, tolerance), from_data = contact_loss(net, t.batch, tolerance, 0, true);
+    CHECK(from_data.planted == judged.planted);
+    CHECK(from_data.loss.item<double>() == Approx(judged.loss.item<double>()));
+    split += judged.planted > 0 && judged.planted < 4 * real_frames;
+  }
+  CHECK(split > 0);
   std::filesystem::remove_all(dir);
 }
 
@@ -114,12 +131,15 @@ TEST_CASE("contact loss: training on it brings the mode's planted feet closer to
   INFO("maximum likelihood " << loss[0] << " cm², with the contact loss " << loss[1] << " cm²");
   CHECK(loss[1] < 0.7 * loss[0]);
 
-  // On a sample (--contact-temperature): it trains, and the run records the temperature.
+  // On a sample (--contact-temperature), unobserved feet too: it trains, and the run records both.
   TrainOptions sampled = tiny_run(dir, "sampled", 20.0);
   sampled.contact_temperature = 0.8;
+  sampled.contact_unobserved = true;
+  sampled.augment.limb_dropout = 0.5;
   CHECK(train(sampled).steps == sampled.steps);
   const auto options = read_checkpoint(sampled.checkpoint).info.at("options").at("contact_loss");
   CHECK(options.at("temperature").get<double>() == 0.8);
+  CHECK(options.at("unobserved").get<bool>());
   std::filesystem::remove_all(dir);
 }
 
