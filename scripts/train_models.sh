@@ -54,6 +54,8 @@ mkdir -p "$work"
 # --contact-loss 6 --contact-temperature 0.8 --lr 5e-5 --lr-final 0.2 --warmup 50 --seed 31 --steps 1000,
 # --limb-dropout 0.5); mg-robust stage 9 from its file (--init, --contact-loss 2 --contact-temperature 0.8, the same
 # schedule, --seed 32), resumed at the rate it had ended on (--resume, --lr 1e-5 --lr-final 0.5 --steps 1800 --seed 33).
+# The twentieth: stmg-robust stage 10 from its stage-9 file (--init, --contact-loss 12 --contact-temperature 0.8
+# --contact-unobserved --lr 5e-5 --lr-final 0.2 --warmup 50 --seed 42 --steps 2000, --limb-dropout 0.5).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
