@@ -4,8 +4,7 @@
 
 namespace flow::train {
 
-ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m, double temperature,
-                         bool unobserved) {
+ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, const ContactRule& rule) {
   const int64_t rows = batch.x.size(0);
   const Normalization& norm = model.norm;
   const auto mean = norm.pose_mean.view({1, kMarkers, 3}), std = norm.pose_std.view({1, kMarkers, 3});
@@ -20,14 +19,14 @@ ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double toleranc
     // Where it was: the anchor (a foot it misses has nothing to hold to), or the data's previous frame.
     Context judged = batch.context;
     const int64_t columns = rows / batch.context.frames;
-    if (unobserved && rows > columns)  // rows are time-major: row r's previous frame is row r - columns
+    if (rule.unobserved && rows > columns)  // rows are time-major: row r's previous frame is row r - columns
       judged.anchor = torch::cat({judged.newest().narrow(0, 0, columns), batch.x.narrow(0, 0, rows - columns)}, 0);
     const auto observed = observed_markers(judged.newest(), norm).index_select(1, feet);
     const auto carried = metres(carried_pose_shift(judged, norm, Shift::Full)).index_select(1, feet);
-    planted = ((truth - carried).norm(2, 2) < tolerance_m).logical_and(observed).to(batch.x.dtype()) *
+    planted = ((truth - carried).norm(2, 2) < rule.tolerance_m).logical_and(observed).to(batch.x.dtype()) *
               batch.weight.view({rows, 1});  // (M, 4)
   }
-  const auto z = temperature > 0 ? temperature * torch::randn_like(batch.x) : torch::zeros_like(batch.x);
+  const auto z = rule.temperature > 0 ? rule.temperature * torch::randn_like(batch.x) : torch::zeros_like(batch.x);
   const auto drawn = metres(model.inverse(z, batch.context)).index_select(1, feet);
   const auto squared_cm = (drawn - truth).square().sum(2) * 1e4;  // (M, 4)
   const double count = planted.sum().item<double>();

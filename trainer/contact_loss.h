@@ -7,9 +7,10 @@
 // t−1 put it, carried into frame t's body frame by the controls (carried_pose_shift). The loss is
 // the mean squared distance, in cm², between those planted markers of the mode and the data.
 // By default a foot the history misses (marker dropout) is never planted: nothing observed says where
-// it stood. `unobserved` judges planted against the data's own previous frame instead (the scored frame
-// before it in the window, which the batch holds complete), so the loss also acts where only the LSTM's
-// memory of the pose can keep the foot in place; a window's first frame keeps the history's rule.
+// it stood. ContactRule::unobserved judges planted against the data's own previous frame instead (the
+// scored frame before it in the window, which the batch holds complete), so the loss also acts where
+// only the LSTM's memory of the pose can keep the foot in place; a window's first frame keeps the
+// history's rule.
 // Maximum likelihood alone leaves the mode's planted heel 1–3 cm a frame off where it stood; the
 // likelihood barely feels a centimetre that an animator sees as a slide.
 #pragma once
@@ -18,16 +19,22 @@
 
 namespace flow::train {
 
+// What counts as planted, and what is scored there.
+struct ContactRule {
+  double tolerance_m = 0.01;  // a foot marker moving less than this a frame counts as planted
+  double temperature = 0;     // 0: the mode; > 0: a sample, z ~ N(0, τ²) inverted
+  bool unobserved = false;    // also a foot the history misses, judged against the data's previous frame
+};
+
 struct ContactLoss {
   torch::Tensor loss;    // scalar, cm² (0 when no marker is planted)
   double planted = 0;    // planted foot markers counted, over the real frames of the batch
 };
 
 // One extra inverse pass through `model` (and its backward, once the loss is added to the NLL).
-// `temperature` > 0 scores a sample, z ~ N(0, τ²) inverted, in place of the mode: its expected value is
+// A temperature > 0 scores a sample in place of the mode: its expected value is
 // the mode's squared error plus the sample's variance at those markers, so it narrows the planted
 // foot's distribution too (the reparameterized sample carries the gradient).
-ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, double tolerance_m, double temperature = 0,
-                         bool unobserved = false);
+ContactLoss contact_loss(FlowNetImpl& model, const Batch& batch, const ContactRule& rule);
 
 }  // namespace flow::train

@@ -80,13 +80,13 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                   "(0: maximum likelihood only; beyond the paper)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_option("--contact-temperature", o.contact_temperature,
+  cmd->add_option("--contact-temperature", o.contact.temperature,
                   "The contact loss scores a sample at this temperature (0: the flow's mode)")
       ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
-  cmd->add_flag("--contact-unobserved", o.contact_unobserved,
+  cmd->add_flag("--contact-unobserved", o.contact.unobserved,
                "The contact loss also holds a foot the history misses, judged planted from the data's previous frame");
-  cmd->add_option("--contact-tolerance", o.contact_tolerance_m, "Metres a frame under which a foot marker counts as planted")
+  cmd->add_option("--contact-tolerance", o.contact.tolerance_m, "Metres a frame under which a foot marker counts as planted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--own-history", o.own_history,

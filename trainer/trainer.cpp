@@ -99,7 +99,7 @@ Validation validate(FlowNetImpl& model, const TrainingData& data, const std::vec
     const double n = b.weight.sum().item<double>();
     total += frame_nll(model, b).item<double>() * n;
     frames += n;
-    const ContactLoss contact = contact_loss(model, b, tolerance_m);
+    const ContactLoss contact = contact_loss(model, b, {tolerance_m});
     squared_cm += contact.loss.item<double>() * contact.planted;
     planted += contact.planted;
   }
@@ -186,8 +186,8 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
     c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};
   if (o.contact_weight > 0) {
     c.info["options"]["contact_loss"] = {
-        {"weight", o.contact_weight}, {"tolerance_m", o.contact_tolerance_m}, {"temperature", o.contact_temperature}};
-    if (o.contact_unobserved) c.info["options"]["contact_loss"]["unobserved"] = true;
+        {"weight", o.contact_weight}, {"tolerance_m", o.contact.tolerance_m}, {"temperature", o.contact.temperature}};
+    if (o.contact.unobserved) c.info["options"]["contact_loss"]["unobserved"] = true;
   }
   c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
                {"norm.control_mean", data.control_mean}, {"norm.control_std", data.control_std},
@@ -321,8 +321,7 @@ TrainSummary train(const TrainOptions& o) {
     const double value = loss.item<double>();  // logged: the NLL alone
     double contact_cm2 = 0;
     if (o.contact_weight > 0 && std::isfinite(value)) {
-      const ContactLoss contact = contact_loss(*model, batch, o.contact_tolerance_m, o.contact_temperature,
-                                                 o.contact_unobserved);
+      const ContactLoss contact = contact_loss(*model, batch, o.contact);
       contact_cm2 = contact.loss.item<double>();
       loss = loss + o.contact_weight * contact.loss;
     }
@@ -353,7 +352,7 @@ TrainSummary train(const TrainOptions& o) {
       if (first_interval) summary.first_nll = summary.train_nll;
       first_interval = false;
       model->eval();
-      const Validation v = validate(*model, data, val_windows, shape, o.batch, o.contact_tolerance_m, device);
+      const Validation v = validate(*model, data, val_windows, shape, o.batch, o.contact.tolerance_m, device);
       summary.val_nll = v.nll;
       summary.val_planted_cm = v.planted_cm;
       model->train();

@@ -7,6 +7,7 @@
 // validation's planted-foot error of the mode, contact_loss.h), and a
 // checkpoint every few minutes and at the end; `resume` continues from the checkpoint.
 #pragma once
+#include "trainer/contact_loss.h"
 #include "trainer/data.h"
 #include "trainer/flow.h"
 
@@ -50,9 +51,7 @@ struct TrainOptions {
   double clip_norm = 5.0;
   Augmentation augment;
   double contact_weight = 0;            // weight of contact_loss.h's cm² beside the NLL (0: maximum likelihood only)
-  double contact_temperature = 0;       // τ of contact_loss.h's frame: 0 the mode, > 0 a sample
-  bool contact_unobserved = false;      // contact_loss.h's `unobserved`: also a foot the history misses
-  double contact_tolerance_m = 0.01;    // a foot marker moving less than this a frame counts as planted (also in validation)
+  ContactRule contact;                  // the loss's planted feet and what it scores (validation: its tolerance, the mode)
   double predictor_lr = 1.0;            // the pose predictor's learning rate, a fraction of the schedule's
   double own_history = -1;              // τ ≥ 0: histories hold the model's own samples of the window's frames (own_history.h)
   int64_t val_every = 500, val_windows = 256;

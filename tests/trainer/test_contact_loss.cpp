@@ -28,7 +28,7 @@ TrainOptions tiny_run(const std::string& dir, const std::string& name, double co
   o.val_every = 20;
   o.val_windows = 8;
   o.contact_weight = contact_weight;
-  o.contact_tolerance_m = 10.0;  // the synthetic "feet" move ~6 cm a frame: all of them count
+  o.contact.tolerance_m = 10.0;  // the synthetic "feet" move ~6 cm a frame: all of them count
   return o;
 }
 
@@ -62,7 +62,7 @@ TEST_CASE("contact loss: the mode's squared distance to the data at the planted 
 
   // Everything within 10 m of where it was: every foot marker of every real frame is planted, and the
   // loss is the plain mean over them, written out here from the mode and the data.
-  const ContactLoss all = contact_loss(net, t.batch, 10.0);
+  const ContactLoss all = contact_loss(net, t.batch, {10.0});
   CHECK(all.planted == Approx(4 * real_frames));
   const int64_t rows = t.batch.x.size(0);
   auto metres = [&](const torch::Tensor& s) { return s * data.pose_std + data.pose_mean; };
@@ -80,7 +80,7 @@ TEST_CASE("contact loss: the mode's squared distance to the data at the planted 
 
   // At τ > 0 it scores one sample, z ~ N(0, τ²) inverted: the same draw gives the same distance.
   torch::manual_seed(5);
-  const ContactLoss drawn = contact_loss(net, t.batch, 10.0, 0.8);
+  const ContactLoss drawn = contact_loss(net, t.batch, {10.0, 0.8});
   torch::manual_seed(5);
   const auto sample = metres(net.inverse(0.8 * torch::randn_like(t.batch.x), t.batch.context)).view({rows, 21, 3});
   CHECK(drawn.planted == all.planted);
@@ -88,7 +88,7 @@ TEST_CASE("contact loss: the mode's squared distance to the data at the planted 
   CHECK(drawn.loss.item<double>() != Approx(all.loss.item<double>()).epsilon(1e-3));
 
   // A tolerance no frame meets: nothing planted, nothing to hold.
-  const ContactLoss none = contact_loss(net, t.batch, 1e-6);
+  const ContactLoss none = contact_loss(net, t.batch, {1e-6});
   CHECK(none.planted == 0);
   CHECK(none.loss.item<double>() == 0);
 
@@ -97,19 +97,20 @@ TEST_CASE("contact loss: the mode's squared distance to the data at the planted 
   masked.context.anchor = masked.context.history.select(1, -1).clone();
   auto heel = masked.context.anchor.view({rows, 21, 3}).select(1, flow::LHeel);
   heel.copy_(data.masked_pose.view({21, 3})[flow::LHeel].expand_as(heel));
-  CHECK(contact_loss(net, masked, 10.0).planted == Approx(3 * real_frames));
+  CHECK(contact_loss(net, masked, {10.0}).planted == Approx(3 * real_frames));
 
   // --contact-unobserved judges it from the data's previous frame, which the window holds for every
   // frame but its first: the missed heel is planted there too.
   const int64_t columns = rows / t.batch.context.frames;
   const double first_frames = t.batch.weight.narrow(0, 0, columns).sum().item<double>();
   REQUIRE(first_frames < real_frames);
-  CHECK(contact_loss(net, masked, 10.0, 0, true).planted == Approx(4 * real_frames - first_frames));
+  CHECK(contact_loss(net, masked, {10.0, 0, true}).planted == Approx(4 * real_frames - first_frames));
   // Where the history is complete and clean (validation), the data's previous frame is the history's
   // newest: both rules count the same markers, at a tolerance that splits them.
   int split = 0;
   for (double tolerance : {0.02, 0.05, 0.1}) {
-    const ContactLoss judged = contact_loss(net, t.batch, tolerance), from_data = contact_loss(net, t.batch, tolerance, 0, true);
+    const ContactLoss judged = contact_loss(net, t.batch, {tolerance}),
+                      from_data = contact_loss(net, t.batch, {tolerance, 0, true});
     CHECK(from_data.planted == judged.planted);
     CHECK(from_data.loss.item<double>() == Approx(judged.loss.item<double>()));
     split += judged.planted > 0 && judged.planted < 4 * real_frames;
@@ -126,15 +127,15 @@ TEST_CASE("contact loss: training on it brings the mode's planted feet closer to
   for (int weighted = 0; weighted < 2; ++weighted) {
     Trained t = trained(dir, tiny_run(dir, weighted ? "contact" : "mle", weighted ? 20.0 : 0.0), data);
     torch::NoGradGuard no_grad;
-    loss[weighted] = contact_loss(*t.model.net, t.batch, 10.0).loss.item<double>();
+    loss[weighted] = contact_loss(*t.model.net, t.batch, {10.0}).loss.item<double>();
   }
   INFO("maximum likelihood " << loss[0] << " cm², with the contact loss " << loss[1] << " cm²");
   CHECK(loss[1] < 0.7 * loss[0]);
 
   // On a sample (--contact-temperature), unobserved feet too: it trains, and the run records both.
   TrainOptions sampled = tiny_run(dir, "sampled", 20.0);
-  sampled.contact_temperature = 0.8;
-  sampled.contact_unobserved = true;
+  sampled.contact.temperature = 0.8;
+  sampled.contact.unobserved = true;
   sampled.augment.limb_dropout = 0.5;
   CHECK(train(sampled).steps == sampled.steps);
   const auto options = read_checkpoint(sampled.checkpoint).info.at("options").at("contact_loss");
@@ -150,7 +151,7 @@ TEST_CASE("contact loss: every validation reports the mode's planted-foot error,
   const TrainOptions o = tiny_run(dir, "mle", 0.0);  // reported without the loss too
   Trained t = trained(dir, o, data);
   torch::NoGradGuard no_grad;
-  const double expected = std::sqrt(contact_loss(*t.model.net, t.batch, o.contact_tolerance_m).loss.item<double>());
+  const double expected = std::sqrt(contact_loss(*t.model.net, t.batch, {o.contact.tolerance_m}).loss.item<double>());
   CHECK(t.summary.val_planted_cm == Approx(expected).epsilon(1e-4));
   const auto training = nlohmann::json::parse(flow::read_safetensors(dir + "/m.safetensors").metadata.at("training"));
   CHECK(training.at("validation_planted_cm").get<double>() == Approx(expected).epsilon(1e-4));
