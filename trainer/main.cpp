@@ -89,6 +89,17 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--contact-tolerance", o.contact.tolerance_m, "Metres a frame under which a foot marker counts as planted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--rollout-loss", o.rollout_weight,
+                  "Weight of a planted-foot loss on the model's own rollouts from each window's start, per cm² "
+                  "(0: none; beyond the paper)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--rollout-frames", o.rollout.frames, "Frames of each rollout")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
+  cmd->add_option("--rollout-temperature", o.rollout.temperature, "Temperature of the rollout's samples (0: the mode)")
+      ->check(CLI::Range(0.0, 2.0))
+      ->capture_default_str();
   cmd->add_option("--own-history", o.own_history,
                   "Histories hold the model's own samples (at this temperature) of the window's frames (beyond the paper)")
       ->check(CLI::Range(0.0, 2.0));

@@ -189,6 +189,9 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
         {"weight", o.contact_weight}, {"tolerance_m", o.contact.tolerance_m}, {"temperature", o.contact.temperature}};
     if (o.contact.unobserved) c.info["options"]["contact_loss"]["unobserved"] = true;
   }
+  if (o.rollout_weight > 0)
+    c.info["options"]["rollout_loss"] = {{"weight", o.rollout_weight}, {"frames", o.rollout.frames},
+                                         {"temperature", o.rollout.temperature}, {"tolerance_m", o.contact.tolerance_m}};
   c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
                {"norm.control_mean", data.control_mean}, {"norm.control_std", data.control_std},
                {"seed.poses", data.seed_poses},      {"seed.controls", data.seed_controls},
@@ -288,6 +291,7 @@ TrainSummary train(const TrainOptions& o) {
   auto last_checkpoint = start, last_print = start;
   double train_seconds = 0, interval_loss = 0, interval_frames = 0, total_frames = 0, recent_nll = std::nan("");
   double recent_contact = std::nan("");  // the contact term's running mean, cm², for the log's lines
+  double recent_rollout = std::nan("");  // the rollout term's
   int64_t interval_steps = 0, bad_steps = 0;
   bool first_interval = true;
   const bool tty = isatty(fileno(stderr));
@@ -306,6 +310,9 @@ TrainSummary train(const TrainOptions& o) {
   auto out_of_time = [&] { return o.minutes > 0 && seconds_since(start) >= o.minutes * 60; };
 
   const int64_t first_step = step;
+  const auto masked_pose = data.masked_pose.to(device);
+  RolloutRule rollout_rule = o.rollout;
+  rollout_rule.tolerance_m = o.contact.tolerance_m;  // one rule for planted, both losses
   model->train();
   while (step < o.steps && !out_of_time()) {
     const auto t0 = Clock::now();
@@ -316,7 +323,7 @@ TrainSummary train(const TrainOptions& o) {
     }
     Batch batch = make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
     if (o.own_history >= 0 && !model->steps.front()->actnorm->needs_init)  // a fresh model inverts once initialized
-      batch.context.history = own_history(*model, batch, data.masked_pose.to(device), o.own_history);
+      batch.context.history = own_history(*model, batch, masked_pose, o.own_history);
     auto loss = frame_nll(*model, batch);
     const double value = loss.item<double>();  // logged: the NLL alone
     double contact_cm2 = 0;
@@ -325,8 +332,15 @@ TrainSummary train(const TrainOptions& o) {
       contact_cm2 = contact.loss.item<double>();
       loss = loss + o.contact_weight * contact.loss;
     }
+    double rollout_cm2 = 0;
+    if (o.rollout_weight > 0 && std::isfinite(value)) {
+      const RolloutLoss rollout = rollout_contact_loss(*model, batch, masked_pose, rollout_rule);
+      rollout_cm2 = rollout.loss.item<double>();
+      loss = loss + o.rollout_weight * rollout.loss;
+    }
     optimizer.zero_grad();
-    if (!std::isfinite(value) || !std::isfinite(contact_cm2)) {  // skip the batch; a run that keeps producing NaN has diverged
+    // A non-finite loss skips the batch; a run that keeps producing them has diverged.
+    if (!std::isfinite(value) || !std::isfinite(contact_cm2) || !std::isfinite(rollout_cm2)) {
       if (++bad_steps >= 20) throw Error("training diverged: 20 consecutive non-finite losses at step " + std::to_string(step));
       continue;
     }
@@ -345,6 +359,7 @@ TrainSummary train(const TrainOptions& o) {
     summary.frames_per_s = total_frames / train_seconds;
     running_mean(recent_nll, value);
     if (o.contact_weight > 0) running_mean(recent_contact, contact_cm2);
+    if (o.rollout_weight > 0) running_mean(recent_rollout, rollout_cm2);
 
     const bool last = step >= o.steps || out_of_time();
     if (step % o.val_every == 0 || last) {
@@ -361,6 +376,9 @@ TrainSummary train(const TrainOptions& o) {
       if (o.contact_weight > 0)
         std::fprintf(stderr, "step %lld: planted-foot error of the contact loss %.2f cm (rms, running mean)\n",
                      static_cast<long long>(step), std::sqrt(recent_contact));
+      if (o.rollout_weight > 0)
+        std::fprintf(stderr, "step %lld: planted-foot slide of the rollout loss %.2f cm a frame (rms, running mean)\n",
+                     static_cast<long long>(step), std::sqrt(recent_rollout));
       interval_loss = interval_frames = 0;
       interval_steps = 0;
     }

@@ -10,6 +10,7 @@
 #include "trainer/contact_loss.h"
 #include "trainer/data.h"
 #include "trainer/flow.h"
+#include "trainer/rollout_loss.h"
 
 #include <set>
 #include <string>
@@ -52,6 +53,8 @@ struct TrainOptions {
   Augmentation augment;
   double contact_weight = 0;            // weight of contact_loss.h's cm² beside the NLL (0: maximum likelihood only)
   ContactRule contact;                  // the loss's planted feet and what it scores (validation: its tolerance, the mode)
+  double rollout_weight = 0;            // weight of rollout_loss.h's cm² on the model's own rollouts (0: none)
+  RolloutRule rollout;                  // its length and temperature (its tolerance: the contact loss's)
   double predictor_lr = 1.0;            // the pose predictor's learning rate, a fraction of the schedule's
   double own_history = -1;              // τ ≥ 0: histories hold the model's own samples of the window's frames (own_history.h)
   int64_t val_every = 500, val_windows = 256;

@@ -1,0 +1,75 @@
+#include "trainer/rollout_loss.h"
+
+#include "flow/core/error.h"
+#include "flow/motion/skeleton.h"
+
+#include <algorithm>
+
+namespace flow::train {
+
+RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const torch::Tensor& masked_pose,
+                                 const RolloutRule& rule) {
+  const Context& ctx = batch.context;
+  if (!model.norm.pose_std.defined()) throw Error("the rollout loss needs the model's normalization");
+  const Normalization& norm = model.norm;
+  const int64_t columns = batch.x.size(0) / ctx.frames, th = ctx.history.size(1);
+  const int64_t frames = std::clamp<int64_t>(rule.frames, 1, ctx.frames);
+  auto rows_of = [&](const torch::Tensor& t, int64_t frame) { return t.narrow(0, frame * columns, columns); };
+
+  const auto mean = norm.pose_mean.view({1, kMarkers, 3}), std = norm.pose_std.view({1, kMarkers, 3});
+  const auto feet = torch::tensor({int64_t{LHeel}, int64_t{LToe}, int64_t{RHeel}, int64_t{RToe}},
+                                  torch::TensorOptions().device(batch.x.device()));
+  const auto feet_metres = [&](const torch::Tensor& standardized) {
+    return (standardized.view({-1, kMarkers, 3}) * std + mean).index_select(1, feet);  // (B, 4, 3)
+  };
+  // `pose` carried into `frame`'s body frame by its controls, in metres, every marker (none is missing).
+  const auto carried_feet = [&](const torch::Tensor& pose, int64_t frame) {
+    Context c{rows_of(ctx.history, frame), rows_of(ctx.controls, frame), 1, {}, pose};
+    return feet_metres(carried_pose_shift(c, norm, Shift::Full));
+  };
+
+  // The window's missing markers (those its anchor misses; they are the same in every frame).
+  const auto first_anchor = rows_of(ctx.newest(), 0);
+  torch::Tensor missing;
+  {
+    torch::NoGradGuard no_grad;
+    missing = observed_markers(first_anchor, norm).logical_not();
+    missing = missing.unsqueeze(2).expand({columns, kMarkers, 3}).reshape({columns, kPoseDim});
+  }
+  const auto masked = masked_pose.to(batch.x.device()).view({1, kPoseDim}).expand({columns, kPoseDim});
+  const auto as_seen = [&](const torch::Tensor& pose) { return torch::where(missing, masked, pose); };
+
+  LstmStates states(model.steps.size());
+  std::vector<torch::Tensor> generated;  // frame r: (B, 63), with its gradient
+  torch::Tensor sum = torch::zeros({}, batch.x.options());
+  double planted_count = 0;
+  for (int64_t r = 0; r < frames; ++r) {
+    // Frame r's history: the data's (augmented) frames before the window, then the generated ones.
+    const int64_t own = std::min(r, th);
+    auto history = rows_of(ctx.history, r);
+    if (own > 0) {
+      std::vector<torch::Tensor> recent;
+      for (int64_t j = own; j >= 1; --j) recent.push_back(as_seen(generated[r - j]));
+      history = torch::cat({history.narrow(1, 0, th - own), torch::stack(recent, 1)}, 1);
+    }
+    const auto anchor = r == 0 ? first_anchor : as_seen(generated[r - 1]);
+    const Context c{history, rows_of(ctx.controls, r), 1, {}, anchor};
+    const auto z = rule.temperature > 0 ? rule.temperature * torch::randn_like(anchor) : torch::zeros_like(anchor);
+    generated.push_back(model.inverse(z, c, &states));
+    if (r == 0) continue;  // its previous frame is the history's, not the model's
+
+    torch::Tensor planted;
+    {
+      torch::NoGradGuard no_grad;
+      const auto truth = feet_metres(rows_of(batch.x, r)), before = carried_feet(rows_of(batch.x, r - 1), r);
+      planted = ((truth - before).norm(2, 2) < rule.tolerance_m).to(batch.x.dtype()) *
+                rows_of(batch.weight, r).view({columns, 1});  // (B, 4)
+    }
+    const auto moved = feet_metres(generated[r]) - carried_feet(generated[r - 1], r);
+    sum = sum + (moved.square().sum(2) * 1e4 * planted).sum();
+    planted_count += planted.sum().item<double>();
+  }
+  return {sum / std::max(planted_count, 1.0), planted_count, torch::cat(generated, 0)};
+}
+
+}  // namespace flow::train

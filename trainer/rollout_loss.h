@@ -1,0 +1,41 @@
+// rollout_loss.h — the contact loss on the model's own rollouts (beyond the paper): from each window's
+// start, R frames generated one after another, each from a history that holds the ones before it, as
+// the viewer generates; where the data's foot is planted, the generated foot must not move from where
+// the model's own previous frame put it.
+//
+// The teacher-forced contact loss (contact_loss.h) holds the mode to the data from a true history, and
+// lowering that error did not slow the free-running slide: a generated walk's planted heel moves
+// forward through the whole stance, its strides too short for the body's speed, which only a history
+// of the model's own frames shows. Here frame r's history and the shift's anchor hold the generated
+// frames r−1, r−2, … (masked where the window misses markers, as the engine masks them), the LSTM
+// state runs on from frame to frame, and every generated frame is a reparameterized sample at
+// temperature τ, so the gradient flows back through the whole rollout. Planted is judged on the
+// data: a heel or toe the data moves less than the tolerance from its previous frame, carried into
+// this frame's body frame by the controls. The loss is the mean squared distance, in cm², between
+// those generated markers and the same markers of the previous generated frame, carried the same way.
+// It costs R small inverse passes (B rows each) and their backward.
+#pragma once
+#include "trainer/data.h"
+#include "trainer/flow.h"
+
+namespace flow::train {
+
+struct RolloutRule {
+  int64_t frames = 8;         // R: frames generated from each window's start (at most the window's)
+  double temperature = 0.8;   // of every generated frame's sample (0: the mode)
+  double tolerance_m = 0.01;  // the data's foot marker moving less than this a frame counts as planted
+};
+
+struct RolloutLoss {
+  torch::Tensor loss;    // scalar, cm² (0 when no marker is planted)
+  double planted = 0;    // planted foot markers counted, over the generated real frames
+  torch::Tensor frames;  // (R·B, 63) the generated frames, time-major, for inspection (tests)
+};
+
+// `masked_pose`: a missing marker's standardized value (TrainingData::masked_pose). The window's
+// missing markers are those its first anchor misses (Context::newest); the model needs its
+// normalization set (the carry uses it).
+RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const torch::Tensor& masked_pose,
+                                 const RolloutRule& rule);
+
+}  // namespace flow::train
