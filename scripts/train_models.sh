@@ -56,6 +56,10 @@ mkdir -p "$work"
 # schedule, --seed 32), resumed at the rate it had ended on (--resume, --lr 1e-5 --lr-final 0.5 --steps 1800 --seed 33).
 # The twentieth: stmg-robust stage 10 from its stage-9 file (--init, --contact-loss 12 --contact-temperature 0.8
 # --contact-unobserved --lr 5e-5 --lr-final 0.2 --warmup 50 --seed 42 --steps 2000, --limb-dropout 0.5).
+# The twenty-first (the same, plus the loss on the model's own rollouts): stmg-robust stage 11 from its stage-10 file
+# (--init, its contact options, --rollout-loss 12 --rollout-frames 16 --lr 5e-5 --lr-final 0.2 --warmup 50 --seed 41
+# --steps 1000); mg-robust stage 10 from its stage-9 file (--init, its contact options, the same rollout options and
+# schedule, --seed 47), resumed at the rate it had ended on (--resume, --lr 1e-5 --lr-final 0.5 --steps 1800 --seed 48).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
