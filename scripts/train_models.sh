@@ -60,6 +60,8 @@ mkdir -p "$work"
 # (--init, its contact options, --rollout-loss 12 --rollout-frames 16 --lr 5e-5 --lr-final 0.2 --warmup 50 --seed 41
 # --steps 1000); mg-robust stage 10 from its stage-9 file (--init, its contact options, the same rollout options and
 # schedule, --seed 47), resumed at the rate it had ended on (--resume, --lr 1e-5 --lr-final 0.5 --steps 1800 --seed 48).
+# stmg-shared stage 5 from its stage-4 file (--init, --rollout-loss 12 --rollout-frames 16 alone, --lr 5e-5
+# --lr-final 0.2 --warmup 50 --seed 49 --steps 1000, --marker-dropout 0).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
