@@ -59,7 +59,8 @@ mkdir -p "$work"
 # The twenty-first (the same, plus the loss on the model's own rollouts): stmg-robust stage 11 from its stage-10 file
 # (--init, its contact options, --rollout-loss 12 --rollout-frames 16 --lr 5e-5 --lr-final 0.2 --warmup 50 --seed 41
 # --steps 1000); mg-robust stage 10 from its stage-9 file (--init, its contact options, the same rollout options and
-# schedule, --seed 47), resumed at the rate it had ended on (--resume, --lr 1e-5 --lr-final 0.5 --steps 1800 --seed 48).
+# schedule, --seed 47), resumed at the rate it had ended on (--resume, --lr 1e-5 --lr-final 0.5 --steps 1800 --seed 48),
+# and its stage 11 from those weights (--init, --rollout-loss 24, --lr 3e-5 --lr-final 0.3 --seed 50 --steps 1000).
 # stmg-shared stage 5 from its stage-4 file (--init, --rollout-loss 12 --rollout-frames 16 alone, --lr 5e-5
 # --lr-final 0.2 --warmup 50 --seed 49 --steps 1000, --marker-dropout 0).
 declare -A recipe=(
