@@ -31,6 +31,13 @@ struct ContactLoss {
   double planted = 0;    // planted foot markers counted, over the real frames of the batch
 };
 
+// (M, 4, 3) the heel and toe markers (LHeel, LToe, RHeel, RToe) of standardized poses (M, 63), in metres.
+torch::Tensor foot_markers_m(const torch::Tensor& standardized, const Normalization& norm);
+
+// (M, 4) the batch's planted foot markers by `rule` (its tolerance and unobserved), each weighted by its
+// frame's weight (0 for padding); no gradient.
+torch::Tensor planted_feet(const Batch& batch, const Normalization& norm, const ContactRule& rule);
+
 // One extra inverse pass through `model` (and its backward, once the loss is added to the NLL).
 // A temperature > 0 scores a sample in place of the mode: its expected value is
 // the mode's squared error plus the sample's variance at those markers, so it narrows the planted

@@ -1,5 +1,7 @@
 #include "trainer/rollout_loss.h"
 
+#include "trainer/contact_loss.h"
+
 #include "flow/core/error.h"
 #include "flow/motion/skeleton.h"
 
@@ -16,16 +18,10 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
   const int64_t frames = std::clamp<int64_t>(rule.frames, 1, ctx.frames);
   auto rows_of = [&](const torch::Tensor& t, int64_t frame) { return t.narrow(0, frame * columns, columns); };
 
-  const auto mean = norm.pose_mean.view({1, kMarkers, 3}), std = norm.pose_std.view({1, kMarkers, 3});
-  const auto feet = torch::tensor({int64_t{LHeel}, int64_t{LToe}, int64_t{RHeel}, int64_t{RToe}},
-                                  torch::TensorOptions().device(batch.x.device()));
-  const auto feet_metres = [&](const torch::Tensor& standardized) {
-    return (standardized.view({-1, kMarkers, 3}) * std + mean).index_select(1, feet);  // (B, 4, 3)
-  };
   // `pose` carried into `frame`'s body frame by its controls, in metres, every marker (none is missing).
   const auto carried_feet = [&](const torch::Tensor& pose, int64_t frame) {
     Context c{rows_of(ctx.history, frame), rows_of(ctx.controls, frame), 1, {}, pose};
-    return feet_metres(carried_pose_shift(c, norm, Shift::Full));
+    return foot_markers_m(carried_pose_shift(c, norm, Shift::Full), norm);
   };
 
   // The window's missing markers (those its anchor misses; they are the same in every frame).
@@ -39,10 +35,12 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
   const auto masked = masked_pose.to(batch.x.device()).view({1, kPoseDim}).expand({columns, kPoseDim});
   const auto as_seen = [&](const torch::Tensor& pose) { return torch::where(missing, masked, pose); };
 
+  // Planted by the data's own previous frame (the contact loss's unobserved rule): frame r's rows.
+  const torch::Tensor planted = planted_feet(batch, norm, {rule.tolerance_m, 0, true});
+
   LstmStates states(model.steps.size());
   std::vector<torch::Tensor> generated;  // frame r: (B, 63), with its gradient
   torch::Tensor sum = torch::zeros({}, batch.x.options());
-  double planted_count = 0;
   for (int64_t r = 0; r < frames; ++r) {
     // Frame r's history: the data's (augmented) frames before the window, then the generated ones.
     const int64_t own = std::min(r, th);
@@ -58,18 +56,11 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
     generated.push_back(model.inverse(z, c, &states));
     if (r == 0) continue;  // its previous frame is the history's, not the model's
 
-    torch::Tensor planted;
-    {
-      torch::NoGradGuard no_grad;
-      const auto truth = feet_metres(rows_of(batch.x, r)), before = carried_feet(rows_of(batch.x, r - 1), r);
-      planted = ((truth - before).norm(2, 2) < rule.tolerance_m).to(batch.x.dtype()) *
-                rows_of(batch.weight, r).view({columns, 1});  // (B, 4)
-    }
-    const auto moved = feet_metres(generated[r]) - carried_feet(generated[r - 1], r);
-    sum = sum + (moved.square().sum(2) * 1e4 * planted).sum();
-    planted_count += planted.sum().item<double>();
+    const auto moved = foot_markers_m(generated[r], norm) - carried_feet(generated[r - 1], r);
+    sum = sum + (moved.square().sum(2) * 1e4 * rows_of(planted, r)).sum();
   }
-  return {sum / std::max(planted_count, 1.0), planted_count, torch::cat(generated, 0)};
+  const double count = planted.narrow(0, columns, (frames - 1) * columns).sum().item<double>();
+  return {sum / std::max(count, 1.0), count, torch::cat(generated, 0)};
 }
 
 }  // namespace flow::train

@@ -28,7 +28,8 @@ struct Setup {
 // lose a marker or two from their history.
 Setup setup(const std::string& dir, int64_t frames) {
   testdata::write_synthetic_cache(dir + "/cache.npz");
-  Setup s{load_training_data(dir + "/cache.npz")};
+  Setup s;
+  s.data = load_training_data(dir + "/cache.npz");
   torch::manual_seed(3);
   FlowConfig config = testdata::tiny_config(flow::Variant::STMG);
   config.hyper.shift = flow::Shift::Full;
