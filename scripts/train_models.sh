@@ -63,6 +63,8 @@ mkdir -p "$work"
 # and its stage 11 from those weights (--init, --rollout-loss 24, --lr 3e-5 --lr-final 0.3 --seed 50 --steps 1000).
 # stmg-shared stage 5 from its stage-4 file (--init, --rollout-loss 12 --rollout-frames 16 alone, --lr 5e-5
 # --lr-final 0.2 --warmup 50 --seed 49 --steps 1000, --marker-dropout 0).
+# stmg-robust stage 12 (the twenty-first session's last run, shipped by the twenty-second) from its stage-11 weights
+# (--init, its contact options, --rollout-loss 24 --rollout-frames 16 --lr 3e-5 --lr-final 0.3 --seed 51 --steps 1000).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"
