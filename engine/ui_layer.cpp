@@ -48,6 +48,9 @@ void update_ui_layer(UiLayer& layer, const ImDrawData& data, const UiRect* areas
 }
 
 void clear_ui_rect(const ImDrawData& data, const UiRect& rect, const ImVec4& colour) {
+  // A plot's clearing callback redrawn inside a damaged rectangle it does not meet gets an empty clip;
+  // glScissor would refuse its negative size and the clear would then wipe the last scissor's pixels.
+  if (is_empty(rect)) return;
   const ImVec2 scale = data.FramebufferScale;
   const int framebuffer_height = int(data.DisplaySize.y * scale.y);
   const int x0 = int((rect.x - data.DisplayPos.x) * scale.x), x1 = int((rect.z - data.DisplayPos.x) * scale.x);

@@ -313,6 +313,24 @@ TEST_CASE("reconstruct mode fills knocked-out markers of a clip", "[viewer][mode
   CHECK(green > 150);
 }
 
+namespace {
+
+// Pixels that differ between two screenshots of the same run, the HUD boxes (measured times) aside.
+int differing_pixels(const std::string& partial, const std::string& full) {
+  const Png a = load_png(partial), b = load_png(full);
+  REQUIRE(a.width == b.width);
+  REQUIRE(a.height == b.height);
+  int differing = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      if (x >= 336 && y < 110) continue;
+      for (int c = 0; c < 3; ++c) differing += std::abs(a.at(x, y)[c] - b.at(x, y)[c]) > 1;
+    }
+  return differing;
+}
+
+}  // namespace
+
 TEST_CASE("the UI layer's partial frames show what drawing everything shows", "[viewer]") {
   // The benchmark drives both characters and scrolls every plot; 150 frames of it, screenshots of
   // the last, once with the docked panels drawn again only where they changed, once drawn in full.
@@ -327,16 +345,20 @@ TEST_CASE("the UI layer's partial frames show what drawing everything shows", "[
     return;
   }
   CHECK(std::stod(report.substr(at + 16)) < 30.0);  // percent of the panels' pixels drawn per frame
-  const Png a = load_png(partial), b = load_png(full);
-  REQUIRE(a.width == b.width);
-  REQUIRE(a.height == b.height);
-  int differing = 0;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x) {
-      if (x >= 336 && y < 110) continue;  // the HUD boxes show measured times
-      for (int c = 0; c < 3; ++c) differing += std::abs(a.at(x, y)[c] - b.at(x, y)[c]) > 1;
-    }
-  CHECK(differing == 0);
+  CHECK(differing_pixels(partial, full) == 0);
+}
+
+TEST_CASE("the UI layer's partial frames stay right when only a plot's lines change", "[viewer][model]") {
+  // README's compare shot: once no heel has touched down for 10 s, the contact bars stop changing
+  // and the damage covers the heel-speed lines only; the bars' clearing callback, redrawn with an
+  // empty clip, used to wipe those lines (a blank heel plot).
+  const std::string partial = testdata::temp_dir() + "/lines_partial.png";
+  const std::string full = testdata::temp_dir() + "/lines_full.png";
+  const std::string body = "0 hold forward 1 12\n3 hold turn 0.5 3\n6 missing legs\n11 screenshot ";
+  REQUIRE(run_view("--size 1280x720 --script " + write_script("lines_partial.txt", body + partial + "\n11.1 quit\n")) == 0);
+  REQUIRE(run_view("--size 1280x720 --no-ui-cache --script " +
+                   write_script("lines_full.txt", body + full + "\n11.1 quit\n")) == 0);
+  CHECK(differing_pixels(partial, full) == 0);
 }
 
 namespace {
