@@ -65,6 +65,11 @@ mkdir -p "$work"
 # --lr-final 0.2 --warmup 50 --seed 49 --steps 1000, --marker-dropout 0).
 # stmg-robust stage 12 (the twenty-first session's last run, shipped by the twenty-second) from its stage-11 weights
 # (--init, its contact options, --rollout-loss 24 --rollout-frames 16 --lr 3e-5 --lr-final 0.3 --seed 51 --steps 1000).
+# The twenty-second: the paper's three got the rollout loss alone, still without marker dropout, each from its file
+# (--init, --marker-dropout 0, --lr-final 0.2 --warmup 50 --rollout-frames 16 --rollout-loss 24): stmg stage 4
+# (--lr 5e-5 --seed 61 --steps 1000), smg stage 4 (--lr 5e-5 --seed 63 --steps 1200), mg stage 5 (--lr 5e-5 --seed 62
+# --steps 1500), then mg stage 6 from those weights (--init, --lr 3e-5 --lr-final 0.3 --seed 64 --steps 1000
+# --rollout-loss 48 --rollout-frames 24) and stage 7 from its (--seed 65, --rollout-loss 96 --rollout-frames 32).
 declare -A recipe=(
   [mg]="--variant MG --marker-dropout 0"
   [smg]="--variant SMG --marker-dropout 0"

@@ -179,18 +179,20 @@ TEST_CASE("the shift carries the previous pose by the controls: a world-fixed po
   }
 }
 
-TEST_CASE("format-1 model files load as the models they were (the shipped ones)", "[contract][model_file]") {
-  for (const char* name : {"mg", "smg", "stmg"}) {
+TEST_CASE("the shipped model files load as the models they describe", "[contract][model_file]") {
+  for (const char* name : {"mg", "smg", "stmg", "stmg-shared", "mg-robust", "stmg-robust"}) {
     const std::string path = std::string(FLOWSTEP_SOURCE_DIR) + "/assets/models/" + name + ".safetensors";
     if (!std::filesystem::exists(path)) continue;
     INFO(path);
     const flow::SafeTensors original = flow::read_safetensors(path);
     const flow::FlowModel model = flow::model_from_safetensors(original, path);
-    const HistoryEncoder expected = model.variant == Variant::MG                        ? HistoryEncoder::Raw
-                                    : original.metadata.at("format_version") == "2"     ? HistoryEncoder::Shared
-                                    : model.variant == Variant::STMG                    ? HistoryEncoder::PerStep
-                                                                                        : HistoryEncoder::Raw;
-    CHECK(flow::history_encoder(model.variant, model.hyper) == expected);
+    // Format 2 names its encoder; format 1 implied it by the variant (STMG one ST-GCN per step).
+    const std::string expected =
+        original.metadata.at("format_version") == "2"
+            ? nlohmann::json::parse(original.metadata.at("hyperparameters")).at("encoder").get<std::string>()
+        : model.variant == Variant::STMG ? "per_step"
+                                         : "raw";
+    CHECK(flow::encoder_name(flow::history_encoder(model.variant, model.hyper)) == expected);
     // Saved again, a model is a format-2 file with the same outputs.
     const flow::SafeTensors file = flow::model_to_safetensors(model);
     CHECK(file.metadata.at("format_version") == "2");
