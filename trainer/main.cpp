@@ -100,6 +100,15 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--rollout-temperature", o.rollout.temperature, "Temperature of the rollout's samples (0: the mode)")
       ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
+  cmd->add_option("--rollout-commanded", o.rollout.commanded,
+                  "Fraction of rollouts driven by their window's mean control held constant, as the viewer drives "
+                  "(their planted feet judged on the rollout)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--rollout-commanded-tolerance", o.rollout.commanded_tolerance_m,
+                  "Metres a frame under which a commanded rollout's generated foot marker counts as planted")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--own-history", o.own_history,
                   "Histories hold the model's own samples (at this temperature) of the window's frames (beyond the paper)")
       ->check(CLI::Range(0.0, 2.0));

@@ -18,9 +18,22 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
   const int64_t frames = std::clamp<int64_t>(rule.frames, 1, ctx.frames);
   auto rows_of = [&](const torch::Tensor& t, int64_t frame) { return t.narrow(0, frame * columns, columns); };
 
+  // Commanded windows: their mean control over the rollout's frames, held over the whole control context.
+  torch::Tensor commanded, command;
+  if (rule.commanded > 0) {
+    torch::NoGradGuard no_grad;
+    commanded = (torch::rand({columns, 1}, batch.x.options()) < rule.commanded);
+    const int64_t slots = ctx.controls.size(1) / 3;
+    command = ctx.controls.narrow(0, 0, frames * columns).view({frames, columns, slots, 3}).mean(std::vector<int64_t>{0, 2});
+    command = command.repeat({1, slots});  // (B, 3·(T_h+1))
+  }
+  const auto controls_at = [&](int64_t frame) {
+    const auto own = rows_of(ctx.controls, frame);
+    return commanded.defined() ? torch::where(commanded, command, own) : own;
+  };
   // `pose` carried into `frame`'s body frame by its controls, in metres, every marker (none is missing).
   const auto carried_feet = [&](const torch::Tensor& pose, int64_t frame) {
-    Context c{rows_of(ctx.history, frame), rows_of(ctx.controls, frame), 1, {}, pose};
+    Context c{rows_of(ctx.history, frame), controls_at(frame), 1, {}, pose};
     return foot_markers_m(carried_pose_shift(c, norm, Shift::Full), norm);
   };
 
@@ -40,7 +53,7 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
 
   LstmStates states(model.steps.size());
   std::vector<torch::Tensor> generated;  // frame r: (B, 63), with its gradient
-  torch::Tensor sum = torch::zeros({}, batch.x.options());
+  torch::Tensor sum = torch::zeros({}, batch.x.options()), count = torch::zeros({}, batch.x.options());
   for (int64_t r = 0; r < frames; ++r) {
     // Frame r's history: the data's (augmented) frames before the window, then the generated ones.
     const int64_t own = std::min(r, th);
@@ -51,16 +64,23 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
       history = torch::cat({history.narrow(1, 0, th - own), torch::stack(recent, 1)}, 1);
     }
     const auto anchor = r == 0 ? first_anchor : as_seen(generated[r - 1]);
-    const Context c{history, rows_of(ctx.controls, r), 1, {}, anchor};
+    const Context c{history, controls_at(r), 1, {}, anchor};
     const auto z = rule.temperature > 0 ? rule.temperature * torch::randn_like(anchor) : torch::zeros_like(anchor);
     generated.push_back(model.inverse(z, c, &states));
     if (r == 0) continue;  // its previous frame is the history's, not the model's
 
-    const auto moved = foot_markers_m(generated[r], norm) - carried_feet(generated[r - 1], r);
-    sum = sum + (moved.square().sum(2) * 1e4 * rows_of(planted, r)).sum();
+    const auto moved = foot_markers_m(generated[r], norm) - carried_feet(generated[r - 1], r);  // (B, 4, 3)
+    auto held = rows_of(planted, r);
+    if (commanded.defined()) {
+      torch::NoGradGuard no_grad;
+      const auto still = (moved.norm(2, 2) < rule.commanded_tolerance_m).to(held.dtype()) * rows_of(batch.weight, r).view({columns, 1});
+      held = torch::where(commanded, still, held);
+    }
+    sum = sum + (moved.square().sum(2) * 1e4 * held).sum();
+    count = count + held.sum();
   }
-  const double count = planted.narrow(0, columns, (frames - 1) * columns).sum().item<double>();
-  return {sum / std::max(count, 1.0), count, torch::cat(generated, 0)};
+  const double planted_count = count.item<double>();
+  return {sum / std::max(planted_count, 1.0), planted_count, torch::cat(generated, 0)};
 }
 
 }  // namespace flow::train

@@ -14,6 +14,12 @@
 // this frame's body frame by the controls. The loss is the mean squared distance, in cm², between
 // those generated markers and the same markers of the previous generated frame, carried the same way.
 // It costs R small inverse passes (B rows each) and their backward.
+//
+// Commanded windows (a fraction of them) are the viewer's case: the window's mean control held
+// constant over its whole control context, as a held key or stick gives it. A rollout under a
+// constant command slides twice as fast as one under the data's own controls, and faster the faster
+// it walks. The data's feet belong to the data's controls, so there planted is judged on the rollout:
+// a generated foot that moves less than the commanded tolerance from its carried previous frame.
 #pragma once
 #include "trainer/data.h"
 #include "trainer/flow.h"
@@ -24,6 +30,8 @@ struct RolloutRule {
   int64_t frames = 8;         // R: frames generated from each window's start (at most the window's)
   double temperature = 0.8;   // of every generated frame's sample (0: the mode)
   double tolerance_m = 0.01;  // the data's foot marker moving less than this a frame counts as planted
+  double commanded = 0;                 // fraction of windows rolled out under their mean control, constant
+  double commanded_tolerance_m = 0.02;  // there a generated foot moving less than this a frame is planted
 };
 
 struct RolloutLoss {

@@ -189,9 +189,14 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
         {"weight", o.contact_weight}, {"tolerance_m", o.contact.tolerance_m}, {"temperature", o.contact.temperature}};
     if (o.contact.unobserved) c.info["options"]["contact_loss"]["unobserved"] = true;
   }
-  if (o.rollout_weight > 0)
+  if (o.rollout_weight > 0) {
     c.info["options"]["rollout_loss"] = {{"weight", o.rollout_weight}, {"frames", o.rollout.frames},
                                          {"temperature", o.rollout.temperature}, {"tolerance_m", o.contact.tolerance_m}};
+    if (o.rollout.commanded > 0) {
+      c.info["options"]["rollout_loss"]["commanded"] = o.rollout.commanded;
+      c.info["options"]["rollout_loss"]["commanded_tolerance_m"] = o.rollout.commanded_tolerance_m;
+    }
+  }
   c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
                {"norm.control_mean", data.control_mean}, {"norm.control_std", data.control_std},
                {"seed.poses", data.seed_poses},      {"seed.controls", data.seed_controls},

@@ -109,6 +109,37 @@ TEST_CASE("rollout loss: each frame is generated from the frames generated befor
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("rollout loss: a commanded rollout is driven by its window's mean control, held", "[train]") {
+  const std::string dir = testdata::temp_dir();
+  Setup s = setup(dir, 8);
+  FlowNetImpl& net = *s.model;
+  const int64_t windows = 4, frames = 6;
+  torch::NoGradGuard no_grad;
+  RolloutRule commanded{frames, 0.0, 10.0};
+  commanded.commanded = 1.0;
+  commanded.commanded_tolerance_m = 10.0;  // every generated foot counts as planted, as every data foot does
+  const RolloutLoss held = rollout_contact_loss(net, s.batch, s.data.masked_pose, commanded);
+
+  // Written out: the same batch with every frame's controls replaced by the mean over the rollout.
+  Batch constant = s.batch;
+  const auto& controls = s.batch.context.controls;
+  const int64_t slots = controls.size(1) / 3;
+  const auto mean = controls.narrow(0, 0, frames * windows).view({frames, windows, slots, 3}).mean(std::vector<int64_t>{0, 2});
+  constant.context.controls = mean.repeat({1, slots}).repeat({s.batch.context.frames, 1});
+  const RolloutLoss expected = rollout_contact_loss(net, constant, s.data.masked_pose, {frames, 0.0, 10.0});
+  CHECK(torch::allclose(held.frames, expected.frames, 1e-4, 1e-5));
+  CHECK(held.planted == expected.planted);
+  CHECK(held.loss.item<double>() == Approx(expected.loss.item<double>()).epsilon(1e-4));
+  const RolloutLoss own = rollout_contact_loss(net, s.batch, s.data.masked_pose, {frames, 0.0, 10.0});
+  CHECK(!torch::allclose(held.frames, own.frames, 1e-3, 1e-3));
+
+  // Planted is judged on the rollout there: a tolerance no generated foot meets plants nothing, though
+  // the data's tolerance would plant every foot.
+  commanded.commanded_tolerance_m = 1e-6;
+  CHECK(rollout_contact_loss(net, s.batch, s.data.masked_pose, commanded).planted == 0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("rollout loss: its gradient reaches the weights through the sampled rollout", "[train]") {
   const std::string dir = testdata::temp_dir();
   Setup s = setup(dir, 8);
