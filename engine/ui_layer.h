@@ -68,8 +68,8 @@ void update_ui_layer(UiLayer& layer, const ImDrawData& data, const UiRect* areas
 void draw_ui_layer(UiLayer& layer, const ImDrawData& data);
 
 // Clears `rect` (display coordinates of the frame `data` describes) to `colour` with a scissored
-// clear, nothing if it is empty; the clear colour and the scissor test are left as they were (it also runs inside ImGui's
-// rendering, as a draw callback: engine/plot.h's fill_background).
+// clear, nothing if it is empty; the clear colour and the scissor test are left as they were (it
+// also runs inside ImGui's rendering, as a draw callback: engine/plot.h's fill_background).
 void clear_ui_rect(const ImDrawData& data, const UiRect& rect, const ImVec4& colour);
 
 // The part of a list that differs between two frames: the bounds of the vertices of either that are

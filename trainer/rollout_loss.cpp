@@ -24,8 +24,8 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
     torch::NoGradGuard no_grad;
     commanded = (torch::rand({columns, 1}, batch.x.options()) < rule.commanded);
     const int64_t slots = ctx.controls.size(1) / 3;
-    command = ctx.controls.narrow(0, 0, frames * columns).view({frames, columns, slots, 3}).mean(std::vector<int64_t>{0, 2});
-    command = command.repeat({1, slots});  // (B, 3·(T_h+1))
+    command = ctx.controls.narrow(0, 0, frames * columns).view({frames, columns, slots, 3});
+    command = command.mean(std::vector<int64_t>{0, 2}).repeat({1, slots});  // (B, 3·(T_h+1))
   }
   const auto controls_at = [&](int64_t frame) {
     const auto own = rows_of(ctx.controls, frame);
@@ -73,7 +73,8 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
     auto held = rows_of(planted, r);
     if (commanded.defined()) {
       torch::NoGradGuard no_grad;
-      const auto still = (moved.norm(2, 2) < rule.commanded_tolerance_m).to(held.dtype()) * rows_of(batch.weight, r).view({columns, 1});
+      const auto still = (moved.norm(2, 2) < rule.commanded_tolerance_m).to(held.dtype()) *
+                         rows_of(batch.weight, r).view({columns, 1});
       held = torch::where(commanded, still, held);
     }
     sum = sum + (moved.square().sum(2) * 1e4 * held).sum();
