@@ -23,6 +23,7 @@ option(FLOWSTEP_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 option(FLOWSTEP_BUILD_VIEWER "Build the OpenGL engine and viewer" ON)
 option(FLOWSTEP_BUILD_TRAINER "Build the libtorch trainer when Torch is found" ON)
 option(FLOWSTEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(FLOWSTEP_WERROR "Treat compiler warnings as errors (CI builds with it)" OFF)
 option(FLOWSTEP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan; scripts/fuzz.sh)" OFF)
 
 # Rebuilds (and several build folders of one tree) reuse compiled objects where ccache is installed.
@@ -33,6 +34,9 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra)
+if(FLOWSTEP_WERROR)
+  add_compile_options(-Werror)
+endif()
 # GCC 12 reports false -Wmaybe-uninitialized inside avx512fintrin.h when Eigen reductions inline.
 if(CMAKE_CXX_COMPILER_ID STREQUAL GNU AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-maybe-uninitialized)

@@ -12,9 +12,7 @@ void add_up_option(CLI::App* cmd, std::string& text) {
       ->check(CLI::IsMember({"y", "z", "auto"}));
 }
 
-flow::UpAxis up_axis_option(const std::string& text) {
-  return flow::parse_up_axis(text).value_or(flow::UpAxis::Auto);
-}
+flow::UpAxis up_axis_option(const std::string& text) { return flow::parse_up_axis(text).value_or(flow::UpAxis::Auto); }
 
 flow::Clip load_clip_verbose(const std::string& path, const flow::LoadOptions& options) {
   flow::LoadNotes notes;

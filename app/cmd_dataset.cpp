@@ -2,8 +2,8 @@
 // the training/test cache of docs/dataset.md (flow/exchange/dataset.h); `flowstep dataset validation
 // --data DIR --split FILE -o LIST`: the validation clips as a split file, for model selection.
 #include "app/commands.h"
-#include "flow/exchange/dataset.h"
 #include "flow/core/error.h"
+#include "flow/exchange/dataset.h"
 #include "flow/io/atomic_write.h"
 
 #include <chrono>
@@ -59,9 +59,12 @@ void add_dataset_command(CLI::App& root) {
   options->dataset.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   CLI::App* build = dataset->add_subcommand(
       "build", "Parse every clip under --data, resample, compute features and augmentations, write one npz");
-  build->add_option("--data", options->dataset.data_dir, "Folder of .bvh/.npz clips (searched recursively)")->required();
-  build->add_option("--split", options->dataset.split_file,
-                    "Test split: clip paths relative to --data, one per line, '#' comments")->required();
+  build->add_option("--data", options->dataset.data_dir, "Folder of .bvh/.npz clips (searched recursively)")
+      ->required();
+  build
+      ->add_option("--split", options->dataset.split_file,
+                   "Test split: clip paths relative to --data, one per line, '#' comments")
+      ->required();
   build->add_option("-o,--output", options->output, "Cache file (.npz, written atomically)")->required();
   build->add_option("--fps", options->dataset.fps, "Model frame rate")->capture_default_str();
   build->add_option("--threads", options->dataset.threads, "Parsing threads")->capture_default_str();

@@ -2,8 +2,8 @@
 // [--seeds N] [--clips N] [--threads N] [--save-clips] [--compare-temperature T] [--compare-locked]`: the
 // paper's experiment on the held-out test split (flow/eval/evaluation.h), its reconstruction protocol
 // (protocol.h), real gaps against interpolation (gaps.h), optionally the generation rows again at another
-// temperature and with feet locked live (what the viewer shows), and the walk check (flow/eval/walk_check.h), written as a report folder (flow/eval/report.h). A
-// progress bar on stderr.
+// temperature and with feet locked live (what the viewer shows), and the walk check (flow/eval/walk_check.h), written
+// as a report folder (flow/eval/report.h). A progress bar on stderr.
 //   D=../shared/data/bandai_namco_motiondataset_2
 //   flowstep eval --models assets/models --data $D --split $D/TEST_SPLIT_proposed.txt -o docs/results
 #include "app/commands.h"

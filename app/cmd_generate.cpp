@@ -8,14 +8,14 @@
 // T_h+N-1 of the controls clip (it is aligned with the seed), else the constant rates, else the seed
 // clip's own continuation, else standing still.
 #include "app/commands.h"
-#include "flow/motion/foot_cleanup.h"
-#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
-#include "flow/motion/features.h"
+#include "flow/exchange/clip_io.h"
+#include "flow/io/npz.h"
 #include "flow/model/generator.h"
 #include "flow/model/marker_set.h"
 #include "flow/model/model_file.h"
-#include "flow/io/npz.h"
+#include "flow/motion/features.h"
+#include "flow/motion/foot_cleanup.h"
 
 #include <cerrno>
 #include <cmath>
@@ -62,9 +62,10 @@ Eigen::MatrixXf frame_controls(const GenerateOptions& o, const flow::FlowModel& 
   load.fps = model.fps;
   const flow::Features clip = o.controls_clip.empty() ? *seed : flow::to_features(flow::load_clip(path, load));
   if (clip.frames() < history + n)
-    throw flow::file_error(path, 0, "has " + std::to_string(clip.frames()) + " frames; " + std::to_string(n) +
-                                        " generated frames after a seed of " + std::to_string(history) + " need " +
-                                        std::to_string(history + n) + " (or use --constant)");
+    throw flow::file_error(path, 0,
+                           "has " + std::to_string(clip.frames()) + " frames; " + std::to_string(n) +
+                               " generated frames after a seed of " + std::to_string(history) + " need " +
+                               std::to_string(history + n) + " (or use --constant)");
   return clip.controls.middleCols(history, n);
 }
 
@@ -88,8 +89,9 @@ void run_generate(const GenerateOptions& o) {
     load.fps = model.fps;
     seed = flow::to_features(flow::load_clip(o.seed_clip, load));
     if (seed.frames() < history)
-      throw flow::file_error(o.seed_clip, 0, "has " + std::to_string(seed.frames()) + " frames; the seed needs " +
-                                                 std::to_string(history));
+      throw flow::file_error(
+          o.seed_clip, 0,
+          "has " + std::to_string(seed.frames()) + " frames; the seed needs " + std::to_string(history));
     flow::start(gen, 0, seed.poses.leftCols(history), seed.controls.leftCols(history), seed.start, o.seed);
   } else {
     flow::start_from_model_seed(gen, 0, o.seed);
@@ -128,8 +130,9 @@ void run_generate(const GenerateOptions& o) {
   if (diverged) std::fprintf(stderr, " (diverged at frame %lld)", static_cast<long long>(diverged_frame));
   if (o.lock_feet) std::fprintf(stderr, "; feet locked live on %d frames", locks[0].locked_frames);
   if (o.clean_feet)
-    std::fprintf(stderr, "; feet cleaned: %d heel and %d toe stances pinned, %d of them followed a slide past the unlock radius",
-                 cleanup.heel_contacts, cleanup.toe_contacts, cleanup.followed);
+    std::fprintf(
+        stderr, "; feet cleaned: %d heel and %d toe stances pinned, %d of them followed a slide past the unlock radius",
+        cleanup.heel_contacts, cleanup.toe_contacts, cleanup.followed);
   std::fputc('\n', stderr);
 }
 
@@ -137,11 +140,13 @@ void run_generate(const GenerateOptions& o) {
 
 void add_generate_command(CLI::App& root) {
   auto o = std::make_shared<GenerateOptions>();
-  CLI::App* cmd = root.add_subcommand("generate", "Generate motion with a model: world markers, controls, fps, "
-                                                  "per-frame log-likelihood and a divergence flag (.npz)");
+  CLI::App* cmd = root.add_subcommand("generate",
+                                      "Generate motion with a model: world markers, controls, fps, "
+                                      "per-frame log-likelihood and a divergence flag (.npz)");
   cmd->add_option("--model", o->model, "Model (.safetensors)")->required();
-  cmd->add_option("--seed-clip", o->seed_clip, "Clip (.npz or .bvh) whose first T_h frames seed the history "
-                                               "(default: the model's bundled seed)");
+  cmd->add_option("--seed-clip", o->seed_clip,
+                  "Clip (.npz or .bvh) whose first T_h frames seed the history "
+                  "(default: the model's bundled seed)");
   auto* controls = cmd->add_option("--controls", o->controls_clip,
                                    "Clip whose controls drive frames T_h, T_h+1, ... (aligned with the seed)");
   auto* constant = cmd->add_option("--constant", o->constant,
@@ -153,10 +158,12 @@ void add_generate_command(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   cmd->add_option("--temperature", o->temperature, "Sampling temperature (0 = the mode z = 0)")->capture_default_str();
-  cmd->add_flag("--clean-feet", o->clean_feet, "Pin planted feet (foot-contact cleanup, flow/motion/foot_cleanup.h); "
-                                             "labelled \"feet\": \"cleaned\" in the metadata");
-  cmd->add_flag("--lock-feet", o->lock_feet, "Lock planted feet live, before each pose joins the history (flow/motion/"
-                                           "foot_lock.h; beyond the paper); labelled \"feet\": \"locked\" in the metadata");
+  cmd->add_flag("--clean-feet", o->clean_feet,
+                "Pin planted feet (foot-contact cleanup, flow/motion/foot_cleanup.h); "
+                "labelled \"feet\": \"cleaned\" in the metadata");
+  cmd->add_flag("--lock-feet", o->lock_feet,
+                "Lock planted feet live, before each pose joins the history (flow/motion/"
+                "foot_lock.h; beyond the paper); labelled \"feet\": \"locked\" in the metadata");
   cmd->add_option("-o,--output", o->output, "Output .npz (written atomically)")->required();
   cmd->callback([o] { run_generate(*o); });
 }

@@ -3,8 +3,8 @@
 // controls, fps, metadata; gaps of a mocap take as NaN).
 #include "app/clip_options.h"
 #include "app/commands.h"
-#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
+#include "flow/exchange/clip_io.h"
 
 #include <cstdio>
 #include <memory>
@@ -23,7 +23,8 @@ double mean_root_speed(const flow::Clip& clip) {
   if (clip.frames() < 2) return 0.0;
   double path = 0;
   for (int t = 1; t < clip.frames(); ++t) {
-    Eigen::Vector3f step = flow::marker_at(clip.markers, t, flow::Hip) - flow::marker_at(clip.markers, t - 1, flow::Hip);
+    Eigen::Vector3f step =
+        flow::marker_at(clip.markers, t, flow::Hip) - flow::marker_at(clip.markers, t - 1, flow::Hip);
     step.y() = 0;
     path += step.norm();
   }
@@ -49,7 +50,8 @@ void add_import_command(CLI::App& root) {
   auto options = std::make_shared<ImportOptions>();
   CLI::App* cmd = root.add_subcommand(
       "import", "Convert a BVH, NPZ or CSV clip to a flowstep clip: markers (T,21,3) in metres, controls (T,3), fps");
-  cmd->add_option("input", options->input, "Input clip (.bvh, .csv, or .npz: flowstep or Edinburgh/MoGlow)")->required();
+  cmd->add_option("input", options->input, "Input clip (.bvh, .csv, or .npz: flowstep or Edinburgh/MoGlow)")
+      ->required();
   cmd->add_option("-o,--output", options->output, "Output .npz (written atomically)")->required();
   cmd->add_option("--fps", options->fps, "Resample to this frame rate")->capture_default_str();
   cmd->add_option("--joint-map", options->joint_map,

@@ -11,10 +11,10 @@
 // Without --reference the bone RMSE is against the clip's own mean bone lengths. "gaps" counts the
 // runs of frames on which a marker of a mocap take was not seen (flow/exchange/gaps.h; all 0 for none).
 #include "app/commands.h"
-#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
-#include "flow/motion/foot_contact.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/exchange/gaps.h"
+#include "flow/motion/foot_contact.h"
 #include "flow/motion/metrics.h"
 
 #include <nlohmann/json.hpp>
@@ -38,15 +38,21 @@ double rounded(double v) { return std::round(v * 1e6) / 1e6; }  // 0.05, not 0.0
 nlohmann::json footsteps_json(const flow::FootstepStats& s) {
   nlohmann::json curve = nlohmann::json::array();
   for (const auto& p : s.curve) curve.push_back({rounded(p.vtol), p.count});
-  return {{"f_est", s.f_est},   {"vtol95", rounded(s.vtol95)},
-          {"mu", s.mu},         {"sigma", s.sigma},
-          {"steps_per_second", s.steps_per_second()}, {"curve", curve}};
+  return {{"f_est", s.f_est},
+          {"vtol95", rounded(s.vtol95)},
+          {"mu", s.mu},
+          {"sigma", s.sigma},
+          {"steps_per_second", s.steps_per_second()},
+          {"curve", curve}};
 }
 
 nlohmann::json skate_json(const flow::SkateStats& s) {
   if (!s.valid()) return {{"error", "no contact: the foot is never within the clip's ground and slow"}};
-  return {{"median_mps", s.median_mps}, {"mean_mps", s.mean_mps}, {"slide_cm", s.slide_cm},
-          {"contacts", s.contacts},     {"contact_frames", s.contact_frames}};
+  return {{"median_mps", s.median_mps},
+          {"mean_mps", s.mean_mps},
+          {"slide_cm", s.slide_cm},
+          {"contacts", s.contacts},
+          {"contact_frames", s.contact_frames}};
 }
 
 nlohmann::json skating_json(const flow::FootSkating& s) {
@@ -96,7 +102,8 @@ void run_metrics(MetricsOptions o) {
       {"footsteps", steps},
       {"skating", skating_json(flow::foot_skating(clip))},
       {"bones", bones_json(bones)},
-      {"clip", {{"path", o.input}, {"frames", clip.frames()}, {"fps", clip.fps}, {"seconds", clip.frames() / clip.fps}}},
+      {"clip",
+       {{"path", o.input}, {"frames", clip.frames()}, {"fps", clip.fps}, {"seconds", clip.frames() / clip.fps}}},
       {"gaps", gaps_json(clip)}};
   std::puts(out.dump(2).c_str());
 }

@@ -9,10 +9,10 @@
 //   diverged_frame (int64, -1 if none).
 #include "app/clip_options.h"
 #include "app/commands.h"
-#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
-#include "flow/model/model_file.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/io/npz.h"
+#include "flow/model/model_file.h"
 #include "flow/model/reconstruct.h"
 
 #include <cmath>
@@ -88,12 +88,11 @@ void run_reconstruct(const ReconstructCliOptions& o) {
   archive["metadata"] = flow::clip_metadata(result.clip.fps, {o.model});
   flow::write_npz(o.output, archive);
 
-  std::fprintf(stderr, "%s: %s missing on frames %d:%d, %s mode%s with %s -> %s%s\n", o.clip.c_str(),
-               automatic ? "the clip's gaps" : flow::format_markers(mask).c_str(), first, last, flow::fill_mode_name(*mode),
-               options.anchor ? ", anchored" : "",
-               flow::variant_name(model.variant), o.output.c_str(),
-               result.diverged_at >= 0 ? (" (diverged at frame " + std::to_string(result.diverged_at) + ")").c_str()
-                                       : "");
+  std::fprintf(
+      stderr, "%s: %s missing on frames %d:%d, %s mode%s with %s -> %s%s\n", o.clip.c_str(),
+      automatic ? "the clip's gaps" : flow::format_markers(mask).c_str(), first, last, flow::fill_mode_name(*mode),
+      options.anchor ? ", anchored" : "", flow::variant_name(model.variant), o.output.c_str(),
+      result.diverged_at >= 0 ? (" (diverged at frame " + std::to_string(result.diverged_at) + ")").c_str() : "");
 }
 
 }  // namespace
@@ -109,8 +108,9 @@ void add_reconstruct_command(CLI::App& root) {
   cmd->add_option("--frames", o->frames, "Frames A:B on which they are missing (default: all)");
   cmd->add_option("--mode", o->mode, "reverse (the paper's: over the time-reversed clip) or forward")
       ->capture_default_str();
-  cmd->add_flag("--no-anchor", o->no_anchor,
-               "The paper's fill: holes as generated (default: anchored to their observed neighbours, beyond the paper)");
+  cmd->add_flag(
+      "--no-anchor", o->no_anchor,
+      "The paper's fill: holes as generated (default: anchored to their observed neighbours, beyond the paper)");
   cmd->add_option("--temperature", o->temperature, "Sampling temperature (0 = the mode z = 0)")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed (with a temperature above 0)")->capture_default_str();
   cmd->add_option("-o,--output", o->output, "Output .npz (written atomically)")->required();

@@ -4,11 +4,11 @@
 //    "variant", "clip"}
 // per_frame[t] = log p(x_t | x_{t-T_h..t-1}, c_{t-T_h..t}); the first T_h frames are context (null).
 #include "app/commands.h"
-#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
-#include "flow/motion/features.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/model/generator.h"
 #include "flow/model/model_file.h"
+#include "flow/motion/features.h"
 
 #include <nlohmann/json.hpp>
 
@@ -30,8 +30,9 @@ void run_score(const ScoreOptions& o) {
   load.fps = model.fps;
   const flow::Features clip = flow::to_features(flow::load_clip(o.clip, load));
   if (clip.frames() <= model.history())
-    throw flow::file_error(o.clip, 0, "has " + std::to_string(clip.frames()) + " frames; scoring needs more than " +
-                                          std::to_string(model.history()));
+    throw flow::file_error(
+        o.clip, 0,
+        "has " + std::to_string(clip.frames()) + " frames; scoring needs more than " + std::to_string(model.history()));
   const Eigen::VectorXf scores = flow::score(model, {clip}, missing).front();
 
   nlohmann::json per_frame = nlohmann::json::array();

@@ -48,8 +48,7 @@ void add_view_command(CLI::App& root) {
   view->add_option("--model", args->model, "Model (.safetensors) for the left character");
   view->add_option("--compare", args->compare, "Second model, shown side by side");
   view->add_option("--clip", args->clip, "Motion clip (.npz, .csv or .bvh) for playback and reconstruction");
-  view->add_option("--missing", args->missing,
-                   std::string("Knocked-out markers: ") + flow::kMarkersSyntax);
+  view->add_option("--missing", args->missing, std::string("Knocked-out markers: ") + flow::kMarkersSyntax);
   view->add_option("--script", args->script, "Scripted run: a file of timed actions (see app/viewer/script.h)");
   view->add_option("--frames", args->frames, "Quit after rendering this many frames")->check(CLI::NonNegativeNumber);
   view->add_option("--screenshot", args->screenshot, "Write a PNG of the last frame");
@@ -61,7 +60,8 @@ void add_view_command(CLI::App& root) {
   view->add_option("--size", args->size, "Window size WIDTHxHEIGHT");
   view->add_option("--msaa", args->msaa, "Multisample anti-aliasing samples (default: 4, or 0 under software OpenGL)")
       ->check(CLI::Range(-1, 16));
-  view->add_flag("--benchmark", args->benchmark, "Compare mode with plots, 600 frames; print frame-time median and p99");
+  view->add_flag("--benchmark", args->benchmark,
+                 "Compare mode with plots, 600 frames; print frame-time median and p99");
   view->add_flag("--no-ui-cache", args->no_ui_cache,
                  "Draw the panels directly every frame instead of redrawing only what changed");
   // Development only, hidden from --help: models of random weights (labelled so on screen) for

@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
     return root.exit(e);
   } catch (const flow::Error& e) {
     // Readers quote at most kMaxQuotedBytes of any input; this is the last guard for one clean line.
-    std::fprintf(stderr, "flowstep: error: %s\n", flow::escape_bytes(std::string_view(e.what()).substr(0, 8192)).c_str());
+    std::fprintf(stderr, "flowstep: error: %s\n",
+                 flow::escape_bytes(std::string_view(e.what()).substr(0, 8192)).c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flowstep: internal error: %s\n", flow::escape_bytes(e.what()).c_str());

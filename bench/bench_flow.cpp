@@ -110,8 +110,7 @@ void forward_batch(benchmark::State& state, flow::Variant variant) {
     benchmark::ClobberMemory();
   }
   report(state, f.model);
-  state.counters["frames_per_s"] =
-      benchmark::Counter(double(state.iterations()) * batch, benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations()) * batch, benchmark::Counter::kIsRate);
 }
 
 // The floor on the same machine and load: just the matrix-vector products over the LSTM and output
@@ -163,8 +162,7 @@ void int8_stream(benchmark::State& state) {
   }
   const double bytes = double(count) * rows * cols;
   state.counters["weight_MB"] = bytes / 1e6;
-  state.counters["GB_read"] =
-      benchmark::Counter(bytes * double(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
+  state.counters["GB_read"] = benchmark::Counter(bytes * double(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
 }
 
 }  // namespace
@@ -177,7 +175,8 @@ int main(int argc, char** argv) {
   for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
     const std::string name = std::string("BM_") + flow::variant_name(v);
     for (WeightFormat weights : {WeightFormat::I8, WeightFormat::F16, WeightFormat::F32}) {
-      const std::string suffix = weights == WeightFormat::I8 ? "" : std::string("_") + flow::weight_format_name(weights);
+      const std::string suffix =
+          weights == WeightFormat::I8 ? "" : std::string("_") + flow::weight_format_name(weights);
       benchmark::RegisterBenchmark((name + "_generate" + suffix).c_str(), generate, v, weights, 0)
           ->Unit(benchmark::kMicrosecond);
       benchmark::RegisterBenchmark((name + "_matvec_floor" + suffix).c_str(), matvec_floor, v, weights)

@@ -6,9 +6,9 @@
 //   BM_foot_lock                  live foot locking of one frame (foot_lock.h) on a walk whose stances slide
 // Counters: frames_per_s (generated or reconstructed frames), s_per_frame, and for the stream the
 // memory-bandwidth bound, the weight bytes one frame reads at ~85 GB/s.
+#include "flow/model/development_model.h"
 #include "flow/model/generator.h"
 #include "flow/model/reconstruct.h"
-#include "flow/model/development_model.h"
 #include "flow/motion/foot_lock.h"
 #include "flow/motion/synthetic_walk.h"
 

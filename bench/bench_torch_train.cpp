@@ -33,8 +33,11 @@ Setup make_setup(Variant variant, flow::Shift shift, int64_t batch) {
                             torch::zeros({flow::kControlDim}), 0.02 * torch::ones({flow::kControlDim})});
   const int64_t frames = 40, rows = frames * batch, history = hyper.history;
   s.x = torch::randn({rows, flow::kPoseDim});
-  s.ctx = {torch::randn({rows, history, flow::kPoseDim}), torch::randn({rows, flow::kControlDim * (history + 1)}),
-           frames, {}, {}};
+  s.ctx = {torch::randn({rows, history, flow::kPoseDim}),
+           torch::randn({rows, flow::kControlDim * (history + 1)}),
+           frames,
+           {},
+           {}};
   s.net->request_actnorm_init();
   torch::NoGradGuard no_grad;
   s.net->forward(s.x, s.ctx);
@@ -54,8 +57,8 @@ void BM_train_step(benchmark::State& state, Variant variant, flow::Shift shift) 
     optimizer.step();
   }
   state.SetItemsProcessed(state.iterations() * s.x.size(0));  // items/s = training frames/s
-  state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations() * s.x.size(0)),
-                                                      benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(double(state.iterations() * s.x.size(0)), benchmark::Counter::kIsRate);
 }
 
 void sizes(benchmark::internal::Benchmark* b) {

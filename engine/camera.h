@@ -14,19 +14,19 @@ enum class CameraMode { Follow, Orbit, Free };
 
 struct Camera {
   CameraMode mode = CameraMode::Follow;
-  glm::vec3 target{0.0f, 0.9f, 0.0f};  // what Orbit and Follow look at
-  glm::vec3 target_velocity{0.0f};     // Follow's spring state
+  glm::vec3 target{0.0f, 0.9f, 0.0f};    // what Orbit and Follow look at
+  glm::vec3 target_velocity{0.0f};       // Follow's spring state
   glm::vec3 position{0.0f, 1.6f, 5.0f};  // Free mode's eye
-  float yaw = 0.65f;       // radians about +Y; 0 looks along -Z from +Z
-  float pitch = 0.32f;     // radians above the horizon
-  float distance = 4.8f;   // metres from the target
+  float yaw = 0.65f;                     // radians about +Y; 0 looks along -Z from +Z
+  float pitch = 0.32f;                   // radians above the horizon
+  float distance = 4.8f;                 // metres from the target
   float fov_y = glm::radians(42.0f);
   float follow_halflife = 0.25f;
 };
 
 inline glm::vec3 camera_offset(const Camera& c) {  // from target to eye
-  return c.distance * glm::vec3(glm::cos(c.pitch) * glm::sin(c.yaw), glm::sin(c.pitch),
-                                glm::cos(c.pitch) * glm::cos(c.yaw));
+  return c.distance *
+         glm::vec3(glm::cos(c.pitch) * glm::sin(c.yaw), glm::sin(c.pitch), glm::cos(c.pitch) * glm::cos(c.yaw));
 }
 
 inline glm::vec3 camera_eye(const Camera& c) {

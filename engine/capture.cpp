@@ -3,13 +3,13 @@
 #include <glad/gl.h>
 #include <stb/stb_image_write.h>  // the implementation is Debian's libstb
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace engine {
 namespace {
@@ -68,15 +68,15 @@ VideoRecorder start_video(const std::string& path, int width, int height, int fp
     return video;
   }
   if (!have_ffmpeg())
-    throw std::runtime_error(path + ": cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
-                                    "installs it); a path ending in '/' records a PNG sequence instead");
+    throw std::runtime_error(path +
+                             ": cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
+                             "installs it); a path ending in '/' records a PNG sequence instead");
   video.path = path;
   const std::string extension = std::filesystem::path(path).extension().string();
   video.partial_path = path + ".partial" + (extension.empty() ? ".mp4" : extension);
-  const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " +
-                              std::to_string(video.width) + "x" + std::to_string(video.height) + " -r " +
-                              std::to_string(fps) + " -i - -c:v libx264 -pix_fmt yuv420p -crf 18 '" +
-                              video.partial_path + "'";
+  const std::string command = "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(video.width) +
+                              "x" + std::to_string(video.height) + " -r " + std::to_string(fps) +
+                              " -i - -c:v libx264 -pix_fmt yuv420p -crf 18 '" + video.partial_path + "'";
   video.ffmpeg = ::popen(command.c_str(), "w");
   if (!video.ffmpeg) throw std::runtime_error(path + ": cannot start ffmpeg");
   return video;

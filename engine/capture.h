@@ -26,7 +26,7 @@ struct Image {
 Image read_framebuffer(int x, int y, int width, int height, int framebuffer_height);
 std::vector<std::uint8_t> encode_png(const Image& image);
 
-bool have_ffmpeg();  // the `ffmpeg` program is on PATH
+bool have_ffmpeg();                                  // the `ffmpeg` program is on PATH
 bool is_png_sequence_path(const std::string& path);  // ends in '/'
 
 struct VideoRecorder {
@@ -34,9 +34,9 @@ struct VideoRecorder {
   std::string path;             // the video being written, or the folder of PNG frames
   std::string partial_path;     // ffmpeg writes here; renamed to `path` by finish_video
   int width = 0, height = 0, fps = 60;
-  int frames = 0;               // written (a frame repeated to fill time counts each time)
-  int captures = 0;             // frames given to add_video_frame
-  double first_time = 0.0;      // capture time of the first frame, seconds
+  int frames = 0;           // written (a frame repeated to fill time counts each time)
+  int captures = 0;         // frames given to add_video_frame
+  double first_time = 0.0;  // capture time of the first frame, seconds
 };
 
 // Starts a video of width x height frames at fps; throws std::runtime_error naming the path when it

@@ -1,7 +1,7 @@
 #include "engine/copy_sub_buffer.h"
 
-#include <GLFW/glfw3.h>
 #include <GL/glx.h>
+#include <GLFW/glfw3.h>
 
 namespace engine {
 namespace {

@@ -42,8 +42,7 @@ void enable_attributes(const std::vector<Attribute>& attributes, std::size_t str
 
 }  // namespace
 
-GLuint link_program(const std::string& vertex_source, const std::string& fragment_source,
-                    const std::string& name) {
+GLuint link_program(const std::string& vertex_source, const std::string& fragment_source, const std::string& name) {
   const GLuint vs = compile(GL_VERTEX_SHADER, vertex_source, name + ".vert");
   const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment_source, name + ".frag");
   const GLuint program = glCreateProgram();
@@ -82,8 +81,8 @@ Mesh make_mesh(const void* vertices, std::size_t vertex_bytes, std::size_t verte
   if (!indices.empty()) {
     glGenBuffers(1, &mesh.index_buffer);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh.index_buffer);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned)),
-                 indices.data(), GL_STATIC_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned)), indices.data(),
+                 GL_STATIC_DRAW);
     mesh.index_count = static_cast<GLsizei>(indices.size());
   }
   if (instance_stride) {

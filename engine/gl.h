@@ -12,8 +12,7 @@ namespace engine {
 
 // Compiles and links shaders/<name>.vert and shaders/<name>.frag (FLOWSTEP_SHADER_DIR).
 GLuint load_program(const std::string& name);
-GLuint link_program(const std::string& vertex_source, const std::string& fragment_source,
-                    const std::string& name);
+GLuint link_program(const std::string& vertex_source, const std::string& fragment_source, const std::string& name);
 
 // One float vertex (or instance) attribute: location, component count, byte offset in its record.
 struct Attribute {

@@ -27,8 +27,10 @@ DriveAxes read_keyboard_axes(GLFWwindow* window) {
   a.forward = key_axis(window, GLFW_KEY_W, GLFW_KEY_S);
   a.sideways = key_axis(window, GLFW_KEY_A, GLFW_KEY_D);
   a.turn = key_axis(window, GLFW_KEY_Q, GLFW_KEY_E);
-  a.run = (glfwGetKey(window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
-           glfwGetKey(window, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS) ? 1.0f : 0.0f;
+  a.run =
+      (glfwGetKey(window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(window, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS)
+          ? 1.0f
+          : 0.0f;
   return a;
 }
 
@@ -40,8 +42,8 @@ DriveAxes read_gamepad_axes(float deadzone) {
     a.forward = -dead(state.axes[GLFW_GAMEPAD_AXIS_LEFT_Y], deadzone);  // stick up is negative
     a.sideways = -dead(state.axes[GLFW_GAMEPAD_AXIS_LEFT_X], deadzone);
     a.turn = -dead(state.axes[GLFW_GAMEPAD_AXIS_RIGHT_X], deadzone);
-    const float trigger = std::fmax(state.axes[GLFW_GAMEPAD_AXIS_RIGHT_TRIGGER],
-                                    state.axes[GLFW_GAMEPAD_AXIS_LEFT_TRIGGER]);
+    const float trigger =
+        std::fmax(state.axes[GLFW_GAMEPAD_AXIS_RIGHT_TRIGGER], state.axes[GLFW_GAMEPAD_AXIS_LEFT_TRIGGER]);
     a.run = 0.5f * (trigger + 1.0f);  // triggers rest at -1
     return a;
   }

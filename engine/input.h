@@ -19,8 +19,8 @@ struct DriveAxes {
   float run = 0.0f;       // 0 walk .. 1 run
 };
 
-DriveAxes read_keyboard_axes(GLFWwindow* window);  // zero while ImGui has the keyboard
-DriveAxes read_gamepad_axes(float deadzone = 0.15f);  // the first connected gamepad, or zero
+DriveAxes read_keyboard_axes(GLFWwindow* window);                // zero while ImGui has the keyboard
+DriveAxes read_gamepad_axes(float deadzone = 0.15f);             // the first connected gamepad, or zero
 DriveAxes combine_axes(const DriveAxes& a, const DriveAxes& b);  // the larger magnitude per axis
 
 // The scripted axes, when a script holds any, else the live ones.

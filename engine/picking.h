@@ -11,8 +11,8 @@ struct Ray {
 };
 
 // The ray through pixel (px, py) of a viewport (pixels from its top-left corner).
-inline Ray screen_ray(const glm::mat4& view, const glm::mat4& projection, float px, float py,
-                      float viewport_width, float viewport_height) {
+inline Ray screen_ray(const glm::mat4& view, const glm::mat4& projection, float px, float py, float viewport_width,
+                      float viewport_height) {
   const glm::vec2 ndc(2.0f * px / viewport_width - 1.0f, 1.0f - 2.0f * py / viewport_height);
   const glm::mat4 inverse = glm::inverse(projection * view);
   glm::vec4 near_point = inverse * glm::vec4(ndc, -1.0f, 1.0f);

@@ -65,8 +65,7 @@ ImVec2 PlotFrame::to_screen(float px, float py) const {
   return {inner_min.x + u * (inner_max.x - inner_min.x), inner_max.y - v * (inner_max.y - inner_min.y)};
 }
 
-PlotFrame begin_plot(const char* title, ImVec2 size, PlotRange x, PlotRange y, const char* x_unit,
-                     const char* y_unit) {
+PlotFrame begin_plot(const char* title, ImVec2 size, PlotRange x, PlotRange y, const char* x_unit, const char* y_unit) {
   PlotFrame f;
   f.draw = ImGui::GetWindowDrawList();
   const ImVec2 origin = ImGui::GetCursorScreenPos();
@@ -86,8 +85,7 @@ PlotFrame begin_plot(const char* title, ImVec2 size, PlotRange x, PlotRange y, c
   draw_ticks(f, true);
   draw_ticks(f, false);
   if (x_unit && *x_unit)
-    f.draw->AddText({f.inner_max.x - ImGui::CalcTextSize(x_unit).x, f.inner_min.y - font - 1.0f}, kAxisText,
-                    x_unit);
+    f.draw->AddText({f.inner_max.x - ImGui::CalcTextSize(x_unit).x, f.inner_min.y - font - 1.0f}, kAxisText, x_unit);
   f.draw->AddRect(f.inner_min, f.inner_max, IM_COL32(255, 255, 255, 30));
   f.draw->PushClipRect(f.inner_min, f.inner_max, true);
   f.legend_cursor = {f.inner_max.x - 6.0f, f.inner_min.y + 3.0f};

@@ -21,7 +21,7 @@ struct PlotFrame {
   ImDrawList* draw = nullptr;
   ImVec2 inner_min, inner_max;  // the data area in screen pixels
   PlotRange x, y;
-  ImVec2 legend_cursor;         // where the next legend entry goes
+  ImVec2 legend_cursor;  // where the next legend entry goes
   ImVec2 to_screen(float px, float py) const;
 };
 

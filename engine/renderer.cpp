@@ -95,8 +95,8 @@ void draw_ribbons(const Renderer& r, const Scene& scene, const View& view) {
 void draw_capsules(Renderer& r, const Scene& scene, const View& view) {
   if (scene.capsules.empty()) return;
   r.scratch = scene.capsules;
-  const auto translucent_begin = std::stable_partition(
-      r.scratch.begin(), r.scratch.end(), [](const Capsule& c) { return c.style == kSolid; });
+  const auto translucent_begin =
+      std::stable_partition(r.scratch.begin(), r.scratch.end(), [](const Capsule& c) { return c.style == kSolid; });
   const GLsizei opaque = static_cast<GLsizei>(translucent_begin - r.scratch.begin());
   const GLsizei total = static_cast<GLsizei>(r.scratch.size());
 

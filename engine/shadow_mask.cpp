@@ -13,7 +13,8 @@ float reach(const ShadowCaster& c) { return c.radius + blur_at(std::max(c.start_
 
 }  // namespace
 
-ShadowCaster project_shadow(const glm::vec3& from, const glm::vec3& to, float radius, const glm::vec3& light_direction) {
+ShadowCaster project_shadow(const glm::vec3& from, const glm::vec3& to, float radius,
+                            const glm::vec3& light_direction) {
   const glm::vec2 slope = glm::vec2(light_direction.x, light_direction.z) / light_direction.y;
   return {glm::vec2(from.x, from.z) - slope * from.y, glm::vec2(to.x, to.z) - slope * to.y, radius, from.y, to.y};
 }
@@ -50,7 +51,8 @@ void splat_shadows(const std::vector<ShadowCaster>& casters, const glm::vec4& bo
         const float height = h0 + dh * t;
         const float soft = blur_at(height);
         const float ex = dx - sx * t, ez = dz - sz * t;
-        const float u = std::min(std::max((std::sqrt(ex * ex + ez * ez) - (radius - 0.5f * soft)) / (1.5f * soft), 0.0f), 1.0f);
+        const float u =
+            std::min(std::max((std::sqrt(ex * ex + ez * ez) - (radius - 0.5f * soft)) / (1.5f * soft), 0.0f), 1.0f);
         const float s = 1.0f - u * u * (3.0f - 2.0f * u);  // 1 - smoothstep
         const float strength = 0.8f - 0.45f * std::min(std::max(height * (1.0f / 1.6f), 0.0f), 1.0f);
         row[i] = std::max(row[i], s * strength);

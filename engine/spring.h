@@ -33,8 +33,7 @@ void spring_character_update(T& x, T& v, T& a, const T& v_goal, float halflife, 
   const T j0 = v - v_goal;
   const T j1 = a + j0 * y;
   const float eydt = fast_negexp(y * dt);
-  x = eydt * (((-1.0f * j1) / (y * y)) + ((-1.0f * j0 - j1 * dt) / y)) + (j1 / (y * y)) + j0 / y +
-      v_goal * dt + x;
+  x = eydt * (((-1.0f * j1) / (y * y)) + ((-1.0f * j0 - j1 * dt) / y)) + (j1 / (y * y)) + j0 / y + v_goal * dt + x;
   v = eydt * (j0 + j1 * dt) + v_goal;
   a = eydt * (a - j1 * y * dt);
 }
@@ -42,8 +41,7 @@ void spring_character_update(T& x, T& v, T& a, const T& v_goal, float halflife, 
 // Where the character spring will be at times dt, 2dt, ... count*dt if the goal stays v_goal
 // (the desired trajectory drawn on the ground).
 template <class T>
-void spring_character_predict(T* positions, int count, T x, T v, T a, const T& v_goal, float halflife,
-                              float dt) {
+void spring_character_predict(T* positions, int count, T x, T v, T a, const T& v_goal, float halflife, float dt) {
   for (int i = 0; i < count; ++i) {
     spring_character_update(x, v, a, v_goal, halflife, dt);
     positions[i] = x;

@@ -136,8 +136,10 @@ void find_ui_damage(UiLayer& layer, const ImDrawData& data, const UiRect* areas,
     if (is_empty(bounds)) continue;
     const bool inside = layer.enabled && std::any_of(new_areas.begin(), new_areas.end(),
                                                      [&](const UiRect& a) { return contains(a, bounds); });
-    if (inside) layer.cached.push_back(list), layer.cached_bounds.push_back(bounds);
-    else layer.live.push_back(list), layer.live_bounds.push_back(snap(bounds, screen));
+    if (inside)
+      layer.cached.push_back(list), layer.cached_bounds.push_back(bounds);
+    else
+      layer.live.push_back(list), layer.live_bounds.push_back(snap(bounds, screen));
   }
   if (!layer.enabled) return;
 

@@ -1,8 +1,8 @@
 // ui_layer.cpp — drawing the damaged rectangles that ui_damage.cpp finds, and the live lists.
 #include "engine/ui_layer.h"
 
-#include <glad/gl.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <glad/gl.h>
 
 namespace engine {
 namespace {

@@ -41,16 +41,16 @@ inline bool overlaps(const UiRect& a, const UiRect& b) { return !is_empty(inters
 
 struct UiLayer {
   bool enabled = false;
-  std::vector<UiRect> areas;                        // where the cached windows are
-  std::vector<std::unique_ptr<ImDrawList>> shown;   // copies of what the back buffer last got, in draw order
-  std::vector<UiRect> shown_bounds;                 // where each draws
-  std::vector<ImDrawList*> cached, live;            // this frame's lists, by where they go
+  std::vector<UiRect> areas;                       // where the cached windows are
+  std::vector<std::unique_ptr<ImDrawList>> shown;  // copies of what the back buffer last got, in draw order
+  std::vector<UiRect> shown_bounds;                // where each draws
+  std::vector<ImDrawList*> cached, live;           // this frame's lists, by where they go
   std::vector<UiRect> cached_bounds;
-  std::vector<UiRect> damage;                       // drawn again this frame (whole pixels)
+  std::vector<UiRect> damage;  // drawn again this frame (whole pixels)
   std::vector<UiRect> live_bounds, previous_live_bounds;
-  std::vector<ImDrawList*> drawn;                   // scratch: the shown lists a damaged rectangle touches
-  std::vector<ImVec4> saved_clips;                  // scratch: their clip rects while it is drawn
-  double redrawn_pixels = 0.0, area_pixels = 0.0;   // totals over all updates, for the benchmark
+  std::vector<ImDrawList*> drawn;                  // scratch: the shown lists a damaged rectangle touches
+  std::vector<ImVec4> saved_clips;                 // scratch: their clip rects while it is drawn
+  double redrawn_pixels = 0.0, area_pixels = 0.0;  // totals over all updates, for the benchmark
 };
 
 UiLayer create_ui_layer(bool enabled);

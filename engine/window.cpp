@@ -2,7 +2,9 @@
 
 #include "engine/copy_sub_buffer.h"
 
+// glad before GLFW: glad refuses a GL header included ahead of it.
 #include <glad/gl.h>
+
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>

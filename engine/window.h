@@ -25,9 +25,9 @@ namespace engine {
 struct WindowOptions {
   std::string title = "flowstep";
   int width = 1280, height = 720;
-  int samples = -1;      // MSAA; 0 turns it off; -1: 4 on a GPU, 0 under software OpenGL (llvmpipe),
-                         // where multisampling costs more than the rest of the frame
-  bool vsync = true;     // off for benchmarks and scripted runs
+  int samples = -1;   // MSAA; 0 turns it off; -1: 4 on a GPU, 0 under software OpenGL (llvmpipe),
+                      // where multisampling costs more than the rest of the frame
+  bool vsync = true;  // off for benchmarks and scripted runs
   float ui_scale = 1.0f;
 };
 
@@ -56,7 +56,7 @@ void begin_frame(Window& window);
 // SetNextWindowBgAlpha(0)): the whole window (and its depth), or one region's colour.
 void clear_window(const Window& window);
 void clear_region(const Window& window, const Viewport& region);
-void present(Window& window);      // shows the whole frame; the next frame may present regions again
+void present(Window& window);  // shows the whole frame; the next frame may present regions again
 // Shows only these regions of the back buffer when the window can (partial_present and not
 // needs_full_present); otherwise swaps the whole frame.
 void present_regions(Window& window, const Viewport* regions, int count);

@@ -12,6 +12,7 @@ packages=(
   catch2 libbenchmark-dev
   ffmpeg assimp-utils   # video from the viewer (--video, the Export panel); a real BVH client in the tests
   clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
+  clang-format ccache       # the format check (scripts/check-format.sh); faster rebuilds
 )
 [[ "${1:-}" == "--no-torch" ]] || packages+=(libtorch-dev libopenblas0-openmp)
 

@@ -5,7 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build}"
 bash scripts/install-deps.sh
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DFLOWSTEP_BUILD_VIEWER=ON -DFLOWSTEP_BUILD_TRAINER=ON -DFLOWSTEP_BUILD_BENCH=ON
+bash scripts/check-format.sh
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DFLOWSTEP_BUILD_VIEWER=ON -DFLOWSTEP_BUILD_TRAINER=ON -DFLOWSTEP_BUILD_BENCH=ON -DFLOWSTEP_WERROR=ON
 cmake --build "$build" -j"$(nproc)"
 # The viewer tests need a display: run the suite under a virtual X server.
 xvfb-run -a -s "-screen 0 1920x1080x24" ctest --test-dir "$build" --output-on-failure -j"$(nproc)"

@@ -2,12 +2,12 @@
 #pragma once
 #include "tests/test_data.h"
 
+#include <sys/wait.h>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace testcli {
 

@@ -2,10 +2,10 @@
 // $FLOWSTEP_DATA). Tests that need it call require_shared_data() and are skipped with a visible
 // warning when it is absent, so the suite still runs on machines without the data.
 #pragma once
+#include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 namespace testdata {
 
@@ -28,10 +28,10 @@ inline std::string temp_dir() {
 }  // namespace testdata
 
 // Skips the rest of a test case when the shared data is missing (says so in the output).
-#define REQUIRE_SHARED_DATA()                                                        \
-  do {                                                                               \
-    if (!testdata::have_shared_data()) {                                             \
+#define REQUIRE_SHARED_DATA()                                                           \
+  do {                                                                                  \
+    if (!testdata::have_shared_data()) {                                                \
       WARN("skipped: shared motion data not found at " << testdata::shared_data_dir()); \
-      return;                                                                        \
-    }                                                                                \
+      return;                                                                           \
+    }                                                                                   \
   } while (0)

@@ -1,7 +1,7 @@
 #include "trainer/checkpoint.h"
 
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 
 namespace flow::train {
 namespace {

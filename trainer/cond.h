@@ -13,8 +13,8 @@
 
 namespace flow::train {
 
-using flow::Variant;  // the engine's: one list of variants for both sides
 using flow::Shift;
+using flow::Variant;  // the engine's: one list of variants for both sides
 
 // The context of M = T·B frames, time-major (row t·B + b is frame t of sequence b).
 struct Context {

@@ -5,7 +5,8 @@
 namespace flow::train {
 
 static torch::Tensor foot_indices(const torch::Device& device) {
-  return torch::tensor({int64_t{LHeel}, int64_t{LToe}, int64_t{RHeel}, int64_t{RToe}}, torch::TensorOptions().device(device));
+  return torch::tensor({int64_t{LHeel}, int64_t{LToe}, int64_t{RHeel}, int64_t{RToe}},
+                       torch::TensorOptions().device(device));
 }
 
 torch::Tensor foot_markers_m(const torch::Tensor& standardized, const Normalization& norm) {
@@ -23,7 +24,9 @@ torch::Tensor planted_feet(const Batch& batch, const Normalization& norm, const 
     judged.anchor = torch::cat({judged.newest().narrow(0, 0, columns), batch.x.narrow(0, 0, rows - columns)}, 0);
   const auto seen = observed_markers(judged.newest(), norm).index_select(1, foot_indices(batch.x.device()));
   const auto carried = foot_markers_m(carried_pose_shift(judged, norm, Shift::Full), norm);
-  return ((foot_markers_m(batch.x, norm) - carried).norm(2, 2) < rule.tolerance_m).logical_and(seen).to(batch.x.dtype()) *
+  return ((foot_markers_m(batch.x, norm) - carried).norm(2, 2) < rule.tolerance_m)
+             .logical_and(seen)
+             .to(batch.x.dtype()) *
          batch.weight.view({rows, 1});
 }
 

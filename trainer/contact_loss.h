@@ -27,8 +27,8 @@ struct ContactRule {
 };
 
 struct ContactLoss {
-  torch::Tensor loss;    // scalar, cm² (0 when no marker is planted)
-  double planted = 0;    // planted foot markers counted, over the real frames of the batch
+  torch::Tensor loss;  // scalar, cm² (0 when no marker is planted)
+  double planted = 0;  // planted foot markers counted, over the real frames of the batch
 };
 
 // (M, 4, 3) the heel and toe markers (LHeel, LToe, RHeel, RToe) of standardized poses (M, 63), in metres.

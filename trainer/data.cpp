@@ -20,13 +20,11 @@ torch::Tensor float_array(const NpzArchive& npz, const std::string& path, const 
   for (size_t i = 0; ok && i < dims.size(); ++i) ok = dims[i] < 0 || a.shape[i] == dims[i];
   if (!ok) throw file_error(path, 0, "array '" + name + "' has an unexpected shape");
   std::vector<float> values = npy_to_floats(a, path + ": " + name);
-  return torch::from_blob(values.data(), {static_cast<int64_t>(values.size())}, torch::kFloat32)
-      .clone()
-      .view(a.shape);
+  return torch::from_blob(values.data(), {static_cast<int64_t>(values.size())}, torch::kFloat32).clone().view(a.shape);
 }
 
-std::vector<int64_t> int_array(const NpzArchive& npz, const std::string& path, const std::string& name,
-                               int64_t count, int64_t columns) {
+std::vector<int64_t> int_array(const NpzArchive& npz, const std::string& path, const std::string& name, int64_t count,
+                               int64_t columns) {
   const NpyArray& a = npz_get(npz, name, path);
   const bool ok = columns == 1 ? a.shape.size() == 1 && a.shape[0] == count
                                : a.shape.size() == 2 && a.shape[0] == count && a.shape[1] == columns;
@@ -69,7 +67,8 @@ TrainingData load_training_data(const std::string& path, int64_t seed_frames) {
     throw file_error(path, 0, "pose_std / control_std must be positive");
 
   const int64_t rows = raw_poses.size(0);
-  const int64_t clips = npz_get(npz, "train_clips", path).shape.empty() ? 0 : npz_get(npz, "train_clips", path).shape[0];
+  const int64_t clips =
+      npz_get(npz, "train_clips", path).shape.empty() ? 0 : npz_get(npz, "train_clips", path).shape[0];
   auto ranges = int_array(npz, path, "train_clips", clips, 2);
   auto augment = int_array(npz, path, "train_augment", clips, 1);
   auto source = int_array(npz, path, "train_source", clips, 1);
@@ -175,7 +174,8 @@ static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Te
   if (a.marker_dropout > 0 && a.max_markers > 0) {
     auto chosen = torch::rand({batch}) < a.marker_dropout;
     auto count = torch::randint(1, a.max_markers + 1, {batch}, torch::kLong);
-    auto rank = torch::rand({batch, kMarkers}).argsort(int64_t{1}).argsort(int64_t{1});  // a random permutation per window
+    auto rank =
+        torch::rand({batch, kMarkers}).argsort(int64_t{1}).argsort(int64_t{1});  // a random permutation per window
     markers |= (rank < count.unsqueeze(1)) & chosen.unsqueeze(1);
   }
   if (a.limb_dropout > 0) {
@@ -223,14 +223,16 @@ Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, 
   auto past = augment ? augment_history(poses, data.masked_pose, *augment, anchored) : poses;
 
   // Frame t's history is window frames [t, t + T_h), its controls [t, t + T_h]; rows time-major.
-  auto history = past.narrow(1, 0, length - 1).unfold(1, th, 1).permute({1, 0, 3, 2}).reshape({frames * batch, th, kPoseDim});
+  auto history =
+      past.narrow(1, 0, length - 1).unfold(1, th, 1).permute({1, 0, 3, 2}).reshape({frames * batch, th, kPoseDim});
   auto ctrl = controls.unfold(1, th + 1, 1).permute({1, 0, 3, 2}).reshape({frames * batch, (th + 1) * kControlDim});
   auto x = poses.narrow(1, th, frames).transpose(0, 1).reshape({frames * batch, kPoseDim});
   Batch out;
   out.x = x.to(device);
   out.context = {history.to(device), ctrl.to(device), frames, {}, {}};
   if (augment)  // frame t's newest history frame is window frame t + T_h - 1
-    out.context.anchor = anchored.narrow(1, th - 1, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
+    out.context.anchor =
+        anchored.narrow(1, th - 1, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
   out.weight = weight.t().reshape({frames * batch}).to(device);
   return out;
 }

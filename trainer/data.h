@@ -26,7 +26,7 @@ struct TrainingData {
   std::string path;
   float fps = 20.0f;
   torch::Tensor pose_mean, pose_std, control_mean, control_std;  // (63), (63), (3), (3)
-  torch::Tensor bone_lengths;                                     // (20) metres
+  torch::Tensor bone_lengths;                                    // (20) metres
   torch::Tensor poses, controls;  // (N, 63), (N, 3): standardized, every training-split row
   torch::Tensor masked_pose;      // (63): a missing marker's standardized value, -mean/std
   std::vector<ClipRange> train, validation;
@@ -68,8 +68,8 @@ struct Augmentation {
   double frame_dropout = 0.1;   // probability that a history frame is replaced by all-missing markers
   double marker_dropout = 0.1;  // probability that a window loses 1..max_markers markers throughout
   int max_markers = 4;
-  double limb_dropout = 0.0;    // probability that a window loses a whole limb preset throughout (a leg, both legs, ...)
-  double noise = 0.0;           // std of Gaussian noise added to the history (standardized units)
+  double limb_dropout = 0.0;  // probability that a window loses a whole limb preset throughout (a leg, both legs, ...)
+  double noise = 0.0;         // std of Gaussian noise added to the history (standardized units)
   // A slowly wandering error on the history and the shift's anchor (standardized units, each coordinate
   // an AR(1) over the window with this stationary std and correlation time): what a free-running model's
   // own frames carry, so that it learns to pull a drifted marker back (beyond the paper).

@@ -1,8 +1,8 @@
 // export.h — a checkpoint to the engine's model file (docs/model.md, "File"): every parameter and
 // fixed buffer under its own name, the normalization and seed tensors, and the metadata.
 #pragma once
-#include "flow/model/flow_model.h"
 #include "flow/io/safetensors.h"
+#include "flow/model/flow_model.h"
 #include "trainer/checkpoint.h"
 
 #include <string>

@@ -17,7 +17,8 @@ FlowConfig config_from_json(Variant variant, const nlohmann::json& j) {
 }
 
 torch::Tensor observed_markers(const torch::Tensor& poses, const Normalization& norm) {
-  const auto p = poses.view({poses.size(0), kMarkers, 3}) * norm.pose_std.view({kMarkers, 3}) + norm.pose_mean.view({kMarkers, 3});
+  const auto p =
+      poses.view({poses.size(0), kMarkers, 3}) * norm.pose_std.view({kMarkers, 3}) + norm.pose_mean.view({kMarkers, 3});
   return p.square().sum(2) >= kMissingMarkerEpsilon;
 }
 
@@ -26,8 +27,8 @@ torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, 
   const auto mean = norm.pose_mean.view({kMarkers, 3}), std = norm.pose_std.view({kMarkers, 3});
   const auto newest = ctx.newest();
   const auto p = newest.view({rows, kMarkers, 3}) * std + mean;
-  const auto c = ctx.controls.narrow(1, ctx.controls.size(1) - kControlDim, kControlDim) * norm.control_std +
-                 norm.control_mean;
+  const auto c =
+      ctx.controls.narrow(1, ctx.controls.size(1) - kControlDim, kControlDim) * norm.control_std + norm.control_mean;
   const auto forward = c.narrow(1, 0, 1), sideways = c.narrow(1, 1, 1), turn = c.narrow(1, 2, 1);  // (M, 1)
   const auto mx = p.select(2, 0) - sideways, my = p.select(2, 1), mz = p.select(2, 2) - forward;   // (M, 21)
   const auto cos_turn = torch::cos(turn), sin_turn = torch::sin(turn);
@@ -65,8 +66,8 @@ FlowNetImpl::FlowNetImpl(const FlowConfig& config_) : config(config_) {
   validate(config.variant, config.hyper);
   const Hyperparameters& h = config.hyper;
   if (history_encoder(config.variant, h) == HistoryEncoder::Shared)
-    encoder = register_module("encoder",
-                              Stgcn(h.history, h.stgcn_channels, h.stgcn_layers, temporal_kernel(config.variant)));
+    encoder =
+        register_module("encoder", Stgcn(h.history, h.stgcn_channels, h.stgcn_layers, temporal_kernel(config.variant)));
   if (h.predictor > 0) predictor = register_module("predictor", PosePredictor(h.history, h.predictor));
   auto list = register_module("steps", torch::nn::ModuleList());
   for (int k = 0; k < config.hyper.steps; ++k) {

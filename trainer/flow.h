@@ -71,7 +71,7 @@ struct FlowNetImpl : torch::nn::Module {
   void request_actnorm_init();
 
   FlowConfig config;
-  Stgcn encoder{nullptr};  // HistoryEncoder::Shared: "encoder.*"
+  Stgcn encoder{nullptr};            // HistoryEncoder::Shared: "encoder.*"
   PosePredictor predictor{nullptr};  // hyper.predictor > 0: "predictor.*"
   std::vector<Step> steps;
   Normalization norm;

@@ -22,8 +22,9 @@ void copy_tensor(const SafeTensors& file, const std::string& where, const std::s
   const auto it = file.tensors.find(name);
   if (it == file.tensors.end()) throw file_error(where, 0, "missing tensor '" + name + "'");
   if (it->second.shape != target.sizes().vec())
-    throw file_error(where, 0, "tensor '" + name + "' has shape " + shape_text(it->second.shape) + ", expected " +
-                                   shape_text(target.sizes().vec()));
+    throw file_error(where, 0,
+                     "tensor '" + name + "' has shape " + shape_text(it->second.shape) + ", expected " +
+                         shape_text(target.sizes().vec()));
   target.copy_(to_torch(it->second, where, name));
 }
 
@@ -35,11 +36,15 @@ nlohmann::json checkpoint_info(const FlowModel& engine) {
                          {"fps", engine.fps}};
   const nlohmann::json training = nlohmann::json::parse(engine.training, nullptr, false);
   if (!training.is_object()) return info;
-  const std::pair<const char*, const char*> renamed[] = {
-      {"steps", "step"},          {"final_nll", "train_nll"},       {"validation_nll", "val_nll"},
-      {"validation_planted_cm", "val_planted_cm"},                  {"wall_time_s", "elapsed_s"},
-      {"frames_per_s", "frames_per_s"}, {"seed_clip", "seed_clip"}, {"options", "options"},
-      {"command", "command"}};
+  const std::pair<const char*, const char*> renamed[] = {{"steps", "step"},
+                                                         {"final_nll", "train_nll"},
+                                                         {"validation_nll", "val_nll"},
+                                                         {"validation_planted_cm", "val_planted_cm"},
+                                                         {"wall_time_s", "elapsed_s"},
+                                                         {"frames_per_s", "frames_per_s"},
+                                                         {"seed_clip", "seed_clip"},
+                                                         {"options", "options"},
+                                                         {"command", "command"}};
   for (const auto& [from, to] : renamed)
     if (training.contains(from)) info[to] = training[from];
   nlohmann::json data = nlohmann::json::object();
@@ -79,7 +84,7 @@ ImportedModel import_model(const SafeTensors& narrow_file, const std::string& wh
        {"norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std", "seed.poses", "seed.controls"})
     c.tensors[name] = to_torch(file.tensors.at(name), where, name);
   imported.net->set_normalization({c.tensors.at("norm.pose_mean"), c.tensors.at("norm.pose_std"),
-                                    c.tensors.at("norm.control_mean"), c.tensors.at("norm.control_std")});
+                                   c.tensors.at("norm.control_mean"), c.tensors.at("norm.control_std")});
   c.tensors["bone_lengths"] =
       torch::from_blob(const_cast<float*>(engine.bone_lengths.data()), {engine.bone_lengths.size()}, torch::kFloat32)
           .clone();

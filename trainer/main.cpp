@@ -38,12 +38,15 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--sgcn-channels", m.sgcn_channels, "SGCN channels F_g");
   cmd->add_option("--stgcn-layers", m.stgcn_layers, "History encoder blocks L_p (SMG, STMG)");
   cmd->add_option("--stgcn-channels", m.stgcn_channels, "History encoder channels F_p");
-  cmd->add_option("--encoder", encoder, "History encoder: shared (default), per_step (STMG, format 1), raw (SMG, format 1)")
+  cmd->add_option("--encoder", encoder,
+                  "History encoder: shared (default), per_step (STMG, format 1), raw (SMG, format 1)")
       ->check(CLI::IsMember({"shared", "per_step", "raw"}));
-  auto* full = cmd->add_flag_callback("--shift", [&m] { m.shift = flow::Shift::Full; },
-                                      "Model x_t minus the previous pose carried by the controls (beyond the paper)");
-  cmd->add_flag_callback("--shift-horizontal", [&m] { m.shift = flow::Shift::Horizontal; },
-                         "The shift on the horizontal coordinates only, heights absolute")
+  auto* full = cmd->add_flag_callback(
+      "--shift", [&m] { m.shift = flow::Shift::Full; },
+      "Model x_t minus the previous pose carried by the controls (beyond the paper)");
+  cmd->add_flag_callback(
+         "--shift-horizontal", [&m] { m.shift = flow::Shift::Horizontal; },
+         "The shift on the horizontal coordinates only, heights absolute")
       ->excludes(full);
   cmd->add_option("--predictor", m.predictor,
                   "Hidden width of a pose predictor below the flow (0: none; with --init, added to a file without one; "
@@ -53,23 +56,29 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--batch", o.batch, "Windows per batch")->capture_default_str();
-  cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")->capture_default_str();
+  cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")
+      ->capture_default_str();
   cmd->add_option("--steps", o.steps, "Optimizer steps (the schedule's length)")->capture_default_str();
   cmd->add_option("--minutes", o.minutes, "Wall-time budget in minutes (0: none)")->capture_default_str();
   cmd->add_option("--lr", o.lr, "Peak learning rate (Adam)")->capture_default_str();
-  cmd->add_option("--lr-final", o.lr_final_fraction, "Final learning rate as a fraction of --lr")->capture_default_str();
+  cmd->add_option("--lr-final", o.lr_final_fraction, "Final learning rate as a fraction of --lr")
+      ->capture_default_str();
   cmd->add_option("--warmup", o.warmup, "Linear warm-up steps")->capture_default_str();
   cmd->add_option("--clip", o.clip_norm, "Gradient-norm clipping")->capture_default_str();
-  cmd->add_option("--frame-dropout", o.augment.frame_dropout, "Probability a history frame is dropped")->capture_default_str();
-  cmd->add_option("--marker-dropout", o.augment.marker_dropout, "Probability a window's history loses markers")->capture_default_str();
+  cmd->add_option("--frame-dropout", o.augment.frame_dropout, "Probability a history frame is dropped")
+      ->capture_default_str();
+  cmd->add_option("--marker-dropout", o.augment.marker_dropout, "Probability a window's history loses markers")
+      ->capture_default_str();
   cmd->add_option("--max-markers", o.augment.max_markers, "Most markers knocked out per window")->capture_default_str();
   cmd->add_option("--limb-dropout", o.augment.limb_dropout,
                   "Probability a window's history loses a whole limb (a leg, both legs, an arm, both arms)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--noise", o.augment.noise, "Gaussian noise std on the history (standardized)")->capture_default_str();
-  cmd->add_option("--drift", o.augment.drift,
-                  "Std of a slowly wandering error on the history and the shift's anchor (standardized; beyond the paper)")
+  cmd->add_option("--noise", o.augment.noise, "Gaussian noise std on the history (standardized)")
+      ->capture_default_str();
+  cmd->add_option(
+         "--drift", o.augment.drift,
+         "Std of a slowly wandering error on the history and the shift's anchor (standardized; beyond the paper)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--drift-frames", o.augment.drift_frames, "Correlation time of --drift, in frames")
@@ -85,8 +94,9 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
       ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
   cmd->add_flag("--contact-unobserved", o.contact.unobserved,
-               "The contact loss also holds a foot the history misses, judged planted from the data's previous frame");
-  cmd->add_option("--contact-tolerance", o.contact.tolerance_m, "Metres a frame under which a foot marker counts as planted")
+                "The contact loss also holds a foot the history misses, judged planted from the data's previous frame");
+  cmd->add_option("--contact-tolerance", o.contact.tolerance_m,
+                  "Metres a frame under which a foot marker counts as planted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--rollout-loss", o.rollout_weight,
@@ -109,8 +119,9 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                   "Metres a frame under which a commanded rollout's generated foot marker counts as planted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--own-history", o.own_history,
-                  "Histories hold the model's own samples (at this temperature) of the window's frames (beyond the paper)")
+  cmd->add_option(
+         "--own-history", o.own_history,
+         "Histories hold the model's own samples (at this temperature) of the window's frames (beyond the paper)")
       ->check(CLI::Range(0.0, 2.0));
   cmd->add_option("--val-every", o.val_every, "Steps between validation / log rows")->capture_default_str();
   cmd->add_option("--val-windows", o.val_windows, "Validation windows")->capture_default_str();
@@ -136,10 +147,11 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
     if (encoder == "per_step") h.encoder = flow::HistoryEncoder::PerStep;
     if (encoder == "raw") h.encoder = flow::HistoryEncoder::Raw;
     const auto s = flow::train::train(o);
-    std::printf("trained %lld steps in %.0f s: train NLL %.4f, validation NLL %.4f (planted feet of the mode %.2f cm off), "
-                "%.0f frames/s -> %s\n",
-                static_cast<long long>(s.steps), s.seconds, s.train_nll, s.val_nll, s.val_planted_cm, s.frames_per_s,
-                o.checkpoint.c_str());
+    std::printf(
+        "trained %lld steps in %.0f s: train NLL %.4f, validation NLL %.4f (planted feet of the mode %.2f cm off), "
+        "%.0f frames/s -> %s\n",
+        static_cast<long long>(s.steps), s.seconds, s.train_nll, s.val_nll, s.val_planted_cm, s.frames_per_s,
+        o.checkpoint.c_str());
   });
 }
 

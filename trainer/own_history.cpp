@@ -5,7 +5,8 @@
 
 namespace flow::train {
 
-torch::Tensor own_history(FlowNetImpl& model, const Batch& batch, const torch::Tensor& masked_pose, double temperature) {
+torch::Tensor own_history(FlowNetImpl& model, const Batch& batch, const torch::Tensor& masked_pose,
+                          double temperature) {
   const Context& ctx = batch.context;
   if (!ctx.anchor.defined()) throw Error("own_history needs an augmented batch (its anchor)");
   torch::NoGradGuard no_grad;
@@ -19,7 +20,9 @@ torch::Tensor own_history(FlowNetImpl& model, const Batch& batch, const torch::T
   // Rows are time-major (t·B + b). Frame t's history slot T_h − j is the window's scored frame t − j.
   auto history = ctx.history.clone();
   for (int64_t j = 1; j <= std::min(th, frames - 1); ++j)
-    history.narrow(0, j * windows, (frames - j) * windows).select(1, th - j).copy_(sampled.narrow(0, 0, (frames - j) * windows));
+    history.narrow(0, j * windows, (frames - j) * windows)
+        .select(1, th - j)
+        .copy_(sampled.narrow(0, 0, (frames - j) * windows));
   return history;
 }
 

@@ -27,9 +27,9 @@
 namespace flow::train {
 
 struct RolloutRule {
-  int64_t frames = 8;         // R: frames generated from each window's start (at most the window's)
-  double temperature = 0.8;   // of every generated frame's sample (0: the mode)
-  double tolerance_m = 0.01;  // the data's foot marker moving less than this a frame counts as planted
+  int64_t frames = 8;                   // R: frames generated from each window's start (at most the window's)
+  double temperature = 0.8;             // of every generated frame's sample (0: the mode)
+  double tolerance_m = 0.01;            // the data's foot marker moving less than this a frame counts as planted
   double commanded = 0;                 // fraction of windows rolled out under their mean control, constant
   double commanded_tolerance_m = 0.02;  // there a generated foot moving less than this a frame is planted
 };

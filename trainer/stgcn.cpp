@@ -14,7 +14,8 @@ StgcnBlockImpl::StgcnBlockImpl(int64_t in_channels_, int64_t channels_, int64_t 
 
 torch::Tensor StgcnBlockImpl::forward(const torch::Tensor& x) {
   const int64_t rows = x.size(0), steps = x.size(1), nodes = x.size(2);
-  auto u = torch::relu(gcn->forward(x.reshape({rows * steps, nodes, in_channels}))).view({rows, steps, nodes, channels});
+  auto u =
+      torch::relu(gcn->forward(x.reshape({rows * steps, nodes, in_channels}))).view({rows, steps, nodes, channels});
   torch::Tensor v;
   if (kernel == 1) {  // frame by frame: each node's channels through one matrix (a 1x1 conv is slower)
     v = torch::nn::functional::linear(u, tcn->weight.squeeze(2), tcn->bias);

@@ -2,21 +2,21 @@
 //   schedule · CSV log · progress line · validation · checkpoint contents · train()
 #include "trainer/trainer.h"
 
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 #include "trainer/checkpoint.h"
 #include "trainer/contact_loss.h"
 #include "trainer/import.h"
 #include "trainer/own_history.h"
 
+#include <malloc.h>
+#include <unistd.h>
 #include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <malloc.h>
-#include <unistd.h>
 
 namespace flow::train {
 namespace {
@@ -60,8 +60,10 @@ std::string format_duration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--";
   const long s = std::lround(seconds);
   char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  else std::snprintf(buf, sizeof buf, "%02ld:%02ld", s / 60, s % 60);
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%02ld:%02ld", s / 60, s % 60);
   return buf;
 }
 
@@ -126,8 +128,9 @@ void keep_normalization(const Checkpoint& model, TrainingData& data, const std::
     const char *mean_name, *std_name;
     const torch::Tensor &ours_mean, &ours_std;
   };
-  for (const Statistics& s : {Statistics{"norm.pose_mean", "norm.pose_std", data.pose_mean, data.pose_std},
-                              Statistics{"norm.control_mean", "norm.control_std", data.control_mean, data.control_std}}) {
+  for (const Statistics& s :
+       {Statistics{"norm.pose_mean", "norm.pose_std", data.pose_mean, data.pose_std},
+        Statistics{"norm.control_mean", "norm.control_std", data.control_mean, data.control_std}}) {
     const torch::Tensor &mean = model.tensors.at(s.mean_name), &std = model.tensors.at(s.std_name);
     if (mean.sizes() != s.ours_mean.sizes() || std.sizes() != s.ours_std.sizes())
       throw Error(where + ": its " + s.mean_name + " has another shape than the cache's (" + data.path + ")");
@@ -175,31 +178,40 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
             {"seed_clip", data.seed_name},
             {"command", o.command},
             {"options",
-             {{"batch", o.batch}, {"window", o.window.frames}, {"steps", o.steps}, {"lr", o.lr},
-              {"lr_final_fraction", o.lr_final_fraction}, {"warmup", o.warmup}, {"clip_norm", o.clip_norm},
-              {"frame_dropout", o.augment.frame_dropout}, {"marker_dropout", o.augment.marker_dropout},
+             {{"batch", o.batch},
+              {"window", o.window.frames},
+              {"steps", o.steps},
+              {"lr", o.lr},
+              {"lr_final_fraction", o.lr_final_fraction},
+              {"warmup", o.warmup},
+              {"clip_norm", o.clip_norm},
+              {"frame_dropout", o.augment.frame_dropout},
+              {"marker_dropout", o.augment.marker_dropout},
               {"max_markers", o.augment.max_markers},
-              {"limb_dropout", o.augment.limb_dropout}, {"noise", o.augment.noise}, {"seed", o.seed}}}};
+              {"limb_dropout", o.augment.limb_dropout},
+              {"noise", o.augment.noise},
+              {"seed", o.seed}}}};
   if (o.own_history >= 0) c.info["options"]["own_history_temperature"] = o.own_history;
   if (config.hyper.predictor > 0) c.info["options"]["predictor_lr"] = o.predictor_lr;
-  if (o.augment.drift > 0)
-    c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};
+  if (o.augment.drift > 0) c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};
   if (o.contact_weight > 0) {
     c.info["options"]["contact_loss"] = {
         {"weight", o.contact_weight}, {"tolerance_m", o.contact.tolerance_m}, {"temperature", o.contact.temperature}};
     if (o.contact.unobserved) c.info["options"]["contact_loss"]["unobserved"] = true;
   }
   if (o.rollout_weight > 0) {
-    c.info["options"]["rollout_loss"] = {{"weight", o.rollout_weight}, {"frames", o.rollout.frames},
-                                         {"temperature", o.rollout.temperature}, {"tolerance_m", o.contact.tolerance_m}};
+    c.info["options"]["rollout_loss"] = {{"weight", o.rollout_weight},
+                                         {"frames", o.rollout.frames},
+                                         {"temperature", o.rollout.temperature},
+                                         {"tolerance_m", o.contact.tolerance_m}};
     if (o.rollout.commanded > 0) {
       c.info["options"]["rollout_loss"]["commanded"] = o.rollout.commanded;
       c.info["options"]["rollout_loss"]["commanded_tolerance_m"] = o.rollout.commanded_tolerance_m;
     }
   }
-  c.tensors = {{"norm.pose_mean", data.pose_mean},   {"norm.pose_std", data.pose_std},
+  c.tensors = {{"norm.pose_mean", data.pose_mean},       {"norm.pose_std", data.pose_std},
                {"norm.control_mean", data.control_mean}, {"norm.control_std", data.control_std},
-               {"seed.poses", data.seed_poses},      {"seed.controls", data.seed_controls},
+               {"seed.poses", data.seed_poses},          {"seed.controls", data.seed_controls},
                {"bone_lengths", data.bone_lengths}};
   return c;
 }
@@ -207,9 +219,9 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
 }  // namespace
 
 void keep_freed_memory() {
-  mallopt(M_MMAP_MAX, 0);                // every block from the heap, which is reused
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);    // give the heap's top back only when over 1 GiB of it is free
-  mallopt(M_TOP_PAD, 256 << 20);         // and grow it in steps of 256 MiB
+  mallopt(M_MMAP_MAX, 0);              // every block from the heap, which is reused
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);  // give the heap's top back only when over 1 GiB of it is free
+  mallopt(M_TOP_PAD, 256 << 20);       // and grow it in steps of 256 MiB
 }
 
 double learning_rate(const TrainOptions& o, int64_t step) {
@@ -267,8 +279,8 @@ TrainSummary train(const TrainOptions& o) {
     init_record = saved.info.value("init", nlohmann::json());
   }
   model->to(device);
-  model->set_normalization({data.pose_mean.to(device), data.pose_std.to(device), data.control_mean.to(device),
-                            data.control_std.to(device)});
+  model->set_normalization(
+      {data.pose_mean.to(device), data.pose_std.to(device), data.control_mean.to(device), data.control_std.to(device)});
   // The pose predictor has a group of its own, at --predictor-lr of the rate: added to a trained model,
   // it moves the flow's input under it, and at the full rate it did so faster than the flow could follow.
   std::vector<torch::optim::OptimizerParamGroup> groups;
@@ -277,8 +289,10 @@ TrainSummary train(const TrainOptions& o) {
     if (p.key().rfind("predictor.", 0) != 0) groups.back().params().push_back(p.value());
   if (model->predictor) groups.emplace_back(model->predictor->parameters());
   torch::optim::Adam optimizer(groups, torch::optim::AdamOptions(o.lr));
-  if (resuming) load_optimizer(o.checkpoint, optimizer);
-  else if (!initializing) model->request_actnorm_init();
+  if (resuming)
+    load_optimizer(o.checkpoint, optimizer);
+  else if (!initializing)
+    model->request_actnorm_init();
 
   // Data order depends on (seed, step) so a resumed run continues with fresh, reproducible windows.
   torch::manual_seed(o.seed * 7919 + step);
@@ -286,7 +300,8 @@ TrainSummary train(const TrainOptions& o) {
   const WindowShape shape{config.hyper.history, o.window.frames};
   const auto val_windows = tiled_windows(data.validation, shape, o.val_windows);
 
-  CsvLog log{o.log_csv.empty() ? std::filesystem::path(o.checkpoint).replace_extension(".csv").string() : o.log_csv, {}};
+  CsvLog log{o.log_csv.empty() ? std::filesystem::path(o.checkpoint).replace_extension(".csv").string() : o.log_csv,
+             {}};
   if (resuming) log.load(step);
   Checkpoint contents = checkpoint_contents(o, config, data);
   if (!init_record.is_null()) contents.info["init"] = init_record;
@@ -326,7 +341,8 @@ TrainSummary train(const TrainOptions& o) {
       auto& options = static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[g].options());
       options.lr(g == 0 ? lr : lr * o.predictor_lr);  // group 1: the predictor
     }
-    Batch batch = make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
+    Batch batch =
+        make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
     if (o.own_history >= 0 && !model->steps.front()->actnorm->needs_init)  // a fresh model inverts once initialized
       batch.context.history = own_history(*model, batch, masked_pose, o.own_history);
     auto loss = frame_nll(*model, batch);
@@ -346,7 +362,8 @@ TrainSummary train(const TrainOptions& o) {
     optimizer.zero_grad();
     // A non-finite loss skips the batch; a run that keeps producing them has diverged.
     if (!std::isfinite(value) || !std::isfinite(contact_cm2) || !std::isfinite(rollout_cm2)) {
-      if (++bad_steps >= 20) throw Error("training diverged: 20 consecutive non-finite losses at step " + std::to_string(step));
+      if (++bad_steps >= 20)
+        throw Error("training diverged: 20 consecutive non-finite losses at step " + std::to_string(step));
       continue;
     }
     bad_steps = 0;

@@ -34,37 +34,37 @@ inline constexpr SizeOption kSizeOptions[] = {
 };
 
 struct TrainOptions {
-  std::string cache;                    // dataset cache (docs/dataset.md)
+  std::string cache;  // dataset cache (docs/dataset.md)
   std::string checkpoint = "model.ckpt";
-  std::string log_csv;                  // default: checkpoint path + ".csv"
-  std::string init;                     // a model file to start from (its weights and sizes), not fresh ones
+  std::string log_csv;  // default: checkpoint path + ".csv"
+  std::string init;     // a model file to start from (its weights and sizes), not fresh ones
   FlowConfig model;
   // The model options given (kSizeOptions' names, "--variant", "--encoder", "--shift"). A run continued
   // from a checkpoint (resume) or a model file (init) keeps that model's sizes, and an option asking for
   // another is an error, not ignored. The one change allowed: --predictor adds one to a file without.
   std::set<std::string> sizes_asked;
-  WindowShape window;                   // window.history is taken from model.hyper.history
+  WindowShape window;  // window.history is taken from model.hyper.history
   int64_t batch = 32;
-  int64_t steps = 20000;                // schedule length; training stops here
-  double minutes = 0;                   // wall-time budget (0: none); stops early, checkpointed
+  int64_t steps = 20000;  // schedule length; training stops here
+  double minutes = 0;     // wall-time budget (0: none); stops early, checkpointed
   double lr = 1e-3, lr_final_fraction = 0.05;
   int64_t warmup = 500;
   double clip_norm = 5.0;
   Augmentation augment;
-  double contact_weight = 0;            // weight of contact_loss.h's cm² beside the NLL (0: maximum likelihood only)
-  ContactRule contact;                  // the loss's planted feet and what it scores (validation: its tolerance, the mode)
-  double rollout_weight = 0;            // weight of rollout_loss.h's cm² on the model's own rollouts (0: none)
-  RolloutRule rollout;                  // its length and temperature (its tolerance: the contact loss's)
-  double predictor_lr = 1.0;            // the pose predictor's learning rate, a fraction of the schedule's
-  double own_history = -1;              // τ ≥ 0: histories hold the model's own samples of the window's frames (own_history.h)
+  double contact_weight = 0;  // weight of contact_loss.h's cm² beside the NLL (0: maximum likelihood only)
+  ContactRule contact;        // the loss's planted feet and what it scores (validation: its tolerance, the mode)
+  double rollout_weight = 0;  // weight of rollout_loss.h's cm² on the model's own rollouts (0: none)
+  RolloutRule rollout;        // its length and temperature (its tolerance: the contact loss's)
+  double predictor_lr = 1.0;  // the pose predictor's learning rate, a fraction of the schedule's
+  double own_history = -1;    // τ ≥ 0: histories hold the model's own samples of the window's frames (own_history.h)
   int64_t val_every = 500, val_windows = 256;
   double checkpoint_minutes = 5;
   uint64_t seed = 1;
-  std::string device = "cpu";           // "cpu" | "cuda"
-  int threads = 0;                      // 0: libtorch's default
+  std::string device = "cpu";  // "cpu" | "cuda"
+  int threads = 0;             // 0: libtorch's default
   bool resume = false;
   bool progress = true;
-  std::string command;                  // the command line, recorded in the checkpoint
+  std::string command;  // the command line, recorded in the checkpoint
 };
 
 struct TrainSummary {
@@ -72,7 +72,7 @@ struct TrainSummary {
   double train_nll = 0, val_nll = 0;  // last logged values (val: NaN without validation clips)
   double val_planted_cm = 0;          // the mode's planted-foot error on them (NaN: none planted)
   double seconds = 0, frames_per_s = 0;
-  double first_nll = 0;               // mean NLL over the first logged interval of this run
+  double first_nll = 0;  // mean NLL over the first logged interval of this run
 };
 
 TrainSummary train(const TrainOptions& options);

@@ -44,8 +44,9 @@ void draw_drive_panel(ViewerState& state) {
     bool lock = lock_feet_on(state);
     if (ImGui::Checkbox("lock feet", &lock)) state.lock_feet = lock, state.lock_feet_chosen = true;
     if (ImGui::IsItemHovered())
-      ImGui::SetTooltip("Hold each planted foot still, legs by IK, before the pose joins the model's history\n"
-                        "(beyond the paper; off in compare mode, where the models are compared raw)");
+      ImGui::SetTooltip(
+          "Hold each planted foot still, legs by IK, before the pose joins the model's history\n"
+          "(beyond the paper; off in compare mode, where the models are compared raw)");
   }
   if (!state.models.empty()) {
     model_combo(state, 0);
@@ -83,7 +84,8 @@ void draw_drive_panel(ViewerState& state) {
   int camera = static_cast<int>(state.camera.mode);
   const char* cameras[] = {"Follow", "Orbit", "Free"};
   if (ImGui::Combo("Camera", &camera, cameras, 3)) {
-    if (state.camera.mode != engine::CameraMode::Free && camera == 2) state.camera.position = engine::camera_eye(state.camera);
+    if (state.camera.mode != engine::CameraMode::Free && camera == 2)
+      state.camera.position = engine::camera_eye(state.camera);
     state.camera.mode = static_cast<engine::CameraMode>(camera);
   }
   if (ImGui::TreeNode("Controls")) {

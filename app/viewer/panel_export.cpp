@@ -3,10 +3,10 @@
 #include "app/viewer/panels.h"
 #include "app/viewer/viewer.h"
 
+#include "flow/core/error.h"
 #include "flow/exchange/clip_export.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/motion/foot_cleanup.h"
-#include "flow/core/error.h"
 
 #include <imgui.h>
 

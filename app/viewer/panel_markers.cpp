@@ -16,8 +16,8 @@ void draw_markers_panel(ViewerState& state) {
   int count = 0;
   for (bool m : state.missing) count += m;
   ImGui::PushTextWrapPos(0.0f);
-  ImGui::TextDisabled("%d of %d missing: zeroed in the history fed to the model. Click a marker to toggle it.",
-                      count, flow::kMarkers);
+  ImGui::TextDisabled("%d of %d missing: zeroed in the history fed to the model. Click a marker to toggle it.", count,
+                      flow::kMarkers);
   ImGui::PopTextWrapPos();
   const ImVec4 red(kMissingColor.r, kMissingColor.g, kMissingColor.b, 1.0f);
   ImGui::PushStyleVar(ImGuiStyleVar_FramePadding, ImVec2(2.0f, 1.0f));

@@ -15,7 +15,9 @@
 namespace app {
 namespace {
 
-ImU32 to_u32(const glm::vec4& c, float alpha = 1.0f) { return ImGui::ColorConvertFloat4ToU32(ImVec4(c.r, c.g, c.b, alpha)); }
+ImU32 to_u32(const glm::vec4& c, float alpha = 1.0f) {
+  return ImGui::ColorConvertFloat4ToU32(ImVec4(c.r, c.g, c.b, alpha));
+}
 
 std::vector<float> relative_times(const PlotHistory& p) {
   std::vector<float> t(p.time.begin(), p.time.end());
@@ -24,13 +26,16 @@ std::vector<float> relative_times(const PlotHistory& p) {
   return t;
 }
 
-std::vector<engine::PlotRange> contact_intervals(const std::deque<float>& speed, const std::vector<float>& t, float v_tol) {
+std::vector<engine::PlotRange> contact_intervals(const std::deque<float>& speed, const std::vector<float>& t,
+                                                 float v_tol) {
   std::vector<engine::PlotRange> out;
   for (std::size_t i = 0; i < speed.size(); ++i) {
     if (speed[i] >= v_tol) continue;
     const float end = i + 1 < t.size() ? t[i + 1] : t[i] + static_cast<float>(kModelStep);
-    if (!out.empty() && std::fabs(out.back().max - t[i]) < 1e-4f) out.back().max = end;
-    else out.push_back({t[i], end});
+    if (!out.empty() && std::fabs(out.back().max - t[i]) < 1e-4f)
+      out.back().max = end;
+    else
+      out.push_back({t[i], end});
   }
   return out;
 }
@@ -68,7 +73,8 @@ void heel_speed_plot(ViewerState& state, ImVec2 size) {
     const auto t = relative_times(p);
     const std::string tag = slot_count(state) > 1 ? (s ? " B" : " A") : "";
     rows.push_back({"L" + tag, contact_intervals(p.left_heel_speed, t, state.v_tol), to_u32(state.slots[s].color)});
-    rows.push_back({"R" + tag, contact_intervals(p.right_heel_speed, t, state.v_tol), to_u32(state.slots[s].color, 0.6f)});
+    rows.push_back(
+        {"R" + tag, contact_intervals(p.right_heel_speed, t, state.v_tol), to_u32(state.slots[s].color, 0.6f)});
   }
   engine::gait_bars("Contacts", ImVec2(size.x, ImGui::GetContentRegionAvail().y), {-10.0f, 0.0f}, rows);
 }
@@ -104,7 +110,8 @@ void bone_plot(ViewerState& state, ImVec2 size) {
   float top = 0.01f;
   for (int s = 0; s < slot_count(state); ++s)
     for (float v : state.slots[s].plots.bone_rmse) top = std::max(top, v * 100.0f * 1.2f);
-  engine::PlotFrame f = engine::begin_plot("Bone-length RMSE", size, {-10.0f, 0.0f}, {0.0f, std::max(top, 1.0f)}, "s", "cm");
+  engine::PlotFrame f =
+      engine::begin_plot("Bone-length RMSE", size, {-10.0f, 0.0f}, {0.0f, std::max(top, 1.0f)}, "s", "cm");
   for (int s = 0; s < slot_count(state); ++s) {
     const PlotHistory& p = state.slots[s].plots;
     const auto t = relative_times(p);
@@ -127,7 +134,8 @@ void bone_plot(ViewerState& state, ImVec2 size) {
     for (int b = 0; b < flow::kBones; ++b) {
       const float cm = std::clamp(state.slots[s].plots.bone_deviation[b] * 100.0f, -5.0f, 5.0f);
       const float x = left + (b * slot_count(state) + s) * bar;
-      draw->AddRectFilled({x, std::min(mid, mid - cm / 5.0f * half)}, {x + bar - 1.0f, std::max(mid, mid - cm / 5.0f * half) + 1.0f},
+      draw->AddRectFilled({x, std::min(mid, mid - cm / 5.0f * half)},
+                          {x + bar - 1.0f, std::max(mid, mid - cm / 5.0f * half) + 1.0f},
                           to_u32(state.slots[s].color, 0.9f));
     }
 }
@@ -145,7 +153,8 @@ void likelihood_plot(ViewerState& state, ImVec2 size) {
     const std::vector<float> ll(p.log_likelihood.begin(), p.log_likelihood.end());
     for (float v : ll) any = any || std::isfinite(v);
     plot_line(f, t.data(), ll.data(), static_cast<int>(t.size()), to_u32(state.slots[s].color));
-    if (state.slots[s].source.is_model) plot_legend(f, state.slots[s].source.name.c_str(), to_u32(state.slots[s].color));
+    if (state.slots[s].source.is_model)
+      plot_legend(f, state.slots[s].source.name.c_str(), to_u32(state.slots[s].color));
   }
   end_plot(f);
   if (!any) {

@@ -23,8 +23,8 @@ void draw_sidebar(ViewerState& state, const engine::Viewport& area) {
   ImGui::SetNextWindowPos(ImVec2(static_cast<float>(area.x), static_cast<float>(area.y)));
   ImGui::SetNextWindowSize(ImVec2(static_cast<float>(area.width), static_cast<float>(area.height)));
   ImGui::SetNextWindowBgAlpha(0.0f);  // the frame is cleared to the panel colour (engine/window.h)
-  const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
-                                 ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoTitleBar;
+  const ImGuiWindowFlags flags =
+      ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoTitleBar;
   ImGui::Begin("flowstep", nullptr, flags);
   ImGui::TextColored(ImVec4(0.98f, 0.60f, 0.22f, 1.0f), "flowstep");
   ImGui::SameLine();

@@ -21,10 +21,14 @@ void draw_gap_marks(const flow::Clip& clip, ImVec2 min, ImVec2 max) {
     return false;
   };
   for (int t = 0; t < frames;) {
-    if (!gap_at(t)) { ++t; continue; }
+    if (!gap_at(t)) {
+      ++t;
+      continue;
+    }
     const int first = t;
     while (t < frames && gap_at(t)) ++t;
-    const float x0 = min.x + scale * static_cast<float>(first) - 1.0f, x1 = min.x + scale * static_cast<float>(t - 1) + 1.0f;
+    const float x0 = min.x + scale * static_cast<float>(first) - 1.0f,
+                x1 = min.x + scale * static_cast<float>(t - 1) + 1.0f;
     draw->AddRectFilled(ImVec2(x0, max.y - 5.0f), ImVec2(x1, max.y), IM_COL32(235, 60, 50, 255));
   }
 }

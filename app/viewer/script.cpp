@@ -1,7 +1,7 @@
 #include "app/viewer/script.h"
 
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 
 #include <algorithm>
 #include <sstream>
@@ -55,12 +55,19 @@ Script parse_script(const std::string& text, const std::string& path) {
         if (!(words >> a.value >> a.duration) || a.duration < 0.0 || a.value < -1.0f || a.value > 1.0f)
           throw flow::file_error(path, line, "hold needs a value in [-1, 1] and a duration in seconds");
         break;
-      case ScriptAction::Mode: check_choice(a.argument, {"drive", "playback", "reconstruct"}, path, line, "mode"); break;
+      case ScriptAction::Mode:
+        check_choice(a.argument, {"drive", "playback", "reconstruct"}, path, line, "mode");
+        break;
       case ScriptAction::Compare:
       case ScriptAction::Pause:
-      case ScriptAction::LockFeet: check_choice(a.argument, {"on", "off"}, path, line, "switch"); break;
-      case ScriptAction::Camera: check_choice(a.argument, {"follow", "orbit", "free"}, path, line, "camera"); break;
-      default: break;
+      case ScriptAction::LockFeet:
+        check_choice(a.argument, {"on", "off"}, path, line, "switch");
+        break;
+      case ScriptAction::Camera:
+        check_choice(a.argument, {"follow", "orbit", "free"}, path, line, "camera");
+        break;
+      default:
+        break;
     }
     std::string extra;
     if (words >> extra) throw flow::file_error(path, line, "unexpected '" + extra + "' at the end of the line");
@@ -85,8 +92,10 @@ std::optional<engine::DriveAxes> scripted_axes(const Script& script, double now)
   for (const ScriptAction& a : script.actions) {
     if (a.kind != ScriptAction::Hold || a.time > now + 1e-9 || now >= a.time + a.duration) continue;
     if (!axes) axes.emplace();
-    float& axis = a.argument == "forward" ? axes->forward : a.argument == "sideways" ? axes->sideways
-                : a.argument == "turn" ? axes->turn : axes->run;
+    float& axis = a.argument == "forward"    ? axes->forward
+                  : a.argument == "sideways" ? axes->sideways
+                  : a.argument == "turn"     ? axes->turn
+                                             : axes->run;
     axis = a.value;
   }
   return axes;

@@ -28,9 +28,9 @@ struct ScriptAction {
   enum Kind { Hold, Missing, Toggle, Mode, Compare, Camera, Pause, LockFeet, Screenshot, Record, Quit };
   double time = 0.0;
   Kind kind = Quit;
-  std::string argument;  // axis, preset / marker list, marker, mode, on/off, camera, path
-  float value = 0.0f;    // Hold: the axis value
-  double duration = 0.0; // Hold: seconds
+  std::string argument;   // axis, preset / marker list, marker, mode, on/off, camera, path
+  float value = 0.0f;     // Hold: the axis value
+  double duration = 0.0;  // Hold: seconds
   int line = 0;
 };
 

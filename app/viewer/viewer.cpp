@@ -10,10 +10,10 @@
 #include "engine/renderer.h"
 #include "engine/ui_layer.h"
 #include "engine/window.h"
-#include "flow/io/atomic_write.h"
-#include "flow/exchange/clip_io.h"
-#include "flow/motion/synthetic_walk.h"
 #include "flow/core/error.h"
+#include "flow/exchange/clip_io.h"
+#include "flow/io/atomic_write.h"
+#include "flow/motion/synthetic_walk.h"
 
 #include <imgui.h>
 
@@ -84,8 +84,9 @@ void choose_models(ViewerState& state) {
     state.models = bundled_models();
   }
   if (state.models.empty())
-    state.note = "No trained models in assets/models: the characters play poses along the driven root "
-                 "(playback, not synthesis). Open a model with --model FILE.safetensors.";
+    state.note =
+        "No trained models in assets/models: the characters play poses along the driven root "
+        "(playback, not synthesis). Open a model with --model FILE.safetensors.";
   state.defaults = default_choices(state.models);
   state.compare = state.models.size() > 1 && (o.model.empty() || !o.compare_model.empty());
   for (int s = 0; s < 2; ++s) state.slots[s].choice = default_choice(state, s), assign_source(state, s);
@@ -95,7 +96,9 @@ void choose_models(ViewerState& state) {
 void run_script_actions(ViewerState& state) {
   for (const ScriptAction* a : due_actions(state.script, state.clock)) {
     switch (a->kind) {
-      case ScriptAction::Missing: state.missing = missing_from_text(a->argument, state.seed); break;
+      case ScriptAction::Missing:
+        state.missing = missing_from_text(a->argument, state.seed);
+        break;
       case ScriptAction::Toggle: {
         const auto j = flow::marker_index(a->argument);
         if (!j) throw flow::file_error(state.options.script, a->line, "unknown marker '" + a->argument + "'");
@@ -103,19 +106,35 @@ void run_script_actions(ViewerState& state) {
         break;
       }
       case ScriptAction::Mode:
-        set_mode(state, a->argument == "drive" ? Mode::Drive : a->argument == "playback" ? Mode::Playback : Mode::Reconstruct);
+        set_mode(state, a->argument == "drive"      ? Mode::Drive
+                        : a->argument == "playback" ? Mode::Playback
+                                                    : Mode::Reconstruct);
         break;
-      case ScriptAction::Compare: set_compare(state, a->argument == "on"); break;
+      case ScriptAction::Compare:
+        set_compare(state, a->argument == "on");
+        break;
       case ScriptAction::Camera:
-        state.camera.mode = a->argument == "follow" ? engine::CameraMode::Follow
-                          : a->argument == "orbit" ? engine::CameraMode::Orbit : engine::CameraMode::Free;
+        state.camera.mode = a->argument == "follow"  ? engine::CameraMode::Follow
+                            : a->argument == "orbit" ? engine::CameraMode::Orbit
+                                                     : engine::CameraMode::Free;
         break;
-      case ScriptAction::Pause: state.paused = a->argument == "on"; break;
-      case ScriptAction::LockFeet: state.lock_feet = a->argument == "on", state.lock_feet_chosen = true; break;
-      case ScriptAction::Screenshot: request_screenshot(state, a->argument); break;
-      case ScriptAction::Record: state.pending_video = a->argument; break;
-      case ScriptAction::Quit: state.quit = true; break;
-      case ScriptAction::Hold: break;  // read continuously by scripted_axes
+      case ScriptAction::Pause:
+        state.paused = a->argument == "on";
+        break;
+      case ScriptAction::LockFeet:
+        state.lock_feet = a->argument == "on", state.lock_feet_chosen = true;
+        break;
+      case ScriptAction::Screenshot:
+        request_screenshot(state, a->argument);
+        break;
+      case ScriptAction::Record:
+        state.pending_video = a->argument;
+        break;
+      case ScriptAction::Quit:
+        state.quit = true;
+        break;
+      case ScriptAction::Hold:
+        break;  // read continuously by scripted_axes
     }
   }
 }
@@ -132,9 +151,9 @@ void handle_mouse(ViewerState& state, const std::vector<engine::Viewport>& views
     const auto pose = displayed_pose(state.slots[v], alpha);
     glm::vec3 centres[flow::kMarkers];
     for (int j = 0; j < flow::kMarkers; ++j) centres[j] = {pose[3 * j], pose[3 * j + 1], pose[3 * j + 2]};
-    const engine::Ray ray = engine::screen_ray(engine::camera_view(state.camera),
-                                               engine::camera_projection(state.camera, vp.aspect()), local.x,
-                                               local.y, static_cast<float>(vp.width), static_cast<float>(vp.height));
+    const engine::Ray ray =
+        engine::screen_ray(engine::camera_view(state.camera), engine::camera_projection(state.camera, vp.aspect()),
+                           local.x, local.y, static_cast<float>(vp.width), static_cast<float>(vp.height));
     const int hit = engine::pick_sphere(ray, centres, flow::kMarkers, kJointRadius * 1.6f);
     if (hit >= 0) {
       state.missing[hit] = !state.missing[hit];
@@ -176,9 +195,10 @@ void update_video(ViewerState& state, const engine::Window& window, double now) 
   }
   state.pending_video.clear();
   if (state.video.width > 0)
-    engine::add_video_frame(state.video, engine::read_framebuffer(0, 0, window.framebuffer_width,
-                                                                 window.framebuffer_height, window.framebuffer_height),
-                            now);
+    engine::add_video_frame(
+        state.video,
+        engine::read_framebuffer(0, 0, window.framebuffer_width, window.framebuffer_height, window.framebuffer_height),
+        now);
 }
 
 engine::UiRect ui_rect(const engine::Viewport& v) {
@@ -273,8 +293,9 @@ int run_viewer(const ViewerOptions& options) {
   reset_simulation(state);
   if (options.benchmark) set_compare(state, true);
   if (!options.video.empty() && !engine::is_png_sequence_path(options.video) && !engine::have_ffmpeg())
-    throw flow::file_error(options.video, 0, "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
-                                             "installs it); a path ending in '/' records a PNG sequence instead");
+    throw flow::file_error(options.video, 0,
+                           "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
+                           "installs it); a path ending in '/' records a PNG sequence instead");
   state.pending_video = options.video;
 
   const bool virtual_clock = options.frames > 0 || !options.script.empty() || options.benchmark;
@@ -297,8 +318,10 @@ int run_viewer(const ViewerOptions& options) {
     const auto now = std::chrono::steady_clock::now();
     const double measured = std::chrono::duration<double>(now - last).count();
     last = now;
-    if (state.rendered_frames > 0) frame_times.push_back(measured * 1000.0);
-    else cpu_at_first_frame = process_cpu_seconds();
+    if (state.rendered_frames > 0)
+      frame_times.push_back(measured * 1000.0);
+    else
+      cpu_at_first_frame = process_cpu_seconds();
     state.frame_ms.push_back(static_cast<float>(measured * 1000.0));
     if (state.frame_ms.size() > 60) state.frame_ms.pop_front();
     const double dt = virtual_clock ? 1.0 / 60.0 : std::min(measured, 0.1);
@@ -312,8 +335,10 @@ int run_viewer(const ViewerOptions& options) {
         engine::combine_axes(engine::read_keyboard_axes(window.handle), engine::read_gamepad_axes()),
         scripted_axes(state.script, state.clock));
     if (options.benchmark) axes = {1.0f, 0.0f, 0.35f, 0.0f};
-    if (!state.paused) state.accumulator += dt;
-    else if (state.step_once) state.accumulator += kModelStep, state.step_once = false;
+    if (!state.paused)
+      state.accumulator += dt;
+    else if (state.step_once)
+      state.accumulator += kModelStep, state.step_once = false;
     while (state.accumulator >= kModelStep) {
       simulation_tick(state, axes);
       state.accumulator -= kModelStep;
@@ -339,7 +364,8 @@ int run_viewer(const ViewerOptions& options) {
     const bool last_frame = frame_limit > 0 && state.rendered_frames >= frame_limit;
     if (last_frame && !options.screenshot.empty()) request_screenshot(state, options.screenshot);
 
-    if (!ui_layer.enabled) engine::clear_window(window);
+    if (!ui_layer.enabled)
+      engine::clear_window(window);
     else
       for (const engine::Viewport& strip : engine::uncovered_strips(layout.scene, views))
         engine::clear_region(window, strip);  // the gaps between views; the views paint their own pixels
@@ -363,9 +389,11 @@ int run_viewer(const ViewerOptions& options) {
 
     if (!state.pending_screenshot.empty()) save_screenshot(state, window);
     try {
-      update_video(state, window, virtual_clock ? state.clock : std::chrono::duration<double>(now.time_since_epoch()).count());
+      update_video(state, window,
+                   virtual_clock ? state.clock : std::chrono::duration<double>(now.time_since_epoch()).count());
     } catch (const std::runtime_error& e) {
-      if (!options.video.empty() || !options.script.empty()) throw flow::Error(e.what());  // a run that asked for it fails
+      if (!options.video.empty() || !options.script.empty())
+        throw flow::Error(e.what());  // a run that asked for it fails
       set_status(state, std::string("error: ") + e.what());
     }
     present_frame(window, layout.scene, ui_layer, present_regions);
@@ -381,16 +409,19 @@ int run_viewer(const ViewerOptions& options) {
   if (options.benchmark) {
     const double frames = static_cast<double>(std::max<std::size_t>(frame_times.size(), 1));
     const double mean = std::accumulate(frame_times.begin(), frame_times.end(), 0.0) / frames;
-    std::printf("benchmark: %zu frames at %dx%d on %s, msaa %d, compare mode with plots: frame median %.2f ms, "
-                "p99 %.2f ms, mean %.2f ms (%.0f fps median, %.0f fps mean)\n",
-                frame_times.size(), options.width, options.height, renderer_name.c_str(), samples,
-                percentile(frame_times, 0.5), percentile(frame_times, 0.99), mean,
-                1000.0 / std::max(percentile(frame_times, 0.5), 1e-6), 1000.0 / std::max(mean, 1e-6));
+    std::printf(
+        "benchmark: %zu frames at %dx%d on %s, msaa %d, compare mode with plots: frame median %.2f ms, "
+        "p99 %.2f ms, mean %.2f ms (%.0f fps median, %.0f fps mean)\n",
+        frame_times.size(), options.width, options.height, renderer_name.c_str(), samples, percentile(frame_times, 0.5),
+        percentile(frame_times, 0.99), mean, 1000.0 / std::max(percentile(frame_times, 0.5), 1e-6),
+        1000.0 / std::max(mean, 1e-6));
     std::printf("benchmark: CPU %.2f ms per frame, all threads (%d cores)\n",
                 1000.0 * (process_cpu_seconds() - cpu_at_first_frame) / frames,
                 int(std::thread::hardware_concurrency()));
-    if (ui_cached) std::printf("benchmark: panels redrawn: %.1f%% of their pixels per frame\n", 100.0 * ui_redrawn);
-    else std::printf("benchmark: panels drawn directly every frame (no UI layer)\n");
+    if (ui_cached)
+      std::printf("benchmark: panels redrawn: %.1f%% of their pixels per frame\n", 100.0 * ui_redrawn);
+    else
+      std::printf("benchmark: panels drawn directly every frame (no UI layer)\n");
     for (int s = 0; s < slot_count(state); ++s)
       std::printf("benchmark: %s: engine %.2f ms per model frame%s\n", state.slots[s].source.name.c_str(),
                   state.slots[s].engine_ms_average, state.slots[s].source.is_model ? "" : " (playback, not a model)");

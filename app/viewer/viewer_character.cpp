@@ -8,7 +8,9 @@
 namespace app {
 
 CharacterSource make_playback_source(Eigen::MatrixXf body_poses, float clip_speed, float fps) {
-  struct State { double cursor = 0.0; };
+  struct State {
+    double cursor = 0.0;
+  };
   auto state = std::make_shared<State>();
   auto poses = std::make_shared<Eigen::MatrixXf>(std::move(body_poses));
   CharacterSource source;

@@ -26,7 +26,7 @@ using MarkerMask = std::array<bool, flow::kMarkers>;  // true = missing (knocked
 
 struct CharacterInput {
   Eigen::Vector3f control = Eigen::Vector3f::Zero();  // c_t in per-frame model units (features.h)
-  flow::RootState root;                                // the root after applying c_t
+  flow::RootState root;                               // the root after applying c_t
   MarkerMask missing{};
   float temperature = 1.0f;
   bool lock_feet = false;  // a model locks planted feet before the pose joins its history (foot_lock.h)
@@ -41,10 +41,10 @@ struct CharacterFrame {
 };
 
 struct CharacterSource {
-  std::string name;       // "STMG", "MG", "playback"
-  bool is_model = false;  // false: the HUD says this is playback, not synthesis
+  std::string name;                              // "STMG", "MG", "playback"
+  bool is_model = false;                         // false: the HUD says this is playback, not synthesis
   std::shared_ptr<const flow::FlowModel> model;  // the model behind it (reconstruction uses it), or null
-  Eigen::VectorXf bone_lengths;  // kBones reference lengths (the model's own); empty: the viewer's
+  Eigen::VectorXf bone_lengths;                  // kBones reference lengths (the model's own); empty: the viewer's
   // Starts over: the same seed gives the same motion; `missing` applies from the first frame.
   std::function<void(std::uint64_t seed, const MarkerMask& missing)> reset;
   std::function<void(const CharacterInput&, CharacterFrame&)> step;

@@ -2,8 +2,8 @@
 
 #include "flow/model/development_model.h"
 #include "flow/model/generator.h"
-#include "flow/motion/metrics.h"
 #include "flow/model/model_file.h"
+#include "flow/motion/metrics.h"
 
 #include <algorithm>
 #include <cctype>
@@ -46,8 +46,10 @@ CharacterSource make_model_source(std::shared_ptr<const flow::FlowModel> model, 
     run->control = in.control;
     // Locked where it is shown (the driven root), before the pose joins the history.
     flow::sample_frame(gen, run->control);
-    if (in.lock_feet) flow::lock_sampled_feet(gen, 0, run->lock, in.root);
-    else flow::reset(run->lock);
+    if (in.lock_feet)
+      flow::lock_sampled_feet(gen, 0, run->lock, in.root);
+    else
+      flow::reset(run->lock);
     flow::commit_frame(gen);
     flow::place_pose(gen.pose.col(0).data(), in.root, out.markers.data());
     out.feet_locked = in.lock_feet;
@@ -70,7 +72,8 @@ CharacterSource make_model_source(const std::string& path) {
 
 CharacterSource make_development_source(flow::Variant variant) {
   const std::uint64_t seed = 7 + static_cast<std::uint64_t>(variant);
-  auto model = std::make_shared<const flow::FlowModel>(flow::make_development_model(variant, seed, flow::default_hyperparameters(variant)));
+  auto model = std::make_shared<const flow::FlowModel>(
+      flow::make_development_model(variant, seed, flow::default_hyperparameters(variant)));
   return make_model_source(model, std::string(flow::variant_name(variant)) + " (random weights)");
 }
 

@@ -53,8 +53,9 @@ void update_reconstruction(ReconstructState& r, const std::shared_ptr<const flow
     flow::ReconstructOptions options;
     options.mode = r.mode;
     options.anchor = r.anchor;
-    r.pending = std::async(std::launch::async,
-                           [model, truth = clip, missing, options] { return run_job(*model, truth, missing, options); });
+    r.pending = std::async(std::launch::async, [model, truth = clip, missing, options] {
+      return run_job(*model, truth, missing, options);
+    });
   }
   if (!r.pending.valid()) return;
   if (!wait && r.pending.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;

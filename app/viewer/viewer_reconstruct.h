@@ -45,7 +45,7 @@ struct ReconstructState {
   bool ready = false;  // `result` holds a finished reconstruction
   ReconstructKey key;  // what `result` (or the failed job, see `error`) was made from
   ReconstructResult result;
-  std::string error;   // the last job's flow::Error, shown in the HUD; not retried for the same key
+  std::string error;  // the last job's flow::Error, shown in the HUD; not retried for the same key
 };
 
 // Starts a job when the inputs differ from both the result's and the pending job's, and collects a

@@ -26,8 +26,9 @@ void add_skeleton(engine::Scene& scene, const float* pose, const MarkerMask& mis
     const bool gone = missing[child] || missing[parent];
     const float radius = (child == Head ? 0.05f : child >= LShoulder ? 0.018f : 0.024f);
     engine::Capsule c{marker(pose, parent), radius, marker(pose, child), engine::kSolid, shade(color, 0.82f)};
-    if (gone) c.style = reconstructed ? engine::kSolid : engine::kGhost, c.color = reconstructed
-        ? shade(kReconstructedColor, 0.8f) : glm::vec4(glm::vec3(kMissingColor), 0.35f);
+    if (gone)
+      c.style = reconstructed ? engine::kSolid : engine::kGhost,
+      c.color = reconstructed ? shade(kReconstructedColor, 0.8f) : glm::vec4(glm::vec3(kMissingColor), 0.35f);
     scene.capsules.push_back(c);
   }
   for (int j = 0; j < kMarkers; ++j) {
@@ -45,8 +46,8 @@ void add_skeleton(engine::Scene& scene, const float* pose, const MarkerMask& mis
 
 void add_ghost(engine::Scene& scene, const float* pose) {
   for (int b = 0; b < flow::kBones; ++b)
-    scene.capsules.push_back({marker(pose, flow::bone_parent(b)), 0.02f, marker(pose, flow::bone_child(b)),
-                              engine::kGhost, kGhostColor});
+    scene.capsules.push_back(
+        {marker(pose, flow::bone_parent(b)), 0.02f, marker(pose, flow::bone_child(b)), engine::kGhost, kGhostColor});
   for (int j = 0; j < flow::kMarkers; ++j)
     scene.capsules.push_back({marker(pose, j), 0.03f, marker(pose, j), engine::kGhost, kGhostColor});
 }
@@ -65,7 +66,8 @@ void add_desired_path(const ViewerState& state, engine::Scene& scene) {
     const glm::vec3 goal = glm::vec3(std::sin(heading), 0, std::cos(heading)) * (a.forward * speed) +
                            glm::vec3(std::cos(heading), 0, -std::sin(heading)) * (a.sideways * d.sideways_speed);
     engine::spring_character_update(position, velocity, acceleration, goal, d.halflife, 0.05f);
-    engine::spring_character_update(heading, turn_rate, turn_acceleration, a.turn * d.turn_speed, d.turn_halflife, 0.05f);
+    engine::spring_character_update(heading, turn_rate, turn_acceleration, a.turn * d.turn_speed, d.turn_halflife,
+                                    0.05f);
     path[i] = position;
   }
   engine::add_ground_path(scene, path, kSteps + 1, kDesiredColor, 0.05f, 0.4f);

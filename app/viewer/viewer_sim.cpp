@@ -22,8 +22,8 @@ glm::vec3 left_of(float heading) { return {std::cos(heading), 0.0f, -std::sin(he
 Eigen::Vector3f step_drive(DriveState& d, const engine::DriveAxes& axes, float dt) {
   d.axes = axes;
   const float speed = d.walk_speed + (d.run_speed - d.walk_speed) * axes.run;
-  const glm::vec3 goal = forward_of(d.heading) * (axes.forward * speed) +
-                         left_of(d.heading) * (axes.sideways * d.sideways_speed);
+  const glm::vec3 goal =
+      forward_of(d.heading) * (axes.forward * speed) + left_of(d.heading) * (axes.sideways * d.sideways_speed);
   const glm::vec3 old_position = d.position;
   const float old_heading = d.heading;
   engine::spring_character_update(d.position, d.velocity, d.acceleration, goal, d.halflife, dt);
@@ -195,8 +195,10 @@ MarkerMask missing_from_text(const std::string& text, std::uint64_t seed) {
   std::string spelled;
   std::istringstream items(text);
   for (std::string item; std::getline(items, item, ',');) {
-    if (item == "random30") item = "random:0.3:" + std::to_string(seed);
-    else if (!flow::marker_index(item)) std::replace(item.begin(), item.end(), '_', '-');
+    if (item == "random30")
+      item = "random:0.3:" + std::to_string(seed);
+    else if (!flow::marker_index(item))
+      std::replace(item.begin(), item.end(), '_', '-');
     spelled += (spelled.empty() ? "" : ",") + item;
   }
   return flow::parse_markers(spelled.empty() ? "none" : spelled);

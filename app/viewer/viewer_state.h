@@ -27,9 +27,9 @@ constexpr double kModelStep = 1.0 / kModelFps;
 
 struct ViewerOptions {
   std::string model, compare_model, clip, missing, script, screenshot, record;
-  std::string video;             // record the run into this file (or PNG folder ending in '/')
+  std::string video;                     // record the run into this file (or PNG folder ending in '/')
   flow::UpAxis up = flow::UpAxis::Auto;  // of a BVH --clip
-  int frames = 0;  // > 0: quit after this many rendered frames
+  int frames = 0;                        // > 0: quit after this many rendered frames
   int width = 1280, height = 720;
   int msaa = -1;  // samples; -1: 4 on a GPU, 0 under software OpenGL (llvmpipe)
   bool benchmark = false;
@@ -43,10 +43,10 @@ enum class Mode { Drive, Playback, Reconstruct };
 struct DriveState {
   glm::vec3 position{0.0f}, velocity{0.0f}, acceleration{0.0f};  // floor plane, m, m/s, m/s^2
   float heading = 0.0f, turn_rate = 0.0f, turn_acceleration = 0.0f;
-  engine::DriveAxes axes;  // what was asked at the last tick
+  engine::DriveAxes axes;                                            // what was asked at the last tick
   float walk_speed = 1.4f, run_speed = 3.0f, sideways_speed = 0.9f;  // m/s
-  float turn_speed = 1.75f;                                           // rad/s
-  float halflife = 0.3f, turn_halflife = 0.2f;                        // s
+  float turn_speed = 1.75f;                                          // rad/s
+  float halflife = 0.3f, turn_halflife = 0.2f;                       // s
 };
 
 // The last few seconds of one character, for the live plots.
@@ -61,11 +61,11 @@ struct PlotHistory {
 // The recorded take of one character: what --record and the export panel write.
 struct Take {
   std::vector<float> markers, controls, log_likelihood;  // frame-major: 63, 3, 1 per frame
-  std::vector<std::uint8_t> missing;                      // 21 per frame, 1 = missing
+  std::vector<std::uint8_t> missing;                     // 21 per frame, 1 = missing
   int frames = 0;
-  std::string model;                                      // the model that made it ("" for playback)
-  bool feet_cleaned = false;                              // markers went through foot_cleanup.h
-  bool feet_locked = false;                               // some frame was made with live foot locking
+  std::string model;          // the model that made it ("" for playback)
+  bool feet_cleaned = false;  // markers went through foot_cleanup.h
+  bool feet_locked = false;   // some frame was made with live foot locking
 };
 
 struct Slot {
@@ -86,7 +86,7 @@ struct Playback {
   flow::Clip clip;
   std::string path;
   flow::ClipOrigin origin;  // its metadata's: a generated clip is not labelled ground truth
-  double cursor = 0.0;  // frame
+  double cursor = 0.0;      // frame
   bool playing = true;
 };
 
@@ -104,7 +104,7 @@ struct ViewerState {
   std::vector<ModelChoice> models;  // what a slot can run (bundled, --model/--compare, development)
   DefaultChoices defaults;          // what each slot runs, by view, until the user picks (viewer_model.h)
   bool slot_picked[2] = {false, false};
-  std::string note;                 // shown over the view when no model is running, and why
+  std::string note;  // shown over the view when no model is running, and why
   MarkerMask missing{};
   Playback playback;
   ReconstructState reconstruction;
@@ -128,12 +128,14 @@ struct ViewerState {
   double status_until = 0.0;
   std::string pending_screenshot;
   engine::VideoRecorder video;
-  std::string pending_video;   // a recording to start ("stop": to finish) at the end of this frame
+  std::string pending_video;  // a recording to start ("stop": to finish) at the end of this frame
   bool quit = false;
 };
 
 int slot_count(const ViewerState& state);  // 2 in compare mode
-inline bool clean_feet_on(const ViewerState& state) { return state.clean_feet_chosen ? state.clean_feet : !state.compare; }
+inline bool clean_feet_on(const ViewerState& state) {
+  return state.clean_feet_chosen ? state.clean_feet : !state.compare;
+}
 inline bool lock_feet_on(const ViewerState& state) { return state.lock_feet_chosen ? state.lock_feet : !state.compare; }
 void set_status(ViewerState& state, const std::string& message);
 

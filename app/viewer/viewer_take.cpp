@@ -2,12 +2,12 @@
 // log-likelihood), CSV and BVH. All atomic.
 #include "app/viewer/viewer.h"
 
-#include "flow/io/atomic_write.h"
+#include "flow/core/error.h"
 #include "flow/exchange/clip_export.h"
 #include "flow/exchange/clip_io.h"
-#include "flow/motion/foot_cleanup.h"
-#include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 #include "flow/io/npz.h"
+#include "flow/motion/foot_cleanup.h"
 
 #include <algorithm>
 #include <cmath>

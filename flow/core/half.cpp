@@ -21,7 +21,10 @@ float half_to_float(uint16_t h) {
   if (exponent != 0) return bits_to_float(sign | ((exponent + 112u) << 23) | (mantissa << 13));
   if (mantissa == 0) return bits_to_float(sign);
   int e = -1;  // normalize the subnormal
-  do { mantissa <<= 1; ++e; } while ((mantissa & 0x400u) == 0);
+  do {
+    mantissa <<= 1;
+    ++e;
+  } while ((mantissa & 0x400u) == 0);
   return bits_to_float(sign | uint32_t(112 - e) << 23 | ((mantissa & 0x3ffu) << 13));
 }
 
@@ -33,8 +36,8 @@ uint16_t float_to_half(float f) {
   const uint32_t abs = x & 0x7fffffffu;
   if (abs >= 0x7f800000u) return uint16_t(sign | 0x7c00u | (abs > 0x7f800000u ? 0x200u : 0u));
   if (abs >= 0x477ff000u) return uint16_t(sign | 0x7c00u);  // rounds past the largest half
-  if (abs < 0x38800000u) {                                   // subnormal half (or zero)
-    const float scaled = bits_to_float(abs) * 16777216.0f;   // * 2^24: the subnormal's integer
+  if (abs < 0x38800000u) {                                  // subnormal half (or zero)
+    const float scaled = bits_to_float(abs) * 16777216.0f;  // * 2^24: the subnormal's integer
     return uint16_t(sign | uint16_t(std::nearbyint(scaled)));
   }
   const uint32_t rounded = abs + 0xfffu + ((abs >> 13) & 1u);

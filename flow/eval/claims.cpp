@@ -47,14 +47,16 @@ std::vector<Claim> check_claims(const Evaluation& eval, const ProtocolStudy* pro
   //    under every incomplete configuration (the paper's own yardstick of "bad").
   {
     Claim claim{"With complete past input all three models have small bone-length RMSE and σ",
-                "each model's complete-input value is below MG's under every missing-marker configuration", {}};
+                "each model's complete-input value is below MG's under every missing-marker configuration",
+                {}};
     for (int m : {mg, smg, stmg})
       for (int metric = 0; metric < 2; ++metric) {
         const double value = bone_value(find_row(eval, Task::Generation, m, 0), metric == 0);
         for (int c = 1; c < int(eval.configs.size()); ++c) {
           const double bad = bone_value(find_row(eval, Task::Generation, mg, c), metric == 0);
-          claim.checks.push_back({eval.models[size_t(m)].name, metric_names[metric], "complete vs MG " + eval.configs[size_t(c)].name,
-                                  mm(value) + " < " + mm(bad), value < bad});
+          claim.checks.push_back({eval.models[size_t(m)].name, metric_names[metric],
+                                  "complete vs MG " + eval.configs[size_t(c)].name, mm(value) + " < " + mm(bad),
+                                  value < bad});
         }
       }
     claims.push_back(claim);
@@ -62,15 +64,17 @@ std::vector<Claim> check_claims(const Evaluation& eval, const ProtocolStudy* pro
   // 2. Incomplete input: MG degrades (its incomplete value over its complete one), SMG and STMG stay
   //    small (below MG's in the same configuration, and a smaller rise over their own complete value).
   {
-    Claim claim{"With incomplete past input MG degrades badly while SMG and STMG stay small",
-                "MG's value rises over its complete one; each graph model's value is below MG's and rises by a smaller factor", {}};
+    Claim claim{
+        "With incomplete past input MG degrades badly while SMG and STMG stay small",
+        "MG's value rises over its complete one; each graph model's value is below MG's and rises by a smaller factor",
+        {}};
     for (int c = 1; c < int(eval.configs.size()); ++c)
       for (int metric = 0; metric < 2; ++metric) {
         const double mg_full = bone_value(find_row(eval, Task::Generation, mg, 0), metric == 0);
         const double mg_cut = bone_value(find_row(eval, Task::Generation, mg, c), metric == 0);
         const std::string& config = eval.configs[size_t(c)].name;
-        claim.checks.push_back({"MG", metric_names[metric], config + " vs complete", mm(mg_cut) + " > " + mm(mg_full),
-                                mg_cut > mg_full});
+        claim.checks.push_back(
+            {"MG", metric_names[metric], config + " vs complete", mm(mg_cut) + " > " + mm(mg_full), mg_cut > mg_full});
         for (int m : graph_models) {
           const double full = bone_value(find_row(eval, Task::Generation, m, 0), metric == 0);
           const double cut = bone_value(find_row(eval, Task::Generation, m, c), metric == 0);
@@ -87,7 +91,8 @@ std::vector<Claim> check_claims(const Evaluation& eval, const ProtocolStudy* pro
   //    whole clip (Table II) and by the paper's protocol (a missing past filled from its future).
   {
     Claim claim{"In reconstruction SMG and STMG fill missing markers with small bone errors, MG does not",
-                "each graph model's bone value of the filled motion is below MG's", {}};
+                "each graph model's bone value of the filled motion is below MG's",
+                {}};
     for (int c = 1; c < int(eval.configs.size()); ++c)
       for (int metric = 0; metric < 2; ++metric)
         for (int m : graph_models) {
@@ -99,7 +104,8 @@ std::vector<Claim> check_claims(const Evaluation& eval, const ProtocolStudy* pro
           const ProtocolResult* p = protocol_of(protocol, m, c);
           const ProtocolResult* p_mg = protocol_of(protocol, mg, c);
           if (p && p_mg) {
-            const double v = metric == 0 ? p->bone_rmse : p->bone_sigma, r = metric == 0 ? p_mg->bone_rmse : p_mg->bone_sigma;
+            const double v = metric == 0 ? p->bone_rmse : p->bone_sigma,
+                         r = metric == 0 ? p_mg->bone_rmse : p_mg->bone_sigma;
             claim.checks.push_back({eval.models[size_t(m)].name, metric_names[metric], config + ", protocol",
                                     mm(v) + " vs MG " + mm(r), v < r});
           }

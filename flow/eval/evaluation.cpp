@@ -4,11 +4,11 @@
 // Contents:  helpers · loading · scoring one clip · the work items · running · aggregation
 #include "flow/eval/evaluation.h"
 
-#include "flow/io/atomic_write.h"
-#include "flow/exchange/clip_io.h"
-#include "flow/exchange/dataset.h"
 #include "flow/core/error.h"
 #include "flow/core/parallel_for.h"
+#include "flow/exchange/clip_io.h"
+#include "flow/exchange/dataset.h"
+#include "flow/io/atomic_write.h"
 #include "flow/model/generator.h"
 #include "flow/model/model_file.h"
 
@@ -65,8 +65,9 @@ std::vector<EvalModel> load_models(const std::string& dir) {
                                        [&](const EvalModel& o) { return o.model.variant == m.model.variant; }));
     if (same == 1) m.name = variant_name(m.model.variant);
     if (std::abs(m.model.fps - models[0].model.fps) > 1e-3f)
-      throw file_error(m.path, 0, "runs at " + std::to_string(m.model.fps) + " fps, " + models[0].path + " at " +
-                                      std::to_string(models[0].model.fps) + ": the models must share a frame rate");
+      throw file_error(m.path, 0,
+                       "runs at " + std::to_string(m.model.fps) + " fps, " + models[0].path + " at " +
+                           std::to_string(models[0].model.fps) + ": the models must share a frame rate");
   }
   return models;
 }
@@ -202,7 +203,8 @@ void run_generation(Evaluation& eval, const WorkItem& item) {
     const int diverged = gen.diverged_at[size_t(b)];
     if (diverged >= 0 && diverged < spans[size_t(b)].frames()) score.diverged_at = first + diverged;
     if (item.seed == 0 && row.spec.config > 0)
-      score.future = spans[size_t(b)].markers.leftCols(std::min(eval.options.protocol_future_frames, spans[size_t(b)].frames()));
+      score.future =
+          spans[size_t(b)].markers.leftCols(std::min(eval.options.protocol_future_frames, spans[size_t(b)].frames()));
     save_scored(eval, row.spec, item.seed, spans[size_t(b)], score);
     row.seeds[size_t(item.seed)][size_t(c)] = std::move(score);
   }
@@ -251,16 +253,20 @@ void plan_rows(Evaluation& eval) {
     const std::string& model = eval.models[size_t(m)].name;
     for (int c = 0; c < int(eval.configs.size()); ++c)
       eval.rows.push_back({{Task::Generation, m, c, FillMode::Reverse, false,
-                            "generation/" + model + "/" + eval.configs[size_t(c)].name}, {}, {}});
+                            "generation/" + model + "/" + eval.configs[size_t(c)].name},
+                           {},
+                           {}});
     if (eval.options.generation_only) continue;
     // The paper's fills (reverse, forward), then the product's: reverse with anchored holes.
-    const std::pair<FillMode, bool> fills[] = {{FillMode::Reverse, false}, {FillMode::Forward, false},
-                                               {FillMode::Reverse, true}};
+    const std::pair<FillMode, bool> fills[] = {
+        {FillMode::Reverse, false}, {FillMode::Forward, false}, {FillMode::Reverse, true}};
     for (const auto& [fill, anchor] : fills)
       for (int c = 1; c < int(eval.configs.size()); ++c)
         eval.rows.push_back({{Task::Reconstruction, m, c, fill, anchor,
                               "reconstruction/" + model + "/" + eval.configs[size_t(c)].name + "/" +
-                                  fill_mode_name(fill) + (anchor ? "-anchored" : "")}, {}, {}});
+                                  fill_mode_name(fill) + (anchor ? "-anchored" : "")},
+                             {},
+                             {}});
   }
 }
 
@@ -273,8 +279,9 @@ int seeds_of(const Evaluation& eval, Task task) {
 std::vector<WorkItem> plan_work(Evaluation& eval) {
   std::vector<int> order(eval.clips.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return eval.clips[size_t(a)].world.frames() < eval.clips[size_t(b)].world.frames(); });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return eval.clips[size_t(a)].world.frames() < eval.clips[size_t(b)].world.frames();
+  });
   const int n = int(order.size()), chunks = (n + eval.options.batch - 1) / eval.options.batch;
   std::vector<std::vector<int>> chunk_clips(static_cast<size_t>(chunks));
   for (int i = 0; i < n; ++i) chunk_clips[size_t(int64_t(i) * chunks / n)].push_back(order[size_t(i)]);
@@ -331,7 +338,6 @@ const char* task_name(Task task) {
   return task == Task::GroundTruth ? "ground_truth" : task == Task::Generation ? "generation" : "reconstruction";
 }
 
-
 std::string row_folder(const std::string& id) {
   std::string out = id;
   for (char& c : out)
@@ -371,9 +377,9 @@ Evaluation load_evaluation(const EvalOptions& options) {
     clip.name = fs::path(path).stem().string();
     clip.world = load_clip(path, load);
     if (clip.world.frames() < eval.history + 2)
-      throw file_error(path, 0, "has " + std::to_string(clip.world.frames()) + " frames at " +
-                                    std::to_string(eval.fps) + " fps; the evaluation needs at least " +
-                                    std::to_string(eval.history + 2) + " (T_h + 2)");
+      throw file_error(path, 0,
+                       "has " + std::to_string(clip.world.frames()) + " frames at " + std::to_string(eval.fps) +
+                           " fps; the evaluation needs at least " + std::to_string(eval.history + 2) + " (T_h + 2)");
     clip.features = to_features(clip.world);
     clip.world.controls = clip.features.controls;
     clip.bone_lengths = mean_bone_lengths(span_of(clip.world, eval.history));
@@ -397,9 +403,15 @@ void run_evaluation(Evaluation& eval) {
   parallel_for(int(items.size()), eval.threads, [&](int i) {
     const WorkItem& item = items[size_t(i)];
     switch (eval.rows[size_t(item.row)].spec.task) {
-      case Task::GroundTruth: run_ground_truth(eval, item); break;
-      case Task::Generation: run_generation(eval, item); break;
-      case Task::Reconstruction: run_reconstruction(eval, item); break;
+      case Task::GroundTruth:
+        run_ground_truth(eval, item);
+        break;
+      case Task::Generation:
+        run_generation(eval, item);
+        break;
+      case Task::Reconstruction:
+        run_reconstruction(eval, item);
+        break;
     }
     const long long now = done += item.cost;
     if (eval.options.progress) {
@@ -435,12 +447,13 @@ SeedFootsteps seed_footsteps(const Evaluation& eval, const std::vector<ClipScore
   out.curve.assign(eval.vtol.size(), 0.0);
   for (const ClipScore& c : clips) {
     out.f_est += (c.*steps).f_est;
-    for (size_t i = 0; i < out.curve.size() && i < (c.*steps).curve.size(); ++i) out.curve[i] += (c.*steps).curve[i].count;
+    for (size_t i = 0; i < out.curve.size() && i < (c.*steps).curve.size(); ++i)
+      out.curve[i] += (c.*steps).curve[i].count;
   }
   if (out.curve.empty()) return out;
   const double peak = *std::max_element(out.curve.begin(), out.curve.end());
-  const size_t at95 = size_t(std::find_if(out.curve.begin(), out.curve.end(), [&](double n) { return n >= 0.95 * peak; }) -
-                             out.curve.begin());
+  const size_t at95 = size_t(
+      std::find_if(out.curve.begin(), out.curve.end(), [&](double n) { return n >= 0.95 * peak; }) - out.curve.begin());
   const float row_vtol = options.vtol_min + float(at95) * options.vtol_step;  // as metrics.cpp makes it
   out.vtol95 = row_vtol;
 

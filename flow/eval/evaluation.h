@@ -32,12 +32,12 @@
 //
 // Contents:  options · inputs · results · running
 #pragma once
-#include "flow/motion/features.h"
 #include "flow/model/flow_model.h"
 #include "flow/model/marker_set.h"
+#include "flow/model/reconstruct.h"
+#include "flow/motion/features.h"
 #include "flow/motion/foot_contact.h"
 #include "flow/motion/metrics.h"
-#include "flow/model/reconstruct.h"
 
 #include <functional>
 #include <string>
@@ -49,7 +49,7 @@ namespace flow {
 struct EvalOptions {
   std::string models_dir, data_dir, split_file;
   std::vector<std::string> missing = {"legs", "arms", "left-arm", "random:0.3"};  // MARKERS each
-  int seeds = 3;               // generation runs per row
+  int seeds = 3;                                                                  // generation runs per row
   int clips = 0;               // 0 = every test clip; else this many, evenly spaced over the sorted names
   int threads = 0;             // 0 = the hardware's
   int batch = 16;              // clips per generator (columns)
@@ -58,10 +58,10 @@ struct EvalOptions {
   // The sweep past the ground truth's plateau (metrics.h), read with the robust filter and
   // literally (no filter), side by side.
   FootstepOptions footsteps;
-  FootContactOptions contacts;  // foot skating (foot_contact.h)
+  FootContactOptions contacts;      // foot skating (foot_contact.h)
   int protocol_future_frames = 40;  // generated frames kept per clip for the protocol (protocol.h)
   bool generation_only = false;     // only the ground truth and generation rows (a temperature comparison)
-  bool lock_feet = false;           // generation locks planted feet live, as the viewer does (foot_lock.h; beyond the paper)
+  bool lock_feet = false;      // generation locks planted feet live, as the viewer does (foot_lock.h; beyond the paper)
   std::string save_clips_dir;  // when set: every scored clip as npz, <dir>/<row id>/seed<s>/<clip>.npz
   std::function<void(int done, int total)> progress;  // called from the running threads, serialized
 };
@@ -90,29 +90,29 @@ const char* task_name(Task task);  // "ground_truth", "generation", "reconstruct
 
 struct RowSpec {
   Task task = Task::GroundTruth;
-  int model = -1;   // into Evaluation::models
-  int config = 0;   // into Evaluation::configs (0 = complete)
+  int model = -1;  // into Evaluation::models
+  int config = 0;  // into Evaluation::configs (0 = complete)
   FillMode fill = FillMode::Reverse;
   bool anchor = false;  // reconstruction with anchored holes (reconstruct.h; beyond the paper)
-  std::string id;   // "gt", "generation/MG/legs", "reconstruction/MG/legs/reverse", ".../reverse-anchored"
+  std::string id;       // "gt", "generation/MG/legs", "reconstruction/MG/legs/reverse", ".../reverse-anchored"
 };
 
 // ---------------------------------------------------------------- results
 struct ClipScore {
   int clip = 0, frames = 0;  // frames scored
   FootstepStats steps;
-  FootstepStats steps_literal;       // the paper's definition, no filter
-  SkatePool skate;                   // the heels' contact frames (foot_contact.h)
-  Eigen::MatrixXf future;            // generation with missing markers, seed 0: the first generated frames
-  BoneStats bones;           // per_bone kept
-  std::vector<float> heel_speed[2];  // left, right: for the row's pooled durations
+  FootstepStats steps_literal;             // the paper's definition, no filter
+  SkatePool skate;                         // the heels' contact frames (foot_contact.h)
+  Eigen::MatrixXf future;                  // generation with missing markers, seed 0: the first generated frames
+  BoneStats bones;                         // per_bone kept
+  std::vector<float> heel_speed[2];        // left, right: for the row's pooled durations
   std::vector<float> bone_rmse_over_time;  // per scored frame, over bones (metres)
   double squared_bone_error = 0;           // sum over frames and bones
   double log_likelihood = 0, truth_log_likelihood = 0;  // means; NaN where not applicable
   int diverged_at = -1;
   double fill_error_sum = 0;  // metres, over filled markers and frames
   int fill_count = 0;
-  std::string saved_path;     // with save_clips_dir
+  std::string saved_path;  // with save_clips_dir
 };
 
 struct Spread {
@@ -121,14 +121,13 @@ struct Spread {
 };
 
 struct RowSummary {
-  Spread f_est, vtol95, mu, sigma, bone_rmse, bone_sigma, diverged, log_likelihood, truth_log_likelihood,
-      fill_error_mm;
+  Spread f_est, vtol95, mu, sigma, bone_rmse, bone_sigma, diverged, log_likelihood, truth_log_likelihood, fill_error_mm;
   Spread f_est_literal, vtol95_literal, mu_literal, sigma_literal;
   Spread foot_skate, foot_skate_mean, slide_cm;  // m/s, m/s, cm per contact
   Spread skate_ratio;                            // foot_skate against the ground truth's, per seed
-  std::vector<double> curve;                // mean over seeds of the summed f(v_tol), on Evaluation::vtol
-  std::vector<double> curve_literal;        // the same without the filter
-  std::vector<double> bone_rmse_over_time;  // RMS over seeds and the clips still running, metres
+  std::vector<double> curve;                     // mean over seeds of the summed f(v_tol), on Evaluation::vtol
+  std::vector<double> curve_literal;             // the same without the filter
+  std::vector<double> bone_rmse_over_time;       // RMS over seeds and the clips still running, metres
 };
 
 struct Row {
@@ -148,7 +147,7 @@ struct Evaluation {
   float fps = 20.0f;
   int threads = 1;
   double load_seconds = 0, run_seconds = 0;
-  long long generated_frames = 0;      // every frame a model produced or scored, all rows
+  long long generated_frames = 0;  // every frame a model produced or scored, all rows
 };
 
 // ---------------------------------------------------------------- running
@@ -162,7 +161,6 @@ void run_evaluation(Evaluation& eval);
 
 // One row's aggregation from its scores (exposed for tests).
 RowSummary summarize_row(const Evaluation& eval, const Row& row);
-
 
 // A sub-folder name for a row id (slashes and colons made safe).
 std::string row_folder(const std::string& id);

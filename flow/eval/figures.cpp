@@ -32,9 +32,8 @@ PlotSeries footstep_series(const Evaluation& eval, const Row& row, const std::st
   s.y = row.summary.curve;
   const double vtol95 = row.summary.vtol95.mean;
   if (!s.x.empty() && std::isfinite(vtol95)) {
-    const auto nearest = std::min_element(s.x.begin(), s.x.end(), [&](double a, double b) {
-      return std::abs(a - vtol95) < std::abs(b - vtol95);
-    });
+    const auto nearest = std::min_element(
+        s.x.begin(), s.x.end(), [&](double a, double b) { return std::abs(a - vtol95) < std::abs(b - vtol95); });
     s.marks.push_back({vtol95, s.y[size_t(nearest - s.x.begin())]});
   }
   return s;

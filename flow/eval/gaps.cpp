@@ -18,10 +18,14 @@ using namespace report_format;
 
 const char* gap_fill_name(GapFill fill) {
   switch (fill) {
-    case GapFill::Linear: return "linear";
-    case GapFill::Spline: return "spline";
-    case GapFill::ModelReverse: return "reverse";
-    case GapFill::ModelForward: return "forward";
+    case GapFill::Linear:
+      return "linear";
+    case GapFill::Spline:
+      return "spline";
+    case GapFill::ModelReverse:
+      return "reverse";
+    case GapFill::ModelForward:
+      return "forward";
   }
   return "?";
 }
@@ -109,7 +113,8 @@ GapStudy run_gaps(const Evaluation& eval, const GapOptions& options) {
   const int history = eval.history;
   int longest_clip = 0;
   for (const EvalClip& c : eval.clips) longest_clip = std::max(longest_clip, c.world.frames());
-  gaps.erase(std::remove_if(gaps.begin(), gaps.end(), [&](int g) { return g + 2 * history + 2 > longest_clip; }), gaps.end());
+  gaps.erase(std::remove_if(gaps.begin(), gaps.end(), [&](int g) { return g + 2 * history + 2 > longest_clip; }),
+             gaps.end());
   if (gaps.empty() || study.configs.empty()) return study;
   const int longest = *std::max_element(gaps.begin(), gaps.end());
   std::vector<int> long_enough;
@@ -133,8 +138,8 @@ GapStudy run_gaps(const Evaluation& eval, const GapOptions& options) {
         for (const int clip : study.clips) {
           const Slice s = slice_for(eval, clip, gap, history);
           const Eigen::MatrixXf& truth = eval.clips[size_t(clip)].world.markers;
-          const Eigen::MatrixXf filled =
-              interpolate_gap(truth, study.configs[size_t(c)].mask, s.gap_first, s.gap_last, fill, options.spline_context);
+          const Eigen::MatrixXf filled = interpolate_gap(truth, study.configs[size_t(c)].mask, s.gap_first, s.gap_last,
+                                                         fill, options.spline_context);
           const double e = fill_error(filled, truth, study.configs[size_t(c)].mask, s.gap_first, s.gap_last, 0);
           sum += e, r.max_mm = std::max(r.max_mm, 1000 * e);
         }
@@ -144,8 +149,8 @@ GapStudy run_gaps(const Evaluation& eval, const GapOptions& options) {
       for (int m = 0; m < int(eval.models.size()); ++m)
         for (const FillMode mode : {FillMode::Reverse, FillMode::Forward}) {
           jobs.push_back({study.results.size(), c, gap, m, mode});
-          study.results.push_back({c, gap, mode == FillMode::Reverse ? GapFill::ModelReverse : GapFill::ModelForward, m,
-                                   0, 0, 0});
+          study.results.push_back(
+              {c, gap, mode == FillMode::Reverse ? GapFill::ModelReverse : GapFill::ModelForward, m, 0, 0, 0});
         }
     }
 
@@ -164,7 +169,8 @@ GapStudy run_gaps(const Evaluation& eval, const GapOptions& options) {
     ReconstructOptions options;
     options.mode = job.mode;
     options.anchor = false;  // the paper's fills
-    const std::vector<Reconstruction> filled = reconstruct(eval.models[size_t(job.model)].model, slices, missing, options);
+    const std::vector<Reconstruction> filled =
+        reconstruct(eval.models[size_t(job.model)].model, slices, missing, options);
     GapResult& r = study.results[job.result];
     double sum = 0;
     for (size_t k = 0; k < filled.size(); ++k) {
@@ -207,7 +213,8 @@ std::string gaps_markdown(const Evaluation& eval, const GapStudy& study) {
         "over the reversed slice (reverse, the paper's) or forward. Best per line in **bold**. " +
         fixed(study.run_seconds, 1) + " s.\n\n";
   for (int c = 0; c < int(study.configs.size()); ++c) {
-    md += "**" + study.configs[size_t(c)].name + "** (" + format_markers(study.configs[size_t(c)].mask) + ")\n\n| gap | frames | linear | spline |";
+    md += "**" + study.configs[size_t(c)].name + "** (" + format_markers(study.configs[size_t(c)].mask) +
+          ")\n\n| gap | frames | linear | spline |";
     for (const EvalModel& m : eval.models) md += " " + m.name + " reverse | " + m.name + " forward |";
     md += "\n|---|--:|--:|--:|";
     for (size_t m = 0; m < eval.models.size(); ++m) md += "--:|--:|";
@@ -217,7 +224,8 @@ std::string gaps_markdown(const Evaluation& eval, const GapStudy& study) {
       std::vector<const GapResult*> line = {find_result(study, c, gap, GapFill::Linear, -1),
                                             find_result(study, c, gap, GapFill::Spline, -1)};
       for (int m = 0; m < int(eval.models.size()); ++m)
-        for (const GapFill fill : {GapFill::ModelReverse, GapFill::ModelForward}) line.push_back(find_result(study, c, gap, fill, m));
+        for (const GapFill fill : {GapFill::ModelReverse, GapFill::ModelForward})
+          line.push_back(find_result(study, c, gap, fill, m));
       double best = INFINITY, best_model = INFINITY;
       for (size_t k = 0; k < line.size(); ++k)
         if (line[k]) {
@@ -228,14 +236,16 @@ std::string gaps_markdown(const Evaluation& eval, const GapStudy& study) {
       if (crossover < 0 && best_model < best_baseline) crossover = gap;
       md += "| " + fixed(gap / eval.fps, 1) + " s | " + std::to_string(gap) + " |";
       for (const GapResult* r : line) {
-        const std::string text = r ? fixed(r->error_mm, 1) + (r->diverged ? " (" + std::to_string(r->diverged) + " div.)" : "") : "—";
+        const std::string text =
+            r ? fixed(r->error_mm, 1) + (r->diverged ? " (" + std::to_string(r->diverged) + " div.)" : "") : "—";
         md += " " + (r && std::round(r->error_mm * 10) / 10 <= best ? "**" + text + "**" : text) + " |";
       }
       md += "\n";
     }
-    md += "\n" + (crossover < 0 ? std::string("Interpolation is the better fill at every gap length measured here.")
-                                 : "The best model beats both interpolations from a gap of " + fixed(crossover / eval.fps, 1) +
-                                       " s (" + std::to_string(crossover) + " frames at " + fixed(eval.fps, 1) + " fps) on.") +
+    md += "\n" +
+          (crossover < 0 ? std::string("Interpolation is the better fill at every gap length measured here.")
+                         : "The best model beats both interpolations from a gap of " + fixed(crossover / eval.fps, 1) +
+                               " s (" + std::to_string(crossover) + " frames at " + fixed(eval.fps, 1) + " fps) on.") +
           "\n\n";
   }
   return md;
@@ -244,18 +254,23 @@ std::string gaps_markdown(const Evaluation& eval, const GapStudy& study) {
 nlohmann::json gaps_json(const Evaluation& eval, const GapStudy& study) {
   nlohmann::json clips = nlohmann::json::array(), configs = nlohmann::json::array(), results = nlohmann::json::array();
   for (const int c : study.clips) clips.push_back(eval.clips[size_t(c)].name);
-  for (const MissingConfig& c : study.configs) configs.push_back({{"name", c.name}, {"markers", format_markers(c.mask)}});
+  for (const MissingConfig& c : study.configs)
+    configs.push_back({{"name", c.name}, {"markers", format_markers(c.mask)}});
   for (const GapResult& r : study.results)
-    results.push_back({{"config", study.configs[size_t(r.config)].name},
-                       {"gap_frames", r.gap_frames},
-                       {"gap_s", r.gap_frames / eval.fps},
-                       {"fill", gap_fill_name(r.fill)},
-                       {"model", r.model >= 0 ? nlohmann::json(eval.models[size_t(r.model)].name) : nlohmann::json(nullptr)},
-                       {"error_mm", r.error_mm},
-                       {"max_clip_mm", r.max_mm},
-                       {"diverged", r.diverged}});
-  return {{"clips", clips}, {"configs", configs}, {"spline_context", study.options.spline_context},
-          {"run_s", study.run_seconds}, {"results", results}};
+    results.push_back(
+        {{"config", study.configs[size_t(r.config)].name},
+         {"gap_frames", r.gap_frames},
+         {"gap_s", r.gap_frames / eval.fps},
+         {"fill", gap_fill_name(r.fill)},
+         {"model", r.model >= 0 ? nlohmann::json(eval.models[size_t(r.model)].name) : nlohmann::json(nullptr)},
+         {"error_mm", r.error_mm},
+         {"max_clip_mm", r.max_mm},
+         {"diverged", r.diverged}});
+  return {{"clips", clips},
+          {"configs", configs},
+          {"spline_context", study.options.spline_context},
+          {"run_s", study.run_seconds},
+          {"results", results}};
 }
 
 }  // namespace flow

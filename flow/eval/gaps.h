@@ -27,8 +27,8 @@ namespace flow {
 struct GapOptions {
   std::vector<float> seconds = {0.5f, 1.0f, 2.0f, 4.0f};
   std::vector<std::string> missing = {"left-arm", "legs", "random:0.3"};
-  int clips = 24;           // at most this many clips (those long enough for the longest gap)
-  int spline_context = 5;   // frames each side of the gap that the spline interpolates
+  int clips = 24;          // at most this many clips (those long enough for the longest gap)
+  int spline_context = 5;  // frames each side of the gap that the spline interpolates
 };
 
 // ---------------------------------------------------------------- results
@@ -36,22 +36,22 @@ enum class GapFill { Linear, Spline, ModelReverse, ModelForward };
 const char* gap_fill_name(GapFill fill);  // "linear", "spline", "reverse", "forward"
 
 struct GapResult {
-  int config = 0;      // into GapStudy::configs
+  int config = 0;  // into GapStudy::configs
   int gap_frames = 0;
   GapFill fill = GapFill::Linear;
-  int model = -1;      // into Evaluation::models; -1 for the baselines
-  double error_mm = 0; // mean distance of the filled markers to the truth over the gap's frames
-  double max_mm = 0;   // the largest clip mean
-  int diverged = 0;    // clips whose fill diverged
+  int model = -1;       // into Evaluation::models; -1 for the baselines
+  double error_mm = 0;  // mean distance of the filled markers to the truth over the gap's frames
+  double max_mm = 0;    // the largest clip mean
+  int diverged = 0;     // clips whose fill diverged
 };
 
 struct GapStudy {
   GapOptions options;
-  std::vector<int> clips;              // into Evaluation::clips
+  std::vector<int> clips;  // into Evaluation::clips
   std::vector<MissingConfig> configs;
-  std::vector<GapResult> results;      // config-major, then gap length, then fill
+  std::vector<GapResult> results;  // config-major, then gap length, then fill
   double run_seconds = 0;
-  long long filled_frames = 0;         // frames the models ran over
+  long long filled_frames = 0;  // frames the models ran over
 };
 
 // ---------------------------------------------------------------- running

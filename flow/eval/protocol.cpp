@@ -56,7 +56,8 @@ ProtocolStudy run_protocol(const Evaluation& eval) {
       filled_past.markers = filled[k].clip.markers.leftCols(past);
       for (int t = 0; t < past; ++t)
         for (int j = 0; j < kMarkers; ++j)
-          if (mask[size_t(j)]) error += (marker_at(filled_past.markers, t, j) - marker_at(truth.markers, t, j)).norm(), ++markers;
+          if (mask[size_t(j)])
+            error += (marker_at(filled_past.markers, t, j) - marker_at(truth.markers, t, j)).norm(), ++markers;
       const BoneStats bones = bone_stats(filled_past, eval.clips[size_t(c)].bone_lengths);
       squared += bones.rmse * bones.rmse * past * kBones, entries += past * kBones;
       sigma += bones.sigma;
@@ -78,7 +79,8 @@ std::string protocol_markdown(const Evaluation& eval, const ProtocolStudy& study
         std::to_string(study.future_frames) +
         " frames); that sequence and its controls reversed and the model run over it to fill the missing past. "
         "Scored on the filled past: filled-marker error against the truth and bone lengths against the clip's own.\n\n"
-        "| missing | model | filled-past error (mm) | bone RMSE (mm) | bone σ (mm) | diverged |\n|---|---|--:|--:|--:|--:|\n";
+        "| missing | model | filled-past error (mm) | bone RMSE (mm) | bone σ (mm) | diverged "
+        "|\n|---|---|--:|--:|--:|--:|\n";
   for (int c = 1; c < int(eval.configs.size()); ++c) {
     double best_error = INFINITY, best_rmse = INFINITY, best_sigma = INFINITY;
     for (const ProtocolResult& r : study.results)
@@ -95,9 +97,9 @@ std::string protocol_markdown(const Evaluation& eval, const ProtocolStudy& study
       const auto bold = [](double v, double best, int decimals) {
         return v <= best ? "**" + fixed(v, decimals) + "**" : fixed(v, decimals);
       };
-      md += "| " + (first ? eval.configs[size_t(c)].name : std::string()) + " | " + eval.models[size_t(r.model)].name + " | " +
-            bold(error, best_error, 1) + " | " + bold(rmse, best_rmse, 2) + " | " + bold(sigma, best_sigma, 2) + " | " +
-            std::to_string(r.diverged) + " |\n";
+      md += "| " + (first ? eval.configs[size_t(c)].name : std::string()) + " | " + eval.models[size_t(r.model)].name +
+            " | " + bold(error, best_error, 1) + " | " + bold(rmse, best_rmse, 2) + " | " + bold(sigma, best_sigma, 2) +
+            " | " + std::to_string(r.diverged) + " |\n";
       first = false;
     }
   }
@@ -107,10 +109,16 @@ std::string protocol_markdown(const Evaluation& eval, const ProtocolStudy& study
 nlohmann::json protocol_json(const Evaluation& eval, const ProtocolStudy& study) {
   nlohmann::json results = nlohmann::json::array();
   for (const ProtocolResult& r : study.results)
-    results.push_back({{"model", eval.models[size_t(r.model)].name}, {"config", eval.configs[size_t(r.config)].name},
-                       {"fill_error_mm", r.fill_error_mm}, {"bone_rmse", r.bone_rmse}, {"bone_sigma", r.bone_sigma},
-                       {"clips", r.clips}, {"diverged", r.diverged}});
-  return {{"past_frames", study.past_frames}, {"future_frames", study.future_frames}, {"run_s", study.run_seconds},
+    results.push_back({{"model", eval.models[size_t(r.model)].name},
+                       {"config", eval.configs[size_t(r.config)].name},
+                       {"fill_error_mm", r.fill_error_mm},
+                       {"bone_rmse", r.bone_rmse},
+                       {"bone_sigma", r.bone_sigma},
+                       {"clips", r.clips},
+                       {"diverged", r.diverged}});
+  return {{"past_frames", study.past_frames},
+          {"future_frames", study.future_frames},
+          {"run_s", study.run_seconds},
           {"results", results}};
 }
 

@@ -20,7 +20,7 @@ namespace flow {
 
 // ---------------------------------------------------------------- results
 struct ProtocolResult {
-  int model = 0, config = 0;  // into Evaluation::models, Evaluation::configs (never 0)
+  int model = 0, config = 0;                                // into Evaluation::models, Evaluation::configs (never 0)
   double fill_error_mm = 0, bone_rmse = 0, bone_sigma = 0;  // metres for the bones
   int clips = 0, diverged = 0;
 };

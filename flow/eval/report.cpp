@@ -1,14 +1,15 @@
 // report.cpp — report.md from an Evaluation, and the report folder written whole (see report.h).
 //
 // Contents:  number formatting · markdown tables with bold bests · the tables · findings · report.md ·
-//            writing the folder (report_compare.cpp: two runs side by side; report_json.cpp: tables.json and curves.csv)
+//            writing the folder (report_compare.cpp: two runs side by side; report_json.cpp: tables.json and
+//            curves.csv)
 #include "flow/eval/report.h"
 
 #include "flow/eval/claims.h"
 #include "flow/eval/report_format.h"
 
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 
 #include <algorithm>
 #include <cmath>
@@ -111,7 +112,8 @@ std::vector<Line> model_lines(const Evaluation& eval, Task task, bool with_compl
   for (int c = with_complete ? 0 : 1; c < int(eval.configs.size()); ++c)
     for (int m = 0; m < int(eval.models.size()); ++m)
       lines.push_back({{m == 0 ? eval.configs[size_t(c)].name : "", eval.models[size_t(m)].name},
-                       find_row(eval, task, m, c, fill), 1 + c});
+                       find_row(eval, task, m, c, fill),
+                       1 + c});
   return lines;
 }
 
@@ -155,12 +157,12 @@ std::string table_bones(const Evaluation& eval) {
       return r.spec.config == 0 ? nullptr : find_row(eval, Task::Reconstruction, r.spec.model, r.spec.config, fill);
     };
   };
-  const std::vector<Column> columns = {
-      bone_column("generation RMSE (mm)", true, same), bone_column("generation σ (mm)", false, same),
-      bone_column("reconstruction RMSE (mm)", true, reconstruction(FillMode::Reverse)),
-      bone_column("reconstruction σ (mm)", false, reconstruction(FillMode::Reverse)),
-      bone_column("forward-fill RMSE (mm)", true, reconstruction(FillMode::Forward)),
-      bone_column("forward-fill σ (mm)", false, reconstruction(FillMode::Forward))};
+  const std::vector<Column> columns = {bone_column("generation RMSE (mm)", true, same),
+                                       bone_column("generation σ (mm)", false, same),
+                                       bone_column("reconstruction RMSE (mm)", true, reconstruction(FillMode::Reverse)),
+                                       bone_column("reconstruction σ (mm)", false, reconstruction(FillMode::Reverse)),
+                                       bone_column("forward-fill RMSE (mm)", true, reconstruction(FillMode::Forward)),
+                                       bone_column("forward-fill σ (mm)", false, reconstruction(FillMode::Forward))};
   return markdown_table({"input", "model"}, columns, model_lines(eval, Task::Generation, true, FillMode::Reverse, true),
                         nullptr);
 }
@@ -193,8 +195,8 @@ std::string table_likelihood(const Evaluation& eval) {
        Best::Higher},
       {"log-lik. of its samples (nats/frame)", [](const Row& r) { return &r.summary.log_likelihood; }, 1, 1,
        Best::None}};
-  return markdown_table({"input", "model"}, columns, model_lines(eval, Task::Generation, true, FillMode::Reverse, false),
-                        nullptr);
+  return markdown_table({"input", "model"}, columns,
+                        model_lines(eval, Task::Generation, true, FillMode::Reverse, false), nullptr);
 }
 
 // ---------------------------------------------------------------- findings
@@ -227,8 +229,10 @@ Verdict compare_models(const Evaluation& eval, Task task, int config, FillMode f
   std::vector<std::string> winners, others;
   for (const auto& [m, value] : values) {
     const std::string& name = eval.models[size_t(m)].name;
-    if (badness(value) <= least + 1e-12) winners.push_back(name);
-    else others.push_back(name + " " + fixed(value, decimals));
+    if (badness(value) <= least + 1e-12)
+      winners.push_back(name);
+    else
+      others.push_back(name + " " + fixed(value, decimals));
   }
   const auto join = [](const std::vector<std::string>& items) {
     std::string out;
@@ -255,12 +259,12 @@ std::string findings(const Evaluation& eval, const ProtocolStudy* protocol) {
     const Verdict diverged =
         compare_models(eval, Task::Generation, c, FillMode::Reverse, &RowSummary::diverged, Best::Lower, 1, 1);
     out << "- Generation, " << (c == 0 ? "complete past" : name + " missing from the past") << ": footstep count "
-        << "closest to GT (" << fixed(truth->summary.f_est.mean, 1) << ") — " << steps.text << "; lowest bone RMSE (mm) — "
-        << bones.text << "; fewest diverged clips — " << diverged.text << ".\n";
+        << "closest to GT (" << fixed(truth->summary.f_est.mean, 1) << ") — " << steps.text
+        << "; lowest bone RMSE (mm) — " << bones.text << "; fewest diverged clips — " << diverged.text << ".\n";
     if (c == 0) continue;
     for (FillMode fill : {FillMode::Reverse, FillMode::Forward}) {
-      const Verdict error = compare_models(eval, Task::Reconstruction, c, fill, &RowSummary::fill_error_mm,
-                                           Best::Lower, 1, 1);
+      const Verdict error =
+          compare_models(eval, Task::Reconstruction, c, fill, &RowSummary::fill_error_mm, Best::Lower, 1, 1);
       const Verdict rmse =
           compare_models(eval, Task::Reconstruction, c, fill, &RowSummary::bone_rmse, Best::Lower, 1000, 2);
       out << "- Reconstruction of " << name << " (" << fill_mode_name(fill) << "): lowest filled-marker error (mm) — "
@@ -288,11 +292,11 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, cons
   std::ostringstream md;
   const EvalOptions& o = eval.options;
   md << "# flowstep evaluation\n\n"
-     << "Generated by `flowstep eval`. " << eval.clips.size() << " clips (`" << o.split_file << "`), "
-     << o.seeds << " seed(s) per generation row, temperature " << fixed(o.temperature, 2)
-     << ", reconstruction temperature " << fixed(o.fill_temperature, 2)
-     << (o.fill_temperature > 0 ? "" : " (z = 0: deterministic, one run)") << ". Every row is measured over frames "
-     << eval.history << " … T−1 of each clip at " << fixed(eval.fps, 0) << " fps (the span generation produces); "
+     << "Generated by `flowstep eval`. " << eval.clips.size() << " clips (`" << o.split_file << "`), " << o.seeds
+     << " seed(s) per generation row, temperature " << fixed(o.temperature, 2) << ", reconstruction temperature "
+     << fixed(o.fill_temperature, 2) << (o.fill_temperature > 0 ? "" : " (z = 0: deterministic, one run)")
+     << ". Every row is measured over frames " << eval.history << " … T−1 of each clip at " << fixed(eval.fps, 0)
+     << " fps (the span generation produces); "
      << "bone lengths against each clip's own mean lengths over that span. Values are mean ± sample std over "
      << "seeds. Best per column and input block in **bold** (footsteps: closest to GT).\n\n"
      << "Run: " << eval.threads << " thread(s), " << fixed(eval.run_seconds, 1) << " s (loading "
@@ -327,10 +331,13 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, cons
      << "); v_tol^95: the first tolerance where the summed count reaches 95 % of it; μ, σ: footstep duration at "
         "that tolerance, pooled over clips. These four count contact runs through the robust filter: a "
      << fixed(o.footsteps.median_s, 2) << " s median on the contact signal and runs of at least "
-     << fixed(o.footsteps.min_step_s, 2) << " s (metrics.h); *literal*: the paper's definition, every maximal run "
+     << fixed(o.footsteps.min_step_s, 2)
+     << " s (metrics.h); *literal*: the paper's definition, every maximal run "
         "of heel speed under v_tol, no filter. Skate: the heels' horizontal speed over their contact frames "
-        "(height within " << fixed(o.contacts.height_m * 100, 0) << " cm of the clip's own ground and speed under "
-     << fixed(o.contacts.swing_mps, 1) << " m/s; foot_contact.h), median pooled over clips; slide: distance slid per "
+        "(height within "
+     << fixed(o.contacts.height_m * 100, 0) << " cm of the clip's own ground and speed under "
+     << fixed(o.contacts.swing_mps, 1)
+     << " m/s; foot_contact.h), median pooled over clips; slide: distance slid per "
         "contact; × GT: the skate against the ground truth's.\n"
      << "\n### Table I (b) — footstep analysis, reconstruction (time reversal)\n\n"
      << markdown_table({"missing", "model"}, footstep_columns(),
@@ -353,14 +360,12 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, cons
      << (extras.gaps ? "\n" + gaps_markdown(eval, *extras.gaps) : std::string())
      << (extras.other_temperature ? "\n" + temperature_markdown(eval, *extras.other_temperature) : std::string())
      << (extras.locked ? "\n" + locked_markdown(extras.raw ? *extras.raw : eval, *extras.locked) : std::string())
-     << (walks ? "\n" + walk_check_markdown(eval, *walks) : std::string())
-     << "\n## Figures\n\n"
+     << (walks ? "\n" + walk_check_markdown(eval, *walks) : std::string()) << "\n## Figures\n\n"
      << "- ![Fig. 3 (a)](fig3a_footsteps_complete.svg) footstep count against v_tol, complete past\n"
      << "- ![Fig. 3 (b)](fig3b_footsteps_incomplete.svg) the same, incomplete past\n"
      << "- ![bone RMSE over time](fig_bone_rmse_over_time.svg) bone-length RMSE over generated time, incomplete past\n"
      << "\n## The paper's claims, one by one\n\n"
-     << claims_markdown(check_claims(eval, extras.protocol))
-     << "\n## Findings\n\n"
+     << claims_markdown(check_claims(eval, extras.protocol)) << "\n## Findings\n\n"
      << findings(eval, extras.protocol);
   return md.str();
 }
@@ -378,6 +383,5 @@ void write_report(const std::string& dir, const Evaluation& eval, const WalkChec
   write_figures(dir, eval);
   write_text("report.md", report_markdown(eval, walks, extras));
 }
-
 
 }  // namespace flow

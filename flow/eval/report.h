@@ -38,13 +38,13 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks = nul
 nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks = nullptr, const ReportExtras& extras = {});
 std::string curves_csv(const Evaluation& eval);
 std::string findings(const Evaluation& eval, const ProtocolStudy* protocol = nullptr);  // report.md's "Findings"
-std::string temperature_markdown(const Evaluation& eval, const Evaluation& other);       // τ side by side
+std::string temperature_markdown(const Evaluation& eval, const Evaluation& other);      // τ side by side
 std::string locked_markdown(const Evaluation& raw, const Evaluation& locked);           // raw against locked feet
-std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check);  // report.md's section
-nlohmann::json walk_check_json(const Evaluation& eval, const WalkCheck& check);   // tables.json's "walk_check"
+std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check);        // report.md's section
+nlohmann::json walk_check_json(const Evaluation& eval, const WalkCheck& check);         // tables.json's "walk_check"
 
 void write_figures(const std::string& dir, const Evaluation& eval);  // figures.cpp: the three SVGs
-void write_report(const std::string& dir, const Evaluation& eval,  // all of the above; creates dir
+void write_report(const std::string& dir, const Evaluation& eval,    // all of the above; creates dir
                   const WalkCheck* walks = nullptr, const ReportExtras& extras = {});
 
 }  // namespace flow

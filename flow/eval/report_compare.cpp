@@ -47,7 +47,8 @@ std::string paired_table(const Evaluation& x, const Evaluation& y, const std::st
 std::string temperature_markdown(const Evaluation& eval, const Evaluation& other) {
   const std::string a = "τ " + fixed(eval.options.temperature, 1), b = "τ " + fixed(other.options.temperature, 1);
   return "## Temperature — generation at " + a + " (this report) and " + b + "\n\n" +
-         "The same clips, seeds and rows, generation only (" + fixed(other.run_seconds, 1) + " s). Mean over seeds.\n\n" +
+         "The same clips, seeds and rows, generation only (" + fixed(other.run_seconds, 1) +
+         " s). Mean over seeds.\n\n" +
          paired_table(eval, other, a, b,
                       {{"f_est", &RowSummary::f_est, 1, 1},
                        {"skate × GT", &RowSummary::skate_ratio, 1, 1},
@@ -57,14 +58,18 @@ std::string temperature_markdown(const Evaluation& eval, const Evaluation& other
 
 std::string locked_markdown(const Evaluation& raw, const Evaluation& locked) {
   const Row* truth = find_row(raw, Task::GroundTruth, -1, 0);
-  const std::string truth_skate = truth ? " (the ground truth's: " + fixed(truth->summary.foot_skate.mean, 3) + " and " +
-                                              fixed(truth->summary.foot_skate_mean.mean, 3) + " m/s)"
+  const std::string truth_skate = truth ? " (the ground truth's: " + fixed(truth->summary.foot_skate.mean, 3) +
+                                              " and " + fixed(truth->summary.foot_skate_mean.mean, 3) + " m/s)"
                                         : std::string();
   return "## Live foot locking — what the viewer shows (beyond the paper)\n\n"
-         "The generation rows at τ " + fixed(raw.options.temperature, 1) + " again, each frame's planted feet locked "
+         "The generation rows at τ " +
+         fixed(raw.options.temperature, 1) +
+         " again, each frame's planted feet locked "
          "before it joins the history, as the viewer does for one driven character (foot_lock.h; " +
-         fixed(locked.run_seconds, 1) + " s). Every other table judges raw output. Skating is the heels' median "
-         "(× the ground truth's) and mean speed over contact frames" + truth_skate +
+         fixed(locked.run_seconds, 1) +
+         " s). Every other table judges raw output. Skating is the heels' median "
+         "(× the ground truth's) and mean speed over contact frames" +
+         truth_skate +
          "; the median of locked feet is ~0 by construction, the mean and the footsteps are the test. Mean over "
          "seeds.\n\n" +
          paired_table(raw, locked, "raw", "locked",

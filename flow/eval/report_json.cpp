@@ -1,7 +1,7 @@
 // report_json.cpp — tables.json and curves.csv from an Evaluation (report.h): every number of the
 // report, for scripts and plots.
-#include "flow/eval/report.h"
 #include "flow/eval/claims.h"
+#include "flow/eval/report.h"
 #include "flow/eval/report_format.h"
 
 #include <cmath>
@@ -56,20 +56,33 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks, const
   j["version"] = 1;
   j["units"] = "metres, seconds, m/s; fill_error_mm in millimetres; log-likelihoods in nats per frame (standardized)";
   nlohmann::json configs = nlohmann::json::array();
-  for (const MissingConfig& c : eval.configs) configs.push_back({{"name", c.name}, {"markers", format_markers(c.mask)}});
-  j["settings"] = {{"models_dir", o.models_dir},   {"data_dir", o.data_dir},
-                   {"split_file", o.split_file},   {"seeds", o.seeds},
-                   {"temperature", o.temperature}, {"fill_temperature", o.fill_temperature},
-                   {"batch", o.batch},             {"threads", eval.threads},
-                   {"history", eval.history},      {"fps", eval.fps},
+  for (const MissingConfig& c : eval.configs)
+    configs.push_back({{"name", c.name}, {"markers", format_markers(c.mask)}});
+  j["settings"] = {{"models_dir", o.models_dir},
+                   {"data_dir", o.data_dir},
+                   {"split_file", o.split_file},
+                   {"seeds", o.seeds},
+                   {"temperature", o.temperature},
+                   {"fill_temperature", o.fill_temperature},
+                   {"batch", o.batch},
+                   {"threads", eval.threads},
+                   {"history", eval.history},
+                   {"fps", eval.fps},
                    {"configs", configs},
-                   {"footsteps", {{"vtol_min", o.footsteps.vtol_min}, {"vtol_max", o.footsteps.vtol_max},
-                                  {"vtol_step", o.footsteps.vtol_step}, {"median_s", o.footsteps.median_s},
-                                  {"min_step_s", o.footsteps.min_step_s}}},
-                   {"foot_contact", {{"height_m", o.contacts.height_m}, {"swing_mps", o.contacts.swing_mps},
-                                     {"ground_percentile", o.contacts.ground_percentile},
-                                     {"max_gap_s", o.contacts.max_gap_s}, {"min_contact_s", o.contacts.min_contact_s}}}};
-  j["timing"] = {{"load_s", eval.load_seconds}, {"run_s", eval.run_seconds}, {"generated_frames", eval.generated_frames}};
+                   {"footsteps",
+                    {{"vtol_min", o.footsteps.vtol_min},
+                     {"vtol_max", o.footsteps.vtol_max},
+                     {"vtol_step", o.footsteps.vtol_step},
+                     {"median_s", o.footsteps.median_s},
+                     {"min_step_s", o.footsteps.min_step_s}}},
+                   {"foot_contact",
+                    {{"height_m", o.contacts.height_m},
+                     {"swing_mps", o.contacts.swing_mps},
+                     {"ground_percentile", o.contacts.ground_percentile},
+                     {"max_gap_s", o.contacts.max_gap_s},
+                     {"min_contact_s", o.contacts.min_contact_s}}}};
+  j["timing"] = {
+      {"load_s", eval.load_seconds}, {"run_s", eval.run_seconds}, {"generated_frames", eval.generated_frames}};
   for (const EvalModel& m : eval.models)
     j["models"].push_back({{"name", m.name},
                            {"path", m.path},
@@ -120,11 +133,13 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks, const
   const auto generation_rows = [](const Evaluation& other) {
     nlohmann::json rows = nlohmann::json::array();
     for (const Row& row : other.rows)
-      rows.push_back({{"id", row.spec.id}, {"f_est", spread_json(row.summary.f_est)},
+      rows.push_back({{"id", row.spec.id},
+                      {"f_est", spread_json(row.summary.f_est)},
                       {"foot_skate", spread_json(row.summary.foot_skate)},
                       {"foot_skate_mean", spread_json(row.summary.foot_skate_mean)},
                       {"skate_ratio", spread_json(row.summary.skate_ratio)},
-                      {"bone_rmse", spread_json(row.summary.bone_rmse)}, {"bone_sigma", spread_json(row.summary.bone_sigma)},
+                      {"bone_rmse", spread_json(row.summary.bone_rmse)},
+                      {"bone_sigma", spread_json(row.summary.bone_sigma)},
                       {"diverged", spread_json(row.summary.diverged)}});
     return nlohmann::json{{"temperature", other.options.temperature}, {"run_s", other.run_seconds}, {"rows", rows}};
   };
@@ -134,9 +149,15 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks, const
   for (const Claim& c : claims) {
     nlohmann::json checks = nlohmann::json::array();
     for (const ClaimCheck& k : c.checks)
-      checks.push_back({{"model", k.model}, {"measure", k.measure}, {"comparison", k.comparison}, {"values_mm", k.values},
+      checks.push_back({{"model", k.model},
+                        {"measure", k.measure},
+                        {"comparison", k.comparison},
+                        {"values_mm", k.values},
                         {"holds", k.holds}});
-    j["claims"].push_back({{"statement", c.statement}, {"test", c.test}, {"verdict", c.verdict()}, {"held", c.held()},
+    j["claims"].push_back({{"statement", c.statement},
+                           {"test", c.test},
+                           {"verdict", c.verdict()},
+                           {"held", c.held()},
                            {"checks", checks}});
   }
   return j;

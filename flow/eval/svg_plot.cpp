@@ -18,11 +18,20 @@ std::string escape_xml(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -90,11 +99,11 @@ std::string render_svg(const LinePlot& plot) {
   // Grid, ticks and labels.
   svg << "<g stroke=\"#e3e3e3\" stroke-width=\"1\">\n";
   for (double x = ax.lo; x <= ax.hi + ax.step * 1e-6; x += ax.step)
-    svg << "<line x1=\"" << number(px(x)) << "\" y1=\"" << kTop << "\" x2=\"" << number(px(x)) << "\" y2=\""
-        << bottom << "\"/>\n";
+    svg << "<line x1=\"" << number(px(x)) << "\" y1=\"" << kTop << "\" x2=\"" << number(px(x)) << "\" y2=\"" << bottom
+        << "\"/>\n";
   for (double y = ay.lo; y <= ay.hi + ay.step * 1e-6; y += ay.step)
-    svg << "<line x1=\"" << kLeft << "\" y1=\"" << number(py(y)) << "\" x2=\"" << right << "\" y2=\""
-        << number(py(y)) << "\"/>\n";
+    svg << "<line x1=\"" << kLeft << "\" y1=\"" << number(py(y)) << "\" x2=\"" << right << "\" y2=\"" << number(py(y))
+        << "\"/>\n";
   svg << "</g>\n<g fill=\"#333\">\n";
   for (double x = ax.lo; x <= ax.hi + ax.step * 1e-6; x += ax.step)
     svg << "<text x=\"" << number(px(x)) << "\" y=\"" << bottom + 16 << "\" text-anchor=\"middle\">" << number(x)
@@ -102,12 +111,12 @@ std::string render_svg(const LinePlot& plot) {
   for (double y = ay.lo; y <= ay.hi + ay.step * 1e-6; y += ay.step)
     svg << "<text x=\"" << kLeft - 6 << "\" y=\"" << number(py(y) + 4) << "\" text-anchor=\"end\">" << number(y)
         << "</text>\n";
-  svg << "<text x=\"" << number((kLeft + right) / 2) << "\" y=\"" << plot.height - 14
-      << "\" text-anchor=\"middle\">" << escape_xml(plot.x_label) << "</text>\n"
-      << "<text transform=\"translate(18," << number((kTop + bottom) / 2)
-      << ") rotate(-90)\" text-anchor=\"middle\">" << escape_xml(plot.y_label) << "</text>\n</g>\n"
-      << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << right - kLeft << "\" height=\""
-      << bottom - kTop << "\" fill=\"none\" stroke=\"#333\"/>\n";
+  svg << "<text x=\"" << number((kLeft + right) / 2) << "\" y=\"" << plot.height - 14 << "\" text-anchor=\"middle\">"
+      << escape_xml(plot.x_label) << "</text>\n"
+      << "<text transform=\"translate(18," << number((kTop + bottom) / 2) << ") rotate(-90)\" text-anchor=\"middle\">"
+      << escape_xml(plot.y_label) << "</text>\n</g>\n"
+      << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << right - kLeft << "\" height=\"" << bottom - kTop
+      << "\" fill=\"none\" stroke=\"#333\"/>\n";
 
   // Series: one polyline per unbroken run, then the marks.
   for (const PlotSeries& s : plot.series) {

@@ -86,7 +86,8 @@ WalkCheck check_walks(const Evaluation& eval, const WalkLimits& limits) {
   const Row& truth = eval.rows.at(0);
   for (int m = 0; m < int(eval.models.size()); ++m) {
     const Row* row = complete_generation(eval, m);
-    if (!row) throw Error("walk check: the evaluation has no complete-input generation row for " + eval.models[size_t(m)].name);
+    if (!row)
+      throw Error("walk check: the evaluation has no complete-input generation row for " + eval.models[size_t(m)].name);
     ModelWalkCheck result;
     result.model = m;
     for (int s = 0; s < int(row->seeds.size()); ++s)
@@ -100,7 +101,8 @@ WalkCheck check_walks(const Evaluation& eval, const WalkLimits& limits) {
         w.truth_steps_per_s = truth.seeds.at(0)[size_t(c)].steps.steps_per_second();
         w.diverged = score.diverged_at >= 0;
         w.bones_ok = std::isfinite(w.bone_rmse_m) && w.bone_rmse_m < limits.bone_rmse_m;
-        w.steps_ok = w.truth_steps_per_s > 0 && std::abs(w.steps_per_s / w.truth_steps_per_s - 1.0) <= limits.footstep_ratio;
+        w.steps_ok =
+            w.truth_steps_per_s > 0 && std::abs(w.steps_per_s / w.truth_steps_per_s - 1.0) <= limits.footstep_ratio;
         const SkateStats skate = finish(score.skate), truth_skate = finish(truth.seeds.at(0)[size_t(c)].skate);
         w.skate_mps = skate.valid() ? skate.median_mps : NAN;
         w.truth_skate_mps = truth_skate.valid() ? truth_skate.median_mps : NAN;

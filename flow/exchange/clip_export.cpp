@@ -2,8 +2,8 @@
 //   checks · Kabsch · rest pose · fitting a frame · Euler angles · fit_clip_bvh · BVH text · writers
 #include "flow/exchange/clip_export.h"
 
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 
 #include <Eigen/SVD>
 
@@ -67,7 +67,8 @@ Vec3 observed(const Clip& clip, int t, int m) { return marker_at(clip.markers, t
 
 // ---------------------------------------------------------------- checks
 void check_clip(const Clip& clip, const std::string& name) {
-  if (clip.frames() < 1 || clip.markers.rows() != kPoseDim) throw file_error(name, 0, "refusing to export an empty clip");
+  if (clip.frames() < 1 || clip.markers.rows() != kPoseDim)
+    throw file_error(name, 0, "refusing to export an empty clip");
   if (!clip.markers.allFinite()) throw file_error(name, 0, "markers contain NaN or infinity");
   if (!(std::isfinite(clip.fps) && clip.fps > 0)) throw file_error(name, 0, "the clip's fps must be positive");
 }
@@ -104,11 +105,24 @@ Mat3 body_frame(const Clip& clip, int t) {
 // that keep their mean direction: those under Hip and Neck (their spread is the body's build) and the feet.
 Vec3 tpose_direction(int m) {
   switch (m) {
-    case Spine: case Neck: return Vec3::UnitY();
-    case LKnee: case LHeel: case RKnee: case RHeel: return -Vec3::UnitY();
-    case LElbow: case LHand: case LHandIndex: return Vec3::UnitX();
-    case RElbow: case RHand: case RHandIndex: return -Vec3::UnitX();
-    default: return Vec3::Zero();
+    case Spine:
+    case Neck:
+      return Vec3::UnitY();
+    case LKnee:
+    case LHeel:
+    case RKnee:
+    case RHeel:
+      return -Vec3::UnitY();
+    case LElbow:
+    case LHand:
+    case LHandIndex:
+      return Vec3::UnitX();
+    case RElbow:
+    case RHand:
+    case RHandIndex:
+      return -Vec3::UnitX();
+    default:
+      return Vec3::Zero();
   }
 }
 
@@ -135,7 +149,8 @@ std::array<Vec3, kJoints> rest_offsets(const Clip& clip, const Joints& joints, c
     offset[j] = Vec3::Zero();
     if (j == 0 || joints[joints[j].parent].marker == m) continue;
     Vec3 direction = tpose_direction(m);
-    if (direction.isZero()) direction = mean_direction[m].norm() > kTiny ? mean_direction[m].normalized() : Vec3::UnitY();
+    if (direction.isZero())
+      direction = mean_direction[m].norm() > kTiny ? mean_direction[m].normalized() : Vec3::UnitY();
     offset[j] = length[m] * direction;
   }
   for (int j = 0; j < kJoints; ++j) {
@@ -228,9 +243,9 @@ Bvh fit_clip_bvh(const Clip& clip, const std::string& name) {
     joint.name = joints[j].name;
     joint.parent = j == 0 ? -1 : bvh_index[joints[j].parent];
     joint.offset = offset[j] * kBvhExportScale;
-    joint.channels = j == 0 ? std::vector<C>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Xrotation,
-                                             C::Yrotation}
-                            : std::vector<C>{C::Zrotation, C::Xrotation, C::Yrotation};
+    joint.channels =
+        j == 0 ? std::vector<C>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Xrotation, C::Yrotation}
+               : std::vector<C>{C::Zrotation, C::Xrotation, C::Yrotation};
     joint.first_channel = bvh.channels;
     bvh.channels += static_cast<int>(joint.channels.size());
     bvh_index[j] = static_cast<int>(bvh.joints.size());
@@ -264,7 +279,8 @@ Bvh fit_clip_bvh(const Clip& clip, const std::string& name) {
 
 // ---------------------------------------------------------------- BVH text
 std::string format_bvh(const Bvh& bvh) {
-  constexpr const char* kChannelNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
+  constexpr const char* kChannelNames[] = {"Xposition", "Yposition", "Zposition",
+                                           "Xrotation", "Yrotation", "Zrotation"};
   std::vector<std::vector<int>> children(bvh.joints.size());
   for (size_t j = 0; j < bvh.joints.size(); ++j)
     if (bvh.joints[j].parent >= 0) children[bvh.joints[j].parent].push_back(static_cast<int>(j));
@@ -338,8 +354,10 @@ void write_clip_csv(const std::string& path, const Clip& clip) {
       };
       const bool gaps = t < static_cast<int>(clip.unseen.size());
       for (int r = 0; r < kPoseDim; ++r) {
-        if (gaps && clip.unseen[t][r / 3]) out << ',';  // not seen: an empty cell, as mocap tools write it
-        else put(clip.markers(r, t));
+        if (gaps && clip.unseen[t][r / 3])
+          out << ',';  // not seen: an empty cell, as mocap tools write it
+        else
+          put(clip.markers(r, t));
       }
       if (controls)
         for (int r = 0; r < kControlDim; ++r) put(clip.controls(r, t));

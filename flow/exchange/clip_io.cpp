@@ -4,14 +4,14 @@
 
 #include "flow/core/error.h"
 #include "flow/core/version.h"
+#include "flow/exchange/gaps.h"
+#include "flow/exchange/resample.h"
 #include "flow/io/atomic_write.h"
 #include "flow/io/bvh.h"
 #include "flow/io/csv.h"
 #include "flow/io/limits.h"
 #include "flow/io/npz.h"
 #include "flow/motion/features.h"
-#include "flow/exchange/gaps.h"
-#include "flow/exchange/resample.h"
 
 #include <nlohmann/json.hpp>
 
@@ -49,9 +49,10 @@ float read_fps(const NpzArchive& archive, const std::string& path, float fallbac
   }
   const std::vector<float> v = npy_to_floats(it->second, path + ": fps");
   if (v.size() != 1 || !(v[0] >= limits::kMinFps && v[0] <= limits::kMaxFps))
-    throw file_error(path, 0, "'fps' must be one number in [" + number_text(limits::kMinFps) + ", " +
-                                  number_text(limits::kMaxFps) + "], got " +
-                                  (v.size() == 1 ? number_text(v[0]) : std::to_string(v.size()) + " numbers"));
+    throw file_error(path, 0,
+                     "'fps' must be one number in [" + number_text(limits::kMinFps) + ", " +
+                         number_text(limits::kMaxFps) + "], got " +
+                         (v.size() == 1 ? number_text(v[0]) : std::to_string(v.size()) + " numbers"));
   return v[0];
 }
 
@@ -61,8 +62,9 @@ void check_motion_array(const NpyArray& a, const std::string& name, int64_t fram
   if (a.dtype != "<f4" && a.dtype != "<f8")
     throw file_error(path, 0, "'" + name + "' has dtype " + quote_input(a.dtype) + ", expected <f4 or <f8");
   if (frames > limits::kMaxClipFrames)
-    throw file_error(path, 0, "'" + name + "' has " + std::to_string(frames) + " frames, over the limit of " +
-                                  std::to_string(limits::kMaxClipFrames) + " (10 h at 240 fps)");
+    throw file_error(path, 0,
+                     "'" + name + "' has " + std::to_string(frames) + " frames, over the limit of " +
+                         std::to_string(limits::kMaxClipFrames) + " (10 h at 240 fps)");
 }
 
 // Resampling to `to_fps` must not make a clip longer than the limit (frames are counted in double:
@@ -70,9 +72,10 @@ void check_motion_array(const NpyArray& a, const std::string& name, int64_t fram
 void check_resampled_length(int64_t frames, double from_fps, double to_fps, const std::string& path) {
   const double count = frames <= 1 ? frames : std::floor((frames - 1) / from_fps * to_fps) + 1;
   if (count > double(limits::kMaxClipFrames))
-    throw file_error(path, 0, "resampling " + std::to_string(frames) + " frames to " + number_text(to_fps) +
-                                  " fps gives " + std::to_string(int64_t(std::min(count, 9e18))) + ", over the limit of " +
-                                  std::to_string(limits::kMaxClipFrames) + " frames");
+    throw file_error(path, 0,
+                     "resampling " + std::to_string(frames) + " frames to " + number_text(to_fps) + " fps gives " +
+                         std::to_string(int64_t(std::min(count, 9e18))) + ", over the limit of " +
+                         std::to_string(limits::kMaxClipFrames) + " frames");
 }
 
 // Column-major kPoseDim x T from a C-order (T, 63) block of floats.
@@ -111,8 +114,9 @@ Clip load_edinburgh_npz(const NpzArchive& archive, const std::string& path, int 
   if (clips.shape.size() != 3 || clips.shape[2] != kPoseDim + 3 || clips.shape[1] < 1)
     throw file_error(path, 0, "'clips' must be (N, T, 66), got " + shape_text(clips));
   if (index < 0 || index >= clips.shape[0])
-    throw file_error(path, 0, "clip index " + std::to_string(index) + " out of range (file has " +
-                                  std::to_string(clips.shape[0]) + ")");
+    throw file_error(
+        path, 0,
+        "clip index " + std::to_string(index) + " out of range (file has " + std::to_string(clips.shape[0]) + ")");
   check_motion_array(clips, "clips", clips.shape[1], path);
   const int frames = static_cast<int>(clips.shape[1]);
   const std::vector<float> all = npy_to_floats(clips, path + ": clips");
@@ -147,8 +151,9 @@ float csv_fps(const CsvClip& csv, const std::string& path) {
   if (!(step > 1e-3 && step < 1e3)) throw file_error(path, 0, "the time column does not increase");
   for (int r = 1; r < csv.frames; ++r)
     if (std::abs(csv.time[r] - csv.time[r - 1] - step) > 0.01 * step)
-      throw file_error(path, 0, "data row " + std::to_string(r + 1) + " (time " + std::to_string(csv.time[r]) +
-                                    " s) breaks the even spacing of " + std::to_string(step) + " s");
+      throw file_error(path, 0,
+                       "data row " + std::to_string(r + 1) + " (time " + std::to_string(csv.time[r]) +
+                           " s) breaks the even spacing of " + std::to_string(step) + " s");
   const double fps = 1.0 / step;  // times are written to 6 decimals: snap to a whole rate nearby
   return static_cast<float>(std::abs(fps - std::round(fps)) < 1e-3 * fps ? std::round(fps) : fps);
 }
@@ -161,8 +166,9 @@ Clip load_csv(const std::string& path) {
     if (const auto m = marker_index(csv.marker_names[k])) column_of[*m] = static_cast<int>(k);
   for (int m = 0; m < kMarkers; ++m)
     if (column_of[m] < 0)
-      throw file_error(path, 1, "no columns for marker " + std::string(kMarkerNames[m]) + " (" +
-                                    std::string(kMarkerNames[m]) + "_x, _y, _z)");
+      throw file_error(path, 1,
+                       "no columns for marker " + std::string(kMarkerNames[m]) + " (" + std::string(kMarkerNames[m]) +
+                           "_x, _y, _z)");
   Clip clip;
   clip.fps = csv_fps(csv, path);
   clip.markers.resize(kPoseDim, csv.frames);
@@ -210,7 +216,8 @@ std::string upright_warning(const Clip& clip, const std::string& where) {
   if (up.norm() > 0 && up.y() > 0.8f * up.norm()) return "";
   up /= std::max(up.norm(), 1e-9f);
   char text[256];
-  std::snprintf(text, sizeof text, "%s: warning: the figure is not upright (head above the heels along "
+  std::snprintf(text, sizeof text,
+                "%s: warning: the figure is not upright (head above the heels along "
                 "(%.2f, %.2f, %.2f), not +y); for a BVH, try --up y or --up z",
                 where.c_str(), up.x(), up.y(), up.z());
   return text;
@@ -229,11 +236,12 @@ Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* n
     } else if (auto detected = detect_joint_map(bvh)) {
       map = *detected;
     } else {
-      throw file_error(path, 0, "unrecognized skeleton (root " + quote_input(bvh.joints[0].name) +
-                                    "): pass a JSON joint map (--joint-map), see flow/exchange/retarget.h");
+      throw file_error(path, 0,
+                       "unrecognized skeleton (root " + quote_input(bvh.joints[0].name) +
+                           "): pass a JSON joint map (--joint-map), see flow/exchange/retarget.h");
     }
     const UpAxis up = options.up != UpAxis::Auto ? options.up
-                    : map.up != UpAxis::Auto     ? map.up
+                      : map.up != UpAxis::Auto   ? map.up
                                                  : detect_up_axis(bvh, map);
     note.up = up_axis_name(up);
     if (options.fps > 0) check_resampled_length(bvh.frames, bvh.fps(), options.fps, path);
@@ -243,9 +251,12 @@ Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* n
       clip = load_csv(path);
     } else {
       const NpzArchive archive = read_npz(path);
-      if (archive.count("clips")) clip = load_edinburgh_npz(archive, path, options.clip_index);
-      else if (archive.count("markers")) clip = load_flowstep_npz(archive, path), note.origin = read_origin(archive);
-      else throw file_error(path, 0, "neither 'markers' (flowstep clip) nor 'clips' (Edinburgh) in the archive");
+      if (archive.count("clips"))
+        clip = load_edinburgh_npz(archive, path, options.clip_index);
+      else if (archive.count("markers"))
+        clip = load_flowstep_npz(archive, path), note.origin = read_origin(archive);
+      else
+        throw file_error(path, 0, "neither 'markers' (flowstep clip) nor 'clips' (Edinburgh) in the archive");
     }
     check_values(clip, path);
     if (options.fps > 0 && std::abs(options.fps - clip.fps) > 1e-3f * clip.fps) {

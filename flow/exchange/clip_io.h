@@ -12,9 +12,9 @@
 //    "fps": 20, "controls": ["forward m/frame", "sideways m/frame", "turn rad/frame"],
 //    "model": "<file that generated it, or empty>", "feet": "raw" or "cleaned" (foot_cleanup.h)}
 #pragma once
+#include "flow/exchange/retarget.h"
 #include "flow/io/npz.h"
 #include "flow/motion/clip.h"
-#include "flow/exchange/retarget.h"
 
 #include <string>
 #include <vector>
@@ -22,10 +22,10 @@
 namespace flow {
 
 struct LoadOptions {
-  float fps = 20.0f;          // resample to this rate; <= 0 keeps the file's rate
-  std::string joint_map;      // optional JSON joint map for BVH skeletons not recognized built-in
-  int clip_index = 0;         // which clip of a multi-clip (Edinburgh) file
-  UpAxis up = UpAxis::Auto;   // BVH: the file's up axis (Auto: the joint map's, else detected)
+  float fps = 20.0f;         // resample to this rate; <= 0 keeps the file's rate
+  std::string joint_map;     // optional JSON joint map for BVH skeletons not recognized built-in
+  int clip_index = 0;        // which clip of a multi-clip (Edinburgh) file
+  UpAxis up = UpAxis::Auto;  // BVH: the file's up axis (Auto: the joint map's, else detected)
 };
 
 // Where a clip came from, for its metadata.

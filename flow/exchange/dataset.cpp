@@ -2,14 +2,14 @@
 //   discovery and split · per-clip work · assembly and statistics · save · load
 #include "flow/exchange/dataset.h"
 
-#include "flow/io/atomic_write.h"
-#include "flow/motion/augment.h"
-#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
 #include "flow/core/parallel_for.h"
 #include "flow/core/stats.h"
+#include "flow/exchange/clip_io.h"
+#include "flow/io/atomic_write.h"
 #include "flow/io/limits.h"
 #include "flow/io/npz.h"
+#include "flow/motion/augment.h"
 
 #include <algorithm>
 #include <cmath>
@@ -42,14 +42,15 @@ std::vector<Source> find_clips(const std::string& data_dir) {
     // Lexically relative: the clips may be symlinks, which fs::relative would resolve.
     std::string relative = entry.path().string().substr(data_dir.size());
     relative.erase(0, relative.find_first_not_of('/'));
-    clips.push_back({entry.path().filename().string(), fs::path(relative).lexically_normal().string(),
-                     entry.path().string()});
+    clips.push_back(
+        {entry.path().filename().string(), fs::path(relative).lexically_normal().string(), entry.path().string()});
   }
   std::sort(clips.begin(), clips.end(), [](const Source& a, const Source& b) { return a.name < b.name; });
   for (size_t k = 1; k < clips.size(); ++k)
     if (clips[k].name == clips[k - 1].name)
-      throw file_error(data_dir, 0, "two clips named '" + clips[k].name + "' (" + clips[k - 1].relative + ", " +
-                                        clips[k].relative + "): clip names must be unique");
+      throw file_error(data_dir, 0,
+                       "two clips named '" + clips[k].name + "' (" + clips[k - 1].relative + ", " + clips[k].relative +
+                           "): clip names must be unique");
   if (clips.empty()) throw file_error(data_dir, 0, "no .bvh or .npz clips found");
   return clips;
 }
@@ -112,8 +113,9 @@ Processed process(const Source& source, bool augment, const DatasetOptions& opti
   }
   for (int t = 0; t < clip.frames(); ++t)
     for (int b = 0; b < kBones; ++b)
-      out.bone_length_sum[b] +=
-          (marker_at(clip.markers, t, bone_child(b)) - marker_at(clip.markers, t, bone_parent(b))).cast<double>().norm();
+      out.bone_length_sum[b] += (marker_at(clip.markers, t, bone_child(b)) - marker_at(clip.markers, t, bone_parent(b)))
+                                    .cast<double>()
+                                    .norm();
   out.frames = clip.frames();
   return out;
 }
@@ -148,12 +150,13 @@ RowStats training_stats(const Eigen::MatrixXf& data, const std::vector<ClipSpan>
 }
 
 nlohmann::json provenance(const std::vector<Source>& sources) {
-  const bool bandai = std::all_of(sources.begin(), sources.end(),
-                                  [](const Source& s) { return s.name.rfind("dataset-2_", 0) == 0; });
+  const bool bandai =
+      std::all_of(sources.begin(), sources.end(), [](const Source& s) { return s.name.rfind("dataset-2_", 0) == 0; });
   if (bandai)
     return {{"license", "CC BY-NC 4.0 (Bandai Namco Research Motiondataset-2; non-commercial use only)"},
-            {"citation", "Kobayashi et al., Motion Capture Dataset for Practical Use of AI-based Motion Editing "
-                         "and Stylization, arXiv:2306.08861, 2023"}};
+            {"citation",
+             "Kobayashi et al., Motion Capture Dataset for Practical Use of AI-based Motion Editing "
+             "and Stylization, arXiv:2306.08861, 2023"}};
   return {{"license", "see the data folder"}, {"citation", "see the data folder"}};
 }
 
@@ -190,7 +193,8 @@ DatasetSplit load_split(const NpzArchive& a, const std::string& prefix, const nl
   const std::vector<int64_t> augment = train ? ints_from(a, "train_augment", m, path) : std::vector<int64_t>(m, 0);
   const std::vector<int64_t> is_val = train ? ints_from(a, "train_is_val", m, path) : std::vector<int64_t>(m, 0);
   for (size_t k = 0; k < m; ++k) {
-    const ClipSpan c{se[2 * k], se[2 * k + 1], static_cast<int>(augment[k]), static_cast<int>(source[k]), is_val[k] != 0};
+    const ClipSpan c{se[2 * k], se[2 * k + 1], static_cast<int>(augment[k]), static_cast<int>(source[k]),
+                     is_val[k] != 0};
     if (c.start < 0 || c.frames < 1 || c.start + c.frames > split.poses.cols() || c.source < 0 ||
         c.source >= static_cast<int>(split.names.size()) || c.augment < 0 || c.augment > 3)
       throw file_error(path, 0, prefix + " clip " + std::to_string(k) + " is out of range");
@@ -305,7 +309,6 @@ DatasetCache load_dataset_cache(const std::string& path) {
   cache.bone_lengths = matrix_from(a, "bone_lengths", 0, path, kBones);
   return cache;
 }
-
 
 std::vector<std::string> read_split_file(const std::string& split_file, const std::string& data_dir) {
   std::istringstream in(read_file(split_file));

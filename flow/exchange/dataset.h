@@ -24,8 +24,8 @@ enum Augment : int { kOriginal = 0, kMirrored = 1, kReversed = 2, kMirroredRever
 struct ClipSpan {
   int64_t start = 0, frames = 0;  // rows [start, start + frames) of the split's poses/controls
   int augment = kOriginal;
-  int source = 0;                 // index into the split's names
-  bool is_val = false;            // training split only: the validation slice
+  int source = 0;       // index into the split's names
+  bool is_val = false;  // training split only: the validation slice
 };
 
 struct DatasetSplit {
@@ -41,12 +41,12 @@ struct DatasetCache {
   Eigen::VectorXf bone_lengths;               // kBones, metres
   DatasetSplit train, test;
   float fps = 20.0f;
-  nlohmann::json meta;                        // the parsed meta_json
+  nlohmann::json meta;  // the parsed meta_json
 };
 
 struct DatasetOptions {
-  std::string data_dir;     // searched recursively for .bvh and .npz clips
-  std::string split_file;   // test clips, paths relative to data_dir, one per line, '#' comments
+  std::string data_dir;    // searched recursively for .bvh and .npz clips
+  std::string split_file;  // test clips, paths relative to data_dir, one per line, '#' comments
   float fps = 20.0f;
   int threads = 2;
   int validation_every = 20;  // every n-th training source clip (by sorted name) is validation

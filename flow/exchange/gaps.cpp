@@ -19,9 +19,10 @@ void mark_gaps_from_nan(Clip& clip, const std::string& where) {
       for (int a = 0; a < 3; ++a) {
         const float v = clip.markers(3 * m + a, t);
         if (std::isinf(v))
-          throw file_error(where, 0, "markers[" + std::to_string(t) + ", " + std::to_string(m) + ", " +
-                                         std::to_string(a) + "] (" + std::string(kMarkerNames[m]) +
-                                         " on frame " + std::to_string(t) + ") is infinite");
+          throw file_error(where, 0,
+                           "markers[" + std::to_string(t) + ", " + std::to_string(m) + ", " + std::to_string(a) +
+                               "] (" + std::string(kMarkerNames[m]) + " on frame " + std::to_string(t) +
+                               ") is infinite");
         nan = nan || std::isnan(v);
       }
       unseen[t][m] = nan;

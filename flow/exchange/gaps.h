@@ -23,11 +23,11 @@ std::vector<std::array<bool, kMarkers>> resample_unseen(const std::vector<std::a
                                                         double from_fps, double to_fps);
 
 struct GapStats {
-  int gaps = 0;                // maximal runs of unseen frames, over all markers
-  int longest_frames = 0;      // the longest run
-  int longest_marker = -1;     // whose (-1 when there are no gaps)
-  int frames_with_gaps = 0;    // frames on which at least one marker is unseen
-  int unseen_values = 0;       // marker-frames unseen
+  int gaps = 0;              // maximal runs of unseen frames, over all markers
+  int longest_frames = 0;    // the longest run
+  int longest_marker = -1;   // whose (-1 when there are no gaps)
+  int frames_with_gaps = 0;  // frames on which at least one marker is unseen
+  int unseen_values = 0;     // marker-frames unseen
   std::array<int, kMarkers> gaps_per_marker{};
 };
 GapStats gap_stats(const Clip& clip);

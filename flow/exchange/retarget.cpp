@@ -1,8 +1,8 @@
 #include "flow/exchange/retarget.h"
 
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
 #include "flow/exchange/resample.h"
+#include "flow/io/atomic_write.h"
 
 #include <nlohmann/json.hpp>
 
@@ -33,20 +33,19 @@ std::array<std::string, kMarkers> marker_names() {
 const std::array<JointMap, 4>& builtin_maps() {
   static const std::array<JointMap, 4> maps = {
       make_map("bandai", 0.01,
-               {"Hips", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", "UpperLeg_R", "LowerLeg_R",
-                "Foot_R", "Toes_R", "Spine", "Chest", "Neck", "Head", "UpperArm_L", "LowerArm_L",
-                "Hand_L", "", "UpperArm_R", "LowerArm_R", "Hand_R", ""}),
+               {"Hips",       "UpperLeg_L", "LowerLeg_L", "Foot_L",     "Toes_L",     "UpperLeg_R", "LowerLeg_R",
+                "Foot_R",     "Toes_R",     "Spine",      "Chest",      "Neck",       "Head",       "UpperArm_L",
+                "LowerArm_L", "Hand_L",     "",           "UpperArm_R", "LowerArm_R", "Hand_R",     ""}),
       make_map("cmu-motionbuilder", kCmuUnitsToMetres,
-               {"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg",
-                "RightFoot", "RightToeBase", "Spine", "Spine1", "Neck1", "Head", "LeftArm",
-                "LeftForeArm", "LeftHand", "LeftHandIndex1", "RightArm", "RightForeArm", "RightHand",
-                "RightHandIndex1"}),
+               {"Hips",         "LeftUpLeg", "LeftLeg",        "LeftFoot", "LeftToeBase",    "RightUpLeg",
+                "RightLeg",     "RightFoot", "RightToeBase",   "Spine",    "Spine1",         "Neck1",
+                "Head",         "LeftArm",   "LeftForeArm",    "LeftHand", "LeftHandIndex1", "RightArm",
+                "RightForeArm", "RightHand", "RightHandIndex1"}),
       // The same 31-joint CMU hierarchy as above under the names of cgspeed's 3ds Max release.
       make_map("cmu-3dsmax", kCmuUnitsToMetres,
-               {"Hips", "LeftHip", "LeftKnee", "LeftAnkle", "LeftToe", "RightHip", "RightKnee",
-                "RightAnkle", "RightToe", "Chest", "Chest2", "Neck", "Head", "LeftShoulder",
-                "LeftElbow", "LeftWrist", "LFingers", "RightShoulder", "RightElbow", "RightWrist",
-                "RFingers"}),
+               {"Hips",       "LeftHip",   "LeftKnee", "LeftAnkle",     "LeftToe",    "RightHip",   "RightKnee",
+                "RightAnkle", "RightToe",  "Chest",    "Chest2",        "Neck",       "Head",       "LeftShoulder",
+                "LeftElbow",  "LeftWrist", "LFingers", "RightShoulder", "RightElbow", "RightWrist", "RFingers"}),
       make_map("flowstep", 0.01, marker_names()),
   };
   return maps;
@@ -61,7 +60,8 @@ std::array<int, kMarkers> mapped_joints(const Bvh& bvh, const JointMap& map) {
   for (int m = 0; m < kMarkers; ++m) {
     joint_of[m] = -1;
     if (map.joints[m].empty()) {
-      if (!is_hand_index(m)) throw file_error(bvh.path, 0, "joint map leaves marker " + std::string(kMarkerNames[m]) + " unmapped");
+      if (!is_hand_index(m))
+        throw file_error(bvh.path, 0, "joint map leaves marker " + std::string(kMarkerNames[m]) + " unmapped");
       continue;
     }
     const auto joint = find_joint(bvh, map.joints[m]);
@@ -99,8 +99,7 @@ UpAxis detect_up_axis(const Bvh& bvh, const JointMap& map) {
     const int f = samples > 1 ? k * (bvh.frames - 1) / (samples - 1) : 0;
     local_pose(bvh, f, pose);
     forward_kinematics(bvh, pose, world);
-    const Eigen::Vector3d heels =
-        0.5 * (world.segment<3>(3 * joint_of[LHeel]) + world.segment<3>(3 * joint_of[RHeel]));
+    const Eigen::Vector3d heels = 0.5 * (world.segment<3>(3 * joint_of[LHeel]) + world.segment<3>(3 * joint_of[RHeel]));
     up_sum += world.segment<3>(3 * joint_of[Head]) - heels;
   }
   return std::abs(up_sum.z()) > std::abs(up_sum.y()) ? UpAxis::Z : UpAxis::Y;
@@ -116,7 +115,10 @@ std::optional<JointMap> detect_joint_map(const Bvh& bvh) {
   for (const JointMap& map : builtin_maps()) {
     bool all = true;
     for (const std::string& joint : map.joints)
-      if (!joint.empty() && !find_joint(bvh, joint)) { all = false; break; }
+      if (!joint.empty() && !find_joint(bvh, joint)) {
+        all = false;
+        break;
+      }
     if (all) return map;
   }
   return std::nullopt;

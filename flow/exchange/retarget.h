@@ -25,7 +25,7 @@
 namespace flow {
 
 enum class UpAxis { Auto, Y, Z };
-const char* up_axis_name(UpAxis up);                  // "auto", "y", "z"
+const char* up_axis_name(UpAxis up);  // "auto", "y", "z"
 std::optional<UpAxis> parse_up_axis(std::string_view name);
 
 struct JointMap {
@@ -36,7 +36,7 @@ struct JointMap {
   UpAxis up = UpAxis::Auto;
 };
 
-JointMap builtin_joint_map(const std::string& name);     // Error for an unknown name
+JointMap builtin_joint_map(const std::string& name);  // Error for an unknown name
 std::optional<JointMap> detect_joint_map(const Bvh& bvh);
 JointMap read_joint_map(const std::string& json_path);
 

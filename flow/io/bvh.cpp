@@ -3,8 +3,8 @@
 //   Cursor · HIERARCHY · MOTION · poses and FK
 #include "flow/io/bvh.h"
 
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 #include "flow/io/limits.h"
 
 #include <cctype>
@@ -29,8 +29,10 @@ struct Cursor {
   void skip_space() {
     while (pos < text.size()) {
       const char c = text[pos];
-      if (c == '\n') ++line;
-      else if (c != ' ' && c != '\t' && c != '\r' && c != '\f' && c != '\v') return;
+      if (c == '\n')
+        ++line;
+      else if (c != ' ' && c != '\t' && c != '\r' && c != '\f' && c != '\v')
+        return;
       ++pos;
     }
   }
@@ -87,8 +89,7 @@ struct Cursor {
 };
 
 std::optional<BvhChannel> channel_from_name(std::string_view name) {
-  constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition",
-                                         "Xrotation", "Yrotation", "Zrotation"};
+  constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
   for (int i = 0; i < 6; ++i)
     if (name == kNames[i]) return static_cast<BvhChannel>(i);
   return std::nullopt;
@@ -139,15 +140,15 @@ void parse_hierarchy(Cursor& in, Bvh& bvh) {
       for (int64_t k = 0; k < n; ++k) {
         const std::string_view name = in.token();
         const auto channel = channel_from_name(name);
-        if (!channel)
-          throw in.error("expected " + std::to_string(n) + " channel names, got " + quote_input(name));
+        if (!channel) throw in.error("expected " + std::to_string(n) + " channel names, got " + quote_input(name));
         joint.channels.push_back(*channel);
       }
       joint.first_channel = bvh.channels;
       bvh.channels += static_cast<int>(n);
     } else if (t == "}") {
       if (open.empty()) throw in.error("unmatched '}'");
-      if (!has_offset[open.back()]) throw in.error("joint " + quote_input(bvh.joints[open.back()].name) + " has no OFFSET");
+      if (!has_offset[open.back()])
+        throw in.error("joint " + quote_input(bvh.joints[open.back()].name) + " has no OFFSET");
       open.pop_back();
     } else if (t == "MOTION") {
       if (!open.empty())
@@ -172,8 +173,8 @@ void parse_motion(Cursor& in, Bvh& bvh) {
   bvh.frame_time = in.number();
   constexpr double kShortest = 1.0 / limits::kMaxFps, kLongest = 1.0 / limits::kMinFps;
   if (!(bvh.frame_time >= kShortest && bvh.frame_time <= kLongest))
-    throw in.error("frame time must be between " + number_text(kShortest) + " and " + number_text(kLongest) +
-                   " s (" + number_text(limits::kMaxFps) + " to " + number_text(limits::kMinFps) + " fps), got " +
+    throw in.error("frame time must be between " + number_text(kShortest) + " and " + number_text(kLongest) + " s (" +
+                   number_text(limits::kMaxFps) + " to " + number_text(limits::kMinFps) + " fps), got " +
                    number_text(bvh.frame_time));
   if (bvh.channels == 0 && frames > 0) throw in.error("motion data but no CHANNELS in HIERARCHY");
   // Every value needs at least a digit and a separator: refuse before allocating.
@@ -186,7 +187,10 @@ void parse_motion(Cursor& in, Bvh& bvh) {
   bvh.motion.resize(static_cast<size_t>(values));
 
   in.skip_blank();
-  if (!in.at_end() && in.text[in.pos] == '\n') { ++in.pos; ++in.line; }
+  if (!in.at_end() && in.text[in.pos] == '\n') {
+    ++in.pos;
+    ++in.line;
+  }
   double* out = bvh.motion.data();
   for (int f = 0; f < bvh.frames; ++f) {
     in.skip_space();  // tolerates blank lines between frames
@@ -198,8 +202,7 @@ void parse_motion(Cursor& in, Bvh& bvh) {
       if (in.at_end() || in.text[in.pos] == '\n') break;
       const size_t start = in.pos;
       while (in.pos < in.text.size() && !std::isspace(static_cast<unsigned char>(in.text[in.pos]))) ++in.pos;
-      if (got == bvh.channels)
-        throw in.error("expected " + std::to_string(bvh.channels) + " channel values, got more");
+      if (got == bvh.channels) throw in.error("expected " + std::to_string(bvh.channels) + " channel values, got more");
       out[got++] = in.to_double(in.text.substr(start, in.pos - start));
     }
     if (got != bvh.channels)
@@ -247,8 +250,10 @@ void local_pose(const Bvh& bvh, int frame, LocalPose& out) {
     for (size_t c = 0; c < joint.channels.size(); ++c) {
       const double v = values[joint.first_channel + c];
       const int kind = static_cast<int>(joint.channels[c]);
-      if (kind < 3) t[kind] = v;
-      else q = q * Eigen::Quaterniond(Eigen::AngleAxisd(v * kDeg, Eigen::Vector3d::Unit(kind - 3)));
+      if (kind < 3)
+        t[kind] = v;
+      else
+        q = q * Eigen::Quaterniond(Eigen::AngleAxisd(v * kDeg, Eigen::Vector3d::Unit(kind - 3)));
     }
     out.rotation[j] = q;
     out.translation[j] = t;

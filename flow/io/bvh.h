@@ -22,10 +22,10 @@ enum class BvhChannel : int8_t { Xposition, Yposition, Zposition, Xrotation, Yro
 
 struct BvhJoint {
   std::string name;
-  int parent = -1;                           // index into Bvh::joints; -1 for a root
+  int parent = -1;  // index into Bvh::joints; -1 for a root
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   std::vector<BvhChannel> channels;
-  int first_channel = 0;                     // column of channels[0] within a frame
+  int first_channel = 0;  // column of channels[0] within a frame
   bool end_site = false;
 };
 
@@ -34,8 +34,8 @@ struct Bvh {
   std::vector<BvhJoint> joints;  // parents come before their children
   int channels = 0;              // values per frame
   int frames = 0;
-  double frame_time = 0;         // seconds
-  std::vector<double> motion;    // frames x channels, row-major
+  double frame_time = 0;       // seconds
+  std::vector<double> motion;  // frames x channels, row-major
   double fps() const { return 1.0 / frame_time; }
   const double* frame(int f) const { return motion.data() + static_cast<size_t>(f) * channels; }
 };

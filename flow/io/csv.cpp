@@ -71,8 +71,9 @@ std::vector<Role> read_header(const std::vector<std::string_view>& names, CsvCli
     std::string_view y = names[c + 1], z = names[c + 2];
     strip_suffix(y, "_m"), strip_suffix(z, "_m");
     if (!strip_suffix(y, "_y") || !strip_suffix(z, "_z") || y != name || z != name)
-      throw file_error(where, line, "column '" + std::string(names[c]) + "' is not followed by " +
-                                        std::string(name) + "_y and " + std::string(name) + "_z");
+      throw file_error(where, line,
+                       "column '" + std::string(names[c]) + "' is not followed by " + std::string(name) + "_y and " +
+                           std::string(name) + "_z");
     for (const std::string& known : clip.marker_names)
       if (known == name) throw file_error(where, line, "marker '" + std::string(name) + "' appears twice");
     const int marker = static_cast<int>(clip.marker_names.size());
@@ -82,7 +83,8 @@ std::vector<Role> read_header(const std::vector<std::string_view>& names, CsvCli
   }
   const int controls = control_seen[0] + control_seen[1] + control_seen[2];
   if (controls != 0 && controls != 3) throw file_error(where, line, "controls need all of forward, sideways, turn");
-  if (clip.marker_names.empty()) throw file_error(where, line, "no marker columns (<Name>_x,<Name>_y,<Name>_z) in the header");
+  if (clip.marker_names.empty())
+    throw file_error(where, line, "no marker columns (<Name>_x,<Name>_y,<Name>_z) in the header");
   return roles;
 }
 
@@ -115,7 +117,8 @@ CsvClip parse_clip_csv(std::string_view text, const std::string& where) {
   size_t start = 0;
   while (start < text.size()) {
     const size_t newline = text.find('\n', start);
-    const std::string_view raw = text.substr(start, newline == std::string_view::npos ? std::string_view::npos : newline - start);
+    const std::string_view raw =
+        text.substr(start, newline == std::string_view::npos ? std::string_view::npos : newline - start);
     start = newline == std::string_view::npos ? text.size() : newline + 1;
     ++line;
     if (trim(raw).empty() || raw.front() == '#') continue;
@@ -126,7 +129,8 @@ CsvClip parse_clip_csv(std::string_view text, const std::string& where) {
       continue;
     }
     if (cells.size() != header.size())
-      throw file_error(where, line, "expected " + std::to_string(header.size()) + " cells, got " + std::to_string(cells.size()));
+      throw file_error(where, line,
+                       "expected " + std::to_string(header.size()) + " cells, got " + std::to_string(cells.size()));
     const size_t row = clip.markers.size();
     clip.markers.resize(row + 3 * clip.marker_names.size());
     float control[3] = {0, 0, 0};
@@ -135,9 +139,12 @@ CsvClip parse_clip_csv(std::string_view text, const std::string& where) {
       const Role& role = roles[c];
       if (role.kind == Role::Skip) continue;
       const float value = parse_cell(cells[c], role, header[c], where, line);
-      if (role.kind == Role::Time) clip.time.push_back(value);
-      else if (role.kind == Role::Marker) clip.markers[row + role.index] = value;
-      else control[role.index] = value, has_controls = true;
+      if (role.kind == Role::Time)
+        clip.time.push_back(value);
+      else if (role.kind == Role::Marker)
+        clip.markers[row + role.index] = value;
+      else
+        control[role.index] = value, has_controls = true;
     }
     if (has_controls) clip.controls.insert(clip.controls.end(), control, control + 3);
     ++clip.frames;

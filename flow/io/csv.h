@@ -20,9 +20,9 @@ namespace flow {
 struct CsvClip {
   std::vector<std::string> marker_names;  // in column order
   int frames = 0;
-  std::vector<double> time;      // seconds, one per row (empty without a time column)
-  std::vector<float> markers;    // frames x (3 * marker_names.size()), row-major; NaN = not seen
-  std::vector<float> controls;   // frames x 3, row-major, or empty
+  std::vector<double> time;     // seconds, one per row (empty without a time column)
+  std::vector<float> markers;   // frames x (3 * marker_names.size()), row-major; NaN = not seen
+  std::vector<float> controls;  // frames x 3, row-major, or empty
 };
 
 CsvClip parse_clip_csv(std::string_view text, const std::string& where);

@@ -4,8 +4,8 @@
 // within flow/io/limits.h, before a byte of data is inflated (a zip bomb is refused unopened).
 #include "flow/io/npz.h"
 
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 #include "flow/io/limits.h"
 
 #include <zip.h>
@@ -37,9 +37,20 @@ struct HeaderParser {
   size_t i = 0;
 
   Error error(const std::string& what) const { return Error(where + ": bad npy header: " + what); }
-  void space() { while (i < s.size() && (s[i] == ' ' || s[i] == '\n' || s[i] == '\t')) ++i; }
-  bool accept(char c) { space(); if (i < s.size() && s[i] == c) { ++i; return true; } return false; }
-  void expect(char c) { if (!accept(c)) throw error(std::string("expected '") + c + "'"); }
+  void space() {
+    while (i < s.size() && (s[i] == ' ' || s[i] == '\n' || s[i] == '\t')) ++i;
+  }
+  bool accept(char c) {
+    space();
+    if (i < s.size() && s[i] == c) {
+      ++i;
+      return true;
+    }
+    return false;
+  }
+  void expect(char c) {
+    if (!accept(c)) throw error(std::string("expected '") + c + "'");
+  }
   std::string quoted() {
     space();
     if (i >= s.size() || (s[i] != '\'' && s[i] != '"')) throw error("expected a quoted string");
@@ -53,8 +64,14 @@ struct HeaderParser {
   }
   bool boolean() {
     space();
-    if (s.substr(i, 4) == "True") { i += 4; return true; }
-    if (s.substr(i, 5) == "False") { i += 5; return false; }
+    if (s.substr(i, 4) == "True") {
+      i += 4;
+      return true;
+    }
+    if (s.substr(i, 5) == "False") {
+      i += 5;
+      return false;
+    }
     throw error("expected True or False");
   }
   std::vector<int64_t> shape() {
@@ -74,7 +91,10 @@ struct HeaderParser {
       if (s.substr(i, 1) == "L") ++i;  // Python 2 longs
       if (!any) throw error("expected a dimension");
       dims.push_back(v);
-      if (!accept(',')) { expect(')'); break; }
+      if (!accept(',')) {
+        expect(')');
+        break;
+      }
     }
     return dims;
   }
@@ -87,13 +107,21 @@ void parse_header(std::string_view text, const std::string& where, NpyArray& arr
   while (!p.accept('}')) {
     const std::string key = p.quoted();
     p.expect(':');
-    if (key == "descr") { array.dtype = p.quoted(); have_descr = true; }
-    else if (key == "fortran_order") {
+    if (key == "descr") {
+      array.dtype = p.quoted();
+      have_descr = true;
+    } else if (key == "fortran_order") {
       if (p.boolean()) throw Error(where + ": fortran-order arrays are not supported (save in C order)");
       have_order = true;
-    } else if (key == "shape") { array.shape = p.shape(); have_shape = true; }
-    else throw p.error("unknown key " + quote_input(key));
-    if (!p.accept(',')) { p.expect('}'); break; }
+    } else if (key == "shape") {
+      array.shape = p.shape();
+      have_shape = true;
+    } else
+      throw p.error("unknown key " + quote_input(key));
+    if (!p.accept(',')) {
+      p.expect('}');
+      break;
+    }
   }
   if (!have_descr || !have_order || !have_shape) throw p.error("needs descr, fortran_order and shape");
   if (array.dtype == "<u1") array.dtype = "|u1";
@@ -127,12 +155,18 @@ std::vector<Out> convert(const NpyArray& a, const std::string& where) {
       out[k] = static_cast<Out>(v);
     }
   };
-  if (a.dtype == "<f4") each(float{});
-  else if (a.dtype == "<f8") each(double{});
-  else if (a.dtype == "<i4") each(int32_t{});
-  else if (a.dtype == "<i8") each(int64_t{});
-  else if (a.dtype == "|u1" || a.dtype == "|b1") each(uint8_t{});
-  else throw Error(where + ": dtype " + quote_input(a.dtype) + " is not numeric");
+  if (a.dtype == "<f4")
+    each(float{});
+  else if (a.dtype == "<f8")
+    each(double{});
+  else if (a.dtype == "<i4")
+    each(int32_t{});
+  else if (a.dtype == "<i8")
+    each(int64_t{});
+  else if (a.dtype == "|u1" || a.dtype == "|b1")
+    each(uint8_t{});
+  else
+    throw Error(where + ": dtype " + quote_input(a.dtype) + " is not numeric");
   return out;
 }
 
@@ -165,12 +199,15 @@ namespace {
 std::pair<size_t, size_t> npy_preamble(const uint8_t* p, size_t n, uint64_t available, const std::string& where) {
   if (n < 10 || std::memcmp(p, kMagic, 6) != 0) throw Error(where + ": not an npy array (bad magic)");
   size_t header_len = 0, header_start = 0;
-  if (p[6] == 1) { header_len = read_le<uint16_t>(p + 8); header_start = 10; }
-  else if (p[6] == 2 || p[6] == 3) {
+  if (p[6] == 1) {
+    header_len = read_le<uint16_t>(p + 8);
+    header_start = 10;
+  } else if (p[6] == 2 || p[6] == 3) {
     if (n < 12) throw Error(where + ": truncated npy header");
     header_len = read_le<uint32_t>(p + 8);
     header_start = 12;
-  } else throw Error(where + ": unsupported npy format version " + std::to_string(p[6]));
+  } else
+    throw Error(where + ": unsupported npy format version " + std::to_string(p[6]));
   if (header_len > available - header_start) throw Error(where + ": truncated npy header");
   if (header_len > limits::kMaxNpyHeaderBytes)
     throw Error(where + ": npy header of " + std::to_string(header_len) + " bytes is over the limit of " +
@@ -231,11 +268,21 @@ std::vector<uint8_t> serialize_npy(const NpyArray& array) {
 }
 
 // ---------------------------------------------------------------- conversions
-std::vector<float> npy_to_floats(const NpyArray& array, const std::string& where) { return convert<float>(array, where); }
-std::vector<int64_t> npy_to_ints(const NpyArray& array, const std::string& where) { return convert<int64_t>(array, where); }
-NpyArray npy_from_floats(std::vector<int64_t> shape, const float* data) { return make_array("<f4", std::move(shape), data); }
-NpyArray npy_from_ints(std::vector<int64_t> shape, const int64_t* data) { return make_array("<i8", std::move(shape), data); }
-NpyArray npy_from_int32(std::vector<int64_t> shape, const int32_t* data) { return make_array("<i4", std::move(shape), data); }
+std::vector<float> npy_to_floats(const NpyArray& array, const std::string& where) {
+  return convert<float>(array, where);
+}
+std::vector<int64_t> npy_to_ints(const NpyArray& array, const std::string& where) {
+  return convert<int64_t>(array, where);
+}
+NpyArray npy_from_floats(std::vector<int64_t> shape, const float* data) {
+  return make_array("<f4", std::move(shape), data);
+}
+NpyArray npy_from_ints(std::vector<int64_t> shape, const int64_t* data) {
+  return make_array("<i8", std::move(shape), data);
+}
+NpyArray npy_from_int32(std::vector<int64_t> shape, const int32_t* data) {
+  return make_array("<i4", std::move(shape), data);
+}
 NpyArray npy_from_bytes(const std::string& bytes) {
   return make_array("|u1", {static_cast<int64_t>(bytes.size())}, bytes.data());
 }
@@ -256,7 +303,8 @@ void read_exactly(zip_file_t* file, uint8_t* out, uint64_t n, const std::string&
   while (got < n) {
     const zip_int64_t r = zip_fread(file, out + got, n - got);
     if (r < 0) throw Error(where + ": corrupt member: " + zip_file_strerror(file));
-    if (r == 0) throw Error(where + ": truncated member: " + std::to_string(got) + " of " + std::to_string(n) + " bytes");
+    if (r == 0)
+      throw Error(where + ": truncated member: " + std::to_string(got) + " of " + std::to_string(n) + " bytes");
     got += uint64_t(r);
   }
 }
@@ -269,11 +317,11 @@ NpyArray read_member(zip_t* zip, zip_int64_t index, const zip_stat_t& st, uint64
   if (declared > limits::kMaxMemberBytes)
     throw Error(where + ": declares " + std::to_string(declared) + " bytes, over the limit of " +
                 std::to_string(limits::kMaxMemberBytes) + " per member");
-  const uint64_t compressed = std::min<uint64_t>(archive_bytes, st.valid & ZIP_STAT_COMP_SIZE ? st.comp_size : archive_bytes);
+  const uint64_t compressed =
+      std::min<uint64_t>(archive_bytes, st.valid & ZIP_STAT_COMP_SIZE ? st.comp_size : archive_bytes);
   if (declared > limits::kRatioCheckBytes && declared / limits::kMaxInflateRatio > compressed)
     throw Error(where + ": declares " + std::to_string(declared) + " bytes from " + std::to_string(compressed) +
-                " compressed, over the limit of " + std::to_string(limits::kMaxInflateRatio) +
-                ":1 (a zip bomb?)");
+                " compressed, over the limit of " + std::to_string(limits::kMaxInflateRatio) + ":1 (a zip bomb?)");
   ZipFile file(zip_fopen_index(zip, index, 0), zip_fclose);
   if (!file) throw Error(where + ": cannot open member: " + zip_strerror(zip));
 

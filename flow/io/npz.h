@@ -13,10 +13,10 @@
 namespace flow {
 
 struct NpyArray {
-  std::string dtype;            // numpy descr: "<f4", "<f8", "<i4", "<i8", "|u1", "|b1"
-  std::vector<int64_t> shape;   // empty for a scalar
-  std::vector<uint8_t> bytes;   // raw little-endian data, C order
-  int64_t size() const;         // number of elements
+  std::string dtype;           // numpy descr: "<f4", "<f8", "<i4", "<i8", "|u1", "|b1"
+  std::vector<int64_t> shape;  // empty for a scalar
+  std::vector<uint8_t> bytes;  // raw little-endian data, C order
+  int64_t size() const;        // number of elements
 };
 
 using NpzArchive = std::map<std::string, NpyArray>;  // member name without ".npy"
@@ -34,7 +34,7 @@ std::vector<int64_t> npy_to_ints(const NpyArray& array, const std::string& where
 NpyArray npy_from_floats(std::vector<int64_t> shape, const float* data);
 NpyArray npy_from_ints(std::vector<int64_t> shape, const int64_t* data);   // "<i8"
 NpyArray npy_from_int32(std::vector<int64_t> shape, const int32_t* data);  // "<i4"
-NpyArray npy_from_bytes(const std::string& bytes);                          // "|u1", 1-D
+NpyArray npy_from_bytes(const std::string& bytes);                         // "|u1", 1-D
 
 // Looks up a member or throws "<path>: missing array '<name>'".
 const NpyArray& npz_get(const NpzArchive& archive, const std::string& name, const std::string& path);

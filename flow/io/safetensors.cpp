@@ -3,9 +3,9 @@
 // Contents:  dtypes · read (header, then every tensor) · write
 #include "flow/io/safetensors.h"
 
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
 #include "flow/core/half.h"
+#include "flow/io/atomic_write.h"
 #include "flow/io/limits.h"
 
 #include <nlohmann/json.hpp>
@@ -26,10 +26,18 @@ constexpr uint64_t kMaxHeaderBytes = 100u << 20;
 
 int dtype_bytes(DType dtype) {
   switch (dtype) {
-    case DType::F64: case DType::I64: return 8;
-    case DType::F32: case DType::I32: return 4;
-    case DType::F16: case DType::BF16: return 2;
-    case DType::I8: case DType::U8: return 1;
+    case DType::F64:
+    case DType::I64:
+      return 8;
+    case DType::F32:
+    case DType::I32:
+      return 4;
+    case DType::F16:
+    case DType::BF16:
+      return 2;
+    case DType::I8:
+    case DType::U8:
+      return 1;
   }
   return 1;
 }
@@ -37,9 +45,12 @@ int dtype_bytes(DType dtype) {
 bool parse_dtype(const std::string& name, DType& dtype) {
   static const std::pair<const char*, DType> kNames[] = {
       {"F32", DType::F32}, {"F16", DType::F16}, {"BF16", DType::BF16}, {"F64", DType::F64},
-      {"I64", DType::I64}, {"I32", DType::I32}, {"I8", DType::I8}, {"U8", DType::U8}};
+      {"I64", DType::I64}, {"I32", DType::I32}, {"I8", DType::I8},     {"U8", DType::U8}};
   for (const auto& [text, value] : kNames)
-    if (name == text) { dtype = value; return true; }
+    if (name == text) {
+      dtype = value;
+      return true;
+    }
   return false;
 }
 
@@ -57,8 +68,8 @@ std::string json_excerpt(const json& value) {
 }
 
 // Parses one tensor entry of the header and copies its bytes out of the data section.
-Tensor parse_tensor(const std::string& path, const std::string& name, const json& entry,
-                    const unsigned char* data, uint64_t data_size) {
+Tensor parse_tensor(const std::string& path, const std::string& name, const json& entry, const unsigned char* data,
+                    uint64_t data_size) {
   const std::string where = "tensor " + quote_input(name) + ": ";
   if (name.size() > limits::kMaxNameBytes) throw file_error(path, 0, where + "name is too long");
   if (!entry.is_object()) throw file_error(path, 0, where + "header entry is not an object");
@@ -73,8 +84,9 @@ Tensor parse_tensor(const std::string& path, const std::string& name, const json
   const json& shape = entry["shape"];
   if (!shape.is_array()) throw file_error(path, 0, where + "\"shape\" is not an array");
   if (shape.size() > size_t(limits::kMaxRank))
-    throw file_error(path, 0, where + "shape has " + std::to_string(shape.size()) + " dimensions, over the limit of " +
-                                  std::to_string(limits::kMaxRank));
+    throw file_error(path, 0,
+                     where + "shape has " + std::to_string(shape.size()) + " dimensions, over the limit of " +
+                         std::to_string(limits::kMaxRank));
   uint64_t elements = 1;
   for (const json& dim : shape) {
     if (!dim.is_number_unsigned() || dim.get<uint64_t>() > (uint64_t(1) << 40))
@@ -92,17 +104,18 @@ Tensor parse_tensor(const std::string& path, const std::string& name, const json
     throw file_error(path, 0, where + "\"data_offsets\" must be two non-negative integers");
   const uint64_t begin = offsets[0].get<uint64_t>(), end = offsets[1].get<uint64_t>();
   if (begin > end || end > data_size)
-    throw file_error(path, 0, where + "data_offsets [" + std::to_string(begin) + ", " +
-                                  std::to_string(end) + "] lie outside the " +
-                                  std::to_string(data_size) + "-byte data section (truncated file?)");
+    throw file_error(path, 0,
+                     where + "data_offsets [" + std::to_string(begin) + ", " + std::to_string(end) +
+                         "] lie outside the " + std::to_string(data_size) + "-byte data section (truncated file?)");
   const uint64_t expected = elements * uint64_t(dtype_bytes(tensor.dtype));
   if (expected > limits::kMaxTensorBytes)
-    throw file_error(path, 0, where + "shape " + shape.dump() + " needs " + std::to_string(expected) +
-                                  " bytes, over the limit of " + std::to_string(limits::kMaxTensorBytes) + " per tensor");
+    throw file_error(path, 0,
+                     where + "shape " + shape.dump() + " needs " + std::to_string(expected) +
+                         " bytes, over the limit of " + std::to_string(limits::kMaxTensorBytes) + " per tensor");
   if (end - begin != expected)
-    throw file_error(path, 0, where + std::to_string(end - begin) + " bytes, but shape " +
-                                  shape.dump() + " of " + dtype.get<std::string>() + " needs " +
-                                  std::to_string(expected));
+    throw file_error(path, 0,
+                     where + std::to_string(end - begin) + " bytes, but shape " + shape.dump() + " of " +
+                         dtype.get<std::string>() + " needs " + std::to_string(expected));
   tensor.bytes.assign(data + begin, data + end);
   return tensor;
 }
@@ -117,14 +130,22 @@ int64_t Tensor::size() const {
 
 const char* dtype_name(DType dtype) {
   switch (dtype) {
-    case DType::F32: return "F32";
-    case DType::F16: return "F16";
-    case DType::BF16: return "BF16";
-    case DType::F64: return "F64";
-    case DType::I64: return "I64";
-    case DType::I32: return "I32";
-    case DType::I8: return "I8";
-    case DType::U8: return "U8";
+    case DType::F32:
+      return "F32";
+    case DType::F16:
+      return "F16";
+    case DType::BF16:
+      return "BF16";
+    case DType::F64:
+      return "F64";
+    case DType::I64:
+      return "I64";
+    case DType::I32:
+      return "I32";
+    case DType::I8:
+      return "I8";
+    case DType::U8:
+      return "U8";
   }
   return "?";
 }
@@ -135,13 +156,15 @@ SafeTensors read_safetensors(const std::string& path) {
 
 SafeTensors parse_safetensors(std::string_view file, const std::string& path) {
   if (file.size() > limits::kMaxModelFileBytes)
-    throw file_error(path, 0, "is over the limit of " + std::to_string(limits::kMaxModelFileBytes) + " bytes for a model file");
+    throw file_error(path, 0,
+                     "is over the limit of " + std::to_string(limits::kMaxModelFileBytes) + " bytes for a model file");
   const auto* bytes = reinterpret_cast<const unsigned char*>(file.data());
   if (file.size() < 8) throw file_error(path, 0, "too short for a safetensors file (no header length)");
   const uint64_t header_size = read_u64_le(bytes);
   if (header_size > kMaxHeaderBytes || header_size > file.size() - 8)
-    throw file_error(path, 0, "header length " + std::to_string(header_size) + " runs past the end of the " +
-                                  std::to_string(file.size()) + "-byte file");
+    throw file_error(path, 0,
+                     "header length " + std::to_string(header_size) + " runs past the end of the " +
+                         std::to_string(file.size()) + "-byte file");
 
   json header;
   try {
@@ -174,7 +197,8 @@ SafeTensors parse_safetensors(std::string_view file, const std::string& path) {
     const auto& prev = starts[i - 1];
     const uint64_t prev_end = prev.first + result.tensors[prev.second].bytes.size();
     if (starts[i].first < prev_end)
-      throw file_error(path, 0, "tensors " + quote_input(prev.second) + " and " + quote_input(starts[i].second) + " overlap");
+      throw file_error(path, 0,
+                       "tensors " + quote_input(prev.second) + " and " + quote_input(starts[i].second) + " overlap");
   }
   return result;
 }
@@ -201,8 +225,7 @@ void write_safetensors(const std::string& path, const SafeTensors& file) {
     out.write(reinterpret_cast<const char*>(length), 8);
     out.write(text.data(), std::streamsize(text.size()));
     for (const auto& entry : file.tensors)
-      out.write(reinterpret_cast<const char*>(entry.second.bytes.data()),
-                std::streamsize(entry.second.bytes.size()));
+      out.write(reinterpret_cast<const char*>(entry.second.bytes.data()), std::streamsize(entry.second.bytes.size()));
   });
 }
 
@@ -214,12 +237,29 @@ std::vector<float> tensor_to_floats(const Tensor& tensor, const std::string& whe
   const uint8_t* p = tensor.bytes.data();
   for (size_t i = 0; i < n; ++i) {
     switch (tensor.dtype) {
-      case DType::F32: { float v; std::memcpy(&v, p + 4 * i, 4); out[i] = v; break; }
-      case DType::F64: { double v; std::memcpy(&v, p + 8 * i, 8); out[i] = float(v); break; }
-      case DType::F16: out[i] = half_to_float(uint16_t(p[2 * i] | p[2 * i + 1] << 8)); break;
-      case DType::BF16: out[i] = bits_to_float(uint32_t(p[2 * i] | p[2 * i + 1] << 8) << 16); break;
-      case DType::I8: out[i] = float(int8_t(p[i])); break;
-      default: throw Error(where + ": dtype " + dtype_name(tensor.dtype) + " is not a floating-point type");
+      case DType::F32: {
+        float v;
+        std::memcpy(&v, p + 4 * i, 4);
+        out[i] = v;
+        break;
+      }
+      case DType::F64: {
+        double v;
+        std::memcpy(&v, p + 8 * i, 8);
+        out[i] = float(v);
+        break;
+      }
+      case DType::F16:
+        out[i] = half_to_float(uint16_t(p[2 * i] | p[2 * i + 1] << 8));
+        break;
+      case DType::BF16:
+        out[i] = bits_to_float(uint32_t(p[2 * i] | p[2 * i + 1] << 8) << 16);
+        break;
+      case DType::I8:
+        out[i] = float(int8_t(p[i]));
+        break;
+      default:
+        throw Error(where + ": dtype " + dtype_name(tensor.dtype) + " is not a floating-point type");
     }
   }
   return out;
@@ -234,9 +274,16 @@ Tensor tensor_from_floats(std::vector<int64_t> shape, const float* data, DType d
   uint8_t* p = tensor.bytes.data();
   for (size_t i = 0; i < n; ++i) {
     switch (dtype) {
-      case DType::F32: std::memcpy(p + 4 * i, &data[i], 4); break;
-      case DType::F64: { const double v = data[i]; std::memcpy(p + 8 * i, &v, 8); break; }
-      case DType::F16: case DType::BF16: {
+      case DType::F32:
+        std::memcpy(p + 4 * i, &data[i], 4);
+        break;
+      case DType::F64: {
+        const double v = data[i];
+        std::memcpy(p + 8 * i, &v, 8);
+        break;
+      }
+      case DType::F16:
+      case DType::BF16: {
         const uint16_t h = dtype == DType::F16 ? float_to_half(data[i]) : float_to_bf16(data[i]);
         p[2 * i] = uint8_t(h & 0xff);
         p[2 * i + 1] = uint8_t(h >> 8);
@@ -247,7 +294,8 @@ Tensor tensor_from_floats(std::vector<int64_t> shape, const float* data, DType d
           throw Error("cannot store " + std::to_string(data[i]) + " as I8 (not an integer in [-128, 127])");
         p[i] = uint8_t(int8_t(data[i]));
         break;
-      default: throw Error(std::string("cannot store floats as ") + dtype_name(dtype));
+      default:
+        throw Error(std::string("cannot store floats as ") + dtype_name(dtype));
     }
   }
   return tensor;

@@ -13,9 +13,12 @@ namespace flow {
 // ---------------------------------------------------------------- variants
 const char* variant_name(Variant variant) {
   switch (variant) {
-    case Variant::MG: return "MG";
-    case Variant::SMG: return "SMG";
-    case Variant::STMG: return "STMG";
+    case Variant::MG:
+      return "MG";
+    case Variant::SMG:
+      return "SMG";
+    case Variant::STMG:
+      return "STMG";
   }
   return "?";
 }
@@ -28,18 +31,24 @@ std::optional<Variant> parse_variant(std::string_view name) {
 
 const char* encoder_name(HistoryEncoder encoder) {
   switch (encoder) {
-    case HistoryEncoder::Raw: return "raw";
-    case HistoryEncoder::PerStep: return "per_step";
-    case HistoryEncoder::Shared: return "shared";
+    case HistoryEncoder::Raw:
+      return "raw";
+    case HistoryEncoder::PerStep:
+      return "per_step";
+    case HistoryEncoder::Shared:
+      return "shared";
   }
   return "?";
 }
 
 const char* shift_name(Shift shift) {
   switch (shift) {
-    case Shift::None: return "none";
-    case Shift::Full: return "full";
-    case Shift::Horizontal: return "horizontal";
+    case Shift::None:
+      return "none";
+    case Shift::Full:
+      return "full";
+    case Shift::Horizontal:
+      return "horizontal";
   }
   return "?";
 }
@@ -109,7 +118,7 @@ InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step
   layout.pass_through = has_pose_sgcn(variant) ? kMarkers * hyper.sgcn_channels
                                                : graph_nodes(variant) * coupling_c1(node_channels(variant), step);
   layout.history = history_encoder(variant, hyper) == HistoryEncoder::Raw ? kPoseDim * hyper.history
-                                                                         : kMarkers * hyper.stgcn_channels;
+                                                                          : kMarkers * hyper.stgcn_channels;
   layout.controls = kControlDim * (hyper.history + 1);
   return layout;
 }
@@ -154,9 +163,12 @@ Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j) 
   hyper.encoder = history_encoder(variant, hyper);
   if (j.contains("shift")) {
     const nlohmann::json& s = j["shift"];
-    if (s.is_boolean()) hyper.shift = s.get<bool>() ? Shift::Full : Shift::None;
-    else if (s.is_string() && s.get<std::string>() == "horizontal") hyper.shift = Shift::Horizontal;
-    else throw fail("'shift' is not true, false or \"horizontal\"");
+    if (s.is_boolean())
+      hyper.shift = s.get<bool>() ? Shift::Full : Shift::None;
+    else if (s.is_string() && s.get<std::string>() == "horizontal")
+      hyper.shift = Shift::Horizontal;
+    else
+      throw fail("'shift' is not true, false or \"horizontal\"");
   }
   if (j.contains("predictor")) {
     if (!j["predictor"].is_number_integer()) throw fail("'predictor' is not an integer");

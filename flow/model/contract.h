@@ -41,23 +41,23 @@ const char* shift_name(Shift shift);  // "none", "full", "horizontal"
 // network over the context. It is the shift made learnt: mu can carry a planted foot by the controls
 // and leave a swinging one absolute, and s can make a planted foot's distribution narrow. Exact, with
 // log-determinant -sum(s) (docs/model.md).
-constexpr int kPredictorOutputs = 3 * 63;  // [u, a, raw_s] per coordinate: mu = u * carried + a
+constexpr int kPredictorOutputs = 3 * 63;      // [u, a, raw_s] per coordinate: mu = u * carried + a
 constexpr float kPredictorMaxLogScale = 5.0f;  // s = 5 tanh(raw_s / 5): the residual's scale within e^±5
 // Its input e = [flatten(H_t), flatten(C_t), carried]: 63 T_h + 3 (T_h + 1) + 63 numbers.
 int predictor_inputs(int history);
 
 // ---------------------------------------------------------------- hyperparameters
 struct Hyperparameters {
-  int steps = 8;            // K
-  int hidden = 128;         // LSTM units H
-  int history = 10;         // T_h frames of context
-  int sgcn_layers = 2;      // L_g: the S-GCN over x_b1 (SMG, STMG)
-  int sgcn_channels = 16;   // F_g
-  int stgcn_layers = 2;     // L_p: the history's graph network (SMG and STMG when not Raw)
-  int stgcn_channels = 16;  // F_p
+  int steps = 8;                                    // K
+  int hidden = 128;                                 // LSTM units H
+  int history = 10;                                 // T_h frames of context
+  int sgcn_layers = 2;                              // L_g: the S-GCN over x_b1 (SMG, STMG)
+  int sgcn_channels = 16;                           // F_g
+  int stgcn_layers = 2;                             // L_p: the history's graph network (SMG and STMG when not Raw)
+  int stgcn_channels = 16;                          // F_p
   HistoryEncoder encoder = HistoryEncoder::Shared;  // SMG and STMG; MG's history is always raw
   Shift shift = Shift::None;
-  int predictor = 0;        // the pose predictor's hidden width (0: none; beyond the paper, below)
+  int predictor = 0;  // the pose predictor's hidden width (0: none; beyond the paper, below)
 };
 
 // The shipped sizes: MG K=8, H=128 on raw history; SMG and STMG K=8, H=128, F_g=16, L_g=2 and a shared

@@ -146,8 +146,10 @@ int64_t frame_weight_bytes(const FlowModel& model) {
     floats += float_count(step.cond.stgcn);
     floats += step.cond.lstm.bias.size() + step.cond.out.bias.size();
     const Lstm& lstm = step.cond.lstm;
-    if (!lstm.packed8.empty()) bytes += lstm.weight.size() + int64_t(lstm.packed8.scales.size() * sizeof(float));
-    else halves += lstm.weight.size() * (lstm.packed.empty() ? 2 : 1);
+    if (!lstm.packed8.empty())
+      bytes += lstm.weight.size() + int64_t(lstm.packed8.scales.size() * sizeof(float));
+    else
+      halves += lstm.weight.size() * (lstm.packed.empty() ? 2 : 1);
     halves += step.cond.out.weight.size() * (step.cond.out.packed.empty() ? 2 : 1);
   }
   return floats * int64_t(sizeof(float)) + halves * 2 + bytes;
@@ -159,7 +161,8 @@ FlowState make_flow_state(const FlowModel& model, int batch) {
   for (const FlowStep& step : model.steps) state.steps.push_back(make_lstm_state(step.cond.lstm, batch));
   if (encoder_of(model) != HistoryEncoder::Raw) {
     HistoryWindows& w = state.windows;
-    if (encoder_of(model) == HistoryEncoder::Shared) w.caches.push_back(make_stgcn_cache(model.encoder, batch));
+    if (encoder_of(model) == HistoryEncoder::Shared)
+      w.caches.push_back(make_stgcn_cache(model.encoder, batch));
     else
       for (const FlowStep& step : model.steps) w.caches.push_back(make_stgcn_cache(step.cond.stgcn, batch));
     w.last = Eigen::MatrixXf::Zero(model.history_rows(), batch);
@@ -193,8 +196,8 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
     SgcnScratch sgcn = make_sgcn_scratch(step.cond.sgcn, max_batch);
     if (sgcn.ping.size() > work.sgcn.ping.size()) work.sgcn = sgcn;
   }
-  const Stgcn& history_net = model.steps.empty() || !model.encoder.blocks.empty() ? model.encoder
-                                                                                : model.steps[0].cond.stgcn;
+  const Stgcn& history_net =
+      model.steps.empty() || !model.encoder.blocks.empty() ? model.encoder : model.steps[0].cond.stgcn;
   work.stgcn = make_stgcn_scratch(history_net, max_batch);
   const bool predictor = model.hyper.predictor > 0;
   work.shift = Buffer::Zero(model.hyper.shift != Shift::None || predictor ? kPoseDim * max_batch : 0);
@@ -215,15 +218,15 @@ ConstBufferView history_nodes(const FlowModel& model, ConstMatrixRef history) {
 // The shared encoder's output for this call's windows, once per frame: (N F_p) x B in work.encoded.
 void encode_history(const FlowModel& model, ConstMatrixRef history, FlowState& state, FlowWorkspace& work) {
   if (encoder_of(model) != HistoryEncoder::Shared) return;
-  const BufferView p = forward(model.encoder, history_nodes(model, history), work.stgcn, state.windows.caches[0],
-                               state.windows.change);
+  const BufferView p =
+      forward(model.encoder, history_nodes(model, history), work.stgcn, state.windows.caches[0], state.windows.change);
   const Eigen::Index rows = kMarkers * model.encoder.outputs(), B = history.cols();
   view(work.encoded, rows, B) = ConstBufferView(p.data(), rows, B);
 }
 
 // h = [raw_s; b] ((2 N c2) x B) of one step, from its pass-through part; advances the step's LSTM.
-BufferView condition(const FlowModel& model, size_t step_index, const BufferView& pass_through,
-                     ConstMatrixRef history, ConstMatrixRef controls, FlowState& state, FlowWorkspace& work) {
+BufferView condition(const FlowModel& model, size_t step_index, const BufferView& pass_through, ConstMatrixRef history,
+                     ConstMatrixRef controls, FlowState& state, FlowWorkspace& work) {
   const FlowStep& step = model.steps[step_index];
   LstmState& lstm = state.steps[step_index];
   const Eigen::Index B = pass_through.cols();
@@ -241,8 +244,12 @@ BufferView condition(const FlowModel& model, size_t step_index, const BufferView
 
   auto history_part = input.middleRows(layout.pass_through, layout.history);
   switch (encoder_of(model)) {
-    case HistoryEncoder::Raw: history_part = history; break;
-    case HistoryEncoder::Shared: history_part = view(work.encoded, layout.history, B); break;
+    case HistoryEncoder::Raw:
+      history_part = history;
+      break;
+    case HistoryEncoder::Shared:
+      history_part = view(work.encoded, layout.history, B);
+      break;
     case HistoryEncoder::PerStep: {
       const BufferView p = forward(cond.stgcn, history_nodes(model, history), work.stgcn,
                                    state.windows.caches[step_index], state.windows.change);
@@ -278,8 +285,10 @@ void note_history(const FlowModel& model, ConstMatrixRef history, HistoryWindows
     WindowChange& change = windows.change[size_t(b)];
     change = WindowChange::New;
     if (windows.seen[size_t(b)]) {
-      if (std::memcmp(now, last, rows * sizeof(float)) == 0) change = WindowChange::Same;
-      else if (std::memcmp(now, last + frame, (rows - frame) * sizeof(float)) == 0) change = WindowChange::Slid;
+      if (std::memcmp(now, last, rows * sizeof(float)) == 0)
+        change = WindowChange::Same;
+      else if (std::memcmp(now, last + frame, (rows - frame) * sizeof(float)) == 0)
+        change = WindowChange::Slid;
     }
     if (change != WindowChange::Same) std::memcpy(last, now, rows * sizeof(float));
     windows.seen[size_t(b)] = 1;
@@ -329,8 +338,8 @@ void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMat
   const Eigen::Index last = model.history_rows() - kPoseDim, c_t = model.control_rows() - kControlDim;
   const bool horizontal = model.hyper.shift == Shift::Horizontal;
   for (Eigen::Index b = 0; b < history.cols(); ++b) {
-    const Eigen::Vector3f c = controls.col(b).segment<3>(c_t).cwiseProduct(norm.control_std.head<3>()) +
-                              norm.control_mean.head<3>();
+    const Eigen::Vector3f c =
+        controls.col(b).segment<3>(c_t).cwiseProduct(norm.control_std.head<3>()) + norm.control_mean.head<3>();
     const float cos_turn = std::cos(c[2]), sin_turn = std::sin(c[2]);
     for (int j = 0; j < kMarkers; ++j) {
       const Eigen::Vector3f mean = norm.pose_mean.segment<3>(3 * j), std = norm.pose_std.segment<3>(3 * j);

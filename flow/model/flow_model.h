@@ -19,7 +19,6 @@
 // Contents:  variants and hyperparameters · the model · state and workspace · forward / inverse
 #pragma once
 #include "flow/model/contract.h"
-#include "flow/motion/graph.h"
 #include "flow/model/layers/actnorm.h"
 #include "flow/model/layers/coupling.h"
 #include "flow/model/layers/invconv.h"
@@ -28,6 +27,7 @@
 #include "flow/model/layers/predictor.h"
 #include "flow/model/layers/sgcn.h"
 #include "flow/model/layers/stgcn.h"
+#include "flow/motion/graph.h"
 
 #include <optional>
 #include <string>
@@ -47,7 +47,7 @@ struct Conditioner {
   Sgcn sgcn;    // SMG, STMG: over x_b1
   Stgcn stgcn;  // HistoryEncoder::PerStep only: this step's own ST-GCN over the history
   Lstm lstm;
-  Linear out;   // H -> 2 * N * c2: [raw_s, b]
+  Linear out;  // H -> 2 * N * c2: [raw_s, b]
 };
 
 struct FlowStep {
@@ -62,20 +62,20 @@ struct FlowModel {
   Hyperparameters hyper;
   int nodes = 1, channels = kPoseDim;  // the pose as a graph: MG 1 x 63, SMG/STMG 21 x 3
   std::vector<FlowStep> steps;
-  Stgcn encoder;                       // HistoryEncoder::Shared: "encoder.*", read by every step
-  PosePredictor predictor;             // hyper.predictor > 0: "predictor.*", below the steps
-  Partition partition;                 // ST-GCN spatial partition (graph variants)
+  Stgcn encoder;            // HistoryEncoder::Shared: "encoder.*", read by every step
+  PosePredictor predictor;  // hyper.predictor > 0: "predictor.*", below the steps
+  Partition partition;      // ST-GCN spatial partition (graph variants)
 
   Normalization norm;
   float fps = 20.0f;
-  Eigen::VectorXf bone_lengths;        // kBones mean bone lengths, metres (bone b ends at marker b+1)
-  Eigen::MatrixXf seed_poses;          // kPoseDim x S raw body-frame features of a real clip, S >= T_h
-  Eigen::MatrixXf seed_controls;       // kControlDim x S
-  std::string training = "{}";         // JSON: data source, license, steps, final NLL, command
+  Eigen::VectorXf bone_lengths;   // kBones mean bone lengths, metres (bone b ends at marker b+1)
+  Eigen::MatrixXf seed_poses;     // kPoseDim x S raw body-frame features of a real clip, S >= T_h
+  Eigen::MatrixXf seed_controls;  // kControlDim x S
+  std::string training = "{}";    // JSON: data source, license, steps, final NLL, command
   std::string license;
 
   int history() const { return hyper.history; }
-  int history_rows() const { return kPoseDim * hyper.history; }          // flatten(H_t)
+  int history_rows() const { return kPoseDim * hyper.history; }           // flatten(H_t)
   int control_rows() const { return kControlDim * (hyper.history + 1); }  // flatten(C_t)
 };
 
@@ -123,7 +123,7 @@ void reset(FlowState& state);  // every sequence starts again (LSTM state zero, 
 struct FlowWorkspace {
   int max_batch = 0;
   Buffer x, rotated, logdet, pass_through, lstm_input, gates, coupling;
-  Buffer shift;    // kPoseDim x B (Hyperparameters::shift; the predictor's carried pose)
+  Buffer shift;            // kPoseDim x B (Hyperparameters::shift; the predictor's carried pose)
   Buffer mean, log_scale;  // kPoseDim x B: the predictor's affine
   PredictorScratch predictor;
   Buffer encoded;  // the shared encoder's output, (N F_p) x B

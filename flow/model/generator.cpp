@@ -56,9 +56,7 @@ void push_history(Generator& gen, int b, const float* raw) {
   standardize_pose(*gen.model, raw, gen.missing[size_t(b)], column + rows - kPoseDim);
 }
 
-float* current_control(Generator& gen, int b) {
-  return gen.controls.col(b).data() + gen.controls.rows() - kControlDim;
-}
+float* current_control(Generator& gen, int b) { return gen.controls.col(b).data() + gen.controls.rows() - kControlDim; }
 
 // After a frame: the current control becomes the newest of the past ones.
 void slide_controls(Generator& gen, int b) {
@@ -75,7 +73,8 @@ void reset_lstm_column(FlowState& state, int b) {
 
 void check_column(const Generator& gen, int column) {
   if (column < 0 || column >= gen.batch)
-    throw Error("generator: sequence " + std::to_string(column) + " out of range [0, " + std::to_string(gen.batch) + ")");
+    throw Error("generator: sequence " + std::to_string(column) + " out of range [0, " + std::to_string(gen.batch) +
+                ")");
 }
 
 }  // namespace

@@ -19,11 +19,11 @@
 //
 // Contents:  options and state · seeding · stepping · scoring (teacher forcing)
 #pragma once
-#include "flow/motion/features.h"
-#include "flow/motion/foot_lock.h"
+#include "flow/core/rng.h"
 #include "flow/model/flow_model.h"
 #include "flow/model/marker_set.h"
-#include "flow/core/rng.h"
+#include "flow/motion/features.h"
+#include "flow/motion/foot_lock.h"
 
 #include <cstdint>
 #include <vector>
@@ -32,8 +32,8 @@ namespace flow {
 
 // ---------------------------------------------------------------- options and state
 struct GeneratorOptions {
-  float temperature = 1.0f;      // τ: z ~ N(0, τ² I); 0 gives z = 0 and draws nothing
-  float bone_ratio_limit = 3.0f; // the divergence guard's bound on length / model length
+  float temperature = 1.0f;       // τ: z ~ N(0, τ² I); 0 gives z = 0 and draws nothing
+  float bone_ratio_limit = 3.0f;  // the divergence guard's bound on length / model length
 };
 
 struct Generator {
@@ -56,13 +56,13 @@ struct Generator {
   Eigen::VectorXf log_likelihood;  // B: log p(pose | context), nats in standardized units; NaN if diverged
 
   // Per sequence.
-  std::vector<RootState> root;     // the world root of the newest pose
+  std::vector<RootState> root;  // the world root of the newest pose
   std::vector<MarkerMask> missing;
   std::vector<Rng> rng;
-  std::vector<int> frames;         // frames generated since the seed
-  std::vector<int> diverged_at;    // the generated frame that diverged, or -1
-  Eigen::MatrixXf seed_poses;      // (kPoseDim * T_h) x B raw, kept for restart()
-  Eigen::MatrixXf seed_controls;   // (kControlDim * T_h) x B raw
+  std::vector<int> frames;        // frames generated since the seed
+  std::vector<int> diverged_at;   // the generated frame that diverged, or -1
+  Eigen::MatrixXf seed_poses;     // (kPoseDim * T_h) x B raw, kept for restart()
+  Eigen::MatrixXf seed_controls;  // (kControlDim * T_h) x B raw
   std::vector<RootState> seed_root;
   std::vector<uint64_t> seed;
 
@@ -80,7 +80,7 @@ Generator make_generator(const FlowModel& model, int batch, const GeneratorOptio
 void start(Generator& gen, int column, const Eigen::Ref<const Eigen::MatrixXf>& poses,
            const Eigen::Ref<const Eigen::MatrixXf>& controls, const RootState& root, uint64_t seed);
 void start_from_model_seed(Generator& gen, int column, uint64_t seed);  // its first T_h frames, root 0
-void restart(Generator& gen, int column, uint64_t seed);  // the same seed poses; clears divergence
+void restart(Generator& gen, int column, uint64_t seed);                // the same seed poses; clears divergence
 void set_missing(Generator& gen, int column, const MarkerMask& missing);
 
 // ---------------------------------------------------------------- stepping

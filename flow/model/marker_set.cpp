@@ -82,16 +82,25 @@ MarkerMask parse_markers(std::string_view text) {
       for (int m : markers) mask[m] = true;
     };
     uint64_t index = 0;
-    if (item.empty()) throw Error("MARKERS: empty item in '" + std::string(text) + "'");
-    else if (item == "none") {}
-    else if (item == "left-arm") add(kLeftArm);
-    else if (item == "right-arm") add(kRightArm);
-    else if (item == "left-leg") add(kLeftLeg);
-    else if (item == "right-leg") add(kRightLeg);
-    else if (item == "arms") add(kLeftArm), add(kRightArm);
-    else if (item == "legs") add(kLeftLeg), add(kRightLeg);
-    else if (item.substr(0, 7) == "random:") add_random(item, mask);
-    else if (auto m = marker_index(item)) mask[*m] = true;
+    if (item.empty())
+      throw Error("MARKERS: empty item in '" + std::string(text) + "'");
+    else if (item == "none") {
+    } else if (item == "left-arm")
+      add(kLeftArm);
+    else if (item == "right-arm")
+      add(kRightArm);
+    else if (item == "left-leg")
+      add(kLeftLeg);
+    else if (item == "right-leg")
+      add(kRightLeg);
+    else if (item == "arms")
+      add(kLeftArm), add(kRightArm);
+    else if (item == "legs")
+      add(kLeftLeg), add(kRightLeg);
+    else if (item.substr(0, 7) == "random:")
+      add_random(item, mask);
+    else if (auto m = marker_index(item))
+      mask[*m] = true;
     else if (parse_u64(item, index)) {
       if (index >= uint64_t(kMarkers)) throw markers_error(item, "marker index out of range [0, 20]");
       mask[index] = true;

@@ -72,8 +72,8 @@ void parse_skeleton(const SafeTensors& file, const std::string& where, FlowModel
     throw fail("expected 21 markers, 21 parents and 20 bone lengths");
   for (int m = 0; m < kMarkers; ++m) {
     if (j["markers"][m] != std::string(kMarkerNames[m]) || j["parents"][m] != kParents[m])
-      throw fail("marker " + std::to_string(m) + " is not " + std::string(kMarkerNames[m]) +
-                 " with parent " + std::to_string(kParents[m]) + " (a different skeleton)");
+      throw fail("marker " + std::to_string(m) + " is not " + std::string(kMarkerNames[m]) + " with parent " +
+                 std::to_string(kParents[m]) + " (a different skeleton)");
   }
   model.bone_lengths.resize(kBones);
   for (int b = 0; b < kBones; ++b) {
@@ -90,8 +90,7 @@ float parse_fps(const SafeTensors& file, const std::string& where) {
     size_t used = 0;
     const float fps = std::stof(text, &used);
     if (used == text.size() && fps >= limits::kMinFps && fps <= limits::kMaxFps) return fps;
-  } catch (const std::exception&) {
-  }
+  } catch (const std::exception&) {}
   throw file_error(where, 0, "metadata 'fps' = " + quote_input(text) + " is not a frame rate in [1, 1000]");
 }
 
@@ -109,20 +108,20 @@ std::vector<float> read_tensor(const SafeTensors& file, const std::string& where
   if (it == file.tensors.end()) throw file_error(where, 0, "missing tensor '" + name + "'");
   const Tensor& tensor = it->second;
   if (tensor.shape != shape)
-    throw file_error(where, 0, "tensor '" + name + "' has shape " + shape_text(tensor.shape) + ", expected " +
-                                   shape_text(shape));
+    throw file_error(where, 0,
+                     "tensor '" + name + "' has shape " + shape_text(tensor.shape) + ", expected " + shape_text(shape));
   if (tensor.dtype != DType::F32 && tensor.dtype != DType::F16 && tensor.dtype != DType::BF16 &&
       tensor.dtype != DType::F64)
-    throw file_error(where, 0, "tensor '" + name + "' has dtype " + dtype_name(tensor.dtype) +
-                                   ", expected a floating-point type");
+    throw file_error(
+        where, 0, "tensor '" + name + "' has dtype " + dtype_name(tensor.dtype) + ", expected a floating-point type");
   std::vector<float> values = tensor_to_floats(tensor, where + ": tensor '" + name + "'");
   for (float v : values)
     if (!std::isfinite(v)) throw file_error(where, 0, "tensor '" + name + "' contains NaN or infinity");
   return values;
 }
 
-void read_into(const SafeTensors& file, const std::string& where, const std::string& name,
-               std::vector<int64_t> shape, float* data) {
+void read_into(const SafeTensors& file, const std::string& where, const std::string& name, std::vector<int64_t> shape,
+               float* data) {
   const std::vector<float> values = read_tensor(file, where, name, shape);
   std::copy(values.begin(), values.end(), data);
 }
@@ -137,14 +136,16 @@ void read_positive(const SafeTensors& file, const std::string& where, const std:
 std::vector<float> read_int8_tensor(const SafeTensors& file, const std::string& where, const ParameterView& p,
                                     std::set<std::string>& expected) {
   const Tensor& tensor = file.tensors.at(p.name);
-  if (!p.scale)
-    throw file_error(where, 0, "tensor '" + p.name + "' is I8, but only LSTM weight matrices may be int8");
+  if (!p.scale) throw file_error(where, 0, "tensor '" + p.name + "' is I8, but only LSTM weight matrices may be int8");
   if (*p.format != WeightFormat::I8)
-    throw file_error(where, 0, "tensor '" + p.name + "' is I8 but its layer's other weight matrix is not "
-                               "(a layer is int8 as a whole)");
+    throw file_error(where, 0,
+                     "tensor '" + p.name +
+                         "' is I8 but its layer's other weight matrix is not "
+                         "(a layer is int8 as a whole)");
   if (tensor.shape != p.shape)
-    throw file_error(where, 0, "tensor '" + p.name + "' has shape " + shape_text(tensor.shape) + ", expected " +
-                                   shape_text(p.shape));
+    throw file_error(
+        where, 0,
+        "tensor '" + p.name + "' has shape " + shape_text(tensor.shape) + ", expected " + shape_text(p.shape));
   const std::string scale_name = p.name + ".scale";
   const int64_t rows = p.shape[0], per_row = p.size() / rows;
   read_into(file, where, scale_name, {rows}, p.scale);
@@ -161,7 +162,8 @@ std::vector<float> read_int8_tensor(const SafeTensors& file, const std::string& 
 // ---------------------------------------------------------------- load
 FlowModel model_from_safetensors(const SafeTensors& file, const std::string& where) {
   if (metadata_value(file, where, "format") != kFormat)
-    throw file_error(where, 0, "not a flowstep model (metadata 'format' is '" + metadata_value(file, where, "format") + "')");
+    throw file_error(where, 0,
+                     "not a flowstep model (metadata 'format' is '" + metadata_value(file, where, "format") + "')");
   const std::string& version = metadata_value(file, where, "format_version");
   if (version != "1" && version != "2")
     throw file_error(where, 0, "unsupported format_version '" + version + "' (this build reads 1 and 2)");
@@ -187,13 +189,14 @@ FlowModel model_from_safetensors(const SafeTensors& file, const std::string& whe
     if (p.format && it != file.tensors.end()) stored[p.format].insert(it->second.dtype);
   }
   for (const auto& [format, dtypes] : stored)
-    *format = dtypes == std::set{DType::F16} ? WeightFormat::F16
-              : dtypes == std::set{DType::I8} ? WeightFormat::I8 : WeightFormat::F32;
+    *format = dtypes == std::set{DType::F16}  ? WeightFormat::F16
+              : dtypes == std::set{DType::I8} ? WeightFormat::I8
+                                              : WeightFormat::F32;
   for (const ParameterView& p : parameters) {
     const auto it = file.tensors.find(p.name);
     const bool int8 = it != file.tensors.end() && it->second.dtype == DType::I8;
-    const std::vector<float> values = int8 ? read_int8_tensor(file, where, p, expected)
-                                           : read_tensor(file, where, p.name, p.shape);
+    const std::vector<float> values =
+        int8 ? read_int8_tensor(file, where, p, expected) : read_tensor(file, where, p.name, p.shape);
     for_each_element(p, [&](int64_t i, int64_t offset) { p.data[offset] = values[size_t(i)]; });
     expected.insert(p.name);
   }
@@ -205,18 +208,19 @@ FlowModel model_from_safetensors(const SafeTensors& file, const std::string& whe
   const auto seed = file.tensors.find("seed.poses");
   const int64_t frames = seed != file.tensors.end() && seed->second.shape.size() == 2 ? seed->second.shape[0] : 0;
   if (frames < model.history())
-    throw file_error(where, 0, "tensor 'seed.poses' must be [S, 63] with S >= history (" +
-                                   std::to_string(model.history()) + ")");
+    throw file_error(where, 0,
+                     "tensor 'seed.poses' must be [S, 63] with S >= history (" + std::to_string(model.history()) + ")");
   model.seed_poses.resize(kPoseDim, frames);  // column-major 63 x S is C-order [S, 63]
   model.seed_controls.resize(kControlDim, frames);
   read_into(file, where, "seed.poses", {frames, kPoseDim}, model.seed_poses.data());
   read_into(file, where, "seed.controls", {frames, kControlDim}, model.seed_controls.data());
-  expected.insert({"norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std", "seed.poses",
-                   "seed.controls"});
+  expected.insert(
+      {"norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std", "seed.poses", "seed.controls"});
   for (const auto& entry : file.tensors)
     if (!expected.count(entry.first))
-      throw file_error(where, 0, "unexpected tensor '" + entry.first + "' (not part of a " +
-                                     variant_name(model.variant) + " model with these hyperparameters)");
+      throw file_error(where, 0,
+                       "unexpected tensor '" + entry.first + "' (not part of a " + variant_name(model.variant) +
+                           " model with these hyperparameters)");
 
   model.fps = parse_fps(file, where);
   parse_skeleton(file, where, model);
@@ -253,8 +257,7 @@ SafeTensors model_to_safetensors(const FlowModel& model) {
     const WeightFormat format = p.format ? *p.format : WeightFormat::F32;
     if (format == WeightFormat::I8) {  // the integers, and their row scales beside them
       const int64_t rows = p.shape[0], per_row = p.size() / rows;
-      for (size_t i = 0; i < values.size(); ++i)
-        values[i] = int8_level(values[i], p.scale[int64_t(i) / per_row]);
+      for (size_t i = 0; i < values.size(); ++i) values[i] = int8_level(values[i], p.scale[int64_t(i) / per_row]);
       file.tensors[p.name + ".scale"] = tensor_from_floats({rows}, p.scale, DType::F32);
     }
     const DType dtype = format == WeightFormat::I8 ? DType::I8 : format == WeightFormat::F16 ? DType::F16 : DType::F32;
@@ -342,8 +345,8 @@ FlowModel make_random_model(Variant variant, const Hyperparameters& hyper, uint6
   model.seed_poses.resize(kPoseDim, frames);
   model.seed_controls.resize(kControlDim, frames);
   randomize(model.seed_poses, 0.0f, 1.0f);
-  model.seed_poses = (model.seed_poses.array().colwise() * model.norm.pose_std.array()).colwise() +
-                     model.norm.pose_mean.array();
+  model.seed_poses =
+      (model.seed_poses.array().colwise() * model.norm.pose_std.array()).colwise() + model.norm.pose_mean.array();
   randomize(model.seed_controls, 0.0f, 0.02f);
   model.training = R"({"data": "none: random weights", "steps": 0})";
   model.license = "CC0-1.0 (random weights)";

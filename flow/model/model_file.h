@@ -8,8 +8,8 @@
 // is an int8 layer, each matrix with its float32 row scales as '<name>.scale' [rows] (value = q * scale
 // of the row). Every other tensor is saved as F32.
 #pragma once
-#include "flow/model/flow_model.h"
 #include "flow/io/safetensors.h"
+#include "flow/model/flow_model.h"
 
 #include <cstdint>
 #include <string>

@@ -1,11 +1,11 @@
 // reconstruct.cpp — conditioned generation over a clip (see reconstruct.h).
 #include "flow/model/reconstruct.h"
 
-#include "flow/motion/augment.h"
 #include "flow/core/error.h"
+#include "flow/model/generator.h"
+#include "flow/motion/augment.h"
 #include "flow/motion/features.h"
 #include "flow/motion/graph.h"
-#include "flow/model/generator.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,12 +16,12 @@ namespace {
 
 // One clip in running order (reversed or not).
 struct Track {
-  Features forward;                // the clip's features
-  Features run;                    // what the generator runs over
-  std::vector<MarkerMask> missing; // per frame of `run`
-  Eigen::MatrixXf filled;          // kPoseDim x T body-frame composites, running order
-  Eigen::VectorXf log_likelihood;  // running order
-  int diverged_at = -1;            // running-order frame
+  Features forward;                 // the clip's features
+  Features run;                     // what the generator runs over
+  std::vector<MarkerMask> missing;  // per frame of `run`
+  Eigen::MatrixXf filled;           // kPoseDim x T body-frame composites, running order
+  Eigen::VectorXf log_likelihood;   // running order
+  int diverged_at = -1;             // running-order frame
 };
 
 void copy_state(const FlowState& from, FlowState& to) {  // same shapes: no allocation
@@ -91,10 +91,12 @@ Reconstruction finish(const Clip& clip, Track& track, const ReconstructOptions& 
   out.clip.controls = track.forward.controls;
   for (int t = 0; t < frames; ++t)
     for (int j = 0; j < kMarkers; ++j)
-      if (track.missing[size_t(t)][size_t(j)]) out.clip.markers.block<3, 1>(3 * j, t) = world.markers.block<3, 1>(3 * j, t);
+      if (track.missing[size_t(t)][size_t(j)])
+        out.clip.markers.block<3, 1>(3 * j, t) = world.markers.block<3, 1>(3 * j, t);
   bool gaps_left = false;  // the input's gaps (Clip::unseen) that were filled are data now
   for (size_t t = 0; t < out.clip.unseen.size(); ++t)
-    for (int j = 0; j < kMarkers; ++j) gaps_left |= (out.clip.unseen[t][j] = out.clip.unseen[t][j] && !track.missing[t][j]);
+    for (int j = 0; j < kMarkers; ++j)
+      gaps_left |= (out.clip.unseen[t][j] = out.clip.unseen[t][j] && !track.missing[t][j]);
   if (!gaps_left) out.clip.unseen.clear();
   out.log_likelihood = track.log_likelihood;
   if (track.diverged_at >= 0)
@@ -130,8 +132,10 @@ std::vector<Reconstruction> fill_pass(const FlowModel& model, const std::vector<
   for (int t = history; t < longest; ++t) {
     for (int b = 0; b < batch; ++b) {  // a clip that has ended stands still until the longest ends
       const Track& track = tracks[size_t(b)];
-      if (t < track.run.frames()) controls.col(b) = track.run.controls.col(t);
-      else controls.col(b).setZero();
+      if (t < track.run.frames())
+        controls.col(b) = track.run.controls.col(t);
+      else
+        controls.col(b).setZero();
     }
     copy_state(gen.state, before);
     sample_frame(gen, controls);

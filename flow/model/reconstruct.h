@@ -25,9 +25,9 @@
 // the other way over their 3 T_h frames, seeded by filled frames (kept held where a clip is shorter).
 // Clips are batched as columns of one generator (matrix-matrix products); they may differ in length.
 #pragma once
-#include "flow/motion/clip.h"
 #include "flow/model/flow_model.h"
 #include "flow/model/marker_set.h"
+#include "flow/motion/clip.h"
 
 #include <cstdint>
 #include <optional>

@@ -12,8 +12,7 @@ namespace {
 // Swap left and right markers and negate x, frame by frame (body frame or world: the same rule).
 Eigen::MatrixXf mirror_markers(const Eigen::MatrixXf& poses) {
   if (poses.rows() != kPoseDim)
-    throw Error("mirror: poses have " + std::to_string(poses.rows()) + " rows, expected " +
-                std::to_string(kPoseDim));
+    throw Error("mirror: poses have " + std::to_string(poses.rows()) + " rows, expected " + std::to_string(kPoseDim));
   Eigen::MatrixXf out(poses.rows(), poses.cols());
   for (int j = 0; j < kMarkers; ++j) {
     out.middleRows<3>(3 * j) = poses.middleRows<3>(3 * kMirror[j]);
@@ -43,8 +42,10 @@ Eigen::MatrixXf reverse_controls(const Eigen::MatrixXf& controls) {
     const double sideways = -(cs * c[1] + sn * c[0]), forward = -(-sn * c[1] + cs * c[0]);
     out.col(k) = Eigen::Vector3d(forward, sideways, -turn).cast<float>();
   }
-  if (n > 1) out.col(0) = out.col(1);
-  else out.col(0) = controls.col(0);
+  if (n > 1)
+    out.col(0) = out.col(1);
+  else
+    out.col(0) = controls.col(0);
   return out;
 }
 

@@ -19,7 +19,7 @@ namespace flow {
 Features mirror(const Features& features);
 Features time_reverse(const Features& features);
 
-Clip mirror_x(const Clip& clip);        // markers: swap sides, negate x; controls (if any) as above
-Clip time_reverse(const Clip& clip);    // markers reversed; controls (if any) transformed as above
+Clip mirror_x(const Clip& clip);      // markers: swap sides, negate x; controls (if any) as above
+Clip time_reverse(const Clip& clip);  // markers reversed; controls (if any) transformed as above
 
 }  // namespace flow

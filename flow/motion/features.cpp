@@ -89,8 +89,10 @@ std::vector<Floor> raw_facing(const Eigen::MatrixXf& markers) {
   if (first == defined.end()) throw Error("to_features: no frame has a defined facing direction");
   int last = static_cast<int>(first - defined.begin());
   for (int t = 0; t < n; ++t) {
-    if (defined[t]) last = t;
-    else facing[t] = facing[last];
+    if (defined[t])
+      last = t;
+    else
+      facing[t] = facing[last];
   }
   return facing;
 }
@@ -169,7 +171,8 @@ std::vector<RootState> integrate_controls(const RootState& start, const Eigen::M
   std::vector<RootState> states(controls.cols());
   if (states.empty()) return states;
   states[0] = start;
-  for (size_t t = 1; t < states.size(); ++t) states[t] = advance_root(states[t - 1], controls.col(Eigen::Index(t)).data());
+  for (size_t t = 1; t < states.size(); ++t)
+    states[t] = advance_root(states[t - 1], controls.col(Eigen::Index(t)).data());
   return states;
 }
 

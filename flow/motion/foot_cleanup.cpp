@@ -37,7 +37,7 @@ using Vec3 = Eigen::Vector3f;
 // frames); releasing the pin at the radius (the touch-down pin's way) leaves the rest of the
 // stance sliding at the raw speed.
 struct PinTrack {
-  std::vector<Vec3> out;           // per frame
+  std::vector<Vec3> out;          // per frame
   int stances = 0, followed = 0;  // stances pinned; those whose pin followed the leash somewhere
 };
 
@@ -59,11 +59,15 @@ PinTrack pin_track(const std::vector<Vec3>& input, const std::vector<Vec3>& raw,
                    const std::vector<float>& speed, float fps, const FootCleanupOptions& o) {
   const int frames = static_cast<int>(input.size());
   const float y = spring_damping(o.halflife_s), R = o.unlock_radius_m;
-  const int reach = static_cast<int>(std::ceil(20.0f * o.halflife_s * fps));  // 20 half-lives: < 1e-10 of an offset is cut
+  const int reach =
+      static_cast<int>(std::ceil(20.0f * o.halflife_s * fps));  // 20 half-lives: < 1e-10 of an offset is cut
   std::vector<Vec3> corr(size_t(frames), Vec3::Zero()), pin(size_t(frames), Vec3::Zero());
   PinTrack track;
   for (int b = 0; b < frames;) {
-    if (!contact[b]) { ++b; continue; }
+    if (!contact[b]) {
+      ++b;
+      continue;
+    }
     int e = b;
     while (e < frames && contact[e]) ++e;
     int s = e, f = b - 1, planted = 0;  // the stance: first to last planted frame of contact [b, e)
@@ -98,11 +102,13 @@ PinTrack pin_track(const std::vector<Vec3>& input, const std::vector<Vec3>& raw,
     if (f + 1 < frames) {
       const Vec3 x0 = pin[f] - input[f];
       const Vec3 v0 = f > 0 ? Vec3(((pin[f] - inside(f - 1, f)) - (input[f] - input[f - 1])) * fps) : Vec3::Zero();
-      for (int t = f + 1; t < std::min(frames, f + 1 + reach); ++t) corr[t] += spring_offset(x0, v0, y, float(t - f) / fps);
+      for (int t = f + 1; t < std::min(frames, f + 1 + reach); ++t)
+        corr[t] += spring_offset(x0, v0, y, float(t - f) / fps);
     }
     if (s > 0) {
       const Vec3 x0 = pin[s] - input[s];
-      const Vec3 v0 = s + 1 < frames ? Vec3(((pin[s] - inside(s + 1, s)) - (input[s] - input[s + 1])) * fps) : Vec3::Zero();
+      const Vec3 v0 =
+          s + 1 < frames ? Vec3(((pin[s] - inside(s + 1, s)) - (input[s] - input[s + 1])) * fps) : Vec3::Zero();
       for (int t = s - 1; t >= std::max(0, s - reach); --t) corr[t] += spring_offset(x0, v0, y, float(s - t) / fps);
     }
   }
@@ -132,8 +138,8 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
     std::vector<Vec3> heel_raw(n), toe_raw(n);
     for (int t = 0; t < frames; ++t) heel_raw[t] = at(t, leg.heel), toe_raw[t] = at(t, leg.toe);
     const FootContacts heel_contacts = foot_contacts(clip, leg.heel, options.contacts);
-    const PinTrack heels =
-        pin_track(heel_raw, heel_raw, heel_contacts.in_contact, ahead_speed(clip.markers, leg.heel, clip.fps), clip.fps, options);
+    const PinTrack heels = pin_track(heel_raw, heel_raw, heel_contacts.in_contact,
+                                     ahead_speed(clip.markers, leg.heel, clip.fps), clip.fps, options);
     std::vector<Vec3> heel_goal(n), knee_goal(n), toe_in(n);
     for (int t = 0; t < frames; ++t) {
       heel_goal[t] = heels.out[t], knee_goal[t] = at(t, leg.knee);
@@ -149,8 +155,8 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
       return aim.norm() > 1e-6f ? Vec3(heel_goal[t] + aim.normalized() * foot.norm()) : Vec3(heel_goal[t] + foot);
     };
     const FootContacts toe_contacts = foot_contacts(clip, leg.toe, options.contacts);
-    const PinTrack toes =
-        pin_track(toe_in, toe_raw, toe_contacts.in_contact, ahead_speed(clip.markers, leg.toe, clip.fps), clip.fps, options);
+    const PinTrack toes = pin_track(toe_in, toe_raw, toe_contacts.in_contact,
+                                    ahead_speed(clip.markers, leg.toe, clip.fps), clip.fps, options);
     r.heel_contacts += heels.stances, r.toe_contacts += toes.stances;
     r.followed += heels.followed + toes.followed;
     for (int t = 0; t < frames; ++t) {

@@ -19,8 +19,7 @@ void check(const Clip& clip, int marker, const FootContactOptions& o) {
   if (!clip.markers.allFinite()) throw Error("foot contacts: markers contain NaN or infinite values");
   if (!(clip.fps > 0)) throw Error("foot contacts: fps must be positive");
   if (marker < 0 || marker >= kMarkers) throw Error("foot contacts: no marker " + std::to_string(marker));
-  if (!(o.height_m > 0) || !(o.swing_mps > 0))
-    throw Error("foot contacts: height_m and swing_mps must be positive");
+  if (!(o.height_m > 0) || !(o.swing_mps > 0)) throw Error("foot contacts: height_m and swing_mps must be positive");
   if (!(o.ground_percentile >= 0 && o.ground_percentile <= 1))
     throw Error("foot contacts: ground_percentile must be in [0, 1]");
   if (!(o.max_gap_s >= 0) || !(o.min_contact_s >= 0))
@@ -99,7 +98,8 @@ FootContacts foot_contacts(const Clip& clip, int marker, const FootContactOption
   const int max_gap = frames_of(o.max_gap_s, clip.fps), min_run = std::max(1, frames_of(o.min_contact_s, clip.fps));
   for (int t = 0, last = -1; t < n; ++t) {
     if (!foot.in_contact[t]) continue;
-    if (last >= 0 && t - last - 1 <= max_gap) std::fill(foot.in_contact.begin() + last + 1, foot.in_contact.begin() + t, 1);
+    if (last >= 0 && t - last - 1 <= max_gap)
+      std::fill(foot.in_contact.begin() + last + 1, foot.in_contact.begin() + t, 1);
     last = t;
   }
   for (int begin = 0; begin < n;) {
@@ -224,7 +224,8 @@ const SkateStats& analyze(SkateWindow& w, const FootContactOptions& o) {
   w.scratch.clear();
   for (int side = 0; side < 2; ++side)
     for (int i = 0; i < n; ++i) w.scratch.push_back(w.height[side][size_t((w.head - 1 - i + w.capacity) % w.capacity)]);
-  const size_t k = std::min(w.scratch.size() - 1, static_cast<size_t>(o.ground_percentile * (w.scratch.size() - 1) + 0.5));
+  const size_t k =
+      std::min(w.scratch.size() - 1, static_cast<size_t>(o.ground_percentile * (w.scratch.size() - 1) + 0.5));
   std::nth_element(w.scratch.begin(), w.scratch.begin() + k, w.scratch.end());
   const float ground = w.scratch[k];
   w.scratch.clear();

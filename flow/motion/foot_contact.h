@@ -46,9 +46,9 @@ struct FootContactOptions {
 
 // ---------------------------------------------------------------- contacts
 struct FootContact {
-  int begin = 0, end = 0;           // frames [begin, end)
-  Eigen::Vector3f planted{0, 0, 0}; // mean position over the contact, world metres
-  float slide_m = 0;                // horizontal distance slid: the speeds integrated over the contact
+  int begin = 0, end = 0;            // frames [begin, end)
+  Eigen::Vector3f planted{0, 0, 0};  // mean position over the contact, world metres
+  float slide_m = 0;                 // horizontal distance slid: the speeds integrated over the contact
   int frames() const { return end - begin; }
 };
 
@@ -105,15 +105,15 @@ FootSkating foot_skating(const Clip& clip, const FootContactOptions& options = {
 // window's own ground and under swing_mps, as above; no gap closing or minimum run: a live
 // read-out of the last seconds). Allocates nothing once made.
 struct SkateWindow {
-  int capacity = 0;                      // frames kept
+  int capacity = 0;  // frames kept
   float fps = 20.0f;
-  int frames = 0;                        // frames pushed so far
-  int head = 0;                          // next write slot
+  int frames = 0;                          // frames pushed so far
+  int head = 0;                            // next write slot
   std::vector<float> height[2], speed[2];  // per heel: the height and speed of each kept frame
-  std::vector<float> scratch;            // heights, then contact speeds, for the medians
-  Eigen::Vector3f last[2][2];            // per heel: the two newest positions (older first)
-  SkateStats stats;                      // the last analysis
-  bool in_contact[2] = {false, false};   // the newest analysed frame, per heel
+  std::vector<float> scratch;              // heights, then contact speeds, for the medians
+  Eigen::Vector3f last[2][2];              // per heel: the two newest positions (older first)
+  SkateStats stats;                        // the last analysis
+  bool in_contact[2] = {false, false};     // the newest analysed frame, per heel
 };
 
 SkateWindow make_skate_window(float seconds, float fps);

@@ -72,13 +72,17 @@ Vec3 track(FootLock& f, MarkerLock& m, const Vec3& input, const Vec3& raw, float
 FootLock make_foot_lock(float fps, const FootLockOptions& options) {
   check(std::isfinite(fps) && fps > 0, "the frame rate must be positive, got " + std::to_string(fps));
   const FootLockOptions& o = options;
-  check(o.lock_mps > 0 && o.release_mps >= o.lock_mps, "need 0 < lock_mps <= release_mps, got " +
-                                                           std::to_string(o.lock_mps) + " and " + std::to_string(o.release_mps));
+  check(
+      o.lock_mps > 0 && o.release_mps >= o.lock_mps,
+      "need 0 < lock_mps <= release_mps, got " + std::to_string(o.lock_mps) + " and " + std::to_string(o.release_mps));
   check(o.height_m > 0 && o.release_height_m >= o.height_m, "need 0 < height_m <= release_height_m, got " +
-                                                                std::to_string(o.height_m) + " and " + std::to_string(o.release_height_m));
+                                                                std::to_string(o.height_m) + " and " +
+                                                                std::to_string(o.release_height_m));
   check(o.release_rise_mps > 0, "release_rise_mps must be positive, got " + std::to_string(o.release_rise_mps));
-  check(o.unlock_radius_m > 0 && o.unlock_radius_m <= 1, "unlock_radius_m must be in (0, 1] m, got " + std::to_string(o.unlock_radius_m));
-  check(o.toe_radius_m > 0 && o.toe_radius_m <= 1, "toe_radius_m must be in (0, 1] m, got " + std::to_string(o.toe_radius_m));
+  check(o.unlock_radius_m > 0 && o.unlock_radius_m <= 1,
+        "unlock_radius_m must be in (0, 1] m, got " + std::to_string(o.unlock_radius_m));
+  check(o.toe_radius_m > 0 && o.toe_radius_m <= 1,
+        "toe_radius_m must be in (0, 1] m, got " + std::to_string(o.toe_radius_m));
   check(o.halflife_s > 0 && o.halflife_s <= 1, "halflife_s must be in (0, 1] s, got " + std::to_string(o.halflife_s));
   check(o.ground_window_s > 0, "ground_window_s must be positive, got " + std::to_string(o.ground_window_s));
   FootLock lock;
@@ -114,8 +118,8 @@ void lock_feet(FootLock& f, float* pose) {
     Vec3 knee_goal = knee;
     if (heel_goal != heel) two_bone_ik(hip, knee, heel, heel_goal, knee_goal);
     // The toe: carried by the heel's correction, locked on its own contacts, at the foot's own length.
-    const Vec3 toe_track = track(f, f.markers[size_t(2 + side)], toe + (heel_goal - heel), toe, toe_ground,
-                               f.options.toe_radius_m);
+    const Vec3 toe_track =
+        track(f, f.markers[size_t(2 + side)], toe + (heel_goal - heel), toe, toe_ground, f.options.toe_radius_m);
     const Vec3 aim = toe_track - heel_goal, foot = toe - heel;
     put(leg.knee, knee_goal);
     put(leg.heel, heel_goal);

@@ -33,35 +33,36 @@ namespace flow {
 
 // ---------------------------------------------------------------- options
 struct FootLockOptions {
-  float lock_mps = 0.7f;          // a low foot whose last step was slower is planted (generated stances slide 0.3-0.6 m/s)
-  float height_m = 0.03f;         // above the ground: higher is not planted
-  float release_mps = 1.0f;       // a locked foot stepping faster has lifted off (foot_contact.h's swing speed)
-  float release_height_m = 0.05f; // a locked foot higher above the ground has lifted off
-  float release_rise_mps = 0.25f; // so has one rising faster (a planted generated heel bobs ~0.05 m/s)
-  float unlock_radius_m = 0.1f;   // a heel's lock never lies farther than this from the raw heel
-  float toe_radius_m = 0.03f;     // a toe's lock never lies farther than this from where the heel carries the toe
-  float halflife_s = 0.1f;        // of the offset eased out after lift-off
-  float ground_window_s = 2.0f;   // the ground is the lowest height over this much past (at least a stride)
+  float lock_mps = 0.7f;     // a low foot whose last step was slower is planted (generated stances slide 0.3-0.6 m/s)
+  float height_m = 0.03f;    // above the ground: higher is not planted
+  float release_mps = 1.0f;  // a locked foot stepping faster has lifted off (foot_contact.h's swing speed)
+  float release_height_m = 0.05f;  // a locked foot higher above the ground has lifted off
+  float release_rise_mps = 0.25f;  // so has one rising faster (a planted generated heel bobs ~0.05 m/s)
+  float unlock_radius_m = 0.1f;    // a heel's lock never lies farther than this from the raw heel
+  float toe_radius_m = 0.03f;      // a toe's lock never lies farther than this from where the heel carries the toe
+  float halflife_s = 0.1f;         // of the offset eased out after lift-off
+  float ground_window_s = 2.0f;    // the ground is the lowest height over this much past (at least a stride)
 };
 
 // ---------------------------------------------------------------- state
 struct MarkerLock {
   bool locked = false;
-  Eigen::Vector3f lock{0, 0, 0};                                 // where it is held while locked
-  Eigen::Vector3f offset{0, 0, 0}, offset_velocity{0, 0, 0};     // easing out after lift-off
-  Eigen::Vector3f previous{0, 0, 0};                             // the raw marker one frame ago
-  Eigen::Vector3f previous_input{0, 0, 0};                       // what was locked one frame ago (a toe: carried by the heel)
+  Eigen::Vector3f lock{0, 0, 0};                              // where it is held while locked
+  Eigen::Vector3f offset{0, 0, 0}, offset_velocity{0, 0, 0};  // easing out after lift-off
+  Eigen::Vector3f previous{0, 0, 0};                          // the raw marker one frame ago
+  Eigen::Vector3f previous_input{0, 0, 0};  // what was locked one frame ago (a toe: carried by the heel)
 };
 
 struct FootLock {
   static constexpr int kGroundCapacity = 128;  // frames of ground history (6.4 s at 20 fps)
   FootLockOptions options;
   float fps = 20;
-  int frames = 0;                                   // frames seen since reset
-  std::array<MarkerLock, 4> markers;                // LHeel, RHeel, LToe, RToe (kFootMarkers' order)
-  std::array<std::array<float, kGroundCapacity>, 2> ground_heights{};  // heels, toes: the lower of left and right per frame
-  int ground_frames = 0;                            // of the window (fps * ground_window_s, at most the capacity)
-  int locked_frames = 0;                            // frames on which some foot marker was locked (a read-out)
+  int frames = 0;                     // frames seen since reset
+  std::array<MarkerLock, 4> markers;  // LHeel, RHeel, LToe, RToe (kFootMarkers' order)
+  std::array<std::array<float, kGroundCapacity>, 2>
+      ground_heights{};   // heels, toes: the lower of left and right per frame
+  int ground_frames = 0;  // of the window (fps * ground_window_s, at most the capacity)
+  int locked_frames = 0;  // frames on which some foot marker was locked (a read-out)
 };
 
 // Throws flow::Error for options out of range or a frame rate that is not positive.

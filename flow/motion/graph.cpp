@@ -20,8 +20,7 @@ void check_parents(const Parents& parents) {
 }
 
 void check_node(int node, int n, const char* what) {
-  if (node < 0 || node >= n)
-    throw Error(std::string("graph: ") + what + " " + std::to_string(node) + " is not a node");
+  if (node < 0 || node >= n) throw Error(std::string("graph: ") + what + " " + std::to_string(node) + " is not a node");
 }
 
 // Pairs within max_hop hops, self-loops included: the matrix ST-GCN normalizes.
@@ -81,8 +80,7 @@ Partition distance_partition(const Parents& parents, int max_hop) {
   const Eigen::MatrixXi hops = hop_distances(parents, max_hop);
   const Eigen::MatrixXf normalized = normalize_digraph(reachable_within(hops, max_hop));
   Partition parts;
-  for (int d = 0; d <= max_hop; ++d)
-    parts.push_back((hops.array() == d).select(normalized, 0.0f));
+  for (int d = 0; d <= max_hop; ++d) parts.push_back((hops.array() == d).select(normalized, 0.0f));
   return parts;
 }
 
@@ -102,7 +100,7 @@ Partition spatial_partition(const Parents& parents, int center, int max_hop, boo
         const bool v_nearer = to_center(v, center) < to_center(w, center);
         (v_nearer ? outward : inward)(v, w) = normalized(v, w);
       }
-    parts.push_back(inward);                // d = 0: self (every pair is "equally far")
+    parts.push_back(inward);  // d = 0: self (every pair is "equally far")
     if (d > 0) parts.push_back(outward);
   }
   return parts;

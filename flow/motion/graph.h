@@ -44,7 +44,7 @@ Eigen::MatrixXf normalize_digraph(const Eigen::MatrixXf& a);
 
 Partition uniform_partition(const Parents& parents = skeleton_parents(), int max_hop = 1);
 Partition distance_partition(const Parents& parents = skeleton_parents(), int max_hop = 1);
-Partition spatial_partition(const Parents& parents = skeleton_parents(), int center = Hip,
-                            int max_hop = 1, bool reference_quirk = false);
+Partition spatial_partition(const Parents& parents = skeleton_parents(), int center = Hip, int max_hop = 1,
+                            bool reference_quirk = false);
 
 }  // namespace flow

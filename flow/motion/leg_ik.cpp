@@ -21,7 +21,8 @@ bool two_bone_ik(const Eigen::Vector3f& hip, const Eigen::Vector3f& knee, const 
   // the reach eases in exponentially, so the knee never kinks at the limit; `start` is never below
   // the raw reach, so the raw heel as its own goal is left where it is (no step where IK begins).
   const float raw_reach = (heel - hip).norm(), lo = std::abs(thigh - shin) + 1e-4f;
-  const float hi = std::min(std::max(0.985f * (thigh + shin), std::min(raw_reach, thigh + shin - 1e-4f)), raw_reach + 0.02f);
+  const float hi =
+      std::min(std::max(0.985f * (thigh + shin), std::min(raw_reach, thigh + shin - 1e-4f)), raw_reach + 0.02f);
   const float start = std::min(hi, std::max(hi - 0.02f * (thigh + shin), raw_reach)), soft = hi - start;
   const bool reachable = reach <= hi;
   if (reach > start) reach = soft > 1e-6f ? hi - soft * std::exp(-(reach - start) / soft) : hi;

@@ -57,8 +57,10 @@ int count_footsteps(const float* speed, int n, float vtol, int radius, int min_f
   };
   for (int t = 0; t < n; ++t) {
     if (t > 0) window += contact(t + radius) - contact(t - radius - 1);
-    if (window > radius) ++run;
-    else close_run();
+    if (window > radius)
+      ++run;
+    else
+      close_run();
   }
   close_run();
   return steps;
@@ -81,8 +83,8 @@ std::vector<float> horizontal_speed(const Eigen::MatrixXf& markers, int marker, 
   return speed;
 }
 
-void footstep_stats_from_speeds(const float* left, const float* right, int frames, float fps,
-                                const FootstepOptions& o, FootstepStats& out) {
+void footstep_stats_from_speeds(const float* left, const float* right, int frames, float fps, const FootstepOptions& o,
+                                FootstepStats& out) {
   check_options(o, fps);
   const int radius = std::max(0, static_cast<int>(std::lround((o.median_s * fps - 1) / 2)));
   const int min_frames = std::max(1, static_cast<int>(std::ceil(o.min_step_s * fps - 1e-4)));
@@ -129,8 +131,9 @@ std::string footstep_problem(const Clip& clip, float min_seconds, float still_mp
     for (const float v : horizontal_speed(clip.markers, heel, clip.fps)) fastest = std::max(fastest, v);
   if (fastest < still_mps) {
     char text[160];
-    std::snprintf(text, sizeof text, "too still: the heels never move faster than %.3f m/s (a step needs a swing above %.2f m/s)",
-                  fastest, still_mps);
+    std::snprintf(text, sizeof text,
+                  "too still: the heels never move faster than %.3f m/s (a step needs a swing above %.2f m/s)", fastest,
+                  still_mps);
     return text;
   }
   return "";

@@ -97,11 +97,11 @@ BoneStats bone_stats(const Clip& clip, const Eigen::VectorXf& reference = {});
 // ---------------------------------------------------------------- windowed footsteps
 
 struct FootstepWindow {
-  int capacity = 0;        // frames kept
+  int capacity = 0;  // frames kept
   float fps = 20.0f;
-  int frames = 0;          // frames pushed so far (the window holds min(frames, capacity))
-  int head = 0;            // next write slot
-  std::vector<float> speed[2];             // doubled rings: slot i is also at i + capacity
+  int frames = 0;                           // frames pushed so far (the window holds min(frames, capacity))
+  int head = 0;                             // next write slot
+  std::vector<float> speed[2];              // doubled rings: slot i is also at i + capacity
   std::vector<Eigen::Vector2f> last_heels;  // (x, z) of the heels two frames and one frame back
   FootstepStats stats;                      // the last analysis
 };

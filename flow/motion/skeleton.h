@@ -16,17 +16,36 @@ constexpr int kBones = kMarkers - 1;  // one bone from each marker to its parent
 constexpr int kControlDim = 3;        // forward, sideways, turn
 
 enum Marker : int {
-  Hip, LHipJoint, LKnee, LHeel, LToe, RHipJoint, RKnee, RHeel, RToe, LowerBack, Spine, Neck, Head,
-  LShoulder, LElbow, LHand, LHandIndex, RShoulder, RElbow, RHand, RHandIndex
+  Hip,
+  LHipJoint,
+  LKnee,
+  LHeel,
+  LToe,
+  RHipJoint,
+  RKnee,
+  RHeel,
+  RToe,
+  LowerBack,
+  Spine,
+  Neck,
+  Head,
+  LShoulder,
+  LElbow,
+  LHand,
+  LHandIndex,
+  RShoulder,
+  RElbow,
+  RHand,
+  RHandIndex
 };
 
 constexpr std::array<std::string_view, kMarkers> kMarkerNames = {
-    "Hip",      "LHipJoint", "LKnee",  "LHeel",  "LToe",      "RHipJoint", "RKnee",
-    "RHeel",    "RToe",      "LowerBack", "Spine", "Neck",    "Head",      "LShoulder",
-    "LElbow",   "LHand",     "LHandIndex", "RShoulder", "RElbow", "RHand", "RHandIndex"};
+    "Hip",    "LHipJoint", "LKnee",      "LHeel",     "LToe",   "RHipJoint", "RKnee",
+    "RHeel",  "RToe",      "LowerBack",  "Spine",     "Neck",   "Head",      "LShoulder",
+    "LElbow", "LHand",     "LHandIndex", "RShoulder", "RElbow", "RHand",     "RHandIndex"};
 
 // parent[j] < j for every j > 0, so a forward pass over markers visits parents first.
-constexpr std::array<int, kMarkers> kParents = {-1, 0, 1, 2, 3, 0, 5, 6, 7, 0, 9,
+constexpr std::array<int, kMarkers> kParents = {-1, 0,  1,  2,  3,  0,  5,  6,  7,  0, 9,
                                                 10, 11, 11, 13, 14, 15, 11, 17, 18, 19};
 
 // mirror[j]: the marker that j becomes under a left/right swap (centre markers map to themselves).

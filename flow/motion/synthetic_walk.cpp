@@ -22,11 +22,14 @@ Walk synthetic_walk(const WalkOptions& o) {
   walk.clip.fps = o.fps;
   walk.clip.markers.resize(kPoseDim, frames);
   // Body-frame offsets (x left, y up, z forward) of the upper body; legs are placed per frame.
-  struct Offset { int marker; double x, y, z; };
-  const Offset upper[] = {{LowerBack, 0, 1.05, 0},    {Spine, 0, 1.25, 0},        {Neck, 0, 1.5, 0},
-                          {Head, 0, 1.65, 0.05},      {LShoulder, 0.18, 1.45, 0}, {LElbow, 0.2, 1.2, 0},
-                          {LHand, 0.2, 0.95, 0.05},   {LHandIndex, 0.2, 0.87, 0.07}, {RShoulder, -0.18, 1.45, 0},
-                          {RElbow, -0.2, 1.2, 0},     {RHand, -0.2, 0.95, 0.05},  {RHandIndex, -0.2, 0.87, 0.07}};
+  struct Offset {
+    int marker;
+    double x, y, z;
+  };
+  const Offset upper[] = {{LowerBack, 0, 1.05, 0},  {Spine, 0, 1.25, 0},           {Neck, 0, 1.5, 0},
+                          {Head, 0, 1.65, 0.05},    {LShoulder, 0.18, 1.45, 0},    {LElbow, 0.2, 1.2, 0},
+                          {LHand, 0.2, 0.95, 0.05}, {LHandIndex, 0.2, 0.87, 0.07}, {RShoulder, -0.18, 1.45, 0},
+                          {RElbow, -0.2, 1.2, 0},   {RHand, -0.2, 0.95, 0.05},     {RHandIndex, -0.2, 0.87, 0.07}};
   for (int t = 0; t < frames; ++t) {
     const double time = t / static_cast<double>(o.fps);
     const RootState s = walk_path_at(o, time);
@@ -69,7 +72,8 @@ Walk synthetic_walk(const WalkOptions& o) {
 int count_stances(const std::vector<bool>& contact, int min_frames) {
   int runs = 0, length = 0;
   for (size_t i = 0; i <= contact.size(); ++i) {
-    if (i < contact.size() && contact[i]) ++length;
+    if (i < contact.size() && contact[i])
+      ++length;
     else {
       runs += length >= min_frames;
       length = 0;

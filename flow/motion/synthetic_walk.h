@@ -15,17 +15,17 @@
 namespace flow {
 
 struct Walk {
-  Clip clip;                    // world markers (no controls)
-  std::vector<RootState> path;  // the exact (unsmoothed) root path per frame
-  std::vector<bool> contact[2]; // left, right heel in stance
+  Clip clip;                     // world markers (no controls)
+  std::vector<RootState> path;   // the exact (unsmoothed) root path per frame
+  std::vector<bool> contact[2];  // left, right heel in stance
 };
 
 struct WalkOptions {
   float seconds = 6.0f, fps = 20.0f, speed = 1.3f, turn_dps = 0.0f;
   double x0 = 0.5, z0 = -1.0, heading0 = 0.3;  // start of the path
-  float sway_m = 0.02f;                         // lateral hip sway amplitude
-  float cycle_s = 1.1f;                         // gait cycle (two footsteps)
-  float slide_mps = 0.0f;                       // heels (and toes) slide forward at this speed in stance
+  float sway_m = 0.02f;                        // lateral hip sway amplitude
+  float cycle_s = 1.1f;                        // gait cycle (two footsteps)
+  float slide_mps = 0.0f;                      // heels (and toes) slide forward at this speed in stance
 };
 
 RootState walk_path_at(const WalkOptions& options, double time_s);

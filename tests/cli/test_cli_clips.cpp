@@ -1,12 +1,12 @@
 // test_cli_clips.cpp — clips in and out of the studio by command line: a take with gaps filled by
 // `reconstruct --missing auto`, gaps in `metrics`, CSV import, metadata in what generate writes.
-#include "flow/io/npz.h"
-#include "flow/model/model_file.h"
 #include "flow/exchange/clip_export.h"
 #include "flow/exchange/clip_io.h"
-#include "tests/cli_run.h"
-#include "flow/motion/synthetic_walk.h"
+#include "flow/io/npz.h"
 #include "flow/model/development_model.h"
+#include "flow/model/model_file.h"
+#include "flow/motion/synthetic_walk.h"
+#include "tests/cli_run.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -54,7 +54,9 @@ const Files& files() {
   return f;
 }
 
-bool in_gap(int t, int j) { return (j == flow::LElbow && t >= 20 && t < 32) || (j == flow::RKnee && t >= 40 && t < 45); }
+bool in_gap(int t, int j) {
+  return (j == flow::LElbow && t >= 20 && t < 32) || (j == flow::RKnee && t >= 40 && t < 45);
+}
 
 nlohmann::json metadata(const flow::NpzArchive& a) {
   const auto& bytes = a.at("metadata").bytes;
@@ -86,16 +88,20 @@ TEST_CASE("cli reconstruct --missing auto fills exactly the take's gaps", "[cli]
         finite = finite && std::isfinite(v);
       }
       CHECK(finite);
-      if (in_gap(t, j)) filled += !same;
-      else changed_observed += !same;
+      if (in_gap(t, j))
+        filled += !same;
+      else
+        changed_observed += !same;
     }
   CHECK(masked == 12 + 5);
   CHECK(changed_observed == 0);  // what the take saw comes out bit for bit
   CHECK(filled == 12 + 5);       // every gap got the model's fill
   CHECK(metadata(a)["model"] == f.model);
 
-  CHECK(one_line_error(flowstep("reconstruct --model " + f.model + " --clip " + f.complete + " --missing auto -o " + out + "x")));
-  CHECK(one_line_error(flowstep("reconstruct --model " + f.model + " --clip " + f.take + " --missing auto --frames 0:10 -o " + out + "x")));
+  CHECK(one_line_error(
+      flowstep("reconstruct --model " + f.model + " --clip " + f.complete + " --missing auto -o " + out + "x")));
+  CHECK(one_line_error(flowstep("reconstruct --model " + f.model + " --clip " + f.take +
+                                " --missing auto --frames 0:10 -o " + out + "x")));
   CHECK_FALSE(fs::exists(out + "x"));
 }
 

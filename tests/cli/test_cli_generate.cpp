@@ -1,14 +1,14 @@
 // test_cli_generate.cpp — `flowstep generate`, `reconstruct` and `score` run as a user would: the
 // built binary on a random-weight model saved to a temporary directory.
 #include "flow/exchange/clip_io.h"
-#include "flow/motion/features.h"
-#include "flow/model/model_file.h"
 #include "flow/io/npz.h"
+#include "flow/model/development_model.h"
+#include "flow/model/model_file.h"
+#include "flow/motion/features.h"
+#include "flow/motion/synthetic_walk.h"
 #include "tests/cli_run.h"
 #include "tests/generated_walk.h"
 #include "tests/test_data.h"
-#include "flow/model/development_model.h"
-#include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -54,8 +54,10 @@ std::vector<int64_t> shape(const flow::NpzArchive& a, const std::string& name) {
 TEST_CASE("cli generate: writes the documented arrays", "[cli][generate]") {
   const Files& f = files();
   const std::string out = f.dir + "/gen.npz";
-  const Run r = flowstep("generate --model " + f.model + " --constant 1.2,0,10 --frames 40 --missing left-leg "
-                         "--seed 5 -o " + out);
+  const Run r = flowstep("generate --model " + f.model +
+                         " --constant 1.2,0,10 --frames 40 --missing left-leg "
+                         "--seed 5 -o " +
+                         out);
   INFO(r.err);
   REQUIRE(r.status == 0);
   const flow::NpzArchive a = flow::read_npz(out);
@@ -77,9 +79,11 @@ TEST_CASE("cli generate: writes the documented arrays", "[cli][generate]") {
 
   // The same seed gives the same file contents; another seed does not.
   REQUIRE(flowstep("generate --model " + f.model + " --constant 1.2,0,10 --frames 40 --missing left-leg --seed 5 -o " +
-                   f.dir + "/gen2.npz").status == 0);
+                   f.dir + "/gen2.npz")
+              .status == 0);
   REQUIRE(flowstep("generate --model " + f.model + " --constant 1.2,0,10 --frames 40 --missing left-leg --seed 6 -o " +
-                   f.dir + "/gen3.npz").status == 0);
+                   f.dir + "/gen3.npz")
+              .status == 0);
   const auto markers = [](const std::string& p) { return flow::npy_to_floats(flow::read_npz(p).at("markers"), p); };
   CHECK(markers(out) == markers(f.dir + "/gen2.npz"));
   CHECK(markers(out) != markers(f.dir + "/gen3.npz"));
@@ -129,7 +133,8 @@ TEST_CASE("cli generate: a seed clip drives it with its own controls", "[cli][ge
   const int history = flow::small_hyperparameters().history;
   CHECK(controls[0] == Approx(walk.controls(0, history)));
   // Too many frames for the clip's controls: an error that says so.
-  const Run long_run = flowstep("generate --model " + f.model + " --controls " + f.clip + " --frames 500 -o " + out + "x");
+  const Run long_run =
+      flowstep("generate --model " + f.model + " --controls " + f.clip + " --frames 500 -o " + out + "x");
   CHECK(one_line_error(long_run));
   CHECK_THAT(long_run.err, Catch::Contains("--constant"));
   CHECK_FALSE(fs::exists(out + "x"));
@@ -159,8 +164,10 @@ TEST_CASE("cli generate: bad input is a one-line error and leaves no file", "[cl
 TEST_CASE("cli reconstruct: fills the masked markers and stores the mask", "[cli][reconstruct]") {
   const Files& f = files();
   const std::string out = f.dir + "/rec.npz";
-  const Run r = flowstep("reconstruct --model " + f.model + " --clip " + f.clip + " --missing right-arm --frames 10:40 "
-                         "--mode forward -o " + out);
+  const Run r = flowstep("reconstruct --model " + f.model + " --clip " + f.clip +
+                         " --missing right-arm --frames 10:40 "
+                         "--mode forward -o " +
+                         out);
   INFO(r.err);
   REQUIRE(r.status == 0);
   const flow::NpzArchive a = flow::read_npz(out);

@@ -1,17 +1,17 @@
 // test_clip_export.cpp — BVH export (rotations fitted to the markers) re-imported through flowstep's
 // own reader, CSV export, and failures that must leave no file behind.
-#include "flow/io/atomic_write.h"
-#include "flow/io/bvh.h"
+#include "flow/core/error.h"
 #include "flow/exchange/clip_export.h"
 #include "flow/exchange/clip_io.h"
-#include "flow/core/error.h"
 #include "flow/exchange/retarget.h"
-#include "tests/test_data.h"
+#include "flow/io/atomic_write.h"
+#include "flow/io/bvh.h"
 #include "tests/assimp_client.h"
 #include "tests/generated_walk.h"
+#include "tests/test_data.h"
 
-#include <catch2/catch.hpp>
 #include <Eigen/Geometry>
+#include <catch2/catch.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -252,7 +252,8 @@ TEST_CASE("a generated clip exported as BVH re-imports within 3 cm (its bone len
     for (uint64_t seed : {1, 2}) {
       const flow::Clip clip = testgen::generated_walk(path, seed);
       const MarkerError e = marker_error(clip, export_and_reimport(clip, std::string("generated_") + name));
-      INFO(name << " seed " << seed << ": BVH round trip max " << 1000 * e.max_m << " mm, mean " << 1000 * e.mean_m << " mm");
+      INFO(name << " seed " << seed << ": BVH round trip max " << 1000 * e.max_m << " mm, mean " << 1000 * e.mean_m
+                << " mm");
       CHECK(e.max_m < 0.03);
       worst = std::max(worst, e.max_m);
       mean += e.mean_m;

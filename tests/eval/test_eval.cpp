@@ -1,22 +1,22 @@
 // test_eval.cpp — `flowstep eval` end to end on 2 test clips, cross-checked against `flowstep metrics`;
 // and the SVG writer.
-#include "flow/exchange/clip_io.h"
-#include "flow/motion/features.h"
-#include "flow/motion/metrics.h"
-#include "flow/model/model_file.h"
 #include "flow/core/stats.h"
 #include "flow/eval/svg_plot.h"
+#include "flow/exchange/clip_io.h"
+#include "flow/model/model_file.h"
+#include "flow/motion/features.h"
+#include "flow/motion/metrics.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -73,7 +73,8 @@ struct TestModels {
 TestModels models_for_test(const std::string& dir) {
   const fs::path shipped = fs::path(FLOWSTEP_SOURCE_DIR) / "assets" / "models";
   bool have_shipped = true;
-  for (const char* name : {"mg", "smg", "stmg"}) have_shipped = have_shipped && fs::exists(shipped / (std::string(name) + ".safetensors"));
+  for (const char* name : {"mg", "smg", "stmg"})
+    have_shipped = have_shipped && fs::exists(shipped / (std::string(name) + ".safetensors"));
   fs::create_directories(dir);
   if (have_shipped) {  // the paper's three (assets/models may hold others: the report then has more rows)
     for (const char* name : {"mg", "smg", "stmg"}) {
@@ -130,8 +131,8 @@ TEST_CASE("flowstep eval: bad input is an error naming it", "[eval]") {
   const std::string tmp = testdata::temp_dir() + "/eval-bad";
   fs::create_directories(tmp + "/empty");
   int status = 0;
-  const std::string base = std::string(FLOWSTEP_EXE) + " eval --data " + tmp + " --split " + tmp + "/none.txt -o " +
-                           tmp + "/out";
+  const std::string base =
+      std::string(FLOWSTEP_EXE) + " eval --data " + tmp + " --split " + tmp + "/none.txt -o " + tmp + "/out";
   run(base + " --models " + tmp + "/empty 2> " + tmp + "/err.txt", status);
   CHECK(status == 1);
   CHECK(slurp(tmp + "/err.txt").find("no *.safetensors models") != std::string::npos);
@@ -160,11 +161,29 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
 
   // report.md: the tables, every model and configuration, bold bests, the findings.
   const std::string md = slurp(report + "/report.md");
-  for (const char* text : {"## Table I", "## Table II", "## Table III", "## Table IV", "| — | GT |", "| complete | MG |",
-                           "| legs | MG |", "| random:0.3 | MG |", "| left-arm | MG |", "| STMG |", "**",
-                           "## Findings", "## The paper's claims, one by one", "**Claim 3:", "## Table V",
-                           "## Real gaps", "literal f_est", "skate × GT", "fig3a_footsteps_complete.svg", "## Walk check",
-                           "| STMG | straight (1.3, 0.0, 0°/s) |", "## Temperature", "## Live foot locking",
+  for (const char* text : {"## Table I",
+                           "## Table II",
+                           "## Table III",
+                           "## Table IV",
+                           "| — | GT |",
+                           "| complete | MG |",
+                           "| legs | MG |",
+                           "| random:0.3 | MG |",
+                           "| left-arm | MG |",
+                           "| STMG |",
+                           "**",
+                           "## Findings",
+                           "## The paper's claims, one by one",
+                           "**Claim 3:",
+                           "## Table V",
+                           "## Real gaps",
+                           "literal f_est",
+                           "skate × GT",
+                           "fig3a_footsteps_complete.svg",
+                           "## Walk check",
+                           "| STMG | straight (1.3, 0.0, 0°/s) |",
+                           "## Temperature",
+                           "## Live foot locking",
                            "mean skate (m/s) locked"})
     CHECK(md.find(text) != std::string::npos);
 
@@ -226,7 +245,8 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
   while (std::getline(csv, line)) ++lines;
   CHECK(lines == int(tables["vtol"].size()));
 
-  for (const char* name : {"fig3a_footsteps_complete.svg", "fig3b_footsteps_incomplete.svg", "fig_bone_rmse_over_time.svg"}) {
+  for (const char* name :
+       {"fig3a_footsteps_complete.svg", "fig3b_footsteps_incomplete.svg", "fig_bone_rmse_over_time.svg"}) {
     const std::string svg = slurp(report + "/" + name);
     INFO(name);
     CHECK(svg.rfind("<?xml", 0) == 0);
@@ -245,7 +265,8 @@ TEST_CASE("flowstep eval on 2 test clips: report structure, and numbers agree wi
     for (size_t k = 0; k < clips.size(); ++k) {
       const json& clip = clips[k];
       const std::string truth = row_by_id(tables, "gt")["clips"][0][k]["file"].get<std::string>();
-      const json m = json::parse(run(exe + " metrics " + quoted(clip["file"].get<std::string>()) + " --reference " + quoted(truth), status));
+      const json m = json::parse(
+          run(exe + " metrics " + quoted(clip["file"].get<std::string>()) + " --reference " + quoted(truth), status));
       REQUIRE(status == 0);
       CHECK(m["footsteps"]["f_est"] == clip["f_est"]);
       CHECK(m["footsteps"]["vtol95"].get<double>() == Approx(clip["vtol95"].get<double>()).margin(1e-6));

@@ -30,7 +30,7 @@ TEST_CASE("walk check: the hips' ground speed ignores height and averages out sw
   // 1.2 m/s at 30°/s: radius 1.2 / (π/6).
   const double rate = M_PI / 6, radius = 1.2 / rate;
   CHECK(flow::hips_ground_speed(circling_hips(radius, rate, 60, 20), 20) == Approx(1.2).epsilon(0.02));
-  CHECK(flow::hips_ground_speed(circling_hips(radius, 0, 60, 20), 20) < 0.03);  // standing still
+  CHECK(flow::hips_ground_speed(circling_hips(radius, 0, 60, 20), 20) < 0.03);         // standing still
   CHECK(flow::hips_ground_speed(Eigen::MatrixXf::Zero(flow::kPoseDim, 10), 20) == 0);  // shorter than a chord
 }
 
@@ -59,7 +59,8 @@ TEST_CASE("walk check: clips pass or fail on bone RMSE, footstep rate, skating a
   flow::Evaluation eval;
   eval.options.seeds = 1;
   eval.options.temperature = 0.5f;
-  eval.models.push_back({"STMG", "stmg.safetensors", flow::make_development_model(flow::Variant::STMG, 5, flow::small_hyperparameters())});
+  eval.models.push_back({"STMG", "stmg.safetensors",
+                         flow::make_development_model(flow::Variant::STMG, 5, flow::small_hyperparameters())});
   for (const char* name : {"dataset-2_walk_normal_024", "dataset-2_run_normal_001", "dataset-2_walk_happy_010",
                            "dataset-2_walk_tired_003", "dataset-2_walk_proud_003"})
     eval.clips.push_back({name, {}, {}, {}});

@@ -1,15 +1,15 @@
 // test_clip_io.cpp — load_clip / save_clip_npz for every supported format, and `flowstep import`.
-#include "flow/io/atomic_write.h"
-#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
+#include "flow/exchange/clip_io.h"
+#include "flow/io/atomic_write.h"
 #include "flow/io/npz.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
-#include <limits>
 #include <filesystem>
+#include <limits>
 
 namespace {
 
@@ -146,13 +146,15 @@ TEST_CASE("clip_io: bad clips are rejected with the file named", "[clip_io]") {
   m[4] = std::numeric_limits<float>::infinity();
   nan["markers"] = flow::npy_from_floats({1, 63}, m.data());
   flow::write_npz(dir + "/inf.npz", nan);
-  CHECK_THROWS_WITH(flow::load_clip(dir + "/inf.npz"), Catch::Contains("inf.npz: markers[0, 1, 1] (LHipJoint on frame 0) is infinite"));
+  CHECK_THROWS_WITH(flow::load_clip(dir + "/inf.npz"),
+                    Catch::Contains("inf.npz: markers[0, 1, 1] (LHipJoint on frame 0) is infinite"));
 
   flow::NpzArchive other;
   other["weights"] = flow::npy_from_floats({1}, &fps);
   flow::write_npz(dir + "/other.npz", other);
   CHECK_THROWS_WITH(flow::load_clip(dir + "/other.npz"), Catch::Contains("neither 'markers'"));
-  CHECK_THROWS_WITH(flow::load_clip(dir + "/walk.fbx"), Catch::Contains("unsupported file type '.fbx' (expected .bvh, .npz or .csv)"));
+  CHECK_THROWS_WITH(flow::load_clip(dir + "/walk.fbx"),
+                    Catch::Contains("unsupported file type '.fbx' (expected .bvh, .npz or .csv)"));
   CHECK_THROWS_WITH(flow::load_clip(std::string(FLOWSTEP_SOURCE_DIR) + "/tests/fixtures/two_bones.bvh"),
                     Catch::Contains("two_bones.bvh: unrecognized skeleton"));
   CHECK_THROWS_AS(flow::save_clip_npz(dir + "/empty.npz", flow::Clip{}), flow::Error);
@@ -185,8 +187,8 @@ TEST_CASE("clip_io: flowstep import of the real clips", "[clip_io][cli][data]") 
     std::string path;
     int frames;
   };
-  for (const Expect& e : {Expect{testdata::cmu_clip("02_01"), 57},
-                          Expect{testdata::bandai_clip("dataset-2_walk_normal_001"), 182}}) {
+  for (const Expect& e :
+       {Expect{testdata::cmu_clip("02_01"), 57}, Expect{testdata::bandai_clip("dataset-2_walk_normal_001"), 182}}) {
     INFO(e.path);
     const std::string out = dir + "/imported.npz";
     REQUIRE(run("import " + e.path + " -o " + out + " 2> " + dir + "/summary.txt") == 0);

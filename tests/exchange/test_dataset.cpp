@@ -1,7 +1,7 @@
 // test_dataset.cpp — the dataset cache: split handling, augmentations, validation slice, statistics,
 // save/load, and the CLI. Built from 22 short Bandai clips; the full 716-clip build is "[.slow]".
-#include "flow/exchange/dataset.h"
 #include "flow/core/error.h"
+#include "flow/exchange/dataset.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>
@@ -83,7 +83,8 @@ TEST_CASE("dataset: splits, augmentations, validation slice and statistics", "[d
   CHECK(cache.train.poses.col(reversed.start).isApprox(cache.train.poses.col(original.start + original.frames - 1)));
   // Mirroring negates the lateral coordinate of the centre markers (the Head).
   const flow::ClipSpan& mirrored = cache.train.clips[1];
-  CHECK(cache.train.poses(3 * flow::Head, mirrored.start) == Approx(-cache.train.poses(3 * flow::Head, original.start)));
+  CHECK(cache.train.poses(3 * flow::Head, mirrored.start) ==
+        Approx(-cache.train.poses(3 * flow::Head, original.start)));
 
   // validation_clips() names the same clip without building: the one model selection may use.
   CHECK(flow::validation_clips(options_for(d)) == std::vector<std::string>{"data/" + cache.train.names[19]});
@@ -169,12 +170,14 @@ TEST_CASE("dataset: flowstep dataset build", "[dataset][cli][data]") {
   const std::string exe = FLOWSTEP_EXE;
   CHECK(std::system((exe + " dataset build --help > /dev/null").c_str()) == 0);
   REQUIRE(std::system((exe + " dataset build --data " + d.dir + " --split " + d.split + " -o " + out +
-                       " --threads 1 2> /dev/null").c_str()) == 0);
+                       " --threads 1 2> /dev/null")
+                          .c_str()) == 0);
   const flow::DatasetCache cache = flow::load_dataset_cache(out);
   CHECK(cache.train.names.size() == 2);
   CHECK(cache.test.names == std::vector<std::string>{take(2)});
-  CHECK(std::system((exe + " dataset build --data " + d.dir + " --split /nonexistent -o " + out + " 2> /dev/null")
-                        .c_str()) != 0);
+  CHECK(std::system(
+            (exe + " dataset build --data " + d.dir + " --split /nonexistent -o " + out + " 2> /dev/null").c_str()) !=
+        0);
   CHECK(flow::load_dataset_cache(out).train.names.size() == 2);  // the failed run left the cache alone
 
   // The validation clips as a split file that flowstep eval reads (2 training clips: none is validation
@@ -182,10 +185,12 @@ TEST_CASE("dataset: flowstep dataset build", "[dataset][cli][data]") {
   const TempData big = make_data("cli-validation", 22, {3, 10});
   const std::string list = big.dir + "/validation.txt";
   REQUIRE(std::system((exe + " dataset validation --data " + big.dir + " --split " + big.split + " -o " + list +
-                       " 2> /dev/null").c_str()) == 0);
+                       " 2> /dev/null")
+                          .c_str()) == 0);
   CHECK(flow::read_split_file(list, big.dir) == std::vector<std::string>{"data/" + take(22)});
-  CHECK(std::system((exe + " dataset validation --data " + big.dir + " --split /nonexistent -o " + list +
-                     " 2> /dev/null").c_str()) != 0);
+  CHECK(
+      std::system((exe + " dataset validation --data " + big.dir + " --split /nonexistent -o " + list + " 2> /dev/null")
+                      .c_str()) != 0);
   CHECK(flow::read_split_file(list, big.dir).size() == 1);  // the failed run left the list alone
 }
 

@@ -1,11 +1,11 @@
 // test_gaps.cpp — mocap takes with gaps: NaN (NPZ) and empty cells (CSV) become a per-frame mask,
 // the CSV reader (flow/io/csv.h) reads what `flowstep export` writes, bad cells are refused by line.
 #include "flow/core/error.h"
-#include "flow/io/csv.h"
-#include "flow/io/npz.h"
 #include "flow/exchange/clip_export.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/exchange/gaps.h"
+#include "flow/io/csv.h"
+#include "flow/io/npz.h"
 #include "flow/motion/synthetic_walk.h"
 #include "tests/test_data.h"
 
@@ -63,7 +63,8 @@ TEST_CASE("gaps: NaN markers become the unseen mask, with a straight-line placeh
   CHECK(unseen == 7 + 3);
   CHECK(clip.markers.allFinite());
   // Between the seen frames 4 and 12, halfway (frame 8) is their mean; before the first seen frame, held.
-  const Eigen::Vector3f mid = 0.5f * (flow::marker_at(truth.markers, 4, flow::LHand) + flow::marker_at(truth.markers, 12, flow::LHand));
+  const Eigen::Vector3f mid =
+      0.5f * (flow::marker_at(truth.markers, 4, flow::LHand) + flow::marker_at(truth.markers, 12, flow::LHand));
   CHECK((flow::marker_at(clip.markers, 8, flow::LHand) - mid).norm() < 1e-5f);
   CHECK(flow::marker_at(clip.markers, 0, flow::RToe) == flow::marker_at(truth.markers, 3, flow::RToe));
 

@@ -21,13 +21,14 @@ std::string chain_bvh(const std::vector<std::string>& names) {
   return text + "MOTION\nFrames: 2\nFrame Time: 0.05\n0 0 0\n1 0 0\n";
 }
 
-const std::vector<std::string> kBandaiNames = {
-    "Hips", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R", "Spine",
-    "Chest", "Neck", "Head", "UpperArm_L", "LowerArm_L", "Hand_L", "UpperArm_R", "LowerArm_R", "Hand_R"};
+const std::vector<std::string> kBandaiNames = {"Hips",       "UpperLeg_L", "LowerLeg_L", "Foot_L",     "Toes_L",
+                                               "UpperLeg_R", "LowerLeg_R", "Foot_R",     "Toes_R",     "Spine",
+                                               "Chest",      "Neck",       "Head",       "UpperArm_L", "LowerArm_L",
+                                               "Hand_L",     "UpperArm_R", "LowerArm_R", "Hand_R"};
 
 struct BoneStats {
-  double sigma_mm = 0;    // per-bone standard deviation over time, averaged over the 20 bones
-  double speed_mps = 0;   // mean horizontal Hip speed
+  double sigma_mm = 0;   // per-bone standard deviation over time, averaged over the 20 bones
+  double speed_mps = 0;  // mean horizontal Hip speed
 };
 
 BoneStats bone_stats(const flow::Clip& clip) {
@@ -36,12 +37,14 @@ BoneStats bone_stats(const flow::Clip& clip) {
     Eigen::VectorXd length(clip.frames());
     for (int t = 0; t < clip.frames(); ++t)
       length[t] = (flow::marker_at(clip.markers, t, flow::bone_child(b)) -
-                   flow::marker_at(clip.markers, t, flow::bone_parent(b))).norm();
+                   flow::marker_at(clip.markers, t, flow::bone_parent(b)))
+                      .norm();
     s.sigma_mm += 1000 * std::sqrt((length.array() - length.mean()).square().mean()) / flow::kBones;
   }
   double path = 0;
   for (int t = 1; t < clip.frames(); ++t) {
-    Eigen::Vector3f step = flow::marker_at(clip.markers, t, flow::Hip) - flow::marker_at(clip.markers, t - 1, flow::Hip);
+    Eigen::Vector3f step =
+        flow::marker_at(clip.markers, t, flow::Hip) - flow::marker_at(clip.markers, t - 1, flow::Hip);
     step.y() = 0;
     path += step.norm();
   }
@@ -85,7 +88,8 @@ TEST_CASE("retarget: markers land on their joints, scaled; hand index extends th
 TEST_CASE("retarget: user JSON joint maps", "[retarget]") {
   nlohmann::json json;
   for (int m = 0; m < flow::kMarkers; ++m)
-    if (m != flow::LHandIndex && m != flow::RHandIndex) json[std::string(flow::kMarkerNames[m])] = "j" + std::to_string(m);
+    if (m != flow::LHandIndex && m != flow::RHandIndex)
+      json[std::string(flow::kMarkerNames[m])] = "j" + std::to_string(m);
   json["scale"] = 2.0;
   json["hand_index_extension_m"] = 0.5;
   const flow::JointMap map = flow::read_joint_map(write_temp("map.json", json.dump()));
@@ -173,6 +177,8 @@ TEST_CASE("retarget: the example JSON map reproduces the built-in CMU map", "[re
     CHECK(a.markers.middleRows(3 * m, 3) == b.markers.middleRows(3 * m, 3));
   }
   const double gap = (a.markers.middleRows(3 * flow::LHandIndex, 3) - b.markers.middleRows(3 * flow::LHandIndex, 3))
-                         .colwise().norm().maxCoeff();
+                         .colwise()
+                         .norm()
+                         .maxCoeff();
   CHECK(gap < 0.15);
 }

@@ -2,16 +2,16 @@
 // upright at its true speed and height; --up and the joint map's "up" key; import at the source rate
 // keeps every frame.
 #include "flow/core/error.h"
-#include "flow/io/bvh.h"
 #include "flow/exchange/clip_export.h"
 #include "flow/exchange/clip_io.h"
-#include "flow/motion/features.h"
 #include "flow/exchange/retarget.h"
+#include "flow/io/bvh.h"
+#include "flow/motion/features.h"
 #include "tests/assimp_client.h"
 #include "tests/test_data.h"
 
-#include <catch2/catch.hpp>
 #include <Eigen/Geometry>
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -115,7 +115,8 @@ TEST_CASE("up axis: a joint map may name the up axis; anything else is refused",
   CHECK(flow::read_joint_map(dir + "/z.json").up == flow::UpAxis::Z);
   json["up"] = "x";
   std::ofstream(dir + "/x.json") << json.dump();
-  CHECK_THROWS_WITH(flow::read_joint_map(dir + "/x.json"), Catch::Contains("x.json: 'up' must be \"y\", \"z\" or \"auto\""));
+  CHECK_THROWS_WITH(flow::read_joint_map(dir + "/x.json"),
+                    Catch::Contains("x.json: 'up' must be \"y\", \"z\" or \"auto\""));
   CHECK(flow::parse_up_axis("z") == flow::UpAxis::Z);
   CHECK_FALSE(flow::parse_up_axis("up"));
 }

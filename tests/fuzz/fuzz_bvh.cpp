@@ -10,7 +10,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const flow::Bvh bvh = flow::parse_bvh(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.bvh");
     if (bvh.joints.size() * size_t(bvh.frames) < 100000) flow::world_positions(bvh);  // FK on what parsed
-  } catch (const flow::Error&) {
-  }
+  } catch (const flow::Error&) {}
   return 0;
 }

@@ -9,7 +9,6 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     flow::parse_clip_csv(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.csv");
-  } catch (const flow::Error&) {
-  }
+  } catch (const flow::Error&) {}
   return 0;
 }

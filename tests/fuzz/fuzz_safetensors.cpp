@@ -14,11 +14,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (const auto& [name, tensor] : file.tensors) {
       try {
         flow::tensor_to_floats(tensor, name);
-      } catch (const flow::Error&) {
-      }
+      } catch (const flow::Error&) {}
     }
     flow::model_from_safetensors(file, "fuzz.safetensors");
-  } catch (const flow::Error&) {
-  }
+  } catch (const flow::Error&) {}
   return 0;
 }

@@ -3,12 +3,12 @@
 // of every dtype, tiny random models of each variant, and the CSV `flowstep export` writes, with and
 // without a gap. BVH seeds are tests/fixtures/*.bvh.
 //   make_seeds OUT_DIR     (creates OUT_DIR/npz, OUT_DIR/safetensors and OUT_DIR/csv)
+#include "flow/exchange/clip_export.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/io/atomic_write.h"
 #include "flow/io/npz.h"
 #include "flow/io/safetensors.h"
 #include "flow/model/model_file.h"
-#include "flow/exchange/clip_export.h"
-#include "flow/exchange/clip_io.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   flow::SafeTensors file;
   file.metadata["note"] = "seed";
   const float values[4] = {1, -2, 5, 3};  // integers, so that I8 holds them too
-  for (const flow::DType dtype : {flow::DType::F32, flow::DType::F16, flow::DType::BF16, flow::DType::F64, flow::DType::I8})
+  for (const flow::DType dtype :
+       {flow::DType::F32, flow::DType::F16, flow::DType::BF16, flow::DType::F64, flow::DType::I8})
     file.tensors[flow::dtype_name(dtype)] = flow::tensor_from_floats({2, 2}, values, dtype);
   flow::write_safetensors(out + "/safetensors/dtypes.safetensors", file);
 

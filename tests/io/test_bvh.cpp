@@ -1,8 +1,8 @@
 // test_bvh.cpp — BVH parsing, forward kinematics, joint-space resampling, malformed input.
-#include "flow/io/atomic_write.h"
-#include "flow/io/bvh.h"
 #include "flow/core/error.h"
 #include "flow/exchange/resample.h"
+#include "flow/io/atomic_write.h"
+#include "flow/io/bvh.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>
@@ -110,10 +110,13 @@ TEST_CASE("bvh: malformed files get an error naming file, line and problem", "[b
       {"HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nMOTION\n", "bad.bvh:5: MOTION before joint 'a' is closed"},
       {"HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\n}\n}\n", "bad.bvh:6: unmatched '}'"},
       {"HIERARCHY\nMOTION\nFrames: 0\nFrame Time: 0.1\n", "no ROOT joint"},
-      {"HIERARCHY\nROOT a\n{\nCHANNELS 3 Xrotation Yrotation Zrotation\n}\nMOTION\n", "bad.bvh:5: joint 'a' has no OFFSET"},
+      {"HIERARCHY\nROOT a\n{\nCHANNELS 3 Xrotation Yrotation Zrotation\n}\nMOTION\n",
+       "bad.bvh:5: joint 'a' has no OFFSET"},
       {"HIERARCHY\nROOT a\n{\nOFFSET 0 x 0\n}\n", "bad.bvh:4: expected a number, got 'x'"},
-      {"HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1000000000000 Xrotation\n", "bad.bvh:5: CHANNELS count must be 0 to 6"},
-      {"HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Wrotation\n", "expected 3 channel names, got 'Wrotation'"},
+      {"HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1000000000000 Xrotation\n",
+       "bad.bvh:5: CHANNELS count must be 0 to 6"},
+      {"HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Wrotation\n",
+       "expected 3 channel names, got 'Wrotation'"},
       {"HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 2 Xrotation\n}\n", "expected 2 channel names, got '}'"},
       {"NOT A BVH\n", "bad.bvh:1: expected 'HIERARCHY', got 'NOT'"},
       {h + "Frames: 1000000000000\nFrame Time: 0.1\n0 0 0\n", "frame count"},
@@ -124,7 +127,8 @@ TEST_CASE("bvh: malformed files get an error naming file, line and problem", "[b
       {h + "Frames: 2\nFrame Time: 0.1\n0 0 0\n0 0 0 0\n", "bad.bvh:15: expected 3 channel values, got more"},
       {h + "Frames: 2\nFrame Time: 0.1\n0 0 0\n0 abc 0\n", "bad.bvh:15: expected a number, got 'abc'"},
       {h + "Frames: 2\nFrame Time: 0.1\n0 0 0\n0 nan 0\n", "expected a number, got 'nan'"},
-      {h + "Frames: 4\nFrame Time: 0.1\n0.0 0.0 0.0\n0.0 0.0 0.0\n0.0 0.0 0.0\n", "truncated: expected 4 frames, found 3"},
+      {h + "Frames: 4\nFrame Time: 0.1\n0.0 0.0 0.0\n0.0 0.0 0.0\n0.0 0.0 0.0\n",
+       "truncated: expected 4 frames, found 3"},
       {h + "Frames: 1\nFrame Time: 0.1\n0 0 0\n0 0 0\n", "unexpected data after the 1 declared frames"},
       {h + "Frames: 1\n", "expected 'Frame', got end of file"},
   };
@@ -142,8 +146,7 @@ TEST_CASE("bvh: every truncation and random corruption of a file is an Error, ne
   for (size_t n = 0; n < text.size(); ++n) {
     try {
       flow::parse_bvh(text.substr(0, n), "cut.bvh");
-    } catch (const flow::Error&) {
-    }
+    } catch (const flow::Error&) {}
   }
   std::mt19937 rng(7);
   const std::string garbage = "{}0123456789.-+eE \n\tXYZ";

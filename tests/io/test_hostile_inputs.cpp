@@ -3,34 +3,32 @@
 // writer killed before its rename, and the smaller holes (bool markers, 1e308 offsets, "No error").
 //   helpers · NPZ size limits · frame rates · echoes · stale temporaries · the smaller holes
 #include "flow/core/error.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/io/atomic_write.h"
 #include "flow/io/bvh.h"
 #include "flow/io/limits.h"
 #include "flow/io/npz.h"
 #include "flow/io/safetensors.h"
-#include "flow/exchange/clip_io.h"
 #include "tests/test_data.h"
 
-#include <catch2/catch.hpp>
 #include <zip.h>
+#include <catch2/catch.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace {
 
 // ---------------------------------------------------------------- helpers
 std::string temp_path(const std::string& name) { return testdata::temp_dir() + "/" + name; }
 
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+void write_bytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 // A version 1.0 .npy header as numpy writes it, for any shape text ("3, 4").
 std::string npy_header(const std::string& dtype, const std::string& shape) {
@@ -110,7 +108,8 @@ TEST_CASE("hostile: a member declaring gigabytes is refused before anything is i
 
   // Under the limit but inconsistent with its own header: refused from the header, not after inflating.
   declare_size(zip, 1u << 20);
-  CHECK_THAT(npz_error(zip), Catch::Contains("markers.npy: shape needs 252 bytes of data, the member declares 1048448"));
+  CHECK_THAT(npz_error(zip),
+             Catch::Contains("markers.npy: shape needs 252 bytes of data, the member declares 1048448"));
 }
 
 TEST_CASE("hostile: a zip bomb whose header agrees with its size is refused by its ratio", "[hostile][npz]") {
@@ -120,8 +119,9 @@ TEST_CASE("hostile: a zip bomb whose header agrees with its size is refused by i
   member.append(floats * 4, '\0');
   const std::string zip = one_member_zip("markers.npy", member, true);
   CHECK(zip.size() < member.size() / 200);
-  CHECK_THAT(npz_error(zip), Catch::Contains("markers.npy: declares " + std::to_string(member.size()) + " bytes from") &&
-                                 Catch::Contains("a zip bomb"));
+  CHECK_THAT(npz_error(zip),
+             Catch::Contains("markers.npy: declares " + std::to_string(member.size()) + " bytes from") &&
+                 Catch::Contains("a zip bomb"));
   // The same array stored is an ordinary (large) archive and loads.
   const std::string stored = one_member_zip("markers.npy", member, false);
   write_bytes(temp_path("stored.npz"), stored);
@@ -163,7 +163,8 @@ TEST_CASE("hostile: frame rates outside 1-1000 fps are refused by every reader",
     flow::write_npz(path, archive);
     flow::LoadOptions keep;
     keep.fps = 0;  // what `metrics` does: keep the file's own rate
-    CHECK_THAT(error_of([&] { flow::load_clip(path, keep); }), Catch::Contains("tiny_fps.npz: 'fps' must be one number in [1, 1000]"));
+    CHECK_THAT(error_of([&] { flow::load_clip(path, keep); }),
+               Catch::Contains("tiny_fps.npz: 'fps' must be one number in [1, 1000]"));
   }
   const std::string bvh = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\n";
   for (const char* time : {"4.9e-324", "0.0001", "1e-6", "2"}) {
@@ -171,7 +172,8 @@ TEST_CASE("hostile: frame rates outside 1-1000 fps are refused by every reader",
     const std::string what = error_of([&] { flow::parse_bvh(bvh + "Frame Time: " + time + "\n0\n", "t.bvh"); });
     CHECK_THAT(what, Catch::Contains("t.bvh:9: frame time must be between 0.001 and 1 s"));
   }
-  CHECK_THAT(error_of([&] { flow::parse_bvh(bvh + "Frame Time: 4.9e-324\n0\n", "t.bvh"); }), Catch::Contains("got 4.94066e-324"));
+  CHECK_THAT(error_of([&] { flow::parse_bvh(bvh + "Frame Time: 4.9e-324\n0\n", "t.bvh"); }),
+             Catch::Contains("got 4.94066e-324"));
 }
 
 TEST_CASE("hostile: resampling may not grow a clip past the frame limit", "[hostile][clip_io]") {
@@ -200,7 +202,8 @@ TEST_CASE("hostile: errors quote at most 80 bytes of the input, control bytes es
 
   const std::string head = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\n";
   const std::string joint_name = error_of([&] { flow::parse_bvh("HIERARCHY\nROOT " + huge + "\n{\n}\n", "j.bvh"); });
-  CHECK_THAT(joint_name, Catch::StartsWith("j.bvh:4: joint 'xxx") && Catch::EndsWith("...' (10485760 bytes) has no OFFSET"));
+  CHECK_THAT(joint_name,
+             Catch::StartsWith("j.bvh:4: joint 'xxx") && Catch::EndsWith("...' (10485760 bytes) has no OFFSET"));
   CHECK(one_clean_line(joint_name));
   const std::string channel = error_of([&] { flow::parse_bvh(head + "CHANNELS 1 " + huge + "\n", "c.bvh"); });
   CHECK_THAT(channel, Catch::Contains("expected 1 channel names, got 'xxx"));
@@ -222,8 +225,10 @@ TEST_CASE("hostile: safetensors errors stay one short line", "[hostile][safetens
   // A million levels: dumping it whole would overflow the stack.
   const std::string deep = std::string(1000000, '[') + std::string(1000000, ']');
   const std::string nested = "{\"w\":{\"dtype\":\"F32\",\"shape\":[" + deep + "],\"data_offsets\":[0,4]}}";
-  const std::string long_name = "{\"" + std::string(100000, 'n') + "\":{\"dtype\":\"F32\",\"shape\":[1],\"data_offsets\":[0,4]}}";
-  const std::string bad_dtype = "{\"w\":{\"dtype\":\"" + std::string(100000, 'd') + "\",\"shape\":[1],\"data_offsets\":[0,4]}}";
+  const std::string long_name =
+      "{\"" + std::string(100000, 'n') + "\":{\"dtype\":\"F32\",\"shape\":[1],\"data_offsets\":[0,4]}}";
+  const std::string bad_dtype =
+      "{\"w\":{\"dtype\":\"" + std::string(100000, 'd') + "\",\"shape\":[1],\"data_offsets\":[0,4]}}";
   const std::string bad_json = "{\"w\":" + std::string(100000, '7') + "x}";
   for (const std::string* header : {&many_dims, &nested, &long_name, &bad_dtype, &bad_json}) {
     std::string file(8, '\0');
@@ -293,7 +298,8 @@ TEST_CASE("hostile: bool and uint8 markers and 1e308 offsets are refused", "[hos
   }
   for (const char* offset : {"1e308", "-1e308", "2e6"}) {
     INFO(offset);
-    const std::string bvh = std::string("HIERARCHY\nROOT a\n{\nOFFSET 0 ") + offset + " 0\n}\nMOTION\nFrames: 0\nFrame Time: 0.1\n";
+    const std::string bvh =
+        std::string("HIERARCHY\nROOT a\n{\nOFFSET 0 ") + offset + " 0\n}\nMOTION\nFrames: 0\nFrame Time: 0.1\n";
     CHECK_THAT(error_of([&] { flow::parse_bvh(bvh, "far.bvh"); }),
                Catch::Contains("far.bvh:4: value '" + std::string(offset) + "' is out of range"));
   }
@@ -302,7 +308,8 @@ TEST_CASE("hostile: bool and uint8 markers and 1e308 offsets are refused", "[hos
 TEST_CASE("hostile: the command line refuses tiny frame rates and prints one clean line", "[hostile][cli]") {
   const float markers[63] = {}, fps = 1e-6f;
   const std::string path = temp_path("tiny.npz"), err = temp_path("err.txt");
-  flow::write_npz(path, {{"markers", flow::npy_from_floats({1, 21, 3}, markers)}, {"fps", flow::npy_from_floats({}, &fps)}});
+  flow::write_npz(path,
+                  {{"markers", flow::npy_from_floats({1, 21, 3}, markers)}, {"fps", flow::npy_from_floats({}, &fps)}});
   // metrics accepted this file with exit 0; import resampled it into hundreds of GB.
   for (const std::string& command : {"metrics " + path, "import " + path + " -o " + temp_path("out.npz")}) {
     INFO(command);
@@ -313,7 +320,8 @@ TEST_CASE("hostile: the command line refuses tiny frame rates and prints one cle
   }
   const std::string bvh = temp_path("esc.bvh");
   write_bytes(bvh, "HIERARCHY\nROOT \x1b[31mred\n{\n}\n");
-  CHECK(std::system((std::string(FLOWSTEP_EXE) + " import " + bvh + " -o " + temp_path("o.npz") + " 2> " + err).c_str()) != 0);
+  CHECK(std::system(
+            (std::string(FLOWSTEP_EXE) + " import " + bvh + " -o " + temp_path("o.npz") + " 2> " + err).c_str()) != 0);
   const std::string message = flow::read_file(err);
   CHECK_THAT(message, Catch::Contains("joint '\\x1b[31mred' has no OFFSET"));
   CHECK(message.find('\x1b') == std::string::npos);

@@ -1,6 +1,6 @@
 // test_npz.cpp — .npy/.npz round trips and rejection of corrupt, truncated or unsupported data.
-#include "flow/io/atomic_write.h"
 #include "flow/core/error.h"
+#include "flow/io/atomic_write.h"
 #include "flow/io/npz.h"
 #include "tests/test_data.h"
 
@@ -103,7 +103,8 @@ TEST_CASE("npz: bad npy headers are rejected with a reason", "[npz]") {
              Catch::Contains("shape needs 8 bytes of data, the file has 12"));
   CHECK_THAT(npy_error(npy_with_header("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }", 4)),
              Catch::Contains("shape needs 8 bytes"));
-  CHECK_THAT(npy_error(npy_with_header("{'descr': '<f4', 'fortran_order': False, 'shape': (100000000000, 100000000000), }", 4)),
+  CHECK_THAT(npy_error(npy_with_header(
+                 "{'descr': '<f4', 'fortran_order': False, 'shape': (100000000000, 100000000000), }", 4)),
              Catch::Contains("absurd shape"));
   auto lying_length = npy_with_header("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }", 8);
   lying_length[8] = 0xff;
@@ -111,7 +112,8 @@ TEST_CASE("npz: bad npy headers are rejected with a reason", "[npz]") {
   CHECK_THAT(npy_error(lying_length), Catch::Contains("truncated npy header"));
   flow::NpyArray text;
   text.dtype = "<U4";
-  CHECK_THROWS_WITH(flow::npy_to_floats(text, "t.npz: names"), Catch::Contains("t.npz: names: dtype '<U4' is not numeric"));
+  CHECK_THROWS_WITH(flow::npy_to_floats(text, "t.npz: names"),
+                    Catch::Contains("t.npz: names: dtype '<U4' is not numeric"));
 }
 
 TEST_CASE("npz: truncated, corrupted and non-zip archives are rejected", "[npz]") {

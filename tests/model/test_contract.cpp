@@ -47,8 +47,9 @@ TEST_CASE("contract: one table of ranges, checked for the blocks a model has", "
   CHECK(error_of(Variant::SMG, h).empty());
   h.encoder = HistoryEncoder::PerStep;
   CHECK_THAT(error_of(Variant::SMG, h), Catch::Contains("encoder = per_step is not one SMG has"));
-  CHECK_THAT(error_of(Variant::STMG, flow::Hyperparameters{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Raw, flow::Shift::None}),
-             Catch::Contains("not one STMG has"));
+  CHECK_THAT(
+      error_of(Variant::STMG, flow::Hyperparameters{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Raw, flow::Shift::None}),
+      Catch::Contains("not one STMG has"));
   // The engine and the trainer build from this one rule: a model the contract accepts is one the engine makes.
   CHECK_THROWS_WITH(flow::make_flow_model(Variant::MG, flow::Hyperparameters{100}), Catch::Contains("K = 100"));
 }
@@ -62,7 +63,9 @@ TEST_CASE("contract: JSON round trip, and format 1 read as the models it describ
     const flow::Hyperparameters back = flow::parse_hyperparameters(v, j);
     CHECK(back.hidden == 77);
     CHECK(back.shift == h.shift);
-    CHECK(j.at("shift") == (v == Variant::MG ? nlohmann::json(true) : v == Variant::SMG ? nlohmann::json(false) : nlohmann::json("horizontal")));
+    CHECK(j.at("shift") == (v == Variant::MG    ? nlohmann::json(true)
+                            : v == Variant::SMG ? nlohmann::json(false)
+                                                : nlohmann::json("horizontal")));
     CHECK(back.encoder == flow::history_encoder(v, h));
     nlohmann::json old = j;  // format 1: no encoder, no shift
     old.erase("encoder");
@@ -77,7 +80,8 @@ TEST_CASE("contract: JSON round trip, and format 1 read as the models it describ
   CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'encoder' is not one of"));
   bad["encoder"] = "shared";
   bad["shift"] = 1;
-  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true, false or \"horizontal\""));
+  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad),
+                    Catch::Contains("'shift' is not true, false or \"horizontal\""));
   bad["shift"] = "vertical";
   CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true"));
 }
@@ -93,7 +97,8 @@ TEST_CASE("contract: the pose predictor is optional in the JSON, sized, and neve
   bad["predictor"] = "wide";
   CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::MG, bad), Catch::Contains("'predictor' is not an integer"));
   bad["predictor"] = 5000;
-  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::MG, bad), Catch::Contains("predictor = 5000 is outside [0, 4096]"));
+  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::MG, bad),
+                    Catch::Contains("predictor = 5000 is outside [0, 4096]"));
   h.shift = flow::Shift::Full;
   CHECK_THAT(error_of(Variant::MG, h), Catch::Contains("either the pose predictor or the shift"));
 }

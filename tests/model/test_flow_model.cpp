@@ -36,8 +36,8 @@ void count_allocation() {
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
                                                          void (*free_hook)(const volatile void*));
 namespace {
-const int hooked = __sanitizer_install_malloc_and_free_hooks([](const volatile void*, size_t) { count_allocation(); },
-                                                             nullptr);
+const int hooked =
+    __sanitizer_install_malloc_and_free_hooks([](const volatile void*, size_t) { count_allocation(); }, nullptr);
 }  // namespace
 #else
 extern "C" void* __libc_malloc(std::size_t size);
@@ -134,7 +134,8 @@ float rel_error(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b) { return (a 
 // The state after a few frames, so the tests see a non-trivial carried LSTM state.
 flow::FlowState warm_state(const flow::FlowModel& model, int batch, std::mt19937& rng) {
   flow::FlowState state = flow::make_flow_state(model, batch);
-  for (int frame = 0; frame < 3; ++frame) run(model, true, randn(63, batch, rng), random_context(model, batch, rng), state);
+  for (int frame = 0; frame < 3; ++frame)
+    run(model, true, randn(63, batch, rng), random_context(model, batch, rng), state);
   return state;
 }
 
@@ -213,8 +214,9 @@ TEST_CASE("the summed log-determinant equals log|det J| of a finite-difference J
       plus(i) += h;
       minus(i) -= h;
       flow::FlowState sp = start, sm = start;
-      return Eigen::VectorXd((run(model, true, plus, context, sp).out - run(model, true, minus, context, sm).out)
-                                 .cast<double>() / (2.0 * double(h)));
+      return Eigen::VectorXd(
+          (run(model, true, plus, context, sp).out - run(model, true, minus, context, sm).out).cast<double>() /
+          (2.0 * double(h)));
     };
     Eigen::MatrixXd J(63, 63);
     const float h = 0.02f;
@@ -302,8 +304,10 @@ TEST_CASE("after setup, a B = 1 frame allocates nothing; a batch only in matrix 
     allocations = 0;
     counting = true;
     for (int frame = 0; frame < 3; ++frame) {
-      flow::forward(model, x.col(0), context.history.col(0), context.controls.col(0), state, work, z.col(0), ll.head(1));
-      flow::inverse(model, z.col(0), context.history.col(0), context.controls.col(0), state, work, z.col(1), ll.head(1));
+      flow::forward(model, x.col(0), context.history.col(0), context.controls.col(0), state, work, z.col(0),
+                    ll.head(1));
+      flow::inverse(model, z.col(0), context.history.col(0), context.controls.col(0), state, work, z.col(1),
+                    ll.head(1));
     }
     counting = false;
     CHECK(allocations == 0);

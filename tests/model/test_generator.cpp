@@ -1,9 +1,9 @@
 // test_generator.cpp — the streaming generator: determinism, missing markers, memory over a long
 // run, the divergence guard, batching, world placement and teacher-forced scoring.
-#include "flow/motion/augment.h"
 #include "flow/core/error.h"
-#include "flow/model/generator.h"
 #include "flow/model/development_model.h"
+#include "flow/model/generator.h"
+#include "flow/motion/augment.h"
 #include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
@@ -84,7 +84,8 @@ TEST_CASE("generator: masked history entries are -mean/std, for seed and generat
   for (int t = 0; t < history; ++t)  // generated entries now fill the window
     for (int i = 0; i < flow::kPoseDim; ++i)
       if (missing[size_t(i / 3)])
-        REQUIRE(gen.history(flow::kPoseDim * t + i, 0) == Approx(-model.norm.pose_mean[i] / model.norm.pose_std[i]).margin(1e-5));
+        REQUIRE(gen.history(flow::kPoseDim * t + i, 0) ==
+                Approx(-model.norm.pose_mean[i] / model.norm.pose_std[i]).margin(1e-5));
   // The newest entry is the generated pose, complete except for the mask.
   const float* newest = gen.history.col(0).data() + flow::kPoseDim * (history - 1);
   for (int i = 0; i < flow::kPoseDim; ++i)
@@ -100,8 +101,9 @@ TEST_CASE("generator: 10,000 frames with a limb masked, no NaN and no allocation
   flow::restart(gen, 0, 7);
   const Eigen::MatrixXf controls = walk_controls(1, 3);
   flow::step(gen, controls);  // warm
-  const float* buffers[] = {gen.history.data(), gen.controls.data(), gen.pose.data(), gen.world.data(),
-                            gen.work.x.data(), gen.work.lstm_input.data(), gen.state.steps[0].h.data()};
+  const float* buffers[] = {gen.history.data(),         gen.controls.data(), gen.pose.data(),
+                            gen.world.data(),           gen.work.x.data(),   gen.work.lstm_input.data(),
+                            gen.state.steps[0].h.data()};
 #ifdef __GLIBC__
   const size_t heap_before = mallinfo2().uordblks;
 #endif
@@ -113,8 +115,9 @@ TEST_CASE("generator: 10,000 frames with a limb masked, no NaN and no allocation
 #ifdef __GLIBC__
   CHECK(mallinfo2().uordblks == heap_before);
 #endif
-  const float* after[] = {gen.history.data(), gen.controls.data(), gen.pose.data(), gen.world.data(),
-                          gen.work.x.data(), gen.work.lstm_input.data(), gen.state.steps[0].h.data()};
+  const float* after[] = {gen.history.data(),         gen.controls.data(), gen.pose.data(),
+                          gen.world.data(),           gen.work.x.data(),   gen.work.lstm_input.data(),
+                          gen.state.steps[0].h.data()};
   for (size_t i = 0; i < std::size(buffers); ++i) CHECK(buffers[i] == after[i]);
   CHECK(finite);
   CHECK_FALSE(gen.diverged(0));
@@ -251,7 +254,8 @@ TEST_CASE("generator: feet locked between the halves are what joins the history"
   always.unlock_radius_m = 1.0f;
   flow::FootLock lock = flow::make_foot_lock(model.fps, always);
   flow::Generator locked = flow::make_generator(model, 1), raw = flow::make_generator(model, 1);
-  const float walking[] = {0.3f / model.fps, 0.0f, 0.0f};  // 0.3 m/s forward: 15 cm in 10 frames, within the leg's reach
+  const float walking[] = {0.3f / model.fps, 0.0f,
+                           0.0f};  // 0.3 m/s forward: 15 cm in 10 frames, within the leg's reach
   const Eigen::Map<const Eigen::Vector3f> control(walking);
   Eigen::Vector3f first_heel;
   float raw_heel_travel = 0;
@@ -262,7 +266,8 @@ TEST_CASE("generator: feet locked between the halves are what joins the history"
     flow::lock_sampled_feet(locked, 0, lock, flow::next_root(locked, 0));
     // Only the legs below the hip joints move.
     for (int m = 0; m < flow::kMarkers; ++m)
-      if (m != flow::LKnee && m != flow::RKnee && m != flow::LHeel && m != flow::RHeel && m != flow::LToe && m != flow::RToe)
+      if (m != flow::LKnee && m != flow::RKnee && m != flow::LHeel && m != flow::RHeel && m != flow::LToe &&
+          m != flow::RToe)
         REQUIRE(locked.pose.col(0).segment<3>(3 * m) == sampled.segment<3>(3 * m));
     flow::commit_frame(locked);
     flow::commit_frame(raw);
@@ -274,7 +279,8 @@ TEST_CASE("generator: feet locked between the halves are what joins the history"
     if (t == 1) first_heel = heel;  // the first frame has no past speed: the lock touches down on the second
     // Held within the IK's reach of a near-straight mean-pose leg.
     if (t >= 1) CHECK(std::hypot(heel.x() - first_heel.x(), heel.z() - first_heel.z()) < 2e-3f);
-    raw_heel_travel = std::hypot(raw.world(3 * flow::LHeel, 0) - first_heel.x(), raw.world(3 * flow::LHeel + 2, 0) - first_heel.z());
+    raw_heel_travel =
+        std::hypot(raw.world(3 * flow::LHeel, 0) - first_heel.x(), raw.world(3 * flow::LHeel + 2, 0) - first_heel.z());
   }
   CHECK(raw_heel_travel > 0.05f);  // unlocked, the heel went with the body
   CHECK(lock.locked_frames == 9);

@@ -1,8 +1,8 @@
 // test_half_weights.cpp — float16 weights: the conversions, every packed matrix-vector kernel this
 // build has against Eigen, and a float16 model's one-column path against its batched float32 path.
 #include "flow/core/half.h"
-#include "flow/model/layers/half_matrix.h"
 #include "flow/model/flow_model.h"
+#include "flow/model/layers/half_matrix.h"
 #include "flow/model/model_file.h"
 #include "tests/narrow_weights.h"
 
@@ -19,10 +19,10 @@ using testnarrow::randn;
 
 TEST_CASE("float16 rounding is to nearest even and idempotent", "[half]") {
   CHECK(flow::round_to_half(1.0f) == 1.0f);
-  CHECK(flow::round_to_half(1.0f + 1.0f / 2048) == 1.0f);                 // half an ulp: ties to even
-  CHECK(flow::round_to_half(1.0f + 3.0f / 2048) == 1.0f + 2.0f / 1024);   // 1.5 ulps: up, to even
-  CHECK(flow::round_to_half(1.0f + 3.0f / 4096) == 1.0f + 1.0f / 1024);   // 0.75 ulp: to nearest
-  CHECK(flow::round_to_half(65504.0f) == 65504.0f);                        // the largest half
+  CHECK(flow::round_to_half(1.0f + 1.0f / 2048) == 1.0f);                // half an ulp: ties to even
+  CHECK(flow::round_to_half(1.0f + 3.0f / 2048) == 1.0f + 2.0f / 1024);  // 1.5 ulps: up, to even
+  CHECK(flow::round_to_half(1.0f + 3.0f / 4096) == 1.0f + 1.0f / 1024);  // 0.75 ulp: to nearest
+  CHECK(flow::round_to_half(65504.0f) == 65504.0f);                      // the largest half
   CHECK(std::isinf(flow::round_to_half(70000.0f)));
   CHECK(flow::round_to_half(std::ldexp(1.0f, -24)) == std::ldexp(1.0f, -24));  // the smallest subnormal
   std::mt19937 rng(4);

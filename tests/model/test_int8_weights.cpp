@@ -2,14 +2,14 @@
 // against the float32 product (and each other, bit for bit), an int8 model against its batched
 // float32 path and its float32 original, and int8 model files (round trip and bad files).
 #include "flow/core/error.h"
+#include "flow/model/development_model.h"
 #include "flow/model/flow_model.h"
 #include "flow/model/layers/int8_matrix.h"
 #include "flow/model/model_file.h"
+#include "flow/motion/synthetic_walk.h"
 #include "tests/load_error.h"
 #include "tests/narrow_weights.h"
 #include "tests/test_data.h"
-#include "flow/model/development_model.h"
-#include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
 
@@ -80,8 +80,8 @@ TEST_CASE("each int8 kernel equals the float32 product of the quantized matrix, 
     int cols;
   };
   // Odd column blocks (padding pairs), partial last panels, and a block longer than one segment.
-  const Shape shapes[] = {{1, {0}, 1},       {63, {0}, 2},          {64, {0, 3}, 7},     {65, {0, 537}, 681},
-                          {576, {0, 537}, 681}, {130, {0}, 1},        {70, {0, 2500}, 2600}};
+  const Shape shapes[] = {{1, {0}, 1},          {63, {0}, 2},  {64, {0, 3}, 7},      {65, {0, 537}, 681},
+                          {576, {0, 537}, 681}, {130, {0}, 1}, {70, {0, 2500}, 2600}};
   for (const Shape& s : shapes) {
     INFO(s.rows << " x " << s.cols << ", blocks " << s.starts.size());
     const Eigen::MatrixXf m = randn(s.rows, s.cols, rng);
@@ -97,8 +97,9 @@ TEST_CASE("each int8 kernel equals the float32 product of the quantized matrix, 
       flow::multiply(q.packed, x.data(), y.data(), kernel);
       // Rounding x to 16 bits moves each x_j by at most half a level of its segment, a level being at
       // most max|x| / 16513 (int8_matrix.h); beyond that only float32 rounding.
-      const Eigen::ArrayXf bound = 0.5f * (x.cwiseAbs().maxCoeff() / 16513.0f) * q.values.cwiseAbs().rowwise().sum().array() +
-                                   1e-5f * (q.values.cwiseAbs() * x.cwiseAbs()).array() + 1e-6f;
+      const Eigen::ArrayXf bound =
+          0.5f * (x.cwiseAbs().maxCoeff() / 16513.0f) * q.values.cwiseAbs().rowwise().sum().array() +
+          1e-5f * (q.values.cwiseAbs() * x.cwiseAbs()).array() + 1e-6f;
       CHECK(((y.head(s.rows) - expected).cwiseAbs().array() <= bound).all());
       CHECK((y.head(s.rows) - expected).norm() <= 1e-3f * expected.norm());
       CHECK(y[s.rows] == 42.0f);  // a partial last panel writes only its own rows
@@ -153,7 +154,8 @@ TEST_CASE("an int8 model: LSTMs int8, output layers float16, exact both ways, ne
     CHECK(int8.steps[0].cond.lstm.packed8.empty());
     const Eigen::MatrixXf& w = int8.steps[0].cond.lstm.weight;
     CHECK(w != full.steps[0].cond.lstm.weight);
-    CHECK((w - full.steps[0].cond.lstm.weight).cwiseAbs().maxCoeff() < 0.01f * full.steps[0].cond.lstm.weight.cwiseAbs().maxCoeff());
+    CHECK((w - full.steps[0].cond.lstm.weight).cwiseAbs().maxCoeff() <
+          0.01f * full.steps[0].cond.lstm.weight.cwiseAbs().maxCoeff());
   }
 }
 

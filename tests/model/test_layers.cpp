@@ -1,6 +1,5 @@
 // test_layers.cpp — each layer against a direct, loop-by-loop reading of docs/model.md.
 #include "flow/core/error.h"
-#include "flow/motion/graph.h"
 #include "flow/model/layers/actnorm.h"
 #include "flow/model/layers/coupling.h"
 #include "flow/model/layers/gconv.h"
@@ -9,6 +8,7 @@
 #include "flow/model/layers/lstm.h"
 #include "flow/model/layers/sgcn.h"
 #include "flow/model/layers/stgcn.h"
+#include "flow/motion/graph.h"
 
 #include <catch2/catch.hpp>
 
@@ -192,8 +192,8 @@ TEST_CASE("LSTM follows torch.nn.LSTM and carries its state", "[layers]") {
     input.topRows(E) = e;
     flow::forward(lstm, input, gates, state);
     for (int j = 0; j < B; ++j) {  // the reference: the equations of torch.nn.LSTM, one unit at a time
-      const Eigen::VectorXf pre = lstm.weight.leftCols(E) * e.col(j) + lstm.bias_ih +
-                                  lstm.weight.rightCols(H) * h.col(j) + lstm.bias_hh;
+      const Eigen::VectorXf pre =
+          lstm.weight.leftCols(E) * e.col(j) + lstm.bias_ih + lstm.weight.rightCols(H) * h.col(j) + lstm.bias_hh;
       for (int u = 0; u < H; ++u) {
         const float i = sigmoid(pre[u]), f = sigmoid(pre[H + u]), g = std::tanh(pre[2 * H + u]),
                     o = sigmoid(pre[3 * H + u]);
@@ -316,8 +316,16 @@ TEST_CASE("ST-GCN over sliding windows: the cache gives exactly a new window's r
   struct Case {
     int layers, T, F, kernel;
   };
-  for (auto [layers, T, F, kernel] : {Case{1, 10, 8, 3}, {2, 10, 8, 3}, {3, 10, 8, 3}, {2, 70, 8, 3}, {2, 4, 5, 3},
-                                      {2, 1, 16, 3}, {2, 2, 8, 3}, {2, 10, 16, 1}, {3, 4, 5, 1}, {2, 1, 8, 1}}) {
+  for (auto [layers, T, F, kernel] : {Case{1, 10, 8, 3},
+                                      {2, 10, 8, 3},
+                                      {3, 10, 8, 3},
+                                      {2, 70, 8, 3},
+                                      {2, 4, 5, 3},
+                                      {2, 1, 16, 3},
+                                      {2, 2, 8, 3},
+                                      {2, 10, 16, 1},
+                                      {3, 4, 5, 1},
+                                      {2, 1, 8, 1}}) {
     INFO("blocks " << layers << ", T " << T << ", F " << F << ", kernel " << kernel);
     const int N = 21, B = 3;
     flow::Stgcn net = flow::make_stgcn(3, F, layers, T, 3, N, kernel);

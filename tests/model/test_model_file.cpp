@@ -72,7 +72,8 @@ TEST_CASE("a saved model loads back with identical weights, metadata and outputs
     flow::save_model(path, half);
     const flow::SafeTensors file = flow::read_safetensors(path);
     for (const auto& [name, tensor] : file.tensors) {  // the LSTM and output matrices, and only they
-      const bool matrix = name.find(".lstm.weight_") != std::string::npos || name.find(".out.weight") != std::string::npos;
+      const bool matrix =
+          name.find(".lstm.weight_") != std::string::npos || name.find(".out.weight") != std::string::npos;
       INFO(name);
       CHECK((tensor.dtype == flow::DType::F16) == matrix);
     }
@@ -203,7 +204,8 @@ TEST_CASE("model files that are not what they claim give clear errors", "[model_
   SECTION("bad values") {
     std::vector<float> values = flow::tensor_to_floats(file.tensors["steps.1.cond.out.weight"], "w");
     values[3] = std::nanf("");
-    file.tensors["steps.1.cond.out.weight"] = flow::tensor_from_floats(file.tensors["steps.1.cond.out.weight"].shape, values.data());
+    file.tensors["steps.1.cond.out.weight"] =
+        flow::tensor_from_floats(file.tensors["steps.1.cond.out.weight"].shape, values.data());
     CHECK_THAT(load_error(file), Catch::Contains("contains NaN"));
     file = good;
     const float not_a_permutation[9] = {1, 1, 0, 0, 0, 0, 0, 0, 1};

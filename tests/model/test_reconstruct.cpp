@@ -1,8 +1,8 @@
 // test_reconstruct.cpp — filling missing markers: observations untouched, holes filled, both modes,
 // batching and bad input.
 #include "flow/core/error.h"
-#include "flow/model/reconstruct.h"
 #include "flow/model/development_model.h"
+#include "flow/model/reconstruct.h"
 #include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>
@@ -22,8 +22,10 @@ std::pair<float, float> changes(const flow::Clip& before, const flow::Clip& afte
   float observed = 0, filled = 0;
   for (int t = 0; t < before.frames(); ++t)
     for (int j = 0; j < flow::kMarkers; ++j) {
-      const float d = (before.markers.block<3, 1>(3 * j, t) - after.markers.block<3, 1>(3 * j, t)).cwiseAbs().maxCoeff();
-      (missing[size_t(t)][size_t(j)] ? filled : observed) = std::max(missing[size_t(t)][size_t(j)] ? filled : observed, d);
+      const float d =
+          (before.markers.block<3, 1>(3 * j, t) - after.markers.block<3, 1>(3 * j, t)).cwiseAbs().maxCoeff();
+      (missing[size_t(t)][size_t(j)] ? filled : observed) =
+          std::max(missing[size_t(t)][size_t(j)] ? filled : observed, d);
     }
   return {observed, filled};
 }
@@ -114,13 +116,14 @@ TEST_CASE("reconstruct: anchoring moves each hole by its nearest observed marker
     flow::anchor_holes(missing, truth, pose);
     for (int j : {flow::RHeel, flow::LHand, flow::LHandIndex})
       CHECK((pose.segment<3>(3 * j) - truth.segment<3>(3 * j)).norm() < 1e-6f);
-    CHECK((pose.segment<3>(3 * flow::Hip) - truth.segment<3>(3 * flow::Hip) - offset).norm() < 1e-6f);  // observed: left
+    CHECK((pose.segment<3>(3 * flow::Hip) - truth.segment<3>(3 * flow::Hip) - offset).norm() <
+          1e-6f);  // observed: left
   }
   SECTION("the nearest observed markers count, equally; farther ones not") {
     Eigen::VectorXf pose = truth;
-    pose.segment<3>(3 * flow::RKnee) += offset;  // RHeel's two neighbours: RKnee and RToe
+    pose.segment<3>(3 * flow::RKnee) += offset;           // RHeel's two neighbours: RKnee and RToe
     pose.segment<3>(3 * flow::RHipJoint) += 10 * offset;  // two steps away: ignored
-    pose.segment<3>(3 * flow::LElbow) += offset;  // LHandIndex's nearest observed marker is LElbow, two steps
+    pose.segment<3>(3 * flow::LElbow) += offset;          // LHandIndex's nearest observed marker is LElbow, two steps
     flow::anchor_holes(missing, truth, pose);
     CHECK((pose.segment<3>(3 * flow::RHeel) - (truth.segment<3>(3 * flow::RHeel) - offset / 2)).norm() < 1e-6f);
     CHECK((pose.segment<3>(3 * flow::LHandIndex) - (truth.segment<3>(3 * flow::LHandIndex) - offset)).norm() < 1e-6f);
@@ -171,7 +174,8 @@ TEST_CASE("reconstruct: anchored and the paper's fill differ at the holes only",
   std::fill(piece_missing.begin(), piece_missing.begin() + h, flow::MarkerMask{});
   flow::ReconstructOptions forward;
   forward.mode = flow::FillMode::Forward;
-  const flow::Reconstruction piece = flow::reconstruct(model, flow::clip_span(a.clip, begin, clip.frames()), piece_missing, forward);
+  const flow::Reconstruction piece =
+      flow::reconstruct(model, flow::clip_span(a.clip, begin, clip.frames()), piece_missing, forward);
   CHECK((a.clip.markers.rightCols(h) - piece.clip.markers.rightCols(h)).cwiseAbs().maxCoeff() < 1e-5f);
   CHECK((a.clip.markers.rightCols(h) - p.clip.markers.rightCols(h)).cwiseAbs().maxCoeff() > 1e-4f);
 }

@@ -36,7 +36,8 @@ inline float added_acceleration(const flow::Clip& raw, const flow::Clip& clean) 
   float worst = 0;
   for (int t = 1; t + 1 < raw.frames(); ++t)
     for (int m = 0; m < flow::kMarkers; ++m) {
-      const Eigen::Vector3f a = (d.block<3, 1>(3 * m, t + 1) - 2 * d.block<3, 1>(3 * m, t) + d.block<3, 1>(3 * m, t - 1));
+      const Eigen::Vector3f a =
+          (d.block<3, 1>(3 * m, t + 1) - 2 * d.block<3, 1>(3 * m, t) + d.block<3, 1>(3 * m, t - 1));
       worst = std::max(worst, a.norm() * raw.fps * raw.fps);
     }
   return worst;

@@ -1,6 +1,6 @@
 // test_augment.cpp — mirroring and time reversal are exact for the feature conventions.
-#include "flow/motion/augment.h"
 #include "flow/core/error.h"
+#include "flow/motion/augment.h"
 #include "flow/motion/synthetic_walk.h"
 
 #include <catch2/catch.hpp>

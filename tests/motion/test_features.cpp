@@ -1,6 +1,6 @@
 // test_features.cpp — world <-> body-frame features, controls and their integration.
-#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/features.h"
 #include "flow/motion/synthetic_walk.h"
 #include "tests/test_data.h"
@@ -10,7 +10,6 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-
 
 using namespace flow;
 
@@ -22,9 +21,9 @@ float max_abs_diff(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b) { return 
 
 TEST_CASE("integrate_controls follows the documented axes", "[features]") {
   Eigen::MatrixXf c = Eigen::MatrixXf::Zero(3, 4);
-  c.col(1) << 1, 0, 0;                          // one metre forward, facing +z
+  c.col(1) << 1, 0, 0;                             // one metre forward, facing +z
   c.col(2) << 0, 0, static_cast<float>(M_PI / 2);  // turn to face +x
-  c.col(3) << 1, 0.5f, 0;                       // forward along +x, sideways (left) toward -z
+  c.col(3) << 1, 0.5f, 0;                          // forward along +x, sideways (left) toward -z
   const auto s = integrate_controls({2, 3, 0}, c);
   REQUIRE(s.size() == 4);
   CHECK(s[1].x == Approx(2));
@@ -144,8 +143,8 @@ TEST_CASE("degenerate input is an error, not a crash", "[features]") {
 TEST_CASE("round trip within 1 mm on real Bandai and CMU clips", "[features][data]") {
   REQUIRE_SHARED_DATA();
   for (const std::string& path : {testdata::bandai_clip("dataset-2_walk_normal_001"),
-                                 testdata::bandai_clip("dataset-2_walk-turn-left_masculine_003"),
-                                 testdata::bandai_clip("dataset-2_run_youthful_010"), testdata::cmu_clip("02_01")}) {
+                                  testdata::bandai_clip("dataset-2_walk-turn-left_masculine_003"),
+                                  testdata::bandai_clip("dataset-2_run_youthful_010"), testdata::cmu_clip("02_01")}) {
     INFO(path);
     REQUIRE(std::filesystem::exists(path));
     const Clip clip = load_clip(path);

@@ -6,9 +6,9 @@
 #include "flow/exchange/clip_io.h"
 #include "flow/motion/foot_cleanup.h"
 #include "flow/motion/foot_contact.h"
+#include "flow/motion/synthetic_walk.h"
 #include "tests/generated_walk.h"
 #include "tests/motion/foot_measures.h"
-#include "flow/motion/synthetic_walk.h"
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>
@@ -47,8 +47,9 @@ TEST_CASE("foot cleanup: a sliding stance is pinned, bones keep their lengths, o
   const flow::Clip clean = flow::clean_feet(raw, {}, &report);
   const flow::SkateStats before = heel_skating({raw}), after = heel_skating({clean}), truth = heel_skating({walk.clip});
   INFO("heel skating mean: raw " << before.mean_mps << ", cleaned " << after.mean_mps << ", unslid " << truth.mean_mps
-       << " m/s; " << report.heel_contacts << " heel contacts; added acceleration " << added_acceleration(raw, clean)
-       << " m/s^2 (raw legs " << leg_acceleration(raw) << "); max shift " << max_shift(raw, clean) << " m");
+                                 << " m/s; " << report.heel_contacts << " heel contacts; added acceleration "
+                                 << added_acceleration(raw, clean) << " m/s^2 (raw legs " << leg_acceleration(raw)
+                                 << "); max shift " << max_shift(raw, clean) << " m");
   CHECK(report.heel_contacts >= 8);
   CHECK(before.mean_mps > 0.1);
   CHECK(report.followed == 0);  // one still pin holds each stance
@@ -72,9 +73,11 @@ TEST_CASE("foot cleanup: the unlock radius bounds how far a foot is moved", "[fo
   flow::FootCleanupReport wide, narrow;
   const flow::Clip pinned = flow::clean_feet(raw, {}, &wide), released = flow::clean_feet(raw, small, &narrow);
   INFO("max shift: radius 0.1 m " << max_shift(raw, pinned) << " m (" << wide.followed << " of " << wide.heel_contacts
-       << " + " << wide.toe_contacts << " stances followed), radius 0.05 m " << max_shift(raw, released) << " m ("
-       << narrow.followed << " followed); heel skating mean raw " << heel_skating({raw}).mean_mps << ", radius 0.1 m "
-       << heel_skating({pinned}).mean_mps << ", 0.05 m " << heel_skating({released}).mean_mps << " m/s");
+                                  << " + " << wide.toe_contacts << " stances followed), radius 0.05 m "
+                                  << max_shift(raw, released) << " m (" << narrow.followed
+                                  << " followed); heel skating mean raw " << heel_skating({raw}).mean_mps
+                                  << ", radius 0.1 m " << heel_skating({pinned}).mean_mps << ", 0.05 m "
+                                  << heel_skating({released}).mean_mps << " m/s");
   CHECK(narrow.followed > 0);
   CHECK(max_shift(raw, pinned) <= flow::FootCleanupOptions{}.unlock_radius_m + kShiftSlack);
   CHECK(max_shift(raw, released) <= small.unlock_radius_m + kShiftSlack);
@@ -106,9 +109,9 @@ TEST_CASE("foot cleanup: test-split mocap walks are not dragged, pop-free and sk
   // furthest on (turn-right_normal_032: 25.5 cm, walk_active_031: 22.3 cm).
   const flow::FootCleanupOptions options;
   Corrections k;
-  for (const char* name : {"dataset-2_walk-turn-right_normal_032", "dataset-2_walk_active_031",
-                           "dataset-2_walk-turn-right_masculine_029", "dataset-2_walk_normal_024",
-                           "dataset-2_walk_youthful_026"}) {
+  for (const char* name :
+       {"dataset-2_walk-turn-right_normal_032", "dataset-2_walk_active_031", "dataset-2_walk-turn-right_masculine_029",
+        "dataset-2_walk_normal_024", "dataset-2_walk_youthful_026"}) {
     const flow::Clip raw = flow::load_clip(testdata::bandai_clip(name));
     k.add(raw, flow::clean_feet(raw, options));
     CHECK(k.added < kAddedShare * k.leg);  // per clip: each clip's additions against its own legs

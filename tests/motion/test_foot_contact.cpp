@@ -176,8 +176,10 @@ TEST_CASE("the live skate window reads what the batch form reads, without alloca
     last.markers = walk.clip.markers.rightCols(window.capacity + 1);
     const FootSkating batch = foot_skating(last);
     CHECK(window.stats.median_mps == Approx(batch.heels.median_mps).margin(0.03));
-    if (slide > 0) CHECK(window.stats.median_mps > 0.35);
-    else CHECK(window.stats.median_mps < 0.02);
+    if (slide > 0)
+      CHECK(window.stats.median_mps > 0.35);
+    else
+      CHECK(window.stats.median_mps < 0.02);
   }
   CHECK_THROWS_AS(make_skate_window(0.0f, 20.0f), Error);
 }

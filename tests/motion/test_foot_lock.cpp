@@ -4,11 +4,11 @@
 // own samples slide less.
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
+#include "flow/model/generator.h"
+#include "flow/model/model_file.h"
 #include "flow/motion/foot_contact.h"
 #include "flow/motion/foot_lock.h"
 #include "flow/motion/synthetic_walk.h"
-#include "flow/model/generator.h"
-#include "flow/model/model_file.h"
 #include "tests/generated_walk.h"
 #include "tests/motion/foot_measures.h"
 #include "tests/test_data.h"
@@ -51,8 +51,9 @@ TEST_CASE("foot lock: a sliding stance is held from the past alone, bones keep t
   const flow::Clip out = locked(raw, {}, &frames_locked);
   const flow::SkateStats before = heel_skating({raw}), after = heel_skating({out});
   INFO("heel skating mean: raw " << before.mean_mps << ", locked " << after.mean_mps << " m/s; added acceleration "
-       << added_acceleration(raw, out) << " m/s^2 (raw legs " << leg_acceleration(raw) << "); max shift "
-       << max_shift(raw, out) << " m; " << frames_locked << " of " << raw.frames() << " frames locked");
+                                 << added_acceleration(raw, out) << " m/s^2 (raw legs " << leg_acceleration(raw)
+                                 << "); max shift " << max_shift(raw, out) << " m; " << frames_locked << " of "
+                                 << raw.frames() << " frames locked");
   CHECK(before.mean_mps > 0.1);
   CHECK(frames_locked > raw.frames() / 2);
   CHECK(after.mean_mps < 0.35 * before.mean_mps);
@@ -78,11 +79,13 @@ TEST_CASE("foot lock: planted feet that do not slide are left where they are", "
   for (int t = 2; t < raw.frames(); ++t)
     for (const auto& [heel, toe] : {std::pair{flow::LHeel, flow::LToe}, std::pair{flow::RHeel, flow::RToe}}) {
       bool still = true;
-      for (int m : {heel, toe}) still = still && flow::marker_at(raw.markers, t, m) == flow::marker_at(raw.markers, t - 2, m);
+      for (int m : {heel, toe})
+        still = still && flow::marker_at(raw.markers, t, m) == flow::marker_at(raw.markers, t - 2, m);
       if (!still) continue;
       ++still_frames;
       for (int m : {heel, toe})
-        still_shift = std::max(still_shift, (flow::marker_at(out.markers, t, m) - flow::marker_at(raw.markers, t, m)).norm());
+        still_shift =
+            std::max(still_shift, (flow::marker_at(out.markers, t, m) - flow::marker_at(raw.markers, t, m)).norm());
     }
   INFO("max shift " << max_shift(raw, out) << " m; on the " << still_frames << " still feet " << still_shift << " m");
   CHECK(still_frames > raw.frames() / 2);
@@ -99,8 +102,9 @@ TEST_CASE("foot lock: the leash bounds how far a foot is moved; a fast foot is n
   small.unlock_radius_m = 0.05f;
   const flow::Clip wide = locked(raw), narrow = locked(raw, small);
   INFO("max shift: radius 0.1 m " << max_shift(raw, wide) << " m, 0.05 m " << max_shift(raw, narrow)
-       << " m; heel skating mean raw " << heel_skating({raw}).mean_mps << ", 0.1 m " << heel_skating({wide}).mean_mps
-       << ", 0.05 m " << heel_skating({narrow}).mean_mps << " m/s");
+                                  << " m; heel skating mean raw " << heel_skating({raw}).mean_mps << ", 0.1 m "
+                                  << heel_skating({wide}).mean_mps << ", 0.05 m " << heel_skating({narrow}).mean_mps
+                                  << " m/s");
   CHECK(max_shift(raw, narrow) <= small.unlock_radius_m + kShiftSlack);
   CHECK(max_shift(raw, narrow) < max_shift(raw, wide));
   CHECK(heel_skating({wide}).mean_mps <= heel_skating({narrow}).mean_mps);
@@ -110,7 +114,8 @@ TEST_CASE("foot lock: the leash bounds how far a foot is moved; a fast foot is n
   // A foot dragged along the floor faster than the lock speed is swinging, not planted.
   flow::Clip drag = raw;
   for (int t = 0; t < drag.frames(); ++t)
-    for (int m : {flow::LHeel, flow::LToe}) drag.markers(3 * m + 2, t) = raw.markers(3 * m + 2, 0) + 1.5f * float(t) / raw.fps;
+    for (int m : {flow::LHeel, flow::LToe})
+      drag.markers(3 * m + 2, t) = raw.markers(3 * m + 2, 0) + 1.5f * float(t) / raw.fps;
   flow::FootLock lock = flow::make_foot_lock(drag.fps);
   for (int t = 0; t < drag.frames(); ++t) {
     flow::lock_feet(lock, drag.markers.col(t).data());
@@ -151,9 +156,9 @@ TEST_CASE("foot lock: reset starts over exactly; bad options are refused", "[foo
 TEST_CASE("foot lock: test-split mocap walks are barely touched and skate no more", "[foot_lock][data]") {
   REQUIRE_SHARED_DATA();
   Corrections k;
-  for (const char* name : {"dataset-2_walk-turn-right_normal_032", "dataset-2_walk_active_031",
-                           "dataset-2_walk-turn-right_masculine_029", "dataset-2_walk_normal_024",
-                           "dataset-2_walk_youthful_026"}) {
+  for (const char* name :
+       {"dataset-2_walk-turn-right_normal_032", "dataset-2_walk_active_031", "dataset-2_walk-turn-right_masculine_029",
+        "dataset-2_walk_normal_024", "dataset-2_walk_youthful_026"}) {
     const flow::Clip raw = flow::load_clip(testdata::bandai_clip(name));
     k.add(raw, locked(raw));
     // Held to three quarters of the legs' own peak (foot cleanup, which eases in before touch-down

@@ -100,11 +100,11 @@ TEST_CASE("ST-GCN's max_hop-limited centre distance is available as the referenc
   // Nodes 2 and 3 are both beyond one hop of the centre: the reference code treats them as equally far.
   const Partition exact = spatial_partition(kChain4, 0, 1, false);
   const Partition quirk = spatial_partition(kChain4, 0, 1, true);
-  CHECK(exact[1](3, 2) > 0);   // 3 -> 2 flows toward the centre
+  CHECK(exact[1](3, 2) > 0);  // 3 -> 2 flows toward the centre
   CHECK(exact[1](2, 3) == 0);
-  CHECK(exact[2](2, 3) > 0);   // 2 -> 3 flows away
+  CHECK(exact[2](2, 3) > 0);  // 2 -> 3 flows away
   CHECK(quirk[1](3, 2) > 0);
-  CHECK(quirk[1](2, 3) > 0);   // both directions centripetal
+  CHECK(quirk[1](2, 3) > 0);  // both directions centripetal
   CHECK(quirk[2](2, 3) == 0);
   CHECK(sum(exact).isApprox(sum(quirk)));
 }

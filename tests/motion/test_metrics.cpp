@@ -1,6 +1,6 @@
 // test_metrics.cpp — footstep and bone-length analysis, the windowed form and `flowstep metrics`.
-#include "flow/exchange/clip_io.h"
 #include "flow/core/error.h"
+#include "flow/exchange/clip_io.h"
 #include "flow/motion/metrics.h"
 #include "flow/motion/synthetic_walk.h"
 #include "tests/test_data.h"
@@ -68,9 +68,9 @@ std::string run_cli(const std::string& args, int* status) {
 TEST_CASE("horizontal speed ignores vertical motion", "[metrics]") {
   Eigen::MatrixXf m = Eigen::MatrixXf::Zero(kPoseDim, 5);
   for (int t = 0; t < 5; ++t) {
-    m(3 * LHeel, t) = 0.1f * t;          // 2 m/s at 20 fps along x
-    m(3 * LHeel + 1, t) = 0.5f * t;      // and climbing fast
-    m(3 * RHeel + 2, t) = -0.05f * t;    // 1 m/s along -z
+    m(3 * LHeel, t) = 0.1f * t;        // 2 m/s at 20 fps along x
+    m(3 * LHeel + 1, t) = 0.5f * t;    // and climbing fast
+    m(3 * RHeel + 2, t) = -0.05f * t;  // 1 m/s along -z
   }
   const auto left = horizontal_speed(m, LHeel, 20), right = horizontal_speed(m, RHeel, 20);
   for (int t = 0; t < 5; ++t) {
@@ -203,7 +203,8 @@ TEST_CASE("flowstep metrics prints the documented JSON", "[metrics][cli]") {
   CHECK(j["bones"]["per_bone"][0]["name"] == "LHipJoint");
   CHECK(j["bones"]["rmse"].get<double>() >= 0);
 
-  const nlohmann::json literal = nlohmann::json::parse(run_cli("metrics " + clip_path + " --literal --vtol-step 0.01", &status));
+  const nlohmann::json literal =
+      nlohmann::json::parse(run_cli("metrics " + clip_path + " --literal --vtol-step 0.01", &status));
   CHECK(status == 0);
   CHECK(literal["footsteps"]["curve"].size() == 400);
 }
@@ -222,15 +223,15 @@ TEST_CASE("flowstep metrics on bad input exits non-zero with one line", "[metric
 
 TEST_CASE("Bandai walks: 1.6-2.2 footsteps per second, steps of 0.3-0.8 s", "[metrics][data]") {
   REQUIRE_SHARED_DATA();
-  for (const char* name : {"dataset-2_walk_normal_001", "dataset-2_walk_masculine_005", "dataset-2_walk_youthful_010"}) {
+  for (const char* name :
+       {"dataset-2_walk_normal_001", "dataset-2_walk_masculine_005", "dataset-2_walk_youthful_010"}) {
     const Clip clip = load_clip(testdata::bandai_clip(name));  // 20 fps
     const FootstepStats s = footstep_stats(clip);
     const FootstepStats literal = footstep_stats(clip, FootstepOptions::literal());
     const BoneStats bones = bone_stats(clip);
-    INFO(name << ": " << s.f_est << " steps in " << s.seconds << " s = " << s.steps_per_second() << "/s, mu "
-              << s.mu << " s, sigma " << s.sigma << " s, vtol95 " << s.vtol95 << "; literal " << literal.f_est
-              << " steps = " << literal.steps_per_second() << "/s, mu " << literal.mu << " s; bone sigma "
-              << bones.sigma);
+    INFO(name << ": " << s.f_est << " steps in " << s.seconds << " s = " << s.steps_per_second() << "/s, mu " << s.mu
+              << " s, sigma " << s.sigma << " s, vtol95 " << s.vtol95 << "; literal " << literal.f_est << " steps = "
+              << literal.steps_per_second() << "/s, mu " << literal.mu << " s; bone sigma " << bones.sigma);
     CHECK(clip.fps == 20.0f);
     CHECK(s.steps_per_second() >= 1.6);
     CHECK(s.steps_per_second() <= 2.2);

@@ -72,7 +72,8 @@ TEST_CASE("contact loss: the mode's squared distance to the data at the planted 
     double sum = 0;
     for (int64_t r = 0; r < rows; ++r)
       for (int marker : {flow::LHeel, flow::LToe, flow::RHeel, flow::RToe})
-        sum += t.batch.weight[r].item<double>() * (drawn[r][marker] - truth[r][marker]).square().sum().item<double>() * 1e4;
+        sum += t.batch.weight[r].item<double>() * (drawn[r][marker] - truth[r][marker]).square().sum().item<double>() *
+               1e4;
     return sum;
   };
   CHECK(all.loss.item<double>() == Approx(squared_cm(mode) / all.planted).epsilon(1e-4));
@@ -144,7 +145,8 @@ TEST_CASE("contact loss: training on it brings the mode's planted feet closer to
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("contact loss: every validation reports the mode's planted-foot error, in the log and the model file", "[train]") {
+TEST_CASE("contact loss: every validation reports the mode's planted-foot error, in the log and the model file",
+          "[train]") {
   const std::string dir = testdata::temp_dir();
   testdata::write_synthetic_cache(dir + "/cache.npz");
   const TrainingData data = load_training_data(dir + "/cache.npz");

@@ -79,7 +79,8 @@ TEST_CASE("rollout loss: each frame is generated from the frames generated befor
   for (int64_t r = 0; r < frames; ++r) {
     const int64_t older = th - std::min(r, th);  // the data's frames before the window, still in frame r's history
     CHECK(torch::equal(history.narrow(1, 0, older), rows(ctx.history, r).narrow(1, 0, older)));
-    const auto frame = net.inverse(torch::zeros({windows, flow::kPoseDim}), {history, rows(ctx.controls, r), 1, {}, anchor}, &states);
+    const auto frame =
+        net.inverse(torch::zeros({windows, flow::kPoseDim}), {history, rows(ctx.controls, r), 1, {}, anchor}, &states);
     CHECK(torch::allclose(rows(rollout.frames, r), frame, 1e-4, 1e-5));
     anchor = seen(frame);
     history = torch::cat({history.narrow(1, 1, th - 1), anchor.unsqueeze(1)}, 1);
@@ -101,7 +102,8 @@ TEST_CASE("rollout loss: each frame is generated from the frames generated befor
     const auto std = net.norm.pose_std.view({flow::kMarkers, 3});
     for (int64_t w = 0; w < windows; ++w)
       for (int marker : {flow::LHeel, flow::LToe, flow::RHeel, flow::RToe})
-        sum += rows(s.batch.weight, r)[w].item<double>() * ((now[w][marker] - before[w][marker]) * std[marker]).square().sum().item<double>() * 1e4;
+        sum += rows(s.batch.weight, r)[w].item<double>() *
+               ((now[w][marker] - before[w][marker]) * std[marker]).square().sum().item<double>() * 1e4;
   }
   CHECK(rollout.loss.item<double>() == Approx(sum / rollout.planted).epsilon(1e-3));
   // A tolerance no frame of the data meets: nothing planted.
@@ -124,7 +126,8 @@ TEST_CASE("rollout loss: a commanded rollout is driven by its window's mean cont
   Batch constant = s.batch;
   const auto& controls = s.batch.context.controls;
   const int64_t slots = controls.size(1) / 3;
-  const auto mean = controls.narrow(0, 0, frames * windows).view({frames, windows, slots, 3}).mean(std::vector<int64_t>{0, 2});
+  const auto mean =
+      controls.narrow(0, 0, frames * windows).view({frames, windows, slots, 3}).mean(std::vector<int64_t>{0, 2});
   constant.context.controls = mean.repeat({1, slots}).repeat({s.batch.context.frames, 1});
   const RolloutLoss expected = rollout_contact_loss(net, constant, s.data.masked_pose, {frames, 0.0, 10.0});
   CHECK(torch::allclose(held.frames, expected.frames, 1e-4, 1e-5));
@@ -163,7 +166,7 @@ TEST_CASE("rollout loss: training on it slows the rollout's planted feet, and th
     TrainOptions o = testdata::tiny_training(dir, flow::Variant::MG, 40);
     o.checkpoint = dir + (weighted ? "/rollout.ckpt" : "/mle.ckpt");
     o.model.hyper.shift = flow::Shift::Full;  // the residual from the carried frame: holding a foot is its zero
-    o.contact.tolerance_m = 10.0;  // the synthetic "feet" move ~6 cm a frame: all of them count
+    o.contact.tolerance_m = 10.0;             // the synthetic "feet" move ~6 cm a frame: all of them count
     o.rollout_weight = weighted ? 20.0 : 0.0;
     o.rollout.frames = 6;
     CHECK(train(o).steps == 40);
@@ -174,7 +177,8 @@ TEST_CASE("rollout loss: training on it slows the rollout's planted feet, and th
     load_weights(o.checkpoint, *net);
     net->set_normalization({data.pose_mean, data.pose_std, data.control_mean, data.control_std});
     const WindowShape shape{o.model.hyper.history, o.window.frames};
-    const Batch b = make_batch(data, data.validation, tiled_windows(data.validation, shape, 8), shape, nullptr, torch::kCPU);
+    const Batch b =
+        make_batch(data, data.validation, tiled_windows(data.validation, shape, 8), shape, nullptr, torch::kCPU);
     torch::NoGradGuard no_grad;
     slide[weighted] = rollout_contact_loss(*net, b, data.masked_pose, {6, 0.0, 10.0}).loss.item<double>();
   }

@@ -1,14 +1,14 @@
 // test_train.cpp — the libtorch trainer: the flow's invertibility and exact log-determinant for each
 // variant, the model file's tensor names against docs/model.md, the training windows, and a smoke
 // test that trains tiny models on a synthetic cache, resumes, and exports.
-#include "flow/model/model_file.h"
 #include "flow/io/safetensors.h"
+#include "flow/model/marker_set.h"
+#include "flow/model/model_file.h"
+#include "tests/test_data.h"
+#include "tests/trainer/train_cache.h"
 #include "trainer/checkpoint.h"
 #include "trainer/export.h"
 #include "trainer/trainer.h"
-#include "flow/model/marker_set.h"
-#include "tests/test_data.h"
-#include "tests/trainer/train_cache.h"
 
 #include <catch2/catch.hpp>
 
@@ -76,8 +76,8 @@ std::set<std::string> contract_names(const FlowConfig& c) {
   if (encoder == flow::HistoryEncoder::Shared) history_net("encoder.");
   if (encoder == flow::HistoryEncoder::PerStep)
     for (int k = 0; k < h.steps; ++k) history_net("steps." + std::to_string(k) + ".cond.stgcn.");
-  for (const char* n : {"norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std", "seed.poses",
-                        "seed.controls"})
+  for (const char* n :
+       {"norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std", "seed.poses", "seed.controls"})
     names.insert(n);
   return names;
 }
@@ -221,12 +221,13 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
   limbs.frame_dropout = 0.0;
   limbs.marker_dropout = 0.0;
   limbs.limb_dropout = 1.0;
-  const std::vector<flow::MarkerMask> presets = {flow::parse_markers("left-leg"), flow::parse_markers("right-leg"),
-                                                 flow::parse_markers("legs"), flow::parse_markers("left-arm"),
+  const std::vector<flow::MarkerMask> presets = {flow::parse_markers("left-leg"),  flow::parse_markers("right-leg"),
+                                                 flow::parse_markers("legs"),      flow::parse_markers("left-arm"),
                                                  flow::parse_markers("right-arm"), flow::parse_markers("arms")};
   for (int trial = 0; trial < 4; ++trial) {
     Batch l = make_batch(data, data.train, windows, shape, &limbs, torch::kCPU);
-    auto lost = (l.context.history != b.context.history).view({16, shape.history, 21, 3}).any(3);  // (row, frame, marker)
+    auto lost =
+        (l.context.history != b.context.history).view({16, shape.history, 21, 3}).any(3);  // (row, frame, marker)
     for (int w = 0; w < 2; ++w) {
       flow::MarkerMask mask{};
       for (int j = 0; j < 21; ++j) mask[j] = lost.view({8, 2, shape.history, 21})[0][w].select(1, j).all().item<bool>();
@@ -249,8 +250,11 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
   CHECK(max_abs(w.x - clean.x) == 0.0);
   CHECK(max_abs(w.context.anchor - w.context.history.select(1, -1)) == 0.0);
   auto error = (w.context.history - clean.context.history).view({shape.frames, 400, shape.history, 21, 3});
-  auto missing = (w.context.history == data.masked_pose.view({1, 1, 63})).view({shape.frames, 400, shape.history, 21, 3})
-                     .all(4).all(2).all(0);  // (window, marker): masked in every frame
+  auto missing = (w.context.history == data.masked_pose.view({1, 1, 63}))
+                     .view({shape.frames, 400, shape.history, 21, 3})
+                     .all(4)
+                     .all(2)
+                     .all(0);  // (window, marker): masked in every frame
   const int64_t knocked_out = missing.sum().item<int64_t>();
   CHECK(knocked_out >= 400);
   CHECK(knocked_out <= 3 * 400);
@@ -273,7 +277,7 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
     CHECK(s.steps == o.steps);
     const auto rows = read_csv(std::filesystem::path(o.checkpoint).replace_extension(".csv").string());
     REQUIRE(rows.size() == static_cast<size_t>(o.steps / o.val_every));
-    CHECK(std::isfinite(rows.back()[4]));                      // validation NLL reported
+    CHECK(std::isfinite(rows.back()[4]));                     // validation NLL reported
     CHECK(rows.back()[3] < rows.front()[3] - (mg ? 10 : 1));  // the training NLL falls
 
     if (mg) {  // resume continues the step count and the log, also one written before its last column
@@ -295,9 +299,9 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
       wider.steps = 80;
       wider.model.hyper.hidden += 4;
       wider.sizes_asked = {"--hidden"};
-      CHECK_THROWS_WITH(train(wider), Catch::Contains("MG.ckpt") && Catch::Contains("--hidden " +
-                                      std::to_string(o.model.hyper.hidden) + ", not the " +
-                                      std::to_string(wider.model.hyper.hidden)));
+      CHECK_THROWS_WITH(train(wider), Catch::Contains("MG.ckpt") &&
+                                          Catch::Contains("--hidden " + std::to_string(o.model.hyper.hidden) +
+                                                          ", not the " + std::to_string(wider.model.hyper.hidden)));
       CHECK(read_checkpoint(o.checkpoint).info.at("step").get<int64_t>() == 70);
       wider.model.hyper.hidden = o.model.hyper.hidden;  // asked for the size it has: it goes on
       CHECK(train(wider).steps == 80);
@@ -312,14 +316,15 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
     CHECK(names == contract_names(o.model));
     CHECK(file.tensors.at("steps.0.invconv.P").shape == std::vector<int64_t>(2, mg ? 63 : 3));
     CHECK(file.tensors.at("seed.poses").shape[1] == 63);
-    for (const char* key : {"format", "format_version", "variant", "hyperparameters", "fps", "skeleton", "training",
-                            "license"})
+    for (const char* key :
+         {"format", "format_version", "variant", "hyperparameters", "fps", "skeleton", "training", "license"})
       CHECK(file.metadata.count(key) == 1);
     CHECK(file.metadata.at("variant") == flow::variant_name(variant));
     const auto training = nlohmann::json::parse(file.metadata.at("training"));
     CHECK(training.at("steps").get<int64_t>() == o.steps);
     CHECK(training.at("license").get<std::string>() == "CC0 (synthetic test data)");
-    CHECK(nlohmann::json::parse(file.metadata.at("hyperparameters")) == hyperparameters_json(o.model.variant, o.model.hyper));
+    CHECK(nlohmann::json::parse(file.metadata.at("hyperparameters")) ==
+          hyperparameters_json(o.model.variant, o.model.hyper));
 
     // --weights f16 (the default of the CLI): the same model with float16 LSTM and output matrices.
     const std::string half_path = dir + "/half.safetensors";
@@ -411,7 +416,8 @@ TEST_CASE("train init: training goes on from a model file's weights in its stand
   resized.init = dir + "/predicted.safetensors";
   resized.model.hyper.predictor = 16;
   resized.checkpoint = dir + "/resized.ckpt";
-  CHECK_THROWS_WITH(train(resized), Catch::Contains("predicted.safetensors") && Catch::Contains("--predictor 8, not the 16"));
+  CHECK_THROWS_WITH(train(resized),
+                    Catch::Contains("predicted.safetensors") && Catch::Contains("--predictor 8, not the 16"));
   resized.model.hyper.predictor = 8;  // the file's own width: training goes on
   CHECK(train(resized).steps == 10);
   std::filesystem::remove_all(dir);

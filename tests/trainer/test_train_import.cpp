@@ -71,7 +71,10 @@ TEST_CASE("train import: the imported net generates the engine's frames with the
       double worst = 0;
       for (int frame = 0; frame < 5; ++frame) {
         const Context ctx{torch::randn({1, kTiny.history, flow::kPoseDim}),
-                          torch::randn({1, flow::kControlDim * (kTiny.history + 1)}), 1, {}, {}};
+                          torch::randn({1, flow::kControlDim * (kTiny.history + 1)}),
+                          1,
+                          {},
+                          {}};
         const torch::Tensor z = 0.8 * torch::randn({1, flow::kPoseDim});
         const torch::Tensor torch_x = imported.net->inverse(z, ctx, &states).contiguous();
         using Map = Eigen::Map<const Eigen::MatrixXf>;
@@ -96,7 +99,10 @@ TEST_CASE("train import: a pose predictor added to a model starts as that model 
     torch::manual_seed(4);
     const int64_t rows = 16;
     const Context ctx{0.5 * torch::randn({rows, kTiny.history, flow::kPoseDim}),
-                      0.5 * torch::randn({rows, flow::kControlDim * (kTiny.history + 1)}), 1, {}, {}};
+                      0.5 * torch::randn({rows, flow::kControlDim * (kTiny.history + 1)}),
+                      1,
+                      {},
+                      {}};
     const torch::Tensor x = torch::randn({rows, flow::kPoseDim});
     {
       torch::NoGradGuard no_grad;
@@ -130,7 +136,5 @@ TEST_CASE("train import: a broken model file is an error naming the tensor", "[t
     t.shape = {int64_t(t.size() / 3), 3};
     CHECK_THROWS_WITH(import_model(file, "bad.safetensors"), Catch::Contains("steps.0.actnorm.bias"));
   }
-  SECTION("not a file") {
-    CHECK_THROWS_AS(import_model("/nonexistent/model.safetensors"), flow::Error);
-  }
+  SECTION("not a file") { CHECK_THROWS_AS(import_model("/nonexistent/model.safetensors"), flow::Error); }
 }

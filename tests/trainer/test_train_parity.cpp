@@ -3,11 +3,11 @@
 // the contract both implement). Tiny models on a synthetic cache, so it runs in CI.
 #include "flow/model/flow_model.h"
 #include "flow/model/model_file.h"
+#include "tests/test_data.h"
+#include "tests/trainer/train_cache.h"
 #include "trainer/checkpoint.h"
 #include "trainer/export.h"
 #include "trainer/trainer.h"
-#include "tests/test_data.h"
-#include "tests/trainer/train_cache.h"
 
 #include <catch2/catch.hpp>
 
@@ -54,8 +54,8 @@ TEST_CASE("train parity: the engine and libtorch agree on log-likelihoods and on
                         {flow::Variant::STMG, HistoryEncoder::Shared, Shift::None, 6}};
   for (const Case& c : cases) {
     const flow::Variant variant = c.variant;
-    INFO(flow::variant_name(variant) << " encoder " << flow::encoder_name(c.encoder) << " shift " << flow::shift_name(c.shift)
-                                   << " predictor " << c.predictor);
+    INFO(flow::variant_name(variant) << " encoder " << flow::encoder_name(c.encoder) << " shift "
+                                     << flow::shift_name(c.shift) << " predictor " << c.predictor);
     TrainOptions o;
     o.cache = dir + "/cache.npz";
     o.checkpoint = dir + "/parity.ckpt";

@@ -4,16 +4,16 @@
 // poses (flow/model/development_model.h), saved to a temporary folder: with them the distance walked is the
 // controls integrated, so the tests check the control, mask and divergence paths, not motion quality.
 #include "flow/exchange/clip_io.h"
-#include "flow/model/model_file.h"
 #include "flow/io/npz.h"
-#include "flow/motion/skeleton.h"
-#include "tests/test_data.h"
 #include "flow/model/development_model.h"
+#include "flow/model/model_file.h"
+#include "flow/motion/skeleton.h"
 #include "flow/motion/synthetic_walk.h"
+#include "tests/test_data.h"
 
+#include <stb/stb_image.h>  // the implementation is Debian's libstb
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
-#include <stb/stb_image.h>  // the implementation is Debian's libstb
 
 #include <cmath>
 #include <cstdlib>
@@ -219,7 +219,8 @@ TEST_CASE("knocking out the left arm of a model shows in its recorded history ma
 
 // Live foot locking (flow/motion/foot_lock.h): on for one driven character until chosen, switched by
 // script, and labelled in what is recorded.
-TEST_CASE("one driven model locks its feet unless the script turns it off, and the take says which", "[viewer][model]") {
+TEST_CASE("one driven model locks its feet unless the script turns it off, and the take says which",
+          "[viewer][model]") {
   auto recorded_feet = [](const std::string& name, const std::string& actions) {
     const std::string take = testdata::temp_dir() + "/" + name + ".npz";
     REQUIRE(run_view("--size 640x480 --msaa 0 --model " + model_file(flow::Variant::MG) + " --script " +
@@ -243,7 +244,8 @@ TEST_CASE("compare mode opens on the paper's STMG and one character on the robus
   const bool robust = static_cast<bool>(std::ifstream(models + "stmg-robust.safetensors"));
   auto recorded_model = [](const std::string& name, const std::string& actions) {
     const std::string take = testdata::temp_dir() + "/" + name + ".npz";
-    REQUIRE(run_view("--size 640x480 --msaa 0 --script " + write_script(name + ".txt", actions) + " --record " + take) == 0);
+    REQUIRE(run_view("--size 640x480 --msaa 0 --script " + write_script(name + ".txt", actions) + " --record " +
+                     take) == 0);
     const flow::NpzArchive npz = flow::read_npz(take);
     const auto& bytes = npz.at("metadata").bytes;
     return nlohmann::json::parse(std::string(bytes.begin(), bytes.end()))["model"].get<std::string>();
@@ -304,7 +306,7 @@ TEST_CASE("reconstruct mode fills knocked-out markers of a clip", "[viewer][mode
   REQUIRE(run_view("--size 1280x720 --msaa 0 --model " + model_file(flow::Variant::STMG) + " --clip " + clip +
                    " --missing left-arm --script " + script) == 0);
   const Png png = load_png(png_path);
-  int green = 0;  // the reconstructed colour (app/viewer/viewer_scene.cpp)
+  int green = 0;                   // the reconstructed colour (app/viewer/viewer_scene.cpp)
   for (int y = 140; y < 420; ++y)  // below the HUD text, above the timeline
     for (int x = 336; x < 1280; ++x) {
       const unsigned char* p = png.at(x, y);
@@ -355,7 +357,8 @@ TEST_CASE("the UI layer's partial frames stay right when only a plot's lines cha
   const std::string partial = testdata::temp_dir() + "/lines_partial.png";
   const std::string full = testdata::temp_dir() + "/lines_full.png";
   const std::string body = "0 hold forward 1 12\n3 hold turn 0.5 3\n6 missing legs\n11 screenshot ";
-  REQUIRE(run_view("--size 1280x720 --script " + write_script("lines_partial.txt", body + partial + "\n11.1 quit\n")) == 0);
+  REQUIRE(run_view("--size 1280x720 --script " + write_script("lines_partial.txt", body + partial + "\n11.1 quit\n")) ==
+          0);
   REQUIRE(run_view("--size 1280x720 --no-ui-cache --script " +
                    write_script("lines_full.txt", body + full + "\n11.1 quit\n")) == 0);
   CHECK(differing_pixels(partial, full) == 0);
@@ -363,14 +366,17 @@ TEST_CASE("the UI layer's partial frames stay right when only a plot's lines cha
 
 namespace {
 
-bool have_program(const std::string& name) { return std::system(("command -v " + name + " > /dev/null 2>&1").c_str()) == 0; }
+bool have_program(const std::string& name) {
+  return std::system(("command -v " + name + " > /dev/null 2>&1").c_str()) == 0;
+}
 
 // ffprobe's frame count and duration (s) of a video's first stream.
 std::pair<int, double> probe_video(const std::string& path) {
   const std::string out = path + ".probe";
-  const std::string command = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                              "stream=nb_read_frames:format=duration -of default=noprint_wrappers=1 '" + path +
-                              "' > '" + out + "'";
+  const std::string command =
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames:format=duration -of default=noprint_wrappers=1 '" +
+      path + "' > '" + out + "'";
   REQUIRE(std::system(command.c_str()) == 0);
   const std::string text = read_text(out);
   const auto value = [&](const std::string& key) {

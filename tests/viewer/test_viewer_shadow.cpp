@@ -48,8 +48,8 @@ TEST_CASE("a bone's shadow lies under it along the light, darkest on its spine",
   const Mask low = splat({floor_bone(0.0f)});
   CHECK(low.box.x < -0.03f);
   CHECK(low.box.z > 0.43f);
-  CHECK(low.at({0.2f, 0.0f}) == Approx(0.8f).margin(0.02));   // on the spine: the darkest a bone casts
-  CHECK(low.at({0.2f, 0.05f}) < 0.2f);                         // a few radii off: light
+  CHECK(low.at({0.2f, 0.0f}) == Approx(0.8f).margin(0.02));  // on the spine: the darkest a bone casts
+  CHECK(low.at({0.2f, 0.05f}) < 0.2f);                       // a few radii off: light
   CHECK(low.at({0.2f, 0.05f}) < low.at({0.2f, 0.02f}));
   for (float v : low.darkness) CHECK((v >= 0.0f && v <= 0.8f + 1e-6f));
 }

@@ -9,7 +9,7 @@ namespace {
 
 constexpr float kScaleEpsilon = 1e-6f;
 
-using ChannelView = Eigen::Map<Eigen::MatrixXf>;              // C x N: one column's nodes
+using ChannelView = Eigen::Map<Eigen::MatrixXf>;  // C x N: one column's nodes
 using ConstChannelView = Eigen::Map<const Eigen::MatrixXf>;
 
 // The scale s = sigmoid(raw + 2) + eps, written into `scale` (c2 x N); returns Σ log s.
@@ -29,7 +29,8 @@ Coupling make_coupling(int nodes, int channels, int step) {
   return layer;
 }
 
-void pass_through_part(const Coupling& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> b1) {
+void pass_through_part(const Coupling& layer, const Eigen::Ref<const Eigen::MatrixXf>& x,
+                       Eigen::Ref<Eigen::MatrixXf> b1) {
   const int N = layer.nodes, C = layer.channels;
   for (Eigen::Index j = 0; j < x.cols(); ++j)
     ChannelView(b1.col(j).data(), layer.c1, N) = ConstChannelView(x.col(j).data(), C, N).topRows(layer.c1);

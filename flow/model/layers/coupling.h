@@ -18,7 +18,8 @@ struct Coupling {
 Coupling make_coupling(int nodes, int channels, int step);
 
 // x_b1: the first c1 channels of every node of x ((N*C) x B) into b1 ((N*c1) x B, node-major).
-void pass_through_part(const Coupling& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> b1);
+void pass_through_part(const Coupling& layer, const Eigen::Ref<const Eigen::MatrixXf>& x,
+                       Eigen::Ref<Eigen::MatrixXf> b1);
 
 // In place on x ((N*C) x B) given h ((2*N*c2) x B); adds each column's Σ log s to logdet (B).
 void forward(const Coupling& layer, const Eigen::Ref<const Eigen::MatrixXf>& h, Eigen::Ref<Eigen::MatrixXf> x,

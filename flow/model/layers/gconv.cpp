@@ -9,10 +9,11 @@ namespace flow {
 
 GConv make_gconv(int inputs, int outputs, int parts, int nodes) {
   if (inputs < 1 || inputs > kMaxGraphChannels || outputs < 1 || outputs > kMaxGraphChannels)
-    throw Error("gconv: " + std::to_string(inputs) + " -> " + std::to_string(outputs) +
-                " channels is outside [1, " + std::to_string(kMaxGraphChannels) + "]");
+    throw Error("gconv: " + std::to_string(inputs) + " -> " + std::to_string(outputs) + " channels is outside [1, " +
+                std::to_string(kMaxGraphChannels) + "]");
   if (parts < 1 || parts > kMaxGraphParts)
-    throw Error("gconv: " + std::to_string(parts) + " partitions is outside [1, " + std::to_string(kMaxGraphParts) + "]");
+    throw Error("gconv: " + std::to_string(parts) + " partitions is outside [1, " + std::to_string(kMaxGraphParts) +
+                "]");
   GConv layer;
   layer.inputs = inputs;
   layer.outputs = outputs;
@@ -37,9 +38,8 @@ void prepare(GConv& layer, const Partition& partition) {
         if (partition[p](from, to) != 0.0f)
           layer.edges.push_back({p, from, to, partition[p](from, to) * layer.importance[(p * N + from) * N + to]});
   }
-  std::stable_sort(layer.edges.begin(), layer.edges.end(), [](const GraphEdge& a, const GraphEdge& b) {
-    return a.to != b.to ? a.to < b.to : a.part < b.part;
-  });
+  std::stable_sort(layer.edges.begin(), layer.edges.end(),
+                   [](const GraphEdge& a, const GraphEdge& b) { return a.to != b.to ? a.to < b.to : a.part < b.part; });
   layer.groups.assign(size_t(N * P + 1), 0);
   for (const GraphEdge& e : layer.edges) ++layer.groups[size_t(e.to * P + e.part + 1)];
   for (size_t g = 1; g < layer.groups.size(); ++g) layer.groups[g] += layer.groups[g - 1];
@@ -75,7 +75,8 @@ void gconv_columns(const GConv& layer, const Eigen::Ref<const Eigen::MatrixXf>& 
         const int begin = layer.groups[size_t(n * P + p)], end = layer.groups[size_t(n * P + p + 1)];
         part.setZero();
         for (int e = begin; e < end; ++e)
-          part += layer.edges[size_t(e)].weight * Eigen::Map<const InVector>(frame + layer.edges[size_t(e)].from * stride, C);
+          part += layer.edges[size_t(e)].weight *
+                  Eigen::Map<const InVector>(frame + layer.edges[size_t(e)].from * stride, C);
       }
       sum = layer.bias;
       multiply_add(layer.weight.data(), O, mixed, K, sum);
@@ -89,9 +90,12 @@ template <int In>
 void gconv_dispatch_out(const GConv& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> y,
                         Activation activation) {
   switch (layer.outputs) {
-    case 8: return gconv_columns<In, 8>(layer, x, y, activation);
-    case 16: return gconv_columns<In, 16>(layer, x, y, activation);
-    default: return gconv_columns<In, Eigen::Dynamic>(layer, x, y, activation);
+    case 8:
+      return gconv_columns<In, 8>(layer, x, y, activation);
+    case 16:
+      return gconv_columns<In, 16>(layer, x, y, activation);
+    default:
+      return gconv_columns<In, Eigen::Dynamic>(layer, x, y, activation);
   }
 }
 
@@ -102,12 +106,18 @@ void forward(const GConv& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eig
   assert(x.rows() == layer.inputs && y.rows() == layer.outputs && y.cols() == x.cols());
   assert(x.cols() % layer.nodes == 0 && int(layer.groups.size()) == layer.nodes * layer.parts + 1);
   switch (layer.inputs) {  // the shipped sizes: S-GCN 1|2 -> 16 -> 16, ST-GCN 3 -> 8 -> 8
-    case 1: return gconv_dispatch_out<1>(layer, x, y, activation);
-    case 2: return gconv_dispatch_out<2>(layer, x, y, activation);
-    case 3: return gconv_dispatch_out<3>(layer, x, y, activation);
-    case 8: return gconv_dispatch_out<8>(layer, x, y, activation);
-    case 16: return gconv_dispatch_out<16>(layer, x, y, activation);
-    default: return gconv_dispatch_out<Eigen::Dynamic>(layer, x, y, activation);
+    case 1:
+      return gconv_dispatch_out<1>(layer, x, y, activation);
+    case 2:
+      return gconv_dispatch_out<2>(layer, x, y, activation);
+    case 3:
+      return gconv_dispatch_out<3>(layer, x, y, activation);
+    case 8:
+      return gconv_dispatch_out<8>(layer, x, y, activation);
+    case 16:
+      return gconv_dispatch_out<16>(layer, x, y, activation);
+    default:
+      return gconv_dispatch_out<Eigen::Dynamic>(layer, x, y, activation);
   }
 }
 

@@ -6,9 +6,9 @@
 // [W_0 W_1 ... W_{P-1}]. The sizes are tiny (C of 1-16), so compile-time channel counts and no
 // per-call GEMM set-up beat a general matrix product here, at B = 1 and batched alike.
 #pragma once
-#include "flow/motion/graph.h"
 #include "flow/model/layers/parameter.h"
 #include "flow/model/layers/small_matvec.h"
+#include "flow/motion/graph.h"
 
 #include <Eigen/Core>
 
@@ -26,9 +26,9 @@ struct GraphEdge {
 
 struct GConv {
   int inputs = 0, outputs = 0, parts = 0, nodes = 0;
-  Eigen::MatrixXf weight;       // C_out x (P * C_in): [W_0 W_1 ... W_{P-1}]
-  Eigen::VectorXf bias;         // C_out
-  Eigen::VectorXf importance;   // [P, N, N] in C order: the learnable edge importance M
+  Eigen::MatrixXf weight;      // C_out x (P * C_in): [W_0 W_1 ... W_{P-1}]
+  Eigen::VectorXf bias;        // C_out
+  Eigen::VectorXf importance;  // [P, N, N] in C order: the learnable edge importance M
   // Derived by prepare() from A and M: the edges sorted by (to, part); those of target n and part p
   // are edges[groups[n P + p] .. groups[n P + p + 1]).
   std::vector<GraphEdge> edges;

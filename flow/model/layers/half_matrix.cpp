@@ -50,7 +50,9 @@ void panel_avx512(const uint16_t* w, int cols, const float* x, float* out) {
   // Two columns per iteration into two sets of four accumulators: eight independent FMA chains.
   __m512 a[4], b[4];
   for (int k = 0; k < 4; ++k) a[k] = b[k] = _mm512_setzero_ps();
-  auto widen = [](const uint16_t* p) { return _mm512_cvtph_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p))); };
+  auto widen = [](const uint16_t* p) {
+    return _mm512_cvtph_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+  };
   int j = 0;
   for (; j + 1 < cols; j += 2, w += 2 * kP) {
     const __m512 x0 = _mm512_set1_ps(x[j]), x1 = _mm512_set1_ps(x[j + 1]);
@@ -70,13 +72,17 @@ using PanelKernel = void (*)(const uint16_t*, int, const float*, float*);
 PanelKernel panel_kernel(HalfKernel kernel) {
   switch (kernel) {
 #ifdef FLOWSTEP_HALF_AVX512
-    case HalfKernel::Avx512: return panel_avx512;
+    case HalfKernel::Avx512:
+      return panel_avx512;
 #endif
 #ifdef FLOWSTEP_HALF_AVX2
-    case HalfKernel::Avx2: return panel_avx2;
+    case HalfKernel::Avx2:
+      return panel_avx2;
 #endif
-    case HalfKernel::Portable: return panel_portable;
-    default: return nullptr;
+    case HalfKernel::Portable:
+      return panel_portable;
+    default:
+      return nullptr;
   }
 }
 
@@ -84,9 +90,12 @@ PanelKernel panel_kernel(HalfKernel kernel) {
 
 const char* kernel_name(HalfKernel kernel) {
   switch (kernel) {
-    case HalfKernel::Portable: return "portable";
-    case HalfKernel::Avx2: return "AVX2+F16C";
-    case HalfKernel::Avx512: return "AVX-512";
+    case HalfKernel::Portable:
+      return "portable";
+    case HalfKernel::Avx2:
+      return "AVX2+F16C";
+    case HalfKernel::Avx512:
+      return "AVX-512";
   }
   return "?";
 }

@@ -53,7 +53,8 @@ void panel_avx2(const int8_t* w, int pairs, const int32_t* x, const float* scale
     }
   }
   for (int k = 0; k < 8; ++k) {
-    const __m256 v = _mm256_fmadd_ps(_mm256_cvtepi32_ps(sum[k]), _mm256_loadu_ps(scale + 8 * k), _mm256_loadu_ps(out + 8 * k));
+    const __m256 v =
+        _mm256_fmadd_ps(_mm256_cvtepi32_ps(sum[k]), _mm256_loadu_ps(scale + 8 * k), _mm256_loadu_ps(out + 8 * k));
     _mm256_storeu_ps(out + 8 * k, v);
   }
 }
@@ -80,7 +81,8 @@ void panel_vnni(const int8_t* w, int pairs, const int32_t* x, const float* scale
   for (int k = 0; k < 4; ++k) {
     // (The masked form: GCC 12's plain _mm512_cvtepi32_ps warns of its own undefined source.)
     const __m512 sums = _mm512_mask_cvtepi32_ps(_mm512_setzero_ps(), 0xffff, _mm512_add_epi32(a[k], b[k]));
-    _mm512_storeu_ps(out + 16 * k, _mm512_fmadd_ps(sums, _mm512_loadu_ps(scale + 16 * k), _mm512_loadu_ps(out + 16 * k)));
+    _mm512_storeu_ps(out + 16 * k,
+                     _mm512_fmadd_ps(sums, _mm512_loadu_ps(scale + 16 * k), _mm512_loadu_ps(out + 16 * k)));
   }
 }
 #endif
@@ -90,13 +92,17 @@ using PanelKernel = void (*)(const int8_t*, int, const int32_t*, const float*, f
 PanelKernel panel_kernel(Int8Kernel kernel) {
   switch (kernel) {
 #ifdef FLOWSTEP_INT8_VNNI
-    case Int8Kernel::Avx512Vnni: return panel_vnni;
+    case Int8Kernel::Avx512Vnni:
+      return panel_vnni;
 #endif
 #ifdef FLOWSTEP_INT8_AVX2
-    case Int8Kernel::Avx2: return panel_avx2;
+    case Int8Kernel::Avx2:
+      return panel_avx2;
 #endif
-    case Int8Kernel::Portable: return panel_portable;
-    default: return nullptr;
+    case Int8Kernel::Portable:
+      return panel_portable;
+    default:
+      return nullptr;
   }
 }
 
@@ -111,9 +117,12 @@ size_t panel_count(const Int8Matrix& m) { return size_t((m.rows + kP - 1) / kP);
 
 const char* int8_kernel_name(Int8Kernel kernel) {
   switch (kernel) {
-    case Int8Kernel::Portable: return "portable";
-    case Int8Kernel::Avx2: return "AVX2";
-    case Int8Kernel::Avx512Vnni: return "AVX-512 VNNI";
+    case Int8Kernel::Portable:
+      return "portable";
+    case Int8Kernel::Avx2:
+      return "AVX2";
+    case Int8Kernel::Avx512Vnni:
+      return "AVX-512 VNNI";
   }
   return "?";
 }
@@ -188,7 +197,7 @@ void multiply(const Int8Matrix& m, const float* x, float* y, Int8Kernel kernel) 
       const float v = xs[j] * to_level;
       x_levels[j] = int16_t(v + std::copysign(0.5f, v));
     }
-    x_levels[s.cols] = 0;  // the padding column of an odd segment
+    x_levels[s.cols] = 0;                                             // the padding column of an odd segment
     std::memcpy(x_pairs, x_levels, sizeof(int32_t) * size_t(pairs));  // little-endian: column 2c low
     const int8_t* w = m.panels.data() + size_t(s.pair_offset) * panels * kPairBytes;
     for (size_t p = 0; p < panels; ++p, w += size_t(pairs) * kPairBytes) {

@@ -9,7 +9,7 @@
 namespace flow {
 
 struct InvConv {
-  Eigen::MatrixXf P, L, U;     // [C, C]; only the strict triangles of L and U are used
+  Eigen::MatrixXf P, L, U;        // [C, C]; only the strict triangles of L and U are used
   Eigen::VectorXf log_s, sign_s;  // [C]
   Eigen::MatrixXf W, W_inverse;   // derived by prepare() (in double, then rounded)
   float logdet_per_node = 0;      // sum(log_s)

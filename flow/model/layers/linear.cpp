@@ -11,9 +11,7 @@ Linear make_linear(int inputs, int outputs) {
   return layer;
 }
 
-void prepare(Linear& layer) {
-  layer.packed = prepare_half(layer.weight, layer.format == WeightFormat::F16);
-}
+void prepare(Linear& layer) { layer.packed = prepare_half(layer.weight, layer.format == WeightFormat::F16); }
 
 void set_format(Linear& layer, WeightFormat format) {
   assert(format != WeightFormat::I8);
@@ -28,8 +26,10 @@ void list_parameters(Linear& layer, const std::string& prefix, Parameters& out) 
 }
 
 void multiply(const Linear& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> y) {
-  if (x.cols() == 1 && !layer.packed.empty()) multiply(layer.packed, x.data(), y.data());
-  else y.noalias() = layer.weight * x;
+  if (x.cols() == 1 && !layer.packed.empty())
+    multiply(layer.packed, x.data(), y.data());
+  else
+    y.noalias() = layer.weight * x;
 }
 
 void forward(const Linear& layer, const Eigen::Ref<const Eigen::MatrixXf>& x, Eigen::Ref<Eigen::MatrixXf> y) {

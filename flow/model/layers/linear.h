@@ -10,14 +10,14 @@
 namespace flow {
 
 struct Linear {
-  Eigen::MatrixXf weight;  // [out, in]
-  Eigen::VectorXf bias;    // [out]
+  Eigen::MatrixXf weight;                   // [out, in]
+  Eigen::VectorXf bias;                     // [out]
   WeightFormat format = WeightFormat::F32;  // F32 or F16: the values weight holds
-  HalfMatrix packed;       // float16: weight packed, derived by prepare()
+  HalfMatrix packed;                        // float16: weight packed, derived by prepare()
 };
 
-Linear make_linear(int inputs, int outputs);  // zeros
-void prepare(Linear& layer);  // for a float16 layer, rounds weight to float16 and packs it
+Linear make_linear(int inputs, int outputs);          // zeros
+void prepare(Linear& layer);                          // for a float16 layer, rounds weight to float16 and packs it
 void set_format(Linear& layer, WeightFormat format);  // F32 or F16; back to F32 keeps the rounded values
 void list_parameters(Linear& layer, const std::string& prefix, Parameters& out);
 

@@ -18,8 +18,8 @@ Lstm make_lstm(int inputs, int hidden) {
 void prepare(Lstm& layer) {
   layer.bias = layer.bias_ih + layer.bias_hh;
   layer.packed = prepare_half(layer.weight, layer.format == WeightFormat::F16);
-  layer.packed8 = layer.format == WeightFormat::I8 ? pack_int8(layer.weight, {0, layer.inputs}, layer.scales)
-                                                   : Int8Matrix{};
+  layer.packed8 =
+      layer.format == WeightFormat::I8 ? pack_int8(layer.weight, {0, layer.inputs}, layer.scales) : Int8Matrix{};
 }
 
 void set_format(Lstm& layer, WeightFormat format) {
@@ -36,8 +36,8 @@ void list_parameters(Lstm& layer, const std::string& prefix, Parameters& out) {
   assert(layer.scales.rows() == rows && layer.scales.cols() == 2);
   float* scales = layer.scales.data();
   out.push_back({prefix + ".weight_ih_l0", {rows, e}, {1, rows}, layer.weight.data(), &layer.format, scales});
-  out.push_back({prefix + ".weight_hh_l0", {rows, h}, {1, rows}, layer.weight.data() + rows * e, &layer.format,
-                 scales + rows});
+  out.push_back(
+      {prefix + ".weight_hh_l0", {rows, h}, {1, rows}, layer.weight.data() + rows * e, &layer.format, scales + rows});
   out.push_back(contiguous_view(prefix + ".bias_ih_l0", {rows}, layer.bias_ih.data()));
   out.push_back(contiguous_view(prefix + ".bias_hh_l0", {rows}, layer.bias_hh.data()));
 }
@@ -52,9 +52,12 @@ void reset(LstmState& state) {
 }
 
 void multiply(const Lstm& layer, const Eigen::Ref<const Eigen::MatrixXf>& input, Eigen::Ref<Eigen::MatrixXf> gates) {
-  if (input.cols() == 1 && !layer.packed8.empty()) multiply(layer.packed8, input.data(), gates.data());
-  else if (input.cols() == 1 && !layer.packed.empty()) multiply(layer.packed, input.data(), gates.data());
-  else gates.noalias() = layer.weight * input;
+  if (input.cols() == 1 && !layer.packed8.empty())
+    multiply(layer.packed8, input.data(), gates.data());
+  else if (input.cols() == 1 && !layer.packed.empty())
+    multiply(layer.packed, input.data(), gates.data());
+  else
+    gates.noalias() = layer.weight * input;
 }
 
 void forward(const Lstm& layer, Eigen::Ref<Eigen::MatrixXf> input, Eigen::Ref<Eigen::MatrixXf> gates,

@@ -15,13 +15,13 @@ namespace flow {
 
 struct Lstm {
   int inputs = 0, hidden = 0;
-  Eigen::MatrixXf weight;            // [4H, E + H] = [weight_ih | weight_hh]
-  Eigen::VectorXf bias_ih, bias_hh;  // [4H]
-  Eigen::VectorXf bias;              // bias_ih + bias_hh, derived by prepare()
+  Eigen::MatrixXf weight;                   // [4H, E + H] = [weight_ih | weight_hh]
+  Eigen::VectorXf bias_ih, bias_hh;         // [4H]
+  Eigen::VectorXf bias;                     // bias_ih + bias_hh, derived by prepare()
   WeightFormat format = WeightFormat::F32;  // the values weight holds
-  Eigen::MatrixXf scales;            // int8: [4H, 2] row scales of weight_ih (col 0) and weight_hh (col 1)
-  HalfMatrix packed;                 // float16: weight packed, derived by prepare()
-  Int8Matrix packed8;                // int8: weight packed, derived by prepare()
+  Eigen::MatrixXf scales;                   // int8: [4H, 2] row scales of weight_ih (col 0) and weight_hh (col 1)
+  HalfMatrix packed;                        // float16: weight packed, derived by prepare()
+  Int8Matrix packed8;                       // int8: weight packed, derived by prepare()
 };
 
 // The carried state of B independent sequences (one per column).
@@ -30,7 +30,7 @@ struct LstmState {
 };
 
 Lstm make_lstm(int inputs, int hidden);  // zeros
-void prepare(Lstm& layer);  // bias, and the packed copy of a narrow layer's weight (on its grid)
+void prepare(Lstm& layer);               // bias, and the packed copy of a narrow layer's weight (on its grid)
 // Rounds weight to the grid of `format` (int8: new row scales, the largest weight of a row at ±127)
 // and prepares. Back to F32 keeps the rounded values.
 void set_format(Lstm& layer, WeightFormat format);
@@ -45,7 +45,6 @@ void multiply(const Lstm& layer, const Eigen::Ref<const Eigen::MatrixXf>& input,
 
 // One frame. `input` is (E + H) x B: the caller fills the top E rows; the bottom H rows are
 // overwritten with the previous h. `gates` is 4H x B scratch. The new h is state.h.
-void forward(const Lstm& layer, Eigen::Ref<Eigen::MatrixXf> input, Eigen::Ref<Eigen::MatrixXf> gates,
-             LstmState& state);
+void forward(const Lstm& layer, Eigen::Ref<Eigen::MatrixXf> input, Eigen::Ref<Eigen::MatrixXf> gates, LstmState& state);
 
 }  // namespace flow

@@ -147,7 +147,7 @@ void readout(const Stgcn& net, const float* const* frame, Eigen::Index N, Buffer
 // Bit tau: frame tau of the window. Windows of more than 64 frames are computed in full.
 using FrameMask = uint64_t;
 constexpr int kMaxMaskFrames = 64;
-constexpr int kMaxBlocks = 16;  // flow_model.cpp's bound on stgcn_layers
+constexpr int kMaxBlocks = 16;   // flow_model.cpp's bound on stgcn_layers
 constexpr int kMaxFrames = 256;  // flow_model.cpp's bound on the history
 
 FrameMask all_frames(int T) { return T >= kMaxMaskFrames ? ~FrameMask{0} : (FrameMask{1} << T) - 1; }
@@ -226,9 +226,12 @@ BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x,
   assert(change.empty() || change.size() * size_t(net.blocks[0].gcn.nodes * net.frames) == size_t(x.cols()));
   const WindowChange* flags = change.empty() ? nullptr : change.data();
   switch (net.outputs()) {  // shipped: F_p = 8 (format 1), 16
-    case 8: return forward_windows<8>(net, x, scratch, cache, flags);
-    case 16: return forward_windows<16>(net, x, scratch, cache, flags);
-    default: return forward_windows<Eigen::Dynamic>(net, x, scratch, cache, flags);
+    case 8:
+      return forward_windows<8>(net, x, scratch, cache, flags);
+    case 16:
+      return forward_windows<16>(net, x, scratch, cache, flags);
+    default:
+      return forward_windows<Eigen::Dynamic>(net, x, scratch, cache, flags);
   }
 }
 

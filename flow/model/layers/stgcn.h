@@ -28,9 +28,9 @@ namespace flow {
 
 struct StgcnBlock {
   GConv gcn;
-  Eigen::MatrixXf tcn_weight;  // kernel 3: 3F x F, [W_0; W_1; W_2], W_d multiplies frame tau + d - 1;
-                               // kernel 1: F x F, multiplies frame tau
-  Eigen::VectorXf tcn_bias;    // F
+  Eigen::MatrixXf tcn_weight;         // kernel 3: 3F x F, [W_0; W_1; W_2], W_d multiplies frame tau + d - 1;
+                                      // kernel 1: F x F, multiplies frame tau
+  Eigen::VectorXf tcn_bias;           // F
   bool has_residual_weights = false;  // a projection when C_in != F, else the identity
   Linear residual;
 };
@@ -56,7 +56,7 @@ struct StgcnScratch {
 StgcnScratch make_stgcn_scratch(const Stgcn& net, int max_batch);
 
 struct StgcnCache {
-  struct Block {  // each F x (N * T * B), window b's slot s at columns N (s + T b)
+  struct Block {                       // each F x (N * T * B), window b's slot s at columns N (s + T b)
     Buffer to_next, own, to_previous;  // the products W_0 u; W_1 u + bias + residual; W_2 u (kernel 1: own)
     Buffer out;                        // the block's output
   };
