@@ -200,25 +200,54 @@ static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Te
   return out;
 }
 
+// The rows a window reads: frame j of window b sits at clip position start + j·rate, between rows
+// lower[b][j] and lower + 1 with weight `upper`; positions past the clip's last frame are padding.
+struct WindowRows {
+  torch::Tensor lower, upper_row, upper, rate;  // (B, L) long, (B, L) long, (B, L) float, (B) float
+  torch::Tensor weight;                         // (B, T): 1 for a real scored frame
+};
+
+static WindowRows window_rows(const std::vector<ClipRange>& clips, const std::vector<Window>& windows,
+                              const WindowShape& shape, const Augmentation* augment) {
+  const int64_t batch = static_cast<int64_t>(windows.size()), length = shape.length(), th = shape.history;
+  WindowRows r{torch::empty({batch, length}, torch::kLong), torch::empty({batch, length}, torch::kLong),
+               torch::zeros({batch, length}), torch::ones({batch}), torch::empty({batch, shape.frames})};
+  if (augment && augment->time_warped())
+    r.rate = augment->time_warp_min + (augment->time_warp_max - augment->time_warp_min) * torch::rand({batch});
+  auto lower = r.lower.accessor<int64_t, 2>(), upper_row = r.upper_row.accessor<int64_t, 2>();
+  auto upper = r.upper.accessor<float, 2>(), w = r.weight.accessor<float, 2>();
+  auto rate = r.rate.accessor<float, 1>();
+  for (int64_t b = 0; b < batch; ++b) {
+    const ClipRange& c = clips[windows[b].clip];
+    for (int64_t j = 0; j < length; ++j) {
+      const double at = static_cast<double>(windows[b].start) + j * static_cast<double>(rate[b]);
+      const int64_t below = std::min(static_cast<int64_t>(at), c.frames - 1);  // pad with the last frame
+      lower[b][j] = c.start + below;
+      upper_row[b][j] = c.start + std::min(below + 1, c.frames - 1);
+      upper[b][j] = below < c.frames - 1 ? static_cast<float>(at - below) : 0.0f;
+      if (j >= th) w[b][j - th] = at <= c.frames - 1 ? 1.0f : 0.0f;
+    }
+  }
+  return r;
+}
+
 Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, const std::vector<Window>& windows,
                  const WindowShape& shape, const Augmentation* augment, torch::Device device) {
   const int64_t batch = static_cast<int64_t>(windows.size()), length = shape.length();
   const int64_t th = shape.history, frames = shape.frames;
-  auto index = torch::empty({batch, length}, torch::kLong);
-  auto weight = torch::empty({batch, frames});
-  auto idx = index.accessor<int64_t, 2>();
-  auto w = weight.accessor<float, 2>();
-  for (int64_t b = 0; b < batch; ++b) {
-    const ClipRange& c = clips[windows[b].clip];
-    for (int64_t j = 0; j < length; ++j) {
-      const int64_t frame = windows[b].start + j;
-      idx[b][j] = c.start + std::min(frame, c.frames - 1);  // pad with the last frame
-      if (j >= th) w[b][j - th] = frame < c.frames ? 1.0f : 0.0f;
-    }
+  const WindowRows rows = window_rows(clips, windows, shape, augment);
+  const auto gather = [&](const torch::Tensor& table, int64_t width) {
+    auto below = table.index_select(0, rows.lower.view({-1})).view({batch, length, width});
+    auto above = table.index_select(0, rows.upper_row.view({-1})).view({batch, length, width});
+    return torch::lerp(below, above, rows.upper.unsqueeze(2));
+  };
+  auto poses = gather(data.poses, kPoseDim);
+  auto controls = gather(data.controls, kControlDim);
+  const torch::Tensor weight = rows.weight;
+  if (augment && augment->time_warped()) {  // a frame now spans `rate` source frames: scale the raw controls
+    const auto mean = data.control_mean.view({1, 1, kControlDim}), std = data.control_std.view({1, 1, kControlDim});
+    controls = ((controls * std + mean) * rows.rate.view({batch, 1, 1}) - mean) / std;
   }
-  auto flat = index.view({-1});
-  auto poses = data.poses.index_select(0, flat).view({batch, length, kPoseDim});
-  auto controls = data.controls.index_select(0, flat).view({batch, length, kControlDim});
   torch::Tensor anchored;
   auto past = augment ? augment_history(poses, data.masked_pose, *augment, anchored) : poses;
 

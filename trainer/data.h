@@ -75,6 +75,11 @@ struct Augmentation {
   // own frames carry, so that it learns to pull a drifted marker back (beyond the paper).
   double drift = 0.0;
   double drift_frames = 20.0;
+  // Each window played back at a random rate in [min, max] (uniform; 1: off), poses interpolated and
+  // the per-frame controls scaled with it: walks at speeds and cadences the data lacks (beyond the paper).
+  double time_warp_min = 1.0;
+  double time_warp_max = 1.0;
+  bool time_warped() const { return time_warp_min != 1.0 || time_warp_max != 1.0; }
 };
 
 struct Batch {

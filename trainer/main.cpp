@@ -23,7 +23,7 @@ std::string command_line(int argc, char** argv) {
 // Model sizes left unset on the command line take the variant's shipped sizes
 // (flow::default_hyperparameters), so `--variant STMG` alone trains the proposed STMG.
 void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string& variant, flow::Hyperparameters& m,
-                       std::string& encoder) {
+                       std::string& encoder, std::vector<double>& time_warp) {
   auto* cmd = root.add_subcommand("train", "Train a model by maximum likelihood on a dataset cache");
   cmd->add_option("--cache", o.cache, "Dataset cache (flowstep dataset build)")->required();
   cmd->add_option("-o,--checkpoint", o.checkpoint, "Checkpoint to write (and --resume from)")->capture_default_str();
@@ -123,6 +123,11 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
          "--own-history", o.own_history,
          "Histories hold the model's own samples (at this temperature) of the window's frames (beyond the paper)")
       ->check(CLI::Range(0.0, 2.0));
+  cmd->add_option("--time-warp", time_warp,
+                  "Play each training window back at a random rate in [MIN, MAX], its controls scaled with it "
+                  "(beyond the paper: walks at speeds the data lacks)")
+      ->expected(2)
+      ->check(CLI::Range(0.5, 2.0));
   cmd->add_option("--val-every", o.val_every, "Steps between validation / log rows")->capture_default_str();
   cmd->add_option("--val-windows", o.val_windows, "Validation windows")->capture_default_str();
   cmd->add_option("--checkpoint-minutes", o.checkpoint_minutes, "Minutes between checkpoints")->capture_default_str();
@@ -131,7 +136,11 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--threads", o.threads, "CPU threads (0: libtorch's default)")->capture_default_str();
   cmd->add_flag("--resume", o.resume, "Continue from the checkpoint if it exists");
   cmd->add_flag("!--no-progress", o.progress, "No progress line");
-  cmd->callback([&o, &variant, &m, &encoder, cmd] {
+  cmd->callback([&o, &variant, &m, &encoder, &time_warp, cmd] {
+    if (!time_warp.empty()) {
+      if (time_warp[0] > time_warp[1]) throw CLI::ValidationError("--time-warp", "MIN is above MAX");
+      o.augment.time_warp_min = time_warp[0], o.augment.time_warp_max = time_warp[1];
+    }
     o.model.variant = flow::train::variant_from_name(variant);
     o.model.hyper = flow::default_hyperparameters(o.model.variant);
     auto& h = o.model.hyper;
@@ -179,8 +188,9 @@ int main(int argc, char** argv) {
   flow::train::TrainOptions options;
   flow::Hyperparameters sizes;
   std::string variant = "MG", checkpoint, output, weights = "f16", encoder;
+  std::vector<double> time_warp;  // --time-warp MIN MAX
   options.command = command_line(argc, argv);
-  add_train_command(root, options, variant, sizes, encoder);
+  add_train_command(root, options, variant, sizes, encoder, time_warp);
   add_export_command(root, checkpoint, output, weights, options.command);
   try {
     root.parse(argc, argv);

@@ -193,6 +193,8 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
               {"seed", o.seed}}}};
   if (o.own_history >= 0) c.info["options"]["own_history_temperature"] = o.own_history;
   if (config.hyper.predictor > 0) c.info["options"]["predictor_lr"] = o.predictor_lr;
+  if (o.augment.time_warped())
+    c.info["options"]["time_warp"] = {{"min", o.augment.time_warp_min}, {"max", o.augment.time_warp_max}};
   if (o.augment.drift > 0) c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};
   if (o.contact_weight > 0) {
     c.info["options"]["contact_loss"] = {

@@ -266,6 +266,46 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("train data: a time-warped window plays its clip back at its rate, controls scaled with it", "[train]") {
+  const std::string dir = testdata::temp_dir();
+  testdata::write_synthetic_cache(dir + "/cache.npz");
+  const TrainingData data = load_training_data(dir + "/cache.npz", 20);
+  const WindowShape shape{4, 8};
+  Augmentation warp;
+  warp.frame_dropout = 0.0, warp.marker_dropout = 0.0;
+  warp.time_warp_min = warp.time_warp_max = 1.5;  // every window at 1.5x: frame j reads clip position 1.5 j
+  const std::vector<Window> windows = {{0, 2}};
+  REQUIRE(data.train[0].frames >= 2 + 1.5 * (shape.length() - 1) + 1);
+  const Batch b = make_batch(data, data.train, windows, shape, &warp, torch::kCPU);
+  const int64_t s0 = data.train[0].start + 2;
+  const auto at = [&](const torch::Tensor& table, double position) {  // linear interpolation between rows
+    const auto below = static_cast<int64_t>(position);
+    const double f = position - below;
+    return table[s0 + below] * (1.0 - f) + table[s0 + below + 1] * f;
+  };
+  const auto mean = data.control_mean, std = data.control_std;
+  for (int64_t t = 0; t < shape.frames; ++t) {
+    CHECK(max_abs(b.x[t] - at(data.poses, 1.5 * (shape.history + t))) < 1e-5);
+    CHECK(max_abs(b.context.history[t][0] - at(data.poses, 1.5 * t)) < 1e-5);
+    // Each frame now spans 1.5 source frames: its raw per-frame controls are 1.5 times the source's.
+    const auto raw = b.context.controls[t].view({shape.history + 1, 3}).select(0, 0) * std + mean;
+    CHECK(max_abs(raw - (at(data.controls, 1.5 * t) * std + mean) * 1.5) < 1e-5);
+    CHECK(b.weight[t].item<float>() == 1.0f);
+  }
+  // Rates are drawn per window within [min, max]; off (1, 1) gives the unwarped batch exactly.
+  warp.time_warp_min = 0.8, warp.time_warp_max = 1.2;
+  const std::vector<Window> many(64, Window{0, 2});
+  const Batch mixed = make_batch(data, data.train, many, shape, &warp, torch::kCPU);
+  const auto last_x = mixed.x.view({shape.frames, 64, 63}).select(0, shape.frames - 1);
+  CHECK(max_abs(last_x - last_x[0]) > 0.0);  // not one rate for all
+  warp.time_warp_min = warp.time_warp_max = 1.0;
+  const Batch plain = make_batch(data, data.train, windows, shape, &warp, torch::kCPU);
+  const Batch reference = make_batch(data, data.train, windows, shape, nullptr, torch::kCPU);
+  CHECK(max_abs(plain.x - reference.x) == 0.0);
+  CHECK(max_abs(plain.context.controls - reference.context.controls) == 0.0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's file", "[train]") {
   const std::string dir = testdata::temp_dir();
   testdata::write_synthetic_cache(dir + "/cache.npz");
