@@ -135,6 +135,9 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--device", o.device, "cpu or cuda")->capture_default_str();
   cmd->add_option("--threads", o.threads, "CPU threads (0: libtorch's default)")->capture_default_str();
   cmd->add_flag("--resume", o.resume, "Continue from the checkpoint if it exists");
+  cmd->add_flag("--other-data", o.other_data,
+                "With --init: the cache holds other clips than the model was trained on; keep the model's "
+                "standardization however far the cache's statistics are from it");
   cmd->add_flag("!--no-progress", o.progress, "No progress line");
   cmd->callback([&o, &variant, &m, &encoder, &time_warp, cmd] {
     if (!time_warp.empty()) {

@@ -122,8 +122,9 @@ torch::Device parse_device(const std::string& name) {
 // A model trained further must see its data standardized as before, or its weights mean nothing. A cache
 // rebuilt from the same data can differ in the last digits (another host's libm), so the earlier
 // model's statistics are kept where they are close to the cache's (means within 5 % of a standard
-// deviation, deviations within 5 %); far from them, it is other data, and that is an error.
-void keep_normalization(const Checkpoint& model, TrainingData& data, const std::string& where) {
+// deviation, deviations within 5 %); far from them, it is other data, and that is an error unless
+// `other_data` says so (a model trained further on more clips).
+void keep_normalization(const Checkpoint& model, TrainingData& data, const std::string& where, bool other_data) {
   struct Statistics {
     const char *mean_name, *std_name;
     const torch::Tensor &ours_mean, &ours_std;
@@ -136,10 +137,10 @@ void keep_normalization(const Checkpoint& model, TrainingData& data, const std::
       throw Error(where + ": its " + s.mean_name + " has another shape than the cache's (" + data.path + ")");
     const double shift = ((mean - s.ours_mean).abs() / s.ours_std).max().item<double>();
     const double ratio = (std / s.ours_std - 1).abs().max().item<double>();
-    if (!(shift <= 0.05 && ratio <= 0.05))
+    if (!other_data && !(shift <= 0.05 && ratio <= 0.05))
       throw Error(where + ": its " + s.mean_name + " / " + s.std_name + " differ from the cache's (" + data.path +
                   ") by up to " + std::to_string(shift) + " standard deviations / " + std::to_string(100 * ratio) +
-                  " %: it was trained on differently standardized data");
+                  " %: it was trained on differently standardized data (--other-data keeps its standardization)");
   }
   restandardize(data, model.tensors.at("norm.pose_mean"), model.tensors.at("norm.pose_std"),
                 model.tensors.at("norm.control_mean"), model.tensors.at("norm.control_std"));
@@ -250,7 +251,7 @@ TrainSummary train(const TrainOptions& o) {
     config = checkpoint_config(saved);
     step = saved.info.value("step", int64_t{0});
     elapsed_before = saved.info.value("elapsed_s", 0.0);
-    keep_normalization(saved, data, o.checkpoint);
+    keep_normalization(saved, data, o.checkpoint, o.other_data);
     check_sizes_asked(o, config, o.checkpoint + ": the checkpoint");
   }
   torch::manual_seed(o.seed);  // the initialization is a function of the seed alone
@@ -259,7 +260,7 @@ TrainSummary train(const TrainOptions& o) {
   FlowNet model{nullptr};
   if (initializing) {
     ImportedModel imported = import_model(o.init);
-    keep_normalization(imported.checkpoint, data, o.init);
+    keep_normalization(imported.checkpoint, data, o.init, o.other_data);
     config = checkpoint_config(imported.checkpoint);  // the file's variant and sizes win
     model = imported.net;
     if (o.sizes_asked.count("--predictor") && o.model.hyper.predictor > 0 && config.hyper.predictor == 0) {

@@ -63,6 +63,9 @@ struct TrainOptions {
   std::string device = "cpu";  // "cpu" | "cuda"
   int threads = 0;             // 0: libtorch's default
   bool resume = false;
+  // --init from a model trained on other data (e.g. the cache adds clips): keep its standardization
+  // however far the cache's statistics are from it.
+  bool other_data = false;
   bool progress = true;
   std::string command;  // the command line, recorded in the checkpoint
 };

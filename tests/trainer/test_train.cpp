@@ -444,6 +444,13 @@ TEST_CASE("train init: training goes on from a model file's weights in its stand
   foreign.checkpoint = dir + "/foreign.ckpt";
   CHECK_THROWS_WITH(train(foreign), Catch::Contains("first.safetensors") && Catch::Contains("differ"));
   CHECK_FALSE(std::filesystem::exists(foreign.checkpoint));
+  // Unless the run says the cache holds other clips: then it trains on in the file's standardization,
+  // which the record keeps (the cache's own statistics would be written otherwise).
+  foreign.other_data = true;
+  train(foreign);
+  const auto foreign_stats = flow::train::read_checkpoint(foreign.checkpoint).tensors.at("norm.pose_mean");
+  const auto file_stats = flow::train::read_checkpoint(more.checkpoint).tensors.at("norm.pose_mean");
+  CHECK(max_abs(foreign_stats - file_stats) == 0.0);
 
   // A pose predictor is added to a file without one; a file's own predictor is not resized.
   TrainOptions predicted = more;
