@@ -18,7 +18,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
-# The flow engine is memory-bound matrix-vector work: native code generation measured 2.4-2.9x faster.
+# The flow engine is memory-bound matrix-vector work: native code generation (wide SIMD, VNNI) pays.
 option(FLOWSTEP_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 option(FLOWSTEP_BUILD_VIEWER "Build the OpenGL engine and viewer" ON)
 option(FLOWSTEP_BUILD_TRAINER "Build the libtorch trainer when Torch is found" ON)
@@ -123,8 +123,8 @@ endif()
 enable_testing()
 find_package(Catch2 2 REQUIRED)
 include(Catch)
-# tests/<wing>/ mirrors flow/'s wings, tests/cli/ runs the executable; the trainer's and the viewer's
-# tests are executables of their own, built only with their rooms.
+# tests/<folder>/ mirrors flow/'s folders, tests/cli/ runs the executable; the trainer's and the viewer's
+# tests are executables of their own, built only with the trainer and the viewer.
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/catch_main.cpp tests/io/*.cpp tests/motion/*.cpp tests/exchange/*.cpp tests/model/*.cpp
      tests/eval/*.cpp tests/cli/*.cpp)
 add_executable(flowstep_tests ${TEST_SOURCES})

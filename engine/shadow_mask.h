@@ -4,7 +4,7 @@
 // Why the CPU: ~20 bones into 256² texels is a few tens of thousands of cheap evaluations (well
 // under a millisecond), and an upload. Drawing the mask on the GPU instead made the floor wait for
 // that off-screen pass to finish before it could sample it: under llvmpipe the main thread stalled
-// ~3 ms per view every frame, a fifth of the whole frame (measured in compare mode, 1280×720).
+// on it in every view, every frame.
 #pragma once
 #include <glm/glm.hpp>
 

@@ -48,7 +48,7 @@ GLFWwindow* create_gl_window(const WindowOptions& options, int samples) {
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_SAMPLES, samples);
-  // No stencil: with one, llvmpipe clears depth alone by masking every depth word (4x slower).
+  // No stencil: with one, llvmpipe clears depth alone by masking every depth word, far slower.
   glfwWindowHint(GLFW_STENCIL_BITS, 0);
   GLFWwindow* handle = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
   if (!handle) {

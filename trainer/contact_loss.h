@@ -11,7 +11,7 @@
 // scored frame before it in the window, which the batch holds complete), so the loss also acts where
 // only the LSTM's memory of the pose can keep the foot in place; a window's first frame keeps the
 // history's rule.
-// Maximum likelihood alone leaves the mode's planted heel 1–3 cm a frame off where it stood; the
+// Maximum likelihood alone leaves the mode's planted heel centimetres off where it stood; the
 // likelihood barely feels a centimetre that an animator sees as a slide.
 #pragma once
 #include "trainer/data.h"

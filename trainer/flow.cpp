@@ -92,8 +92,8 @@ torch::Tensor FlowNetImpl::shift(const Context& ctx) {
 PosePredictorImpl::Affine FlowNetImpl::predict(const Context& ctx) {
   if (!norm.pose_std.defined()) throw Error("a model with the predictor needs its normalization (set_normalization)");
   // It carries the clean anchor, as the shift does: the engine carries its own last frame, which no
-  // frame dropout or noise touches. Carried from the augmented (dropped or noisy) frame, MG's training
-  // NLL at step 200 was 20 nats worse for the same validation NLL.
+  // frame dropout or noise touches. Carried from the augmented (dropped or noisy) frame, the training
+  // NLL lagged far behind the validation NLL (docs/measurements.md).
   return predictor->forward(ctx, carried_pose_shift(ctx, norm, Shift::Full));
 }
 

@@ -82,8 +82,8 @@ TrainSummary train(const TrainOptions& options);
 
 // Keeps freed memory in the process instead of returning it to the kernel. A training step allocates
 // and frees the same few hundred megabytes of tensors every time; glibc serves large blocks by mmap
-// and trims the heap's top, so each step paid page faults on fresh pages: without this,
-// bench_torch_train's STMG step took 2.4x as long. Process-wide and idempotent; call before training.
+// and trims the heap's top, so each step paid page faults on fresh pages, which dominated a small
+// model's step (bench_torch_train). Process-wide and idempotent; call before training.
 void keep_freed_memory();
 
 // Learning rate at `step` (0-based) of the schedule.

@@ -94,8 +94,8 @@ int64_t frame_weight_bytes(const FlowModel& model);  // bytes of weights one fra
 // batches read the float32 matrices, which hold the same values.
 //   F16   both float16: half the bytes of F32
 //   I8    the LSTM int8 with per-row scales, the output layer float16: ~0.27 of F32. The output layer
-//         makes the couplings' scale and bias directly; as int8 it cost the shipped STMG 0.46 nats per
-//         frame of likelihood instead of 0.03 (on training-split clips), for 2 % of the bytes.
+//         makes the couplings' scale and bias directly, so its rounding reaches the likelihood
+//         unfiltered; it stays float16, for a small share of the bytes (docs/measurements.md).
 // The pose predictor's two layers follow the output layers (F16 under I8).
 void set_weight_format(FlowModel& model, WeightFormat format);
 WeightFormat weight_format(const FlowModel& model);  // the LSTMs' (F32 when they differ or no steps)

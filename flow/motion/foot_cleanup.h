@@ -22,14 +22,8 @@
 //      frame's length; a goal out of the leg's reach is approached softly (the knee kept slightly
 //      bent), never snapped to.
 // Only the legs' six markers below the hip joints move. Batch (allocates); not the real-time path.
-// Measured (defaults; tests/motion/test_foot_cleanup.cpp, old = the pin at touch-down released at
-// the radius): on the 46 test-split Bandai walks heel skating median / mean 0.048 / 0.133 ->
-// 0.0002 / 0.050 m/s (old 0.020 / 0.082), no marker moved more than 10.0 cm (old 9.7), added
-// acceleration at most 22 m/s^2 against the raw legs' own 52 (old 23), bones within 0.001 mm;
-// 1 of 1110 stances followed. On generated walks (MG, STMG x 2 seeds), whose heels slide ~18 cm
-// per stance: 0.31 / 0.37 -> 0.001 / 0.061 m/s (old 0.065 / 0.27; the data's own x1.2 is
-// 0.058 / 0.16), shift at most 10.6 cm (old 13.8), added at most 24 m/s^2 (raw legs 46; old 18:
-// holding a jittering generated stance still adds its jitter, negated), 18 of 143 stances followed.
+// The bounds it keeps on mocap and generated walks are tests/motion/test_foot_cleanup.cpp's; what it
+// measured there is in docs/measurements.md.
 #pragma once
 #include "flow/motion/clip.h"
 #include "flow/motion/foot_contact.h"
@@ -38,14 +32,14 @@ namespace flow {
 
 struct FootCleanupOptions {
   FootContactOptions contacts;  // what counts as a contact (foot_contact.h)
-  // No pin is farther than this from its raw marker. A planted heel of the mocap data rolls ~6 cm
-  // over a stance, a generated one slides ~18 cm: pinned at its middle, each is held by one pin
-  // within 10 cm, and a foot that really moves (a pivot, a shuffle) is followed beyond it.
+  // No pin is farther than this from its raw marker. A planted heel of the mocap data rolls a few
+  // cm over a stance, a generated one slides farther: pinned at its middle, each is held by one pin
+  // within the radius, and a foot that really moves (a pivot, a shuffle) is followed beyond it.
   float unlock_radius_m = 0.1f;
   // Planted: a contact frame whose step ahead is slower than this. A landing heel still
   // decelerates from ~1 m/s on its first contact frames and a lifting one speeds up on its last:
-  // those stay out of the stance and its mean (the springs ease them); generated stances slide at
-  // 0.3-0.6 m/s and are in.
+  // those stay out of the stance and its mean (the springs ease them); a sliding generated stance,
+  // slower than that, is in.
   float settle_mps = 0.7f;
   float halflife_s = 0.1f;  // of the offsets handed over at a stance's ends: 2 frames at 20 fps
 };

@@ -33,11 +33,11 @@ namespace flow {
 
 // ---------------------------------------------------------------- options
 struct FootLockOptions {
-  float lock_mps = 0.7f;     // a low foot whose last step was slower is planted (generated stances slide 0.3-0.6 m/s)
+  float lock_mps = 0.7f;     // a low foot whose last step was slower is planted (a sliding generated stance is slower)
   float height_m = 0.03f;    // above the ground: higher is not planted
   float release_mps = 1.0f;  // a locked foot stepping faster has lifted off (foot_contact.h's swing speed)
   float release_height_m = 0.05f;  // a locked foot higher above the ground has lifted off
-  float release_rise_mps = 0.25f;  // so has one rising faster (a planted generated heel bobs ~0.05 m/s)
+  float release_rise_mps = 0.25f;  // so has one rising faster (a planted generated heel bobs slower)
   float unlock_radius_m = 0.1f;    // a heel's lock never lies farther than this from the raw heel
   float toe_radius_m = 0.03f;      // a toe's lock never lies farther than this from where the heel carries the toe
   float halflife_s = 0.1f;         // of the offset eased out after lift-off

@@ -243,7 +243,7 @@ TEST_CASE("export failures throw flow::Error and leave no file", "[clip_export]"
 
 TEST_CASE("a generated clip exported as BVH re-imports within 3 cm (its bone lengths vary)", "[clip_export][model]") {
   // A BVH has one length per bone; a generated clip's bones breathe by a few centimetres, so the
-  // fitted skeleton cannot meet every marker. Measured for the README (179 real clips: max 6.5 mm).
+  // fitted skeleton cannot meet every marker (a real clip is held to 1 cm above).
   double worst = 0, mean = 0;
   int clips = 0;
   for (const char* name : {"mg", "smg", "stmg"}) {

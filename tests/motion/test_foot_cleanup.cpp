@@ -28,8 +28,8 @@ using namespace footmeasures;
 // (~2 cm more). 4 cm.
 constexpr float kShiftSlack = 0.04f;
 // Acceleration: a cleanup that only re-times a foot's own stops adds less than the motion itself
-// has; more reads as a pop. Held to half the raw legs' own peak acceleration (the old smoothstep
-// blend added 107% on generated walks, 150% on mocap walks).
+// has; more reads as a pop. Held to half the raw legs' own peak acceleration (a smoothstep blend,
+// tried first, added more than the legs' own peak).
 constexpr float kAddedShare = 0.5f;
 // Skating target: the mocap data's own heel skating, median / mean over contact frames, on the 46
 // test-split Bandai walks (0.048 / 0.133 m/s); cleaned motion may skate at most 1.2x that.
@@ -146,8 +146,8 @@ TEST_CASE("foot cleanup: generated walks skate no more than the data, within the
   // negated, to the correction (~half the legs' peak), though the cleaned legs accelerate less.
   CHECK(k.worst_added < k.worst_leg);
   CHECK(k.worst_shift <= options.unlock_radius_m + kShiftSlack);
-  // Generated heels slide ~18 cm per stance: one pin at each stance's middle holds it within the
-  // radius, and the few that slide farther follow only by the excess.
+  // Generated heels slide farther per stance than mocap heels: one pin at each stance's middle holds
+  // it within the radius, and the few that slide farther follow only by the excess.
   CHECK(c.median_mps <= kSkateShare * kDataMedianMps);
   CHECK(c.mean_mps <= kSkateShare * kDataMeanMps);
 }

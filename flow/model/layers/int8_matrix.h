@@ -9,7 +9,7 @@
 // The product is integer arithmetic: x is rounded to 16-bit fixed point per segment of at most
 // kSegmentColumns columns (error at most 2^-15 of the segment's largest |x|, far below the weights'
 // own rounding), the dot products are exact in int32 (AVX-512 VNNI: one instruction per 32 weights,
-// ~20 % faster than widening to float32 here), and every kernel gives the same bits. Batches
+// faster than widening to float32), and every kernel gives the same bits. Batches
 // multiply the float32 matrix of the same weights; the two agree to a few 1e-5, relative.
 #pragma once
 #include <Eigen/Core>
