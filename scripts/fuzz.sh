@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz with clang, AddressSanitizer and UBSan (only the readers'
-# wings, not the whole project) and runs each for a bounded time from a seed corpus made of the test
+# folders of flow/, not the whole project) and runs each for a bounded time from a seed corpus made of the test
 # fixtures and flowstep's own writers. The regression inputs in tests/fixtures/fuzz/<target>/ (crashes
 # found earlier) run first. A crash, leak, timeout or out-of-memory fails the script, leaving its input
 # in BUILD/crash-<target>-*.  (scripts/test.sh runs this when clang++ is installed.)

@@ -1,8 +1,8 @@
 # include_rules.cmake — the tree's one-way include rules, checked by ctest (test `include_rules`).
 #   cmake -DROOT=<tree> -P tests/include_rules.cmake   fails, naming every include that breaks a rule:
-#   flow/core    no other wing              flow/io      core
+#   flow/core    no other folder            flow/io      core
 #   flow/motion  core, io                   flow/exchange core, io, motion
-#   flow/model   core, io, motion           flow/eval    any flow wing
+#   flow/model   core, io, motion           flow/eval    any flow folder
 #   flow/        never engine/, app/ or trainer/
 #   engine/      never flow/, app/ or trainer/
 #   trainer/     included only by itself, its benches (bench/bench_torch_*.cpp, built with the trainer)
@@ -32,13 +32,13 @@ endif()
 
 set(broken "")
 foreach(source ${sources})
-  string(REGEX MATCH "^[^/]+" room ${source})
-  set(wing "")
-  if(room STREQUAL "flow")
+  string(REGEX MATCH "^[^/]+" area ${source})
+  set(folder "")
+  if(area STREQUAL "flow")
     string(REGEX MATCH "^flow/([^/]+)/" _ ${source})
-    set(wing ${CMAKE_MATCH_1})
-    if(NOT DEFINED allowed_${wing})
-      list(APPEND broken "${source}: flow/ files live in a wing (core, io, motion, exchange, model, eval)")
+    set(folder ${CMAKE_MATCH_1})
+    if(NOT DEFINED allowed_${folder})
+      list(APPEND broken "${source}: flow/ files live in a folder (core, io, motion, exchange, model, eval)")
       continue()
     endif()
   endif()
@@ -47,23 +47,23 @@ foreach(source ${sources})
     string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*\"([^\"]+)\".*" "\\1" included "${line}")
     string(REGEX MATCH "^[^/]+" top "${included}")
     set(why "")
-    if(room STREQUAL "flow")
+    if(area STREQUAL "flow")
       if(top MATCHES "^(engine|app|trainer)$")
         set(why "flow/ never includes ${top}/")
       elseif(top STREQUAL "flow")
         string(REGEX MATCH "^flow/([^/]+)/" _ "${included}")
-        list(FIND allowed_${wing} "${CMAKE_MATCH_1}" found)
+        list(FIND allowed_${folder} "${CMAKE_MATCH_1}" found)
         if(found EQUAL -1)
-          list(JOIN allowed_${wing} ", " wings)
-          set(why "flow/${wing} may include only flow/{${wings}}")
+          list(JOIN allowed_${folder} ", " folders)
+          set(why "flow/${folder} may include only flow/{${folders}}")
         endif()
       endif()
-    elseif(room STREQUAL "engine" AND top MATCHES "^(flow|app|trainer)$")
+    elseif(area STREQUAL "engine" AND top MATCHES "^(flow|app|trainer)$")
       set(why "engine/ never includes ${top}/")
-    elseif(room STREQUAL "bench" AND top STREQUAL "tests")
+    elseif(area STREQUAL "bench" AND top STREQUAL "tests")
       set(why "bench/ never includes tests/")
     endif()
-    if(top STREQUAL "trainer" AND NOT room STREQUAL "trainer" AND NOT source MATCHES "^bench/bench_torch_[^/]*\\.cpp$"
+    if(top STREQUAL "trainer" AND NOT area STREQUAL "trainer" AND NOT source MATCHES "^bench/bench_torch_[^/]*\\.cpp$"
        AND NOT source MATCHES "^tests/trainer/")
       set(why "only trainer/, its benches and its tests include trainer/")
     endif()
