@@ -2,7 +2,7 @@
 // (real-time) path.
 //
 // A generated frame reads every LSTM weight once (half_matrix.h), and on this kind of CPU a matrix
-// that no longer fits the core's L2 cache streams at a quarter of the L2's speed, so bytes are time:
+// that no longer fits the core's L2 cache streams far slower than from the L2, so bytes are time:
 // int8 is half of float16. The weights are symmetric per row of each column block (the LSTM's
 // [W_ih | W_hh] are two blocks): w = q * s, q an integer in [-127, 127].
 //
