@@ -1,5 +1,5 @@
 # tests/fuzz — libFuzzer targets for every reader, built with AddressSanitizer and UBSan
-# (-DFLOWSTEP_FUZZ=ON with clang; scripts/fuzz.sh builds and runs them). Only the wings the readers
+# (-DFLOWSTEP_FUZZ=ON with clang; scripts/fuzz.sh builds and runs them). Only the flow/ folders the readers
 # need (core, io, motion, exchange, model) are compiled, so the sanitized build stays a few minutes on 2 cores.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES Clang)
   message(FATAL_ERROR "FLOWSTEP_FUZZ needs clang (CXX=clang++ CC=clang)")
