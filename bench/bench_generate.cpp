@@ -63,7 +63,7 @@ void reconstruct(benchmark::State& state, Variant v, int batch) {
 }
 
 // What the viewer adds to a driven model's frame when it locks the feet: one frame of a 6 s walk per
-// iteration, its heels sliding 0.3 m/s in stance as generated ones do, the lock reset at each loop.
+// iteration, its heels sliding 0.3 m/s in stance as a generated stance may, the lock reset at each loop.
 void BM_foot_lock(benchmark::State& state) {
   flow::WalkOptions o;
   o.slide_mps = 0.3f;
