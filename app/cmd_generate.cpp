@@ -7,7 +7,10 @@
 // Seed: the seed clip's first T_h frames, else the model's bundled seed. Controls: frames T_h ...
 // T_h+N-1 of the controls clip (it is aligned with the seed), else the constant rates, else the seed
 // clip's own continuation, else standing still.
+// With --path P.json instead of controls: a take that walks the path (cmd_generate_path.cpp), as many
+// frames as it takes (--frames, if given, caps them).
 #include "app/commands.h"
+#include "app/generate_path.h"
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/io/npz.h"
@@ -28,6 +31,7 @@ namespace {
 
 struct GenerateOptions {
   std::string model, seed_clip, controls_clip, constant, missing = "none", output;
+  std::string path;  // --path: walk it instead (cmd_generate_path.cpp)
   int frames = 0;
   uint64_t seed = 0;
   float temperature = 1.0f;
@@ -70,6 +74,8 @@ Eigen::MatrixXf frame_controls(const GenerateOptions& o, const flow::FlowModel& 
 }
 
 void run_generate(const GenerateOptions& o) {
+  if (!o.path.empty())
+    return generate_along_path({o.model, o.path, o.output, o.seed, o.temperature, o.lock_feet, o.frames});
   if (o.frames < 1 || o.frames > 10'000'000)
     throw flow::Error("--frames must be in [1, 10000000], got " + std::to_string(o.frames));
   if (!(o.temperature >= 0 && std::isfinite(o.temperature)))
@@ -153,7 +159,16 @@ void add_generate_command(CLI::App& root) {
                                    "Constant FWD,SIDE,TURN in m/s, m/s, degrees/s (default: the seed clip's "
                                    "controls, or standing still)");
   controls->excludes(constant);
-  cmd->add_option("--frames", o->frames, "Frames to generate")->required();
+  auto* frames = cmd->add_option("--frames", o->frames, "Frames to generate (with --path: at most)");
+  cmd->add_option("--path", o->path,
+                  "Walk a path (JSON waypoints, flow/motion/path.h): the take starts at the first waypoint "
+                  "and ends standing at the last")
+      ->excludes(controls)
+      ->excludes(constant);
+  cmd->callback([o, frames] {
+    if (o->path.empty() && frames->count() == 0) throw flow::Error("--frames is required (or walk a --path)");
+    run_generate(*o);
+  });
   cmd->add_option("--missing", o->missing, std::string("Markers missing from the history: ") + flow::kMarkersSyntax)
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
@@ -165,7 +180,6 @@ void add_generate_command(CLI::App& root) {
                 "Lock planted feet live, before each pose joins the history (flow/motion/"
                 "foot_lock.h; beyond the paper); labelled \"feet\": \"locked\" in the metadata");
   cmd->add_option("-o,--output", o->output, "Output .npz (written atomically)")->required();
-  cmd->callback([o] { run_generate(*o); });
 }
 
 }  // namespace app
