@@ -17,6 +17,7 @@ void add_generate_command(CLI::App& root);     // cmd_generate.cpp
 void add_reconstruct_command(CLI::App& root);  // cmd_reconstruct.cpp
 void add_score_command(CLI::App& root);        // cmd_score.cpp
 void add_convert_command(CLI::App& root);      // cmd_convert.cpp
+void add_edit_command(CLI::App& root);         // cmd_edit.cpp
 void run_default_view();                       // cmd_view.cpp: `flowstep` with no arguments
 
 }  // namespace app

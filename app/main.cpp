@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   app::add_reconstruct_command(root);
   app::add_score_command(root);
   app::add_convert_command(root);
+  app::add_edit_command(root);
 
   try {
     root.parse(argc, argv);
