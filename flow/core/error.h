@@ -54,6 +54,21 @@ inline std::string quote_input(std::string_view text, size_t max_bytes = kMaxQuo
   return "'" + escape_bytes(text.substr(0, max_bytes)) + "...' (" + std::to_string(text.size()) + " bytes)";
 }
 
+// A library's own text for a message (an exception's what(), libzip's error string): it may quote
+// the input itself (nlohmann's parse_error does, "last read: '...'"), so it is escaped and cut like a
+// quoted input, at twice the length for the library's own words; nlohmann's "[json.exception.x.N] "
+// prefix is left out.
+constexpr size_t kMaxLibraryTextBytes = 2 * kMaxQuotedBytes;
+
+inline std::string library_text(std::string_view text) {
+  if (text.size() > 16 && text.compare(0, 16, "[json.exception.") == 0) {
+    const size_t close = text.find("] ");
+    if (close != std::string_view::npos) text.remove_prefix(close + 2);
+  }
+  if (text.size() <= kMaxLibraryTextBytes) return escape_bytes(text);
+  return escape_bytes(text.substr(0, kMaxLibraryTextBytes)) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
 // A number for a message in its shortest exact-enough form (%g): a frame time of 4.9e-324 must not
 // read "0.000000" as std::to_string prints it.
 inline std::string number_text(double value) {

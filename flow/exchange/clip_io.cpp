@@ -47,6 +47,9 @@ float read_fps(const NpzArchive& archive, const std::string& path, float fallbac
     if (fallback > 0) return fallback;
     throw file_error(path, 0, "missing array 'fps'");
   }
+  const std::string& dtype = it->second.dtype;
+  if (dtype == "|b1" || dtype == "|u1")  // a bool is no frame rate (True would read as 1 fps)
+    throw file_error(path, 0, "'fps' has dtype " + quote_input(dtype) + ", expected a number");
   const std::vector<float> v = npy_to_floats(it->second, path + ": fps");
   if (v.size() != 1 || !(v[0] >= limits::kMinFps && v[0] <= limits::kMaxFps))
     throw file_error(path, 0,
@@ -143,12 +146,17 @@ Clip load_edinburgh_npz(const NpzArchive& archive, const std::string& path, int 
   return clip;  // its controls follow another convention: features.h recomputes ours
 }
 
-// The CSV's frame rate from its time column: rows must be evenly spaced (within 1 % of a step).
+// The CSV's frame rate from its time column: rows must be evenly spaced (within 1 % of a step), at
+// a rate within limits::kMinFps and kMaxFps like every other reader's.
 float csv_fps(const CsvClip& csv, const std::string& path) {
   if (csv.time.empty()) throw file_error(path, 0, "no 'time' column: the frame rate is unknown");
   if (csv.frames < 2) throw file_error(path, 0, "one row: the frame rate is unknown (need two or more)");
   const double step = (csv.time.back() - csv.time.front()) / (csv.frames - 1);
-  if (!(step > 1e-3 && step < 1e3)) throw file_error(path, 0, "the time column does not increase");
+  if (!(step > 0)) throw file_error(path, 0, "the time column does not increase");
+  if (!(1 / step >= limits::kMinFps && 1 / step <= limits::kMaxFps))
+    throw file_error(path, 0,
+                     "the time step of " + number_text(step) + " s is a frame rate of " + number_text(1 / step) +
+                         " fps, outside [" + number_text(limits::kMinFps) + ", " + number_text(limits::kMaxFps) + "]");
   for (int r = 1; r < csv.frames; ++r)
     if (std::abs(csv.time[r] - csv.time[r - 1] - step) > 0.01 * step)
       throw file_error(path, 0,
@@ -159,7 +167,7 @@ float csv_fps(const CsvClip& csv, const std::string& path) {
 }
 
 Clip load_csv(const std::string& path) {
-  const CsvClip csv = parse_clip_csv(read_file(path), path);
+  const CsvClip csv = parse_clip_csv(read_file(path, limits::kMaxCsvFileBytes), path);
   std::array<int, kMarkers> column_of;
   column_of.fill(-1);
   for (size_t k = 0; k < csv.marker_names.size(); ++k)
@@ -180,12 +188,24 @@ Clip load_csv(const std::string& path) {
   return clip;
 }
 
-// Controls must be finite; markers may hold NaN (gaps), never infinity.
+// Controls must be finite; markers may hold NaN (gaps), never infinity; neither may be larger than
+// limits::kMaxClipValue (metres, or metres and radians per frame), the bound BVH values have too.
+// (NaN in markers is a gap; infinity is mark_gaps_from_nan's to refuse.)
 void check_values(Clip& clip, const std::string& path) {
   for (Eigen::Index t = 0; t < clip.controls.cols(); ++t)
     for (int k = 0; k < kControlDim; ++k)
-      if (!std::isfinite(clip.controls(k, t)))
-        throw file_error(path, 0, "controls[" + std::to_string(t) + ", " + std::to_string(k) + "] is not finite");
+      if (!(std::abs(clip.controls(k, t)) <= limits::kMaxClipValue))
+        throw file_error(path, 0,
+                         "controls[" + std::to_string(t) + ", " + std::to_string(k) +
+                             "] = " + number_text(clip.controls(k, t)) + " is not finite or over " +
+                             number_text(limits::kMaxClipValue) + " in size");
+  for (Eigen::Index t = 0; t < clip.markers.cols(); ++t)
+    for (int k = 0; k < kPoseDim; ++k)
+      if (std::isfinite(clip.markers(k, t)) && std::abs(clip.markers(k, t)) > limits::kMaxClipValue)
+        throw file_error(path, 0,
+                         "markers[" + std::to_string(t) + ", " + std::to_string(k) +
+                             "] = " + number_text(clip.markers(k, t)) + " is over " +
+                             number_text(limits::kMaxClipValue) + " in size");
   mark_gaps_from_nan(clip, path);
 }
 
@@ -224,6 +244,11 @@ std::string upright_warning(const Clip& clip, const std::string& where) {
 }
 
 Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* notes) {
+  // The rate asked for (every --fps option ends here) is held to the readers' own bounds.
+  if (options.fps > 0 && !(options.fps >= limits::kMinFps && options.fps <= limits::kMaxFps))
+    throw file_error(path, 0,
+                     "cannot resample to " + number_text(options.fps) + " fps: the rate must be in [" +
+                         number_text(limits::kMinFps) + ", " + number_text(limits::kMaxFps) + "]");
   const std::string ext = lower_extension(path);
   Clip clip;
   LoadNotes local_notes;

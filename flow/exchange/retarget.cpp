@@ -65,7 +65,9 @@ std::array<int, kMarkers> mapped_joints(const Bvh& bvh, const JointMap& map) {
       continue;
     }
     const auto joint = find_joint(bvh, map.joints[m]);
-    if (!joint) throw file_error(bvh.path, 0, "no joint '" + map.joints[m] + "' (joint map " + map.name + ")");
+    if (!joint)
+      throw file_error(bvh.path, 0,
+                       "no joint " + quote_input(map.joints[m]) + " (joint map " + quote_input(map.name) + ")");
     joint_of[m] = *joint;
   }
   return joint_of;
@@ -129,7 +131,7 @@ JointMap read_joint_map(const std::string& json_path) {
   try {
     json = nlohmann::json::parse(read_file(json_path));
   } catch (const nlohmann::json::exception& e) {
-    throw file_error(json_path, 0, std::string("not valid JSON: ") + e.what());
+    throw file_error(json_path, 0, "not valid JSON: " + library_text(e.what()));
   }
   if (!json.is_object()) throw file_error(json_path, 0, "a joint map must be a JSON object");
   JointMap map;
@@ -142,7 +144,7 @@ JointMap read_joint_map(const std::string& json_path) {
       continue;
     }
     if (key == "scale" || key == "hand_index_extension_m") {
-      if (!value.is_number()) throw file_error(json_path, 0, "'" + key + "' must be a number");
+      if (!value.is_number()) throw file_error(json_path, 0, quote_input(key) + " must be a number");
       const double v = value.get<double>();
       if (key == "scale") {
         if (!(v > 0)) throw file_error(json_path, 0, "'scale' must be positive");
@@ -153,8 +155,8 @@ JointMap read_joint_map(const std::string& json_path) {
       continue;
     }
     const auto marker = marker_index(key);
-    if (!marker) throw file_error(json_path, 0, "unknown marker '" + key + "' (see flow/motion/skeleton.h)");
-    if (!value.is_string()) throw file_error(json_path, 0, "marker '" + key + "' must map to a joint name");
+    if (!marker) throw file_error(json_path, 0, "unknown marker " + quote_input(key) + " (see flow/motion/skeleton.h)");
+    if (!value.is_string()) throw file_error(json_path, 0, "marker " + quote_input(key) + " must map to a joint name");
     map.joints[*marker] = value.get<std::string>();
   }
   for (int m = 0; m < kMarkers; ++m)

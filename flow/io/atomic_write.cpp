@@ -19,15 +19,19 @@ constexpr char kTempInfix[] = ".tmp-";
 // A pid is gone when signalling it says "no such process"; EPERM means alive, someone else's.
 bool process_gone(long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH; }
 
-// The pid of "<name>.tmp-<digits>", or -1 for any other file name.
+// The pid of "<name>.tmp-<digits>" or "<name>.tmp-<digits>.<anything>", or -1 for any other file
+// name. The second form is what a library that is handed our temporary path makes beside it: libzip
+// writes "<path>.XXXXXX" (mkstemp) and renames it to <path> only when the archive is complete.
 long temporary_owner(const std::string& file, const std::string& target_name) {
   const std::string prefix = target_name + kTempInfix;
   if (file.size() <= prefix.size() || file.compare(0, prefix.size(), prefix) != 0) return -1;
   long pid = 0;
-  for (size_t i = prefix.size(); i < file.size(); ++i) {
+  size_t i = prefix.size();
+  for (; i < file.size() && file[i] != '.'; ++i) {
     if (file[i] < '0' || file[i] > '9' || pid > 100000000) return -1;
     pid = pid * 10 + (file[i] - '0');
   }
+  if (i == prefix.size() || (i < file.size() && i + 1 == file.size())) return -1;  // no digits, or a bare '.'
   return pid;
 }
 
@@ -52,7 +56,18 @@ std::string temporary_path_for(const std::string& path) {
   return path + kTempInfix + std::to_string(::getpid());
 }
 
-void discard_temporary(const std::string& tmp) noexcept { std::remove(tmp.c_str()); }
+void discard_temporary(const std::string& tmp) noexcept {
+  namespace fs = std::filesystem;
+  std::remove(tmp.c_str());
+  std::error_code ec;  // and what a library made beside it ("<tmp>.<suffix>")
+  const fs::path path(tmp);
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const std::string prefix = path.filename().string() + ".";
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() > prefix.size() && name.compare(0, prefix.size(), prefix) == 0) fs::remove(it->path(), ec);
+  }
+}
 
 void commit_temporary(const std::string& tmp, const std::string& path) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
@@ -67,10 +82,13 @@ void write_file_atomically(const std::string& path, const std::function<void(std
   try {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw file_error(path, 0, std::string("cannot open for writing: ") + std::strerror(errno));
+    errno = 0;
     write(out);
     out.flush();
-    if (!out) throw file_error(path, 0, "write failed (disk full?)");
-    out.close();
+    out.close();  // the last block may fail only here
+    // errno is the failed write's: "No space left on device" for a full disk, said as such.
+    if (out.fail())
+      throw file_error(path, 0, std::string("write failed: ") + (errno ? std::strerror(errno) : "disk full?"));
   } catch (...) {
     discard_temporary(tmp);
     throw;

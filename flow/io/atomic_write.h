@@ -17,13 +17,15 @@ namespace flow {
 // Calls write(stream) on a temporary file, then renames it to path.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
-// Renames an already written temporary file into place (for writers such as libzip that want a path).
+// Renames an already written temporary file into place (for writers such as libzip that want a path;
+// a file such a writer makes beside the temporary, "<tmp>.<suffix>", is cleaned up the same way).
 // Returns the temporary path to write to (removing dead writers' leftovers first); call
 // commit_temporary(tmp, path) when it is complete.
 std::string temporary_path_for(const std::string& path);
 void commit_temporary(const std::string& tmp, const std::string& path);
 void discard_temporary(const std::string& tmp) noexcept;
-// Removes "<path>.tmp-<pid>" files whose process no longer exists; returns how many.
+// Removes "<path>.tmp-<pid>" files whose process no longer exists, and "<path>.tmp-<pid>.<suffix>"
+// (what libzip, given "<path>.tmp-<pid>", writes first); returns how many.
 int remove_stale_temporaries(const std::string& path) noexcept;
 
 // Whole file as bytes; Error if it cannot be read or is larger than max_bytes (checked before reading).

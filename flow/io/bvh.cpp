@@ -220,6 +220,7 @@ Bvh parse_bvh(std::string_view text, const std::string& path) {
   Bvh bvh;
   bvh.path = path;
   if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) throw file_error(path, 0, "empty file");
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") in.pos = 3;  // a UTF-8 byte order mark, accepted as in CSV
   parse_hierarchy(in, bvh);
   parse_motion(in, bvh);
   return bvh;

@@ -2,6 +2,7 @@
 #include "flow/io/csv.h"
 
 #include "flow/core/error.h"
+#include "flow/io/limits.h"
 
 #include <charconv>
 #include <cmath>
@@ -61,7 +62,7 @@ std::vector<Role> read_header(const std::vector<std::string_view>& names, CsvCli
       continue;
     }
     if (const int k = control_index(name); k >= 0) {
-      if (control_seen[k]) throw file_error(where, line, "column '" + std::string(name) + "' appears twice");
+      if (control_seen[k]) throw file_error(where, line, "column " + quote_input(name) + " appears twice");
       roles[c] = {Role::Control, k}, control_seen[k] = true;
       continue;
     }
@@ -70,12 +71,13 @@ std::vector<Role> read_header(const std::vector<std::string_view>& names, CsvCli
     // <Name>_x must be followed by <Name>_y and <Name>_z.
     std::string_view y = names[c + 1], z = names[c + 2];
     strip_suffix(y, "_m"), strip_suffix(z, "_m");
-    if (!strip_suffix(y, "_y") || !strip_suffix(z, "_z") || y != name || z != name)
+    if (!strip_suffix(y, "_y") || !strip_suffix(z, "_z") || y != name || z != name) {
+      const std::string base = name.size() <= kMaxQuotedBytes ? escape_bytes(name) : quote_input(name);
       throw file_error(where, line,
-                       "column '" + std::string(names[c]) + "' is not followed by " + std::string(name) + "_y and " +
-                           std::string(name) + "_z");
+                       "column " + quote_input(names[c]) + " is not followed by " + base + "_y and " + base + "_z");
+    }
     for (const std::string& known : clip.marker_names)
-      if (known == name) throw file_error(where, line, "marker '" + std::string(name) + "' appears twice");
+      if (known == name) throw file_error(where, line, "marker " + quote_input(name) + " appears twice");
     const int marker = static_cast<int>(clip.marker_names.size());
     clip.marker_names.emplace_back(name);
     for (int a = 0; a < 3; ++a) roles[c + a] = {Role::Marker, 3 * marker + a};
@@ -88,23 +90,29 @@ std::vector<Role> read_header(const std::vector<std::string_view>& names, CsvCli
   return roles;
 }
 
-// A cell's number; NaN for an empty cell or "nan" (allowed in marker columns only).
-float parse_cell(std::string_view cell, const Role& role, std::string_view column, const std::string& where, int line) {
+// A cell's number; NaN for an empty cell or "nan" (allowed in marker columns only). Times are
+// kept in double (a float's step at an hour is a quarter of a millisecond); markers and controls
+// are at most limits::kMaxClipValue.
+double parse_cell(std::string_view cell, const Role& role, std::string_view column, const std::string& where,
+                  int line) {
   const auto fail = [&](const std::string& what) {
-    return file_error(where, line, "column '" + std::string(column) + "': " + what);
+    return file_error(where, line, "column " + quote_input(column) + ": " + what);
   };
   const bool empty = cell.empty() || cell == "nan" || cell == "NaN";
   if (empty) {
     if (role.kind != Role::Marker) throw fail(cell.empty() ? "empty cell" : "NaN");
-    return std::numeric_limits<float>::quiet_NaN();
+    return std::numeric_limits<double>::quiet_NaN();
   }
   double value = 0;
   const char* end = cell.data() + cell.size();
   const char* begin = cell.data() + (cell.front() == '+' ? 1 : 0);
   const auto [ptr, ec] = std::from_chars(begin, end, value);
-  if (ec != std::errc() || ptr != end) throw fail("'" + std::string(cell.substr(0, 40)) + "' is not a number");
-  if (!std::isfinite(value) || std::abs(value) > std::numeric_limits<float>::max()) throw fail("infinite value");
-  return static_cast<float>(value);
+  if (ec != std::errc() || ptr != end) throw fail(quote_input(cell) + " is not a number");
+  if (!std::isfinite(value)) throw fail("infinite value");
+  if (role.kind != Role::Time && std::abs(value) > limits::kMaxClipValue)
+    throw fail("value " + number_text(value) + " is out of range (at most " + number_text(limits::kMaxClipValue) +
+               " in size)");
+  return value;
 }
 
 }  // namespace
@@ -115,6 +123,7 @@ CsvClip parse_clip_csv(std::string_view text, const std::string& where) {
   std::vector<std::string_view> header;
   int line = 0;
   size_t start = 0;
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") start = 3;  // a UTF-8 byte order mark, as spreadsheets write
   while (start < text.size()) {
     const size_t newline = text.find('\n', start);
     const std::string_view raw =
@@ -131,6 +140,9 @@ CsvClip parse_clip_csv(std::string_view text, const std::string& where) {
     if (cells.size() != header.size())
       throw file_error(where, line,
                        "expected " + std::to_string(header.size()) + " cells, got " + std::to_string(cells.size()));
+    if (clip.frames >= limits::kMaxClipFrames)
+      throw file_error(where, line,
+                       "more than " + std::to_string(limits::kMaxClipFrames) + " rows (the limit: 10 h at 240 fps)");
     const size_t row = clip.markers.size();
     clip.markers.resize(row + 3 * clip.marker_names.size());
     float control[3] = {0, 0, 0};
@@ -138,13 +150,13 @@ CsvClip parse_clip_csv(std::string_view text, const std::string& where) {
     for (size_t c = 0; c < cells.size(); ++c) {
       const Role& role = roles[c];
       if (role.kind == Role::Skip) continue;
-      const float value = parse_cell(cells[c], role, header[c], where, line);
+      const double value = parse_cell(cells[c], role, header[c], where, line);
       if (role.kind == Role::Time)
         clip.time.push_back(value);
       else if (role.kind == Role::Marker)
-        clip.markers[row + role.index] = value;
+        clip.markers[row + role.index] = static_cast<float>(value);
       else
-        control[role.index] = value, has_controls = true;
+        control[role.index] = static_cast<float>(value), has_controls = true;
     }
     if (has_controls) clip.controls.insert(clip.controls.end(), control, control + 3);
     ++clip.frames;

@@ -7,8 +7,10 @@
 // Anything else ("frame", "log_likelihood", a viewer take's "missing") is skipped unread. An empty
 // cell (or "nan") in a marker column is a gap: that marker was not seen on that row (NaN below).
 // Refused with "where:line: problem": no header, a row with the wrong number of cells, a cell that
-// is not a number, infinity anywhere, an empty cell outside the marker columns. Lines starting with
-// '#' and blank lines are skipped; "\r\n" line ends and double-quoted header names are accepted.
+// is not a number, infinity anywhere, a marker or control value over limits::kMaxClipValue, an empty
+// cell outside the marker columns, more than limits::kMaxClipFrames rows. Lines starting with '#' and
+// blank lines are skipped; "\r\n" line ends, a UTF-8 byte order mark and double-quoted header names
+// are accepted. Times are read in double precision, so that a long take's CSV re-imports.
 // The entry point is a plain function of the bytes, so it can be fuzzed.
 #pragma once
 #include <string>

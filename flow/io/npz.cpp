@@ -302,28 +302,39 @@ void read_exactly(zip_file_t* file, uint8_t* out, uint64_t n, const std::string&
   uint64_t got = 0;
   while (got < n) {
     const zip_int64_t r = zip_fread(file, out + got, n - got);
-    if (r < 0) throw Error(where + ": corrupt member: " + zip_file_strerror(file));
+    if (r < 0) throw Error(where + ": corrupt member: " + library_text(zip_file_strerror(file)));
     if (r == 0)
       throw Error(where + ": truncated member: " + std::to_string(got) + " of " + std::to_string(n) + " bytes");
     got += uint64_t(r);
   }
 }
 
-// One .npy member: limits on the declared size, then the header, then exactly the data it declares.
-// `archive_bytes` bounds the compressed size too: the directory's own figure may lie.
-NpyArray read_member(zip_t* zip, zip_int64_t index, const zip_stat_t& st, uint64_t archive_bytes,
-                     const std::string& where) {
-  const uint64_t declared = st.size;
+// The compressed size of a member, bounded by the archive's: the directory's own figure may lie.
+uint64_t compressed_size(const zip_stat_t& st, uint64_t archive_bytes) {
+  return std::min<uint64_t>(archive_bytes, st.valid & ZIP_STAT_COMP_SIZE ? st.comp_size : archive_bytes);
+}
+
+// One member's budget from the directory: its declared size, and its inflate ratio when large.
+void check_member_budget(const zip_stat_t& st, uint64_t archive_bytes, const std::string& where) {
+  const uint64_t declared = st.size, compressed = compressed_size(st, archive_bytes);
   if (declared > limits::kMaxMemberBytes)
     throw Error(where + ": declares " + std::to_string(declared) + " bytes, over the limit of " +
                 std::to_string(limits::kMaxMemberBytes) + " per member");
-  const uint64_t compressed =
-      std::min<uint64_t>(archive_bytes, st.valid & ZIP_STAT_COMP_SIZE ? st.comp_size : archive_bytes);
   if (declared > limits::kRatioCheckBytes && declared / limits::kMaxInflateRatio > compressed)
     throw Error(where + ": declares " + std::to_string(declared) + " bytes from " + std::to_string(compressed) +
                 " compressed, over the limit of " + std::to_string(limits::kMaxInflateRatio) + ":1 (a zip bomb?)");
+}
+
+// The member's name for messages: "<path>: <name>", quoted and cut when long.
+std::string member_where(const std::string& path, const std::string& name) {
+  return path + ": " + (name.size() <= kMaxQuotedBytes ? escape_bytes(name) : quote_input(name));
+}
+
+// One .npy member, its budget checked already: the header, then exactly the data it declares.
+NpyArray read_member(zip_t* zip, zip_int64_t index, const zip_stat_t& st, const std::string& where) {
+  const uint64_t declared = st.size;  // within the member's budget (budget_archive)
   ZipFile file(zip_fopen_index(zip, index, 0), zip_fclose);
-  if (!file) throw Error(where + ": cannot open member: " + zip_strerror(zip));
+  if (!file) throw Error(where + ": cannot open member: " + library_text(zip_strerror(zip)));
 
   uint8_t preamble[12];  // magic, version, header length (2 bytes in version 1, 4 in versions 2-3)
   size_t have = size_t(std::min<uint64_t>(declared, 10));
@@ -346,33 +357,72 @@ NpyArray read_member(zip_t* zip, zip_int64_t index, const zip_stat_t& st, uint64
   read_exactly(file.get(), array.bytes.data(), expected, where);
   char extra;  // reading past the end checks the CRC, and that nothing inflates past the declared size
   const zip_int64_t more = zip_fread(file.get(), &extra, 1);
-  if (more < 0) throw Error(where + ": corrupt member: " + zip_file_strerror(file.get()));
+  if (more < 0) throw Error(where + ": corrupt member: " + library_text(zip_file_strerror(file.get())));
   if (more > 0) throw Error(where + ": inflates past its declared " + std::to_string(declared) + " bytes");
   return array;
 }
 
-NpzArchive read_archive(zip_t* zip, uint64_t archive_bytes, const std::string& path) {
-  NpzArchive archive;
+// The directory's figures for every member, and the archive's budget over all of them
+// (limits.h), before a byte is inflated.
+std::vector<zip_stat_t> budget_archive(zip_t* zip, uint64_t archive_bytes, const std::string& path) {
   const zip_int64_t entries = zip_get_num_entries(zip, 0);
+  if (entries > limits::kMaxArchiveMembers)
+    throw file_error(
+        path, 0,
+        "has " + std::to_string(entries) + " members, over the limit of " + std::to_string(limits::kMaxArchiveMembers));
+  std::vector<zip_stat_t> members(size_t(std::max<zip_int64_t>(entries, 0)));
+  uint64_t total = 0, compressed = 0;
   for (zip_int64_t k = 0; k < entries; ++k) {
-    zip_stat_t st;
+    zip_stat_t& st = members[size_t(k)];
     if (zip_stat_index(zip, k, 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE) || !(st.valid & ZIP_STAT_NAME))
       throw file_error(path, 0, "cannot read the archive directory");
+    for (zip_int64_t j = 0; j < k; ++j)
+      if (std::strcmp(members[size_t(j)].name, st.name) == 0)
+        throw file_error(path, 0, "member " + quote_input(st.name) + " appears twice (two members of the same name)");
+    check_member_budget(st, archive_bytes, member_where(path, st.name));
+    total += st.size;  // at most kMaxArchiveMembers of at most kMaxMemberBytes each: no overflow
+    compressed += compressed_size(st, archive_bytes);
+  }
+  compressed = std::min(compressed, archive_bytes);
+  if (total > limits::kMaxArchiveBytes)
+    throw file_error(path, 0,
+                     "members declare " + std::to_string(total) + " bytes in all, over the limit of " +
+                         std::to_string(limits::kMaxArchiveBytes));
+  if (total > limits::kRatioCheckBytes && total / limits::kMaxInflateRatio > compressed)
+    throw file_error(path, 0,
+                     "members declare " + std::to_string(total) + " bytes in all from " + std::to_string(compressed) +
+                         " compressed, over the limit of " + std::to_string(limits::kMaxInflateRatio) +
+                         ":1 (a zip bomb?)");
+  return members;
+}
+
+NpzArchive read_archive(zip_t* zip, uint64_t archive_bytes, const std::string& path) {
+  NpzArchive archive;
+  const std::vector<zip_stat_t> members = budget_archive(zip, archive_bytes, path);
+  for (size_t k = 0; k < members.size(); ++k) {
+    const zip_stat_t& st = members[k];
     std::string name = st.name;
-    const std::string where = path + ": " + escape_bytes(name.substr(0, limits::kMaxNameBytes));
-    if (name.size() > limits::kMaxNameBytes) throw Error(where + "...: member name too long");
+    const std::string where = member_where(path, name);
+    if (name.size() > limits::kMaxNameBytes) throw Error(where + ": member name too long");
     if (name.size() < 5 || name.compare(name.size() - 4, 4, ".npy") != 0) throw Error(where + ": not an .npy member");
-    NpyArray array = read_member(zip, k, st, archive_bytes, where);
+    NpyArray array = read_member(zip, zip_int64_t(k), st, where);
     name.resize(name.size() - 4);
     archive[name] = std::move(array);
   }
   return archive;
 }
 
+// Why libzip would not open an archive, in our words where its own mislead ("File already exists"
+// is libzip's code for two members of one name).
+std::string zip_error_text(zip_error_t* error) {
+  if (zip_error_code_zip(error) == ZIP_ER_EXISTS) return "two members have the same name";
+  return library_text(zip_error_strerror(error));
+}
+
 std::string zip_code_text(int code) {
   zip_error_t error;
   zip_error_init_with_code(&error, code);
-  const std::string why = zip_error_strerror(&error);
+  const std::string why = zip_error_text(&error);
   zip_error_fini(&error);
   return why;
 }
@@ -396,7 +446,7 @@ NpzArchive read_npz_bytes(const std::string& bytes, const std::string& path) {
                                                : nullptr);
   if (!zip) {
     if (source) zip_source_free(source);
-    const std::string why = zip_error_strerror(&error);
+    const std::string why = zip_error_text(&error);
     zip_error_fini(&error);
     throw file_error(path, 0, "not a readable npz archive: " + why);
   }
@@ -408,7 +458,7 @@ void write_npz(const std::string& path, const NpzArchive& archive) {
   const std::string tmp = temporary_path_for(path);
   int code = 0;
   zip_t* zip = zip_open(tmp.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
-  if (!zip) throw file_error(path, 0, "cannot create the archive");
+  if (!zip) throw file_error(path, 0, "cannot create the archive: " + zip_code_text(code));
   std::vector<std::vector<uint8_t>> members;  // must outlive zip_close, which does the writing
   members.reserve(archive.size());
   for (const auto& [name, array] : archive) {
@@ -417,17 +467,17 @@ void write_npz(const std::string& path, const NpzArchive& archive) {
     const zip_int64_t index = source ? zip_file_add(zip, (name + ".npy").c_str(), source, ZIP_FL_OVERWRITE) : -1;
     if (index < 0) {
       if (source) zip_source_free(source);
-      const std::string why = zip_strerror(zip);
+      const std::string why = library_text(zip_strerror(zip));
       zip_discard(zip);
       discard_temporary(tmp);
-      throw file_error(path, 0, "cannot add '" + name + "': " + why);
+      throw file_error(path, 0, "cannot add " + quote_input(name) + ": " + why);
     }
     zip_set_file_compression(zip, static_cast<zip_uint64_t>(index), ZIP_CM_STORE, 0);  // as np.savez
   }
   if (zip_close(zip) != 0) {
-    const std::string why = zip_strerror(zip);
+    const std::string why = library_text(zip_strerror(zip));
     zip_discard(zip);
-    discard_temporary(tmp);
+    discard_temporary(tmp);  // and libzip's own "<tmp>.XXXXXX", should it have left one
     throw file_error(path, 0, "cannot write the archive: " + why);
   }
   commit_temporary(tmp, path);

@@ -67,6 +67,14 @@ std::string json_excerpt(const json& value) {
   return quote_input(value.dump());
 }
 
+// A checked shape (at most kMaxRank dimensions) for a message, cut like any quoted input.
+std::string shape_excerpt(const std::vector<int64_t>& shape) {
+  std::string text = "[";
+  for (size_t i = 0; i < shape.size(); ++i) text += (i ? ", " : "") + std::to_string(shape[i]);
+  text += "]";
+  return text.size() <= kMaxQuotedBytes ? text : quote_input(text);
+}
+
 // Parses one tensor entry of the header and copies its bytes out of the data section.
 Tensor parse_tensor(const std::string& path, const std::string& name, const json& entry, const unsigned char* data,
                     uint64_t data_size) {
@@ -110,11 +118,11 @@ Tensor parse_tensor(const std::string& path, const std::string& name, const json
   const uint64_t expected = elements * uint64_t(dtype_bytes(tensor.dtype));
   if (expected > limits::kMaxTensorBytes)
     throw file_error(path, 0,
-                     where + "shape " + shape.dump() + " needs " + std::to_string(expected) +
+                     where + "shape " + shape_excerpt(tensor.shape) + " needs " + std::to_string(expected) +
                          " bytes, over the limit of " + std::to_string(limits::kMaxTensorBytes) + " per tensor");
   if (end - begin != expected)
     throw file_error(path, 0,
-                     where + std::to_string(end - begin) + " bytes, but shape " + shape.dump() + " of " +
+                     where + std::to_string(end - begin) + " bytes, but shape " + shape_excerpt(tensor.shape) + " of " +
                          dtype.get<std::string>() + " needs " + std::to_string(expected));
   tensor.bytes.assign(data + begin, data + end);
   return tensor;
@@ -170,7 +178,7 @@ SafeTensors parse_safetensors(std::string_view file, const std::string& path) {
   try {
     header = json::parse(file.begin() + 8, file.begin() + 8 + std::ptrdiff_t(header_size));
   } catch (const json::exception& e) {
-    throw file_error(path, 0, "header is not valid JSON: " + escape_bytes(std::string_view(e.what()).substr(0, 160)));
+    throw file_error(path, 0, "header is not valid JSON: " + library_text(e.what()));
   }
   if (!header.is_object()) throw file_error(path, 0, "header is not a JSON object");
 

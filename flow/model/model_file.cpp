@@ -5,6 +5,7 @@
 
 #include "flow/core/error.h"
 #include "flow/io/limits.h"
+#include "flow/model/model_budget.h"
 
 #include <nlohmann/json.hpp>
 
@@ -33,7 +34,7 @@ json parse_metadata_json(const SafeTensors& file, const std::string& where, cons
   try {
     return json::parse(metadata_value(file, where, key));
   } catch (const json::exception& e) {
-    throw file_error(where, 0, "metadata '" + key + "' is not valid JSON: " + e.what());
+    throw file_error(where, 0, "metadata '" + key + "' is not valid JSON: " + library_text(e.what()));
   }
 }
 
@@ -162,17 +163,20 @@ std::vector<float> read_int8_tensor(const SafeTensors& file, const std::string& 
 // ---------------------------------------------------------------- load
 FlowModel model_from_safetensors(const SafeTensors& file, const std::string& where) {
   if (metadata_value(file, where, "format") != kFormat)
-    throw file_error(where, 0,
-                     "not a flowstep model (metadata 'format' is '" + metadata_value(file, where, "format") + "')");
+    throw file_error(
+        where, 0,
+        "not a flowstep model (metadata 'format' is " + quote_input(metadata_value(file, where, "format")) + ")");
   const std::string& version = metadata_value(file, where, "format_version");
   if (version != "1" && version != "2")
     throw file_error(where, 0, "unsupported format_version '" + version + "' (this build reads 1 and 2)");
   const std::string& variant_text = metadata_value(file, where, "variant");
   const std::optional<Variant> variant = parse_variant(variant_text);
-  if (!variant) throw file_error(where, 0, "unknown variant '" + variant_text + "' (expected MG, SMG or STMG)");
+  if (!variant)
+    throw file_error(where, 0, "unknown variant " + quote_input(variant_text) + " (expected MG, SMG or STMG)");
 
   FlowModel model;
   const Hyperparameters hyper = read_hyperparameters(file, where, *variant, version);
+  check_model_budget(file, where, *variant, hyper);  // before make_flow_model sizes anything
   try {
     model = make_flow_model(*variant, hyper);
   } catch (const Error& e) {
@@ -219,8 +223,8 @@ FlowModel model_from_safetensors(const SafeTensors& file, const std::string& whe
   for (const auto& entry : file.tensors)
     if (!expected.count(entry.first))
       throw file_error(where, 0,
-                       "unexpected tensor '" + entry.first + "' (not part of a " + variant_name(model.variant) +
-                           " model with these hyperparameters)");
+                       "unexpected tensor " + quote_input(entry.first) + " (not part of a " +
+                           variant_name(model.variant) + " model with these hyperparameters)");
 
   model.fps = parse_fps(file, where);
   parse_skeleton(file, where, model);

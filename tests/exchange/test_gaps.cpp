@@ -209,8 +209,9 @@ TEST_CASE("csv: bad input is refused with the file, line and column", "[csv]") {
                     "a.csv:3: column 'Hip_x_m': 'abc' is not a number");
   CHECK_THROWS_WITH(flow::parse_clip_csv(good + row(0.05, "inf") + "\n", "a.csv"),
                     "a.csv:3: column 'Hip_x_m': infinite value");
+  // Past a float (it was "infinite value"), and past any coordinate: out of range, saying the bound.
   CHECK_THROWS_WITH(flow::parse_clip_csv(good + row(0.05, "1e39") + "\n", "a.csv"),
-                    "a.csv:3: column 'Hip_x_m': infinite value");
+                    "a.csv:3: column 'Hip_x_m': value 1e+39 is out of range (at most 1e+06 in size)");
   CHECK_THROWS_WITH(flow::parse_clip_csv(good + "0,0.05,1,2\n", "a.csv"), "a.csv:3: expected 65 cells, got 4");
   CHECK_THROWS_WITH(flow::parse_clip_csv(good + row(0.05, "1", true) + "\n", "a.csv"),
                     "a.csv:3: column 'time_s': empty cell");
