@@ -3,7 +3,8 @@
 // [--clean-feet] -o OUT.npz`:
 // N frames from the streaming generator, written as
 //   markers (N,21,3) world, controls (N,3) per-frame units, fps, log_likelihood (N) nats (NaN once
-//   diverged), diverged (int64 0/1), diverged_frame (int64, -1 if none), missing (21,) bool.
+//   diverged), diverged (int64 0/1), diverged_frame (int64, -1 if none), missing (21,) bool,
+//   allow_divergence (int64 0/1). A diverged run exits 1 after writing, unless --allow-divergence.
 // Seed: the seed clip's first T_h frames, else the model's bundled seed. Controls: frames T_h ...
 // T_h+N-1 of the controls clip (it is aligned with the seed), else the constant rates, else the seed
 // clip's own continuation, else standing still.
@@ -13,6 +14,7 @@
 #include "app/generate_path.h"
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
+#include "flow/io/limits.h"
 #include "flow/io/npz.h"
 #include "flow/model/generator.h"
 #include "flow/model/marker_set.h"
@@ -36,6 +38,7 @@ struct GenerateOptions {
   uint64_t seed = 0;
   float temperature = 1.0f;
   bool clean_feet = false, lock_feet = false;
+  bool allow_divergence = false;  // a diverged run exits 0 (recorded in the output)
 };
 
 // "FWD,SIDE,TURN": m/s, m/s, degrees/s.
@@ -76,8 +79,9 @@ Eigen::MatrixXf frame_controls(const GenerateOptions& o, const flow::FlowModel& 
 void run_generate(const GenerateOptions& o) {
   if (!o.path.empty())
     return generate_along_path({o.model, o.path, o.output, o.seed, o.temperature, o.lock_feet, o.frames});
-  if (o.frames < 1 || o.frames > 10'000'000)
-    throw flow::Error("--frames must be in [1, 10000000], got " + std::to_string(o.frames));
+  if (o.frames < 1 || o.frames > flow::limits::kMaxClipFrames)  // the readers' limit: the output re-imports
+    throw flow::Error("--frames must be in [1, " + std::to_string(flow::limits::kMaxClipFrames) + "], got " +
+                      std::to_string(o.frames));
   if (!(o.temperature >= 0 && std::isfinite(o.temperature)))
     throw flow::Error("--temperature must be finite and >= 0, got " + std::to_string(o.temperature));
   const flow::MarkerMask missing = flow::parse_markers(o.missing);
@@ -126,6 +130,8 @@ void run_generate(const GenerateOptions& o) {
   archive["log_likelihood"] = flow::npy_from_floats({o.frames}, log_likelihood.data());
   archive["diverged"] = flow::npy_from_ints({}, &diverged);
   archive["diverged_frame"] = flow::npy_from_ints({}, &diverged_frame);
+  const int64_t allowed = o.allow_divergence;
+  archive["allow_divergence"] = flow::npy_from_ints({}, &allowed);
   archive["missing"] = {"|b1", {flow::kMarkers}, std::vector<uint8_t>(missing.begin(), missing.end())};
   archive["metadata"] = flow::clip_metadata(out.fps, {o.model, o.clean_feet, o.lock_feet});
   flow::write_npz(o.output, archive);
@@ -140,6 +146,10 @@ void run_generate(const GenerateOptions& o) {
         stderr, "; feet cleaned: %d heel and %d toe stances pinned, %d of them followed a slide past the unlock radius",
         cleanup.heel_contacts, cleanup.toe_contacts, cleanup.followed);
   std::fputc('\n', stderr);
+  // Divergence is a result, not a success: the output is kept for a look, the exit status says it.
+  if (diverged && !o.allow_divergence)
+    throw flow::Error(o.output + ": the generation diverged at frame " + std::to_string(diverged_frame) +
+                      " (the frames after it hold its last good pose); --allow-divergence accepts such a run");
 }
 
 }  // namespace
@@ -180,6 +190,9 @@ void add_generate_command(CLI::App& root) {
                 "Lock planted feet live, before each pose joins the history (flow/motion/"
                 "foot_lock.h; beyond the paper); labelled \"feet\": \"locked\" in the metadata");
   cmd->add_option("-o,--output", o->output, "Output .npz (written atomically)")->required();
+  cmd->add_flag("--allow-divergence", o->allow_divergence,
+                "Exit 0 when the generation diverges (else exit 1; the output is written either way and "
+                "records the flag as allow_divergence)");
 }
 
 }  // namespace app

@@ -11,6 +11,7 @@
 // Without --reference the bone RMSE is against the clip's own mean bone lengths. "gaps" counts the
 // runs of frames on which a marker of a mocap take was not seen (flow/exchange/gaps.h; all 0 for none).
 #include "app/commands.h"
+#include "app/option_range.h"
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/exchange/gaps.h"
@@ -19,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -82,8 +84,19 @@ nlohmann::json gaps_json(const flow::Clip& clip) {
           {"per_marker", per_marker}};
 }
 
+// The options that size the analysis: a median window of 1e7 s ran for minutes on a 9 s clip.
+void check_metrics_options(const MetricsOptions& o) {
+  check_fps_option("--fps", o.fps, true);
+  check_range("--median-s", o.footsteps.median_s, 0, 5, "s");
+  check_range("--min-step-s", o.footsteps.min_step_s, 0, 5, "s");
+  check_range("--vtol-min", o.footsteps.vtol_min, 1e-4, 10, "m/s");
+  check_range("--vtol-max", o.footsteps.vtol_max, o.footsteps.vtol_min, 10, "m/s");
+  const double widest = o.footsteps.vtol_max - o.footsteps.vtol_min;
+  check_range("--vtol-step", o.footsteps.vtol_step, std::max(widest / 10000, 1e-6), 10, "m/s (10,000 steps at most)");
+}
+
 void run_metrics(MetricsOptions o) {
-  if (!(o.fps >= 0 && o.fps <= 1000)) throw flow::Error("--fps must be in [0, 1000], got " + std::to_string(o.fps));
+  check_metrics_options(o);
   flow::LoadOptions load;
   load.fps = o.fps;
   const flow::Clip clip = flow::load_clip(o.input, load);

@@ -3,6 +3,7 @@
 //   {"mean", "per_frame": [null x T_h, ...], "first_scored_frame", "frames", "units", "model",
 //    "variant", "clip"}
 // per_frame[t] = log p(x_t | x_{t-T_h..t-1}, c_{t-T_h..t}); the first T_h frames are context (null).
+// A model whose log-likelihood of any scored frame is not finite is refused (exit 1), not scored.
 #include "app/commands.h"
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
@@ -34,6 +35,13 @@ void run_score(const ScoreOptions& o) {
         o.clip, 0,
         "has " + std::to_string(clip.frames()) + " frames; scoring needs more than " + std::to_string(model.history()));
   const Eigen::VectorXf scores = flow::score(model, {clip}, missing).front();
+  // A model whose output is not finite has no score: a mean over the frames it could score, or a
+  // null, would read as a result.
+  for (int t = model.history(); t < scores.size(); ++t)
+    if (!std::isfinite(scores[t]))
+      throw flow::file_error(o.model, 0,
+                             "its log-likelihood of frame " + std::to_string(t) + " of " + o.clip + " is " +
+                                 flow::number_text(scores[t]) + ": the model's output is not finite (a broken model?)");
 
   nlohmann::json per_frame = nlohmann::json::array();
   double sum = 0;

@@ -13,7 +13,7 @@ trap 'rm -rf "$out"' EXIT
 
 # Peak RSS in kB of one generate run; its output in $out/gen.npz.
 peak_kb() {
-  /usr/bin/time -f "%M" -o "$out/rss" "$exe" generate --model "$1" --missing "$2" --frames "$3" --constant 1.3,0,10 \
+  /usr/bin/time -f "%M" -o "$out/rss" "$exe" generate --model "$1" --missing "$2" --frames "$3" --constant 1.3,0,10 --allow-divergence \
     --seed 7 -o "$out/gen.npz" 2> "$out/log" || { cat "$out/log"; return 1; }
   cat "$out/rss"
 }
