@@ -8,6 +8,8 @@
 
 #ifdef FLOWSTEP_HAS_VIEWER
 #include "app/viewer/viewer.h"
+#include "engine/capture.h"
+#include "flow/io/atomic_write.h"
 #endif
 
 #include <cstdio>
@@ -33,6 +35,13 @@ void run(const ViewArgs& a) {
   if (std::sscanf(a.size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
       o.width > 8192 || o.height > 8192)
     throw flow::Error("--size: expected WIDTHxHEIGHT of at least 320x240, got '" + a.size + "'");
+  // PNG frames go through flowstep's one temporary-file scheme (stale temporaries cleaned, none left
+  // behind by a failed write).
+  engine::set_file_writer([](const std::string& path, const std::vector<std::uint8_t>& bytes) {
+    flow::write_file_atomically(path, [&](std::ostream& out) {
+      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    });
+  });
   run_viewer(o);
 #else
   (void)a;

@@ -4,8 +4,13 @@
 #include "app/commands.h"
 #include "flow/core/error.h"
 
+#ifdef FLOWSTEP_HAS_VIEWER
+#include "engine/capture.h"
+#endif
+
 #include <cstdio>
 #include <exception>
+#include <new>
 
 int main(int argc, char** argv) {
   CLI::App root{"flowstep — graph-based normalizing-flow motion synthesis (MoGlow, SMG, STMG)"};
@@ -37,6 +42,14 @@ int main(int argc, char** argv) {
     // Readers quote at most kMaxQuotedBytes of any input; this is the last guard for one clean line.
     std::fprintf(stderr, "flowstep: error: %s\n",
                  flow::escape_bytes(std::string_view(e.what()).substr(0, 8192)).c_str());
+    return 1;
+#ifdef FLOWSTEP_HAS_VIEWER
+  } catch (const engine::CaptureError& e) {  // a recording that could not be written: the user's to fix
+    std::fprintf(stderr, "flowstep: error: %s\n", flow::library_text(e.what()).c_str());
+    return 1;
+#endif
+  } catch (const std::bad_alloc&) {  // the readers' budgets should make this unreachable from any input
+    std::fprintf(stderr, "flowstep: error: out of memory\n");
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flowstep: internal error: %s\n", flow::escape_bytes(e.what()).c_str());

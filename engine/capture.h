@@ -8,14 +8,28 @@
 // capture make N seconds of video whatever rate the frames arrived at. Writing a file is the
 // caller's business for screenshots (encode_png gives the bytes, so the app can write atomically);
 // the video recorder writes its own files: ffmpeg into a partial file renamed into place at the end,
-// each PNG frame to a temporary that is renamed.
+// each PNG frame through the file writer the app sets (set_file_writer: flowstep's one temporary-file
+// scheme, flow/io/atomic_write.h), or else to "<frame>.tmp-<pid>" renamed into place and removed on
+// any failure. A recorder that fails (a full disk, ffmpeg gone) removes its partial file and throws
+// CaptureError saying why.
 #pragma once
 #include <cstdint>
 #include <cstdio>
+#include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace engine {
+
+// What a recording could not do, for the user (a path, and why): not a programming error.
+struct CaptureError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Writes a whole file so that a failure leaves neither a partial file nor a temporary; throws on failure.
+using FileWriter = std::function<void(const std::string& path, const std::vector<std::uint8_t>& bytes)>;
+void set_file_writer(FileWriter writer);  // for PNG frames; the app sets it once
 
 struct Image {
   int width = 0, height = 0;
@@ -39,14 +53,16 @@ struct VideoRecorder {
   double first_time = 0.0;  // capture time of the first frame, seconds
 };
 
-// Starts a video of width x height frames at fps; throws std::runtime_error naming the path when it
-// cannot (no ffmpeg for a video file, a folder that cannot be made, ffmpeg failing to start).
+// Starts a video of width x height frames at fps; throws CaptureError naming the path when it cannot
+// (no ffmpeg for a video file, a folder that cannot be made, a partial file that cannot be created,
+// ffmpeg failing to start).
 VideoRecorder start_video(const std::string& path, int width, int height, int fps);
 // `time_s`: when the frame was captured, on any clock in seconds (the first frame is the video's 0).
-// Frames smaller than the video are refused.
+// Frames smaller than the video are refused. Throws CaptureError, the recorder closed and its partial
+// file removed, when a frame cannot be written (ffmpeg stopped, the disk is full).
 void add_video_frame(VideoRecorder& video, const Image& frame, double time_s);
-// Closes the video; returns what was written ("" when nothing). Throws std::runtime_error naming the
-// path when ffmpeg failed (the partial file is removed).
+// Closes the video; returns what was written ("" when nothing). Throws CaptureError naming the path
+// when ffmpeg failed (the partial file is removed).
 std::string finish_video(VideoRecorder& video);
 
 }  // namespace engine

@@ -4,6 +4,7 @@
 #include "flow/io/atomic_write.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace app {
@@ -20,7 +21,8 @@ void check_choice(const std::string& value, std::initializer_list<const char*> c
     if (value == c) return;
   std::string list;
   for (const char* c : choices) list += std::string(list.empty() ? "" : ", ") + c;
-  throw flow::file_error(path, line, std::string("unknown ") + what + " '" + value + "' (expected " + list + ")");
+  throw flow::file_error(path, line,
+                         std::string("unknown ") + what + " " + flow::quote_input(value) + " (expected " + list + ")");
 }
 
 }  // namespace
@@ -39,20 +41,24 @@ Script parse_script(const std::string& text, const std::string& path) {
     try {
       std::size_t used = 0;
       a.time = std::stod(time_text, &used);
-      if (used != time_text.size() || a.time < 0.0) throw std::invalid_argument("");
+      // stod reads "nan" and "inf": a NaN time sorts anywhere and is never due, so every action after
+      // it, quit included, would never run.
+      if (used != time_text.size() || !std::isfinite(a.time) || a.time < 0.0) throw std::invalid_argument("");
     } catch (const std::exception&) {
-      throw flow::file_error(path, line, "expected a time in seconds, got '" + time_text + "'");
+      throw flow::file_error(path, line,
+                             "expected a finite time in seconds, at least 0, got " + flow::quote_input(time_text));
     }
     if (!(words >> kind_text)) throw flow::file_error(path, line, "expected an action after the time");
     const auto* found = std::find(std::begin(kKinds), std::end(kKinds), kind_text);
-    if (found == std::end(kKinds)) throw flow::file_error(path, line, "unknown action '" + kind_text + "'");
+    if (found == std::end(kKinds)) throw flow::file_error(path, line, "unknown action " + flow::quote_input(kind_text));
     a.kind = static_cast<ScriptAction::Kind>(found - std::begin(kKinds));
     if (needs_argument(a.kind) && !(words >> a.argument))
       throw flow::file_error(path, line, "'" + kind_text + "' needs an argument");
     switch (a.kind) {
       case ScriptAction::Hold:
         check_choice(a.argument, {"forward", "sideways", "turn", "run"}, path, line, "axis");
-        if (!(words >> a.value >> a.duration) || a.duration < 0.0 || a.value < -1.0f || a.value > 1.0f)
+        if (!(words >> a.value >> a.duration) || !std::isfinite(a.duration) || !(a.duration >= 0.0) ||
+            !(a.value >= -1.0f && a.value <= 1.0f))
           throw flow::file_error(path, line, "hold needs a value in [-1, 1] and a duration in seconds");
         break;
       case ScriptAction::Mode:
@@ -70,7 +76,8 @@ Script parse_script(const std::string& text, const std::string& path) {
         break;
     }
     std::string extra;
-    if (words >> extra) throw flow::file_error(path, line, "unexpected '" + extra + "' at the end of the line");
+    if (words >> extra)
+      throw flow::file_error(path, line, "unexpected " + flow::quote_input(extra) + " at the end of the line");
     script.actions.push_back(a);
   }
   std::stable_sort(script.actions.begin(), script.actions.end(),

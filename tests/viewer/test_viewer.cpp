@@ -167,6 +167,20 @@ TEST_CASE("a malformed script is refused with its file and line", "[viewer]") {
   CHECK(text.find("bad.txt:2: unknown action 'jump'") != std::string::npos);
 }
 
+TEST_CASE("a script time that is not a finite number is refused, not waited for forever", "[viewer]") {
+  // nan_time.txt: "nan pause on" then "0.5 quit"; the NaN time was accepted and the quit never ran.
+  const std::string log = testdata::temp_dir() + "/nan.log";
+  CHECK(run_view("--script " + std::string(FLOWSTEP_SOURCE_DIR) + "/tests/fixtures/hostile/nan_time.txt", log) == 1);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(text.find("nan_time.txt:1: expected a finite time in seconds, at least 0, got 'nan'") != std::string::npos);
+  for (const char* time : {"inf", "-inf", "1e400", "NaN"}) {
+    INFO(time);
+    const std::string script = write_script("time.txt", std::string(time) + " quit\n");
+    CHECK(run_view("--script " + script) == 1);
+  }
+}
+
 // ---------------------------------------------------------------- with models
 
 TEST_CASE("a model driven forward for 5 s by script walks its root 4-9 m forward", "[viewer][model]") {
