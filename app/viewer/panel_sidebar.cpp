@@ -31,6 +31,7 @@ void draw_sidebar(ViewerState& state, const engine::Viewport& area) {
   ImGui::TextDisabled("motion synthesis studio");
   ImGui::Separator();
   if (ImGui::CollapsingHeader("Drive", ImGuiTreeNodeFlags_DefaultOpen)) draw_drive_panel(state);
+  if (ImGui::CollapsingHeader("Author", ImGuiTreeNodeFlags_DefaultOpen)) draw_author_panel(state);
   if (ImGui::CollapsingHeader("Markers", ImGuiTreeNodeFlags_DefaultOpen)) draw_markers_panel(state);
   if (ImGui::CollapsingHeader("Export", ImGuiTreeNodeFlags_DefaultOpen)) draw_export_panel(state);
   ImGui::End();

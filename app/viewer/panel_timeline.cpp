@@ -1,9 +1,15 @@
 // panel_timeline.cpp — the playback scrubber across the bottom of the 3D view (Playback and
 // Reconstruct modes): play/pause and a slider over the clip's frames; the frames on which a take
 // has gaps (markers it did not see, flow/exchange/gaps.h) are marked in red along the slider.
+// An authored take (viewer_author.h) shows above the slider its heel contacts (left above right), its
+// commanded speed as a line, and the selected span as a band.
 #include "app/viewer/panels.h"
 
+#include "flow/motion/foot_contact.h"
+
 #include <imgui.h>
+
+#include <cmath>
 
 namespace app {
 
@@ -33,14 +39,66 @@ void draw_gap_marks(const flow::Clip& clip, ImVec2 min, ImVec2 max) {
   }
 }
 
+// The heel contacts of a clip, computed once per clip shown.
+const std::array<std::vector<uint8_t>, 2>& heel_contacts(const flow::Clip& clip) {
+  static const float* key = nullptr;
+  static int key_frames = -1;
+  static std::array<std::vector<uint8_t>, 2> contacts;
+  if (key != clip.markers.data() || key_frames != clip.frames()) {
+    key = clip.markers.data(), key_frames = clip.frames();
+    for (int side = 0; side < 2; ++side)
+      contacts[size_t(side)] = clip.frames() >= 2
+                                   ? flow::foot_contacts(clip, side ? flow::RHeel : flow::LHeel).in_contact
+                                   : std::vector<uint8_t>{};
+  }
+  return contacts;
+}
+
+// Contacts, the commanded speed and the selection of an authored take, in the strip [min, max].
+void draw_take_strip(const ViewerState& state, const flow::Clip& clip, ImVec2 min, ImVec2 max) {
+  const int frames = clip.frames();
+  if (frames < 2) return;
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const float scale = (max.x - min.x) / static_cast<float>(frames - 1);
+  const float height = max.y - min.y;
+  const auto& contacts = heel_contacts(clip);
+  for (int side = 0; side < 2; ++side) {
+    const auto& c = contacts[size_t(side)];
+    const float y0 = min.y + (side ? 0.5f : 0.0f) * height, y1 = y0 + 0.4f * height;
+    for (int t = 0; t < int(c.size()); ++t)
+      if (c[size_t(t)])
+        draw->AddRectFilled(ImVec2(min.x + scale * float(t), y0), ImVec2(min.x + scale * float(t + 1), y1),
+                            side ? IM_COL32(90, 150, 235, 200) : IM_COL32(235, 150, 90, 200));
+  }
+  if (clip.controls.cols() == frames) {
+    float top = 0.1f;
+    for (int t = 0; t < frames; ++t) top = std::max(top, clip.controls.col(t).head<2>().norm());
+    for (int t = 1; t < frames; ++t) {
+      const float a = clip.controls.col(t - 1).head<2>().norm() / top, b = clip.controls.col(t).head<2>().norm() / top;
+      draw->AddLine(ImVec2(min.x + scale * float(t - 1), max.y - a * height),
+                    ImVec2(min.x + scale * float(t), max.y - b * height), IM_COL32(240, 240, 240, 220), 1.5f);
+    }
+  }
+  const flow::Session& s = state.author.session;
+  if (s.selection_end_s > s.selection_begin_s) {
+    const float x0 = min.x + scale * float(s.selection_begin_s * clip.fps),
+                x1 = min.x + scale * float(s.selection_end_s * clip.fps);
+    draw->AddRectFilled(ImVec2(x0, min.y), ImVec2(x1, max.y), IM_COL32(255, 215, 80, 70));
+    draw->AddRect(ImVec2(x0, min.y), ImVec2(x1, max.y), IM_COL32(255, 215, 80, 220));
+  }
+}
+
 }  // namespace
 
 void draw_timeline(ViewerState& state, const engine::Viewport& scene) {
   if (state.mode == Mode::Drive) return;
   Playback& pb = state.playback;
   const float width = static_cast<float>(scene.width) - 40.0f;
-  ImGui::SetNextWindowPos(ImVec2(scene.x + 20.0f, scene.y + scene.height - 52.0f));
-  ImGui::SetNextWindowSize(ImVec2(width, 40.0f));
+  // An authored take gets a strip above the slider (contacts, speed, selection).
+  const bool authored = selected_take(state) && selected_take(state)->clip.frames() == pb.clip.frames();
+  const float strip = authored ? 34.0f : 0.0f;
+  ImGui::SetNextWindowPos(ImVec2(scene.x + 20.0f, scene.y + scene.height - 52.0f - strip));
+  ImGui::SetNextWindowSize(ImVec2(width, 40.0f + strip));
   ImGui::SetNextWindowBgAlpha(0.75f);
   ImGui::Begin("timeline", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings);
@@ -48,6 +106,13 @@ void draw_timeline(ViewerState& state, const engine::Viewport& scene) {
     ImGui::TextDisabled("No clip: open one with --clip CLIP.npz (or .bvh)");
     ImGui::End();
     return;
+  }
+  if (authored) {
+    const ImVec2 at = ImGui::GetCursorScreenPos();
+    const float left = 32.0f + ImGui::GetStyle().ItemSpacing.x;
+    draw_take_strip(state, pb.clip, ImVec2(at.x + left, at.y),
+                    ImVec2(at.x + ImGui::GetContentRegionAvail().x, at.y + strip - 6.0f));
+    ImGui::Dummy(ImVec2(1.0f, strip - 4.0f));
   }
   if (ImGui::Button(pb.playing ? "||" : ">", ImVec2(32, 0))) pb.playing = !pb.playing;
   ImGui::SameLine();

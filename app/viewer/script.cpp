@@ -1,5 +1,7 @@
 #include "app/viewer/script.h"
 
+#include "app/viewer/viewer_author.h"
+
 #include "flow/core/error.h"
 #include "flow/io/atomic_write.h"
 
@@ -11,7 +13,7 @@ namespace app {
 namespace {
 
 const char* kKinds[] = {"hold",  "missing",  "toggle",     "mode",   "compare", "camera",
-                        "pause", "lockfeet", "screenshot", "record", "quit"};
+                        "pause", "lockfeet", "screenshot", "record", "quit",    "author"};
 
 bool needs_argument(ScriptAction::Kind kind) { return kind != ScriptAction::Quit; }
 
@@ -72,6 +74,13 @@ Script parse_script(const std::string& text, const std::string& path) {
       case ScriptAction::Camera:
         check_choice(a.argument, {"follow", "orbit", "free"}, path, line, "camera");
         break;
+      case ScriptAction::Author: {  // the rest of the line is the action
+        std::string rest;
+        std::getline(words, rest);
+        a.argument += rest;
+        check_author_action(a.argument, path + ":" + std::to_string(line));
+        break;
+      }
       default:
         break;
     }

@@ -14,6 +14,7 @@
 //     4    record /tmp/a.mp4          # start a video (ffmpeg; a path ending in '/' records PNG frames)
 //     5    record stop                # finish it
 //     6    quit
+//     7    author waypoint 3 0 1.2    # authoring: the rest of the line is an action of viewer_author.h
 // Malformed lines throw flow::Error "file:line: problem".
 #pragma once
 #include "engine/input.h"
@@ -25,7 +26,7 @@
 namespace app {
 
 struct ScriptAction {
-  enum Kind { Hold, Missing, Toggle, Mode, Compare, Camera, Pause, LockFeet, Screenshot, Record, Quit };
+  enum Kind { Hold, Missing, Toggle, Mode, Compare, Camera, Pause, LockFeet, Screenshot, Record, Quit, Author };
   double time = 0.0;
   Kind kind = Quit;
   std::string argument;   // axis, preset / marker list, marker, mode, on/off, camera, path

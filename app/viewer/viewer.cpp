@@ -133,6 +133,9 @@ void run_script_actions(ViewerState& state) {
       case ScriptAction::Quit:
         state.quit = true;
         break;
+      case ScriptAction::Author:
+        run_author_action(state, a->argument, state.options.script + ":" + std::to_string(a->line));
+        break;
       case ScriptAction::Hold:
         break;  // read continuously by scripted_axes
     }

@@ -1,6 +1,7 @@
 #include "app/viewer/viewer_scene.h"
 
 #include "engine/spring.h"
+#include "flow/core/error.h"
 
 #include <cmath>
 
@@ -76,6 +77,25 @@ void add_desired_path(const ViewerState& state, engine::Scene& scene) {
   engine::add_ground_path(scene, arrow, 2, glm::vec4(1.0f, 1.0f, 1.0f, 0.55f), 0.025f);
 }
 
+// The authored path (viewer_author.h) on the floor: its curve, a ring at each waypoint (wider where
+// the character stops), the first one brighter; drawn while it is being drawn and under its takes.
+void add_author_path(const ViewerState& state, engine::Scene& scene) {
+  const flow::Path& path = state.author.path;
+  const glm::vec4 ring_color(1.0f, 0.85f, 0.3f, 0.9f), curve_color(1.0f, 0.85f, 0.3f, 0.6f);
+  for (size_t i = 0; i < path.waypoints.size(); ++i) {
+    const flow::Waypoint& w = path.waypoints[i];
+    const float radius = w.stop_s > 0 ? 0.22f : 0.14f;
+    engine::add_ground_ring(scene, {float(w.x), 0.0f, float(w.z)}, radius, i == 0 ? 0.045f : 0.03f, ring_color);
+  }
+  try {
+    const flow::PathCurve curve = flow::make_curve(path, 0.1);
+    std::vector<glm::vec3> points;
+    for (const Eigen::Vector2d& p : curve.points) points.emplace_back(float(p.x()), 0.0f, float(p.y()));
+    engine::add_ground_path(scene, points.data(), static_cast<int>(points.size()), curve_color, 0.035f);
+  } catch (const flow::Error&) {  // fewer than two waypoints, or two on one spot: rings only
+  }
+}
+
 }  // namespace
 
 void build_slot_scene(const ViewerState& state, int slot_index, float alpha, engine::Scene& scene) {
@@ -94,6 +114,7 @@ void build_slot_scene(const ViewerState& state, int slot_index, float alpha, eng
   const bool has_truth = state.mode != Mode::Drive && state.playback.clip.frames() > 0;
   if (has_truth && state.show_ghost && state.mode == Mode::Reconstruct)
     add_ghost(scene, state.playback.clip.markers.col(static_cast<int>(state.playback.cursor)).data());
+  if (slot_index == 0 && state.mode != Mode::Reconstruct) add_author_path(state, scene);
   if (state.mode == Mode::Drive && state.show_trails) {
     // The root the controls asked for (thin, pale) under the path the body actually took (its Hip).
     if (state.drive_trail.size() > 1) {

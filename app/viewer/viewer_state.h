@@ -5,6 +5,7 @@
 //           ViewerState · the simulation functions (viewer_sim.cpp)
 #pragma once
 #include "app/viewer/script.h"
+#include "app/viewer/viewer_author.h"
 #include "app/viewer/viewer_character.h"
 #include "app/viewer/viewer_model.h"
 #include "app/viewer/viewer_reconstruct.h"
@@ -108,6 +109,7 @@ struct ViewerState {
   MarkerMask missing{};
   Playback playback;
   ReconstructState reconstruction;
+  AuthorState author;               // the path, the takes and their edits (viewer_author.h)
   Eigen::VectorXf reference_bones;  // metres, kBones: for sources without their own
 
   engine::Camera camera;

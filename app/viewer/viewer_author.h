@@ -1,0 +1,62 @@
+// viewer_author.h — authoring in the viewer: a path drawn on the floor, takes walked along it, a
+// take list with an edit history, spans regenerated / trimmed / deleted / spliced, sessions.
+//
+// The takes are flow::Take clips in memory, one per entry of the session's take list
+// (flow/exchange/session.h); every edit makes a new take (flow/model/take_edit.h) and selects it, undo
+// and redo move along the session's history, nothing is ever replaced. The selected take plays in
+// Playback mode, the timeline shows it with its contacts, controls and the selected span. Saving
+// writes the takes not yet saved beside the session file (take-N.npz), then the session JSON, each
+// atomically; loading reads them back and says which takes' models changed since.
+// Script lines "author ..." (script.h) run the same actions, so tests and screenshots run headless:
+//   author waypoint X Z SPEED [STOP]   append a waypoint (metres, m/s, s)
+//   author clear                       empty the path
+//   author walk                        slot 0's model walks the path: a new take
+//   author select A B                  the span A..B seconds of the selected take
+//   author regenerate SEED | trim | delete | splice TAKE SECONDS
+//   author take N | undo | redo | save FILE | load FILE
+#pragma once
+#include "flow/exchange/session.h"
+#include "flow/exchange/take.h"
+#include "flow/motion/path.h"
+
+#include <string>
+#include <vector>
+
+namespace app {
+
+struct ViewerState;
+
+struct AuthorState {
+  flow::Path path;  // the path being drawn
+  int selected_waypoint = -1;
+  flow::Session session;             // the take list, history and selection
+  std::vector<flow::Take> takes;     // parallel to session.takes
+  std::vector<bool> saved;           // the take's file is written beside session_file
+  std::string session_file;          // "" until saved or loaded
+  std::vector<std::string> notices;  // what loading found (a model that changed)
+  float transition_s = 1.0f;         // of a splice
+  int splice_with = 0;               // the take spliced after the selected one
+  int edit_seed = 1;
+};
+
+// Throws flow::Error naming `where` for a malformed "author ..." line (checked when a script loads).
+void check_author_action(const std::string& text, const std::string& where);
+// Runs one; an action that cannot be done (no model, no take, a bad span) throws flow::Error.
+void run_author_action(ViewerState& state, const std::string& text, const std::string& where);
+
+// The actions the panel and the script share; each throws flow::Error with the reason.
+void author_walk_path(ViewerState& state);
+void author_select_take(ViewerState& state, int take);  // and show it in Playback
+void author_regenerate(ViewerState& state);
+void author_trim(ViewerState& state);
+void author_delete(ViewerState& state);
+void author_splice(ViewerState& state, int second, float transition_s);
+void author_undo(ViewerState& state);
+void author_redo(ViewerState& state);
+void author_save_session(ViewerState& state, const std::string& file);
+void author_load_session(ViewerState& state, const std::string& file);
+
+// The selected take, or null.
+const flow::Take* selected_take(const ViewerState& state);
+
+}  // namespace app
