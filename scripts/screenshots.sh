@@ -12,5 +12,6 @@ trap 'rm -f "$clip" "$walk"' EXIT
 "$build/flowstep" import "$data/dataset-2_walk_feminine_025.bvh" -o "$walk"
 view --script docs/scripts/drive.txt
 view --script docs/scripts/compare.txt
+view --script docs/scripts/author.txt
 view --clip "$clip" --script docs/scripts/reconstruct.txt
 view --clip "$walk" --script docs/scripts/playback.txt

@@ -99,8 +99,8 @@ void draw_edits(ViewerState& state) {
   if (ImGui::SmallButton("start at cursor")) a.session.selection_begin_s = cursor;
   ImGui::SameLine();
   if (ImGui::SmallButton("end at cursor")) a.session.selection_end_s = cursor;
-  ImGui::SetNextItemWidth(80);
-  ImGui::InputInt("seed##edit", &a.edit_seed);
+  ImGui::SetNextItemWidth(40);
+  ImGui::InputInt("seed##edit", &a.edit_seed, 0);
   ImGui::SameLine();
   if (ImGui::Button("Regenerate")) attempt(state, [&] { author_regenerate(state); });
   ImGui::SameLine();
