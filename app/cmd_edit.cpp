@@ -1,6 +1,6 @@
 // cmd_edit.cpp — `flowstep edit regenerate | splice | trim | delete`: edits of takes, each writing a
 // new take (flow/model/take_edit.h), never over its input.
-//   regenerate IN.npz --span A:B [--seed S] [--temperature T] [--model M] -o OUT.npz
+//   regenerate IN.npz --span A:B [--seed S] [--temperature T] [--model M] [--speed X] [--turn D] -o OUT.npz
 //   splice A.npz B.npz --transition SECONDS [--seed S] [--temperature T] [--model M] -o OUT.npz
 //   trim IN.npz --span A:B -o OUT.npz
 //   delete IN.npz --span A:B [--seed S] [--temperature T] [--model M] -o OUT.npz
@@ -30,7 +30,7 @@ struct EditOptions {
   float transition_s = 1.0f;
   float blend_s = 0.6f;
   int candidates = 8;
-  bool seed_given = false;
+  flow::ControlEdit controls;  // regenerate: the span's speed scaled, a turn added
 };
 
 // The model an edit generates with: --model, else the one the take names.
@@ -119,9 +119,10 @@ void run_edit(const std::string& edit, const EditOptions& o) {
     flow::parse_span(o.span, "--span", a, b);
     const flow::FrameSpan span = flow::span_frames(take.clip, a, b, o.input);
     step["span_s"] = {a, b}, step["frames"] = {span.begin, span.end};
-    if (edit == "regenerate")
-      out.clip = flow::regenerate_span(*model, take.clip, span, fill, o.input, &info);
-    else if (edit == "delete")
+    if (edit == "regenerate") {
+      out.clip = flow::regenerate_span(*model, take.clip, span, fill, o.input, &info, o.controls);
+      if (o.controls.changes()) step["speed_scale"] = o.controls.speed_scale, step["turn_dps"] = o.controls.turn_dps;
+    } else if (edit == "delete")
       out.clip = flow::delete_span(*model, take.clip, span, fill, o.input, &info);
     else
       out.clip = flow::trim_take(take.clip, span);
@@ -140,6 +141,8 @@ void run_edit(const std::string& edit, const EditOptions& o) {
   }
   std::fputc('\n', stderr);
 }
+
+bool op_is_regenerate(const char* name) { return std::string(name) == "regenerate"; }
 
 void add_generation_options(CLI::App* cmd, EditOptions& o) {
   cmd->add_option("--model", o.model, "Model (.safetensors; default: the one the take names)");
@@ -167,6 +170,12 @@ void add_edit_command(CLI::App& root) {
     }
     if (span) cmd->add_option("--span", o->span, "Seconds A:B of the take")->required();
     if (generates) add_generation_options(cmd, *o);
+    if (op_is_regenerate(name)) {
+      cmd->add_option("--speed", o->controls.speed_scale,
+                      "Scale the span's speed by this (eased in and out; the frames after are moved to continue)")
+          ->capture_default_str();
+      cmd->add_option("--turn", o->controls.turn_dps, "Add this turn to the span, degrees/s")->capture_default_str();
+    }
     cmd->add_option("-o,--output", o->output, "Output take (.npz, written atomically; never an input)")->required();
     const std::string op = name;
     cmd->callback([o, op] { run_edit(op, *o); });

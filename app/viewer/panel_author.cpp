@@ -99,6 +99,11 @@ void draw_edits(ViewerState& state) {
   if (ImGui::SmallButton("start at cursor")) a.session.selection_begin_s = cursor;
   ImGui::SameLine();
   if (ImGui::SmallButton("end at cursor")) a.session.selection_end_s = cursor;
+  ImGui::SetNextItemWidth(120);
+  ImGui::SliderFloat("##speed_scale", &a.speed_scale, 0.5f, 2.0f, "speed x%.2f");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(-1);
+  ImGui::SliderFloat("##turn", &a.turn_dps, -90.0f, 90.0f, "turn %+.0f deg/s");
   ImGui::SetNextItemWidth(40);
   ImGui::InputInt("seed##edit", &a.edit_seed, 0);
   ImGui::SameLine();
@@ -134,6 +139,9 @@ void draw_session(ViewerState& state) {
 }  // namespace
 
 void draw_author_panel(ViewerState& state) {
+  ImGui::Checkbox("place waypoints with the mouse", &state.author.placing);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Click the floor to add a waypoint, drag one to move it, right-click one to delete it");
   draw_waypoints(state);
   ImGui::BeginDisabled(state.author.path.waypoints.size() < 2);
   if (ImGui::Button("Walk the path", ImVec2(-1, 0))) attempt(state, [&] { author_walk_path(state); });

@@ -144,6 +144,7 @@ void run_script_actions(ViewerState& state) {
 
 void handle_mouse(ViewerState& state, const std::vector<engine::Viewport>& views, float alpha) {
   const engine::MouseInput mouse = engine::read_mouse();
+  if (author_mouse(state, views, mouse)) return;  // the path being drawn on the floor takes the mouse
   engine::camera_orbit(state.camera, -mouse.drag.x * 0.006f, mouse.drag.y * 0.006f);
   engine::camera_zoom(state.camera, mouse.wheel);
   if (!mouse.clicked) return;

@@ -2,14 +2,19 @@
 #include "app/viewer/viewer_author.h"
 
 #include "app/viewer/viewer.h"
+#include "engine/camera.h"
+#include "engine/picking.h"
 #include "flow/core/error.h"
 #include "flow/io/file_hash.h"
 #include "flow/model/model_file.h"
 #include "flow/model/path_walk.h"
 #include "flow/model/take_edit.h"
 
+#include <imgui.h>
+
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -145,9 +150,10 @@ void author_select_take(ViewerState& state, int take) {
 void author_regenerate(ViewerState& state) {
   const flow::Take& take = require_selected(state);
   const std::string file = model_file_for(state, &take);
-  const flow::Clip clip =
-      flow::regenerate_span(model_at(file), take.clip, selected_span(state, take), fill_options(state), "the take");
-  add_take(state, edited(take, clip), "regenerate", file);
+  const flow::ControlEdit controls{state.author.speed_scale, state.author.turn_dps};
+  const flow::Clip clip = flow::regenerate_span(model_at(file), take.clip, selected_span(state, take),
+                                                fill_options(state), "the take", nullptr, controls);
+  add_take(state, edited(take, clip), controls.changes() ? "regenerate (controls)" : "regenerate", file);
 }
 
 void author_trim(ViewerState& state) {
@@ -215,6 +221,49 @@ void author_load_session(ViewerState& state, const std::string& file) {
   set_status(state, a.notices.empty() ? "session loaded: " + file : a.notices.front());
 }
 
+// ---------------------------------------------------------------- the mouse on the floor
+bool author_mouse(ViewerState& state, const std::vector<engine::Viewport>& views, const engine::MouseInput& mouse) {
+  AuthorState& a = state.author;
+  if (!a.placing || views.empty() || ImGui::GetIO().WantCaptureMouse) return a.dragging >= 0;
+  const engine::Viewport& vp = views[0];
+  const glm::vec2 local = mouse.position - glm::vec2(vp.x, vp.y);
+  if (local.x < 0 || local.y < 0 || local.x >= vp.width || local.y >= vp.height) return false;
+  const engine::Ray ray =
+      engine::screen_ray(engine::camera_view(state.camera), engine::camera_projection(state.camera, vp.aspect()),
+                         local.x, local.y, static_cast<float>(vp.width), static_cast<float>(vp.height));
+  if (!(ray.direction.y < -1e-4f)) return false;  // towards the sky: no floor under the mouse
+  const glm::vec3 floor = ray.origin - ray.direction * (ray.origin.y / ray.direction.y);
+  // The waypoint under the mouse: the nearest within 0.3 m on the floor.
+  int near = -1;
+  double best = 0.3;
+  for (size_t i = 0; i < a.path.waypoints.size(); ++i) {
+    const double d = std::hypot(a.path.waypoints[i].x - floor.x, a.path.waypoints[i].z - floor.z);
+    if (d < best) best = d, near = int(i);
+  }
+  if (ImGui::IsMouseClicked(ImGuiMouseButton_Left) && near >= 0) a.dragging = near;
+  if (a.dragging >= 0 && a.dragging < int(a.path.waypoints.size())) {
+    if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+      a.path.waypoints[size_t(a.dragging)].x = floor.x, a.path.waypoints[size_t(a.dragging)].z = floor.z;
+      return true;
+    }
+    a.dragging = -1;
+    return true;
+  }
+  a.dragging = -1;
+  if (ImGui::IsMouseClicked(ImGuiMouseButton_Right) && near >= 0) {
+    a.path.waypoints.erase(a.path.waypoints.begin() + near);
+    return true;
+  }
+  if (mouse.clicked && near < 0) {
+    flow::Waypoint w;
+    w.x = floor.x, w.z = floor.z;
+    if (!a.path.waypoints.empty()) w.speed = a.path.waypoints.back().speed;
+    a.path.waypoints.push_back(w);
+    return true;
+  }
+  return false;
+}
+
 // ---------------------------------------------------------------- script lines
 namespace {
 
@@ -255,7 +304,9 @@ void check_author_action(const std::string& text, const std::string& where) {
     arity(3, 4);
   else if (line.verb == "select" || line.verb == "splice")
     arity(2, 2);
-  else if (line.verb == "regenerate" || line.verb == "take")
+  else if (line.verb == "regenerate")
+    arity(1, 3);
+  else if (line.verb == "take")
     arity(1, 1);
   else if (line.verb == "save" || line.verb == "load")
     arity(1, 1);
@@ -286,6 +337,8 @@ void run_author_action(ViewerState& state, const std::string& text, const std::s
     a.session.selection_begin_s = arg(0), a.session.selection_end_s = arg(1);
   } else if (line.verb == "regenerate") {
     a.edit_seed = int(arg(0));
+    a.speed_scale = line.words.size() > 1 ? float(arg(1)) : 1.0f;
+    a.turn_dps = line.words.size() > 2 ? float(arg(2)) : 0.0f;
     author_regenerate(state);
   } else if (line.verb == "trim") {
     author_trim(state);

@@ -12,9 +12,11 @@
 //   author clear                       empty the path
 //   author walk                        slot 0's model walks the path: a new take
 //   author select A B                  the span A..B seconds of the selected take
-//   author regenerate SEED | trim | delete | splice TAKE SECONDS
+//   author regenerate SEED [SPEED TURN] | trim | delete | splice TAKE SECONDS
 //   author take N | undo | redo | save FILE | load FILE
 #pragma once
+#include "engine/input.h"
+#include "engine/viewport.h"
 #include "flow/exchange/session.h"
 #include "flow/exchange/take.h"
 #include "flow/motion/path.h"
@@ -37,6 +39,9 @@ struct AuthorState {
   float transition_s = 1.0f;         // of a splice
   int splice_with = 0;               // the take spliced after the selected one
   int edit_seed = 1;
+  float speed_scale = 1.0f, turn_dps = 0.0f;  // a regenerated span's controls changed (take_edit.h)
+  bool placing = false;                       // the mouse edits the path on the floor (see author_mouse)
+  int dragging = -1;                          // the waypoint being dragged
 };
 
 // Throws flow::Error naming `where` for a malformed "author ..." line (checked when a script loads).
@@ -55,6 +60,11 @@ void author_undo(ViewerState& state);
 void author_redo(ViewerState& state);
 void author_save_session(ViewerState& state, const std::string& file);
 void author_load_session(ViewerState& state, const std::string& file);
+
+// With `placing` on, the mouse over the first 3D view edits the path on the floor: a click places a
+// waypoint (at the last one's speed), a press on a waypoint drags it, a right click deletes it. Returns
+// true when it took the mouse (the camera then does not orbit).
+bool author_mouse(ViewerState& state, const std::vector<engine::Viewport>& views, const engine::MouseInput& mouse);
 
 // The selected take, or null.
 const flow::Take* selected_take(const ViewerState& state);

@@ -89,7 +89,9 @@ void parse_span(const std::string& text, const std::string& option, double& a_s,
 }
 
 Clip regenerate_span(const FlowModel& model, const Clip& take, FrameSpan span, const SpanFillOptions& options,
-                     const std::string& where, EditInfo* info) {
+                     const std::string& where, EditInfo* info, const ControlEdit& edit) {
+  if (!(edit.speed_scale >= 0.25f && edit.speed_scale <= 4.0f) || !(std::abs(edit.turn_dps) <= 180.0f))
+    throw Error(where + ": a speed scale in [0.25, 4] and a turn in [-180, 180] degrees/s");
   check_rate(model, take, where);
   const int history = model.history(), frames = take.frames();
   if (span.begin < history)
@@ -99,6 +101,17 @@ Clip regenerate_span(const FlowModel& model, const Clip& take, FrameSpan span, c
   const Features f = features_of(take, where);
   SpanFillRequest r = history_before(model, f, span.begin);
   r.controls = f.controls.middleCols(span.begin, span.end - span.begin);
+  const int n = span.end - span.begin;
+  if (edit.changes()) {
+    const int ease = std::max(1, std::min(int(std::lround(kControlEaseSeconds * take.fps)), n / 2));
+    for (int t = 0; t < n; ++t) {
+      const float u = std::min({1.0f, float(t + 1) / float(ease), float(n - t) / float(ease)});
+      const float w = u * u * (3 - 2 * u);
+      r.controls(0, t) *= 1 + w * (edit.speed_scale - 1);
+      r.controls(1, t) *= 1 + w * (edit.speed_scale - 1);
+      r.controls(2, t) += w * float(edit.turn_dps * M_PI / 180.0) / take.fps;
+    }
+  }
   if (span.end < frames) {
     r.has_target = true;
     r.target_pose = f.poses.col(span.end);
@@ -109,6 +122,11 @@ Clip regenerate_span(const FlowModel& model, const Clip& take, FrameSpan span, c
   out.controls = take_controls(take);
   out.markers.middleCols(span.begin, span.end - span.begin) = fill.world;
   out.controls.middleCols(span.begin, span.end - span.begin) = r.controls;
+  if (edit.changes() && span.end < frames) {  // the rest continues from where the new span ends
+    const RootState was = integrate_controls(f.start, f.controls.leftCols(span.end + 1)).back();
+    out.markers.rightCols(frames - span.end) =
+        moved_rigidly(take.markers.rightCols(frames - span.end), was, fill.after);
+  }
   if (info) info->fill = fill, info->generated = span;
   return out;
 }

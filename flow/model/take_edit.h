@@ -36,10 +36,21 @@ struct EditInfo {
   FrameSpan generated;  // the generated frames in the output clip ([0, 0) for trim)
 };
 
+// A change of a span's controls before it is regenerated: its speed scaled and a turn added, eased in
+// and out over kControlEaseSeconds at the span's ends (within half the span) so the command never steps.
+struct ControlEdit {
+  float speed_scale = 1.0f;  // forward and sideways, x this
+  float turn_dps = 0.0f;     // degrees per second added to the turn
+  bool changes() const { return speed_scale != 1.0f || turn_dps != 0.0f; }
+};
+constexpr float kControlEaseSeconds = 0.5f;
+
 // Throws flow::Error (naming `where`) for a take at another frame rate than the model, too short, or
-// a span that starts before the model's history.
+// a span that starts before the model's history. With a ControlEdit that changes the controls the
+// span ends elsewhere, so the frames after it are moved rigidly on the floor to continue from it (the
+// frames before stay identical).
 Clip regenerate_span(const FlowModel& model, const Clip& take, FrameSpan span, const SpanFillOptions& options,
-                     const std::string& where, EditInfo* info = nullptr);
+                     const std::string& where, EditInfo* info = nullptr, const ControlEdit& edit = {});
 Clip splice_takes(const FlowModel& model, const Clip& a, const Clip& b, int transition_frames,
                   const SpanFillOptions& options, const std::string& where_a, const std::string& where_b,
                   EditInfo* info = nullptr);

@@ -90,6 +90,15 @@ TEST_CASE("cli edit regenerate: frames outside the span are the input's, the pro
   CHECK(edited.provenance.edits[0]["seed"] == 5);
   CHECK(edited.provenance.path["waypoints"].size() == 4);  // carried from the take it edited
 
+  // The span's controls changed: recorded with the edit.
+  const Run faster =
+      flowstep("edit regenerate " + f.walk + " --span 2:3.5 --speed 1.3 --turn 20 -o " + f.dir + "/faster.npz");
+  INFO(faster.err);
+  REQUIRE(faster.status == 0);
+  const flow::Take fast = flow::load_take(f.dir + "/faster.npz");
+  CHECK(fast.provenance.edits[0]["speed_scale"] == Approx(1.3));
+  CHECK(fast.clip.markers.leftCols(40) == in.clip.markers.leftCols(40));
+
   // Edit the edit: the history of edits grows.
   const Run again = flowstep("edit trim " + out + " --span 1:4 -o " + f.dir + "/trimmed.npz");
   REQUIRE(again.status == 0);

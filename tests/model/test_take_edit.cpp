@@ -78,6 +78,38 @@ TEST_CASE("take edit: a regenerated span keeps every other frame and joins both 
   check_joint(out, span.end, f.pop_mps2, "end");
 }
 
+TEST_CASE("take edit: a span regenerated faster and turning moves the frames after it rigidly", "[edit]") {
+  const Fixture& f = fixture();
+  if (!f.model) return;
+  const flow::FrameSpan span{40, 80};
+  flow::SpanFillOptions options;
+  options.seed = 3;
+  flow::ControlEdit controls;
+  controls.speed_scale = 1.4f;
+  controls.turn_dps = 30;
+  const flow::Clip out = flow::regenerate_span(*f.model, f.take, span, options, "take.npz", nullptr, controls);
+  const int after = f.take.frames() - span.end;
+  CHECK(out.markers.leftCols(span.begin) == f.take.markers.leftCols(span.begin));
+  // The middle of the span runs at 1.4 times the speed and turns 30 degrees/s more.
+  const flow::Features in = flow::to_features(f.take);
+  CHECK(out.controls.col(60).head<2>().norm() == Approx(1.4 * in.controls.col(60).head<2>().norm()).epsilon(1e-4));
+  CHECK(out.controls(2, 60) == Approx(in.controls(2, 60) + 30 * M_PI / 180 / 20).margin(1e-5));
+  // The frames after: elsewhere on the floor, the same motion (distances and heights kept).
+  CHECK((out.markers.rightCols(after) - f.take.markers.rightCols(after)).norm() > 1.0);
+  for (int t = span.end; t < f.take.frames(); t += 17) {
+    const Eigen::Vector3f d0 =
+        flow::marker_at(f.take.markers, t, flow::Head) - flow::marker_at(f.take.markers, t, flow::RToe);
+    const Eigen::Vector3f d1 =
+        flow::marker_at(out.markers, t, flow::Head) - flow::marker_at(out.markers, t, flow::RToe);
+    CHECK(d1.norm() == Approx(d0.norm()).margin(1e-4));
+    CHECK(out.markers(3 * flow::RToe + 1, t) == Approx(f.take.markers(3 * flow::RToe + 1, t)).margin(1e-5));
+  }
+  check_joint(out, span.begin, f.pop_mps2, "start (controls edited)");
+  check_joint(out, span.end, f.pop_mps2, "end (controls edited)");
+  CHECK_THROWS_WITH(flow::regenerate_span(*f.model, f.take, span, options, "take.npz", nullptr, {9.0f, 0.0f}),
+                    Catch::Contains("speed scale"));
+}
+
 TEST_CASE("take edit: a splice keeps the first take, joins a transition and moves the second rigidly", "[edit]") {
   const Fixture& f = fixture();
   if (!f.model) return;
