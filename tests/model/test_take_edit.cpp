@@ -2,6 +2,8 @@
 // frame and joins both ends without a pop; a splice keeps the first take, moves the second rigidly and
 // joins it; trim keeps its span; bad spans and rates are refused on one line.
 #include "flow/core/error.h"
+#include "flow/exchange/clip_io.h"
+#include "flow/exchange/dataset.h"
 #include "flow/model/model_file.h"
 #include "flow/model/path_walk.h"
 #include "flow/model/take_edit.h"
@@ -157,4 +159,26 @@ TEST_CASE("take edit: trim keeps its span; bad spans and rates are refused on on
   flow::parse_span("2.5:4", "--span", a, b);
   CHECK(a == 2.5);
   CHECK(b == 4.0);
+}
+
+TEST_CASE("take edit: the joins stay under the 99th percentile of the test split's own acceleration", "[edit][data]") {
+  REQUIRE_SHARED_DATA();
+  const Fixture& f = fixture();
+  if (!f.model) return;
+  // The first 20 test-split clips at the model's rate: the data's own whole-body acceleration.
+  const std::vector<std::string> names =
+      flow::read_split_file(testdata::bandai_dir() + "/TEST_SPLIT_proposed.txt", testdata::bandai_dir());
+  std::vector<flow::Clip> clips;
+  for (size_t i = 0; i < names.size() && i < 20; ++i)
+    clips.push_back(flow::load_clip(testdata::bandai_dir() + "/" + names[i]));
+  const double pop = flow::body_acceleration_quantile(clips, 0.99);
+  INFO("test split 99th percentile " << pop << " m/s^2 over " << clips.size() << " clips");
+  REQUIRE(pop > 0);
+  for (uint64_t seed = 0; seed < 3; ++seed) {
+    flow::SpanFillOptions options;
+    options.seed = seed;
+    const flow::Clip out = flow::regenerate_span(*f.model, f.take, {40, 80}, options, "take.npz");
+    check_joint(out, 40, pop, "start");
+    check_joint(out, 80, pop, "end");
+  }
 }
