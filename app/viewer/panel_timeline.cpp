@@ -41,11 +41,16 @@ void draw_gap_marks(const flow::Clip& clip, ImVec2 min, ImVec2 max) {
 
 // The heel contacts of a clip, computed once per clip shown.
 const std::array<std::vector<uint8_t>, 2>& heel_contacts(const flow::Clip& clip) {
+  // Keyed by the buffer, its length and two of its values: a new take may reuse a freed buffer.
   static const float* key = nullptr;
   static int key_frames = -1;
+  static float key_values[2] = {0, 0};
   static std::array<std::vector<uint8_t>, 2> contacts;
-  if (key != clip.markers.data() || key_frames != clip.frames()) {
-    key = clip.markers.data(), key_frames = clip.frames();
+  const float values[2] = {clip.frames() ? clip.markers(0, 0) : 0.0f,
+                           clip.frames() ? clip.markers(2, clip.frames() - 1) : 0.0f};
+  if (key != clip.markers.data() || key_frames != clip.frames() || key_values[0] != values[0] ||
+      key_values[1] != values[1]) {
+    key = clip.markers.data(), key_frames = clip.frames(), key_values[0] = values[0], key_values[1] = values[1];
     for (int side = 0; side < 2; ++side)
       contacts[size_t(side)] = clip.frames() >= 2
                                    ? flow::foot_contacts(clip, side ? flow::RHeel : flow::LHeel).in_contact

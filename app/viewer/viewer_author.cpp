@@ -197,6 +197,14 @@ void author_save_session(ViewerState& state, const std::string& file) {
   const fs::path folder = flow::session_folder(file);
   if (!fs::is_directory(folder)) throw flow::Error(file + ": the folder " + folder.string() + " does not exist");
   const bool same_place = a.session_file == file;
+  // Never over another session: a session file or take files this session did not write are refused
+  // before anything is written.
+  if (!same_place && fs::exists(file))
+    throw flow::Error(file + " exists (another session): save into a new file, or load it first");
+  for (size_t i = 0; i < a.takes.size(); ++i)
+    if (!same_place && fs::exists(folder / a.session.takes[i].file))
+      throw flow::Error((folder / a.session.takes[i].file).string() +
+                        " exists (another session's take): save the session into its own folder");
   for (size_t i = 0; i < a.takes.size(); ++i)  // each take atomically, then the session that names them
     if (!same_place || !a.saved[i])
       flow::save_take((folder / a.session.takes[i].file).string(), a.takes[i]), a.saved[i] = true;

@@ -92,6 +92,14 @@ TEST_CASE("viewer author: walk a path, regenerate, undo, trim, splice, save and 
                                log);
   INFO(slurp(log));
   REQUIRE(again == 0);
+  // Saving a new session over that one is refused: its takes are not lost.
+  const std::string session_bytes = slurp(dir + "/session.json");
+  CHECK(run_script("author_over.script",
+                   "0 author waypoint 0 0 1.2\n0 author waypoint 3 0 1.2\n0.1 author walk\n0.2 author save " + dir +
+                       "/session.json\n0.3 quit\n",
+                   log) != 0);
+  CHECK(slurp(log).find("exists (another session)") != std::string::npos);
+  CHECK(slurp(dir + "/session.json") == session_bytes);
   const flow::Session reloaded = flow::load_session(other + "/session.json");
   CHECK(reloaded.takes.size() == 4);
   CHECK(reloaded.selected_take == 1);
