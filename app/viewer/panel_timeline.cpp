@@ -2,13 +2,14 @@
 // Reconstruct modes): play/pause and a slider over the clip's frames; the frames on which a take
 // has gaps (markers it did not see, flow/exchange/gaps.h) are marked in red along the slider.
 // An authored take (viewer_author.h) shows above the slider its heel contacts (left above right), its
-// commanded speed as a line, and the selected span as a band.
+// commanded speed as a line, and the selected span as a band; dragging across the strip selects a span.
 #include "app/viewer/panels.h"
 
 #include "flow/motion/foot_contact.h"
 
 #include <imgui.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace app {
@@ -115,9 +116,23 @@ void draw_timeline(ViewerState& state, const engine::Viewport& scene) {
   if (authored) {
     const ImVec2 at = ImGui::GetCursorScreenPos();
     const float left = 32.0f + ImGui::GetStyle().ItemSpacing.x;
-    draw_take_strip(state, pb.clip, ImVec2(at.x + left, at.y),
-                    ImVec2(at.x + ImGui::GetContentRegionAvail().x, at.y + strip - 6.0f));
-    ImGui::Dummy(ImVec2(1.0f, strip - 4.0f));
+    const ImVec2 min(at.x + left, at.y), max(at.x + ImGui::GetContentRegionAvail().x, at.y + strip - 6.0f);
+    draw_take_strip(state, pb.clip, min, max);
+    // Dragging across the strip selects that span (seconds, whole frames).
+    ImGui::SetCursorScreenPos(min);
+    ImGui::InvisibleButton("##span", ImVec2(std::max(1.0f, max.x - min.x), strip - 4.0f));
+    const auto seconds_at = [&](float x) {
+      const float u = std::clamp((x - min.x) / std::max(1.0f, max.x - min.x), 0.0f, 1.0f);
+      return std::round(u * float(pb.clip.frames() - 1)) / pb.clip.fps;
+    };
+    flow::Session& session = state.author.session;
+    if (ImGui::IsItemActivated())
+      session.selection_begin_s = session.selection_end_s = seconds_at(ImGui::GetMousePos().x);
+    if (ImGui::IsItemActive()) {
+      const float from = seconds_at(ImGui::GetIO().MouseClickedPos[0].x), to = seconds_at(ImGui::GetMousePos().x);
+      session.selection_begin_s = std::min(from, to), session.selection_end_s = std::max(from, to);
+    }
+    ImGui::SetCursorScreenPos(ImVec2(at.x, at.y + strip - 4.0f + ImGui::GetStyle().ItemSpacing.y));
   }
   if (ImGui::Button(pb.playing ? "||" : ">", ImVec2(32, 0))) pb.playing = !pb.playing;
   ImGui::SameLine();
