@@ -177,6 +177,10 @@ void add_generate_command(CLI::App& root) {
       ->excludes(constant);
   cmd->callback([o, frames] {
     if (o->path.empty() && frames->count() == 0) throw flow::Error("--frames is required (or walk a --path)");
+    if (!o->path.empty() && (!o->seed_clip.empty() || o->missing != "none" || o->clean_feet))
+      throw flow::Error(
+          "--path walks from the model's seed with every marker: --seed-clip, --missing and "
+          "--clean-feet do not apply");
     run_generate(*o);
   });
   cmd->add_option("--missing", o->missing, std::string("Markers missing from the history: ") + flow::kMarkersSyntax)

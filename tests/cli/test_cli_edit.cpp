@@ -67,6 +67,10 @@ TEST_CASE("cli generate --path: the take walks the path and says how closely", "
   const Run fast = flowstep("generate --model " + f.model + " --path " + f.dir + "/fast.json -o " + f.dir + "/x.npz");
   CHECK(one_line_error(fast));
   CHECK(fast.err.find("fast.json: waypoint 0: speed 12") != std::string::npos);
+  const Run mixed =
+      flowstep("generate --model " + f.model + " --path " + f.path + " --missing left-arm -o " + f.dir + "/x.npz");
+  CHECK(one_line_error(mixed));
+  CHECK(mixed.err.find("do not apply") != std::string::npos);
   CHECK(!fs::exists(f.dir + "/x.npz"));
 }
 
