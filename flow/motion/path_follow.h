@@ -25,7 +25,8 @@ struct FollowOptions {
   float halflife_s = 0.25f;       // the velocity spring
   float turn_halflife_s = 0.15f;  // the heading spring
   float pull_per_s = 2.0f;        // the velocity back onto the curve, m/s per metre off it
-  float brake_mps2 = 1.0f;        // deceleration into a stop and the end
+  float brake_mps2 = 1.0f;        // deceleration into a stop, the end and a tight bend
+  float lateral_mps2 = 3.0f;      // sideways acceleration a bend may ask for: tighter bends are taken slower
   float arrive_m = 0.12f;         // within this of a stop's waypoint (and slow) counts as arrived
   float settle_s = 0.5f;          // standing at the end before the follow is done
 };

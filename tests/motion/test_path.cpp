@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 
 namespace {
 
@@ -192,4 +193,30 @@ TEST_CASE("path follow: at a stop with a facing, it turns to face it", "[path]")
   }
   CHECK(follower.done);
   CHECK(best < 0.05);
+}
+
+TEST_CASE("path follow: random paths with hairpins, runs and stops are walked to the end past every waypoint",
+          "[path]") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (int k = 0; k < 200; ++k) {
+    flow::Path path;
+    double x = 0, z = 0;
+    const int n = 2 + int(rng() % 8);
+    for (int i = 0; i < n; ++i) {
+      flow::Waypoint w;
+      w.x = x, w.z = z;
+      w.speed = float(0.2 + 3.8 * unit(rng));
+      if (rng() % 4 == 0) w.stop_s = float(2 * unit(rng));
+      if (rng() % 5 == 0) w.facing = float(360 * unit(rng) - 180);
+      path.waypoints.push_back(w);
+      const double step = 0.1 + 6 * unit(rng), angle = 2 * M_PI * unit(rng);  // any turn, hairpins too
+      x += step * std::cos(angle), z += step * std::sin(angle);
+    }
+    const Walk walk = drive(path, 20);
+    INFO("path " << k << ": " << flow::path_to_json(path));
+    REQUIRE(walk.follower.done);
+    for (const Eigen::Vector3f& c : walk.controls) REQUIRE(c.allFinite());
+    CHECK(flow::measure_path_error(path, walk.follower.curve, walk.roots).worst_waypoint_m < 0.25);
+  }
 }
