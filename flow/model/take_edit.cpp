@@ -26,7 +26,8 @@ Features features_of(const Clip& clip, const std::string& where) {
 void check_rate(const FlowModel& model, const Clip& clip, const std::string& where) {
   if (std::abs(clip.fps - model.fps) > 1e-3f * model.fps)
     throw Error(where + ": the take is at " + number_text(clip.fps) + " fps and the model at " +
-                number_text(model.fps) + " fps (resample the take: flowstep convert --fps)");
+                number_text(model.fps) + " fps (resample it: flowstep import TAKE --fps " + number_text(model.fps) +
+                " -o OUT.npz)");
 }
 
 // The history request of the frames before `begin`: T_h of them at least, up to kWarmUpSeconds more
@@ -136,7 +137,7 @@ Clip splice_takes(const FlowModel& model, const Clip& a, const Clip& b, int tran
                   EditInfo* info) {
   if (std::abs(a.fps - b.fps) > 1e-3f * a.fps)
     throw Error(where_a + " is at " + number_text(a.fps) + " fps and " + where_b + " at " + number_text(b.fps) +
-                " fps: a splice joins takes of one frame rate (resample one: flowstep convert --fps)");
+                " fps: a splice joins takes of one frame rate (resample one: flowstep import TAKE --fps N -o OUT.npz)");
   check_rate(model, a, where_a);
   const int history = model.history();
   if (a.frames() < history)
