@@ -1,7 +1,7 @@
 // bench_torch_train.cpp — training throughput of flowstep-train: one optimizer step (forward over a
 // batch of windows, backward, gradient clipping, Adam) at the shipped sizes, in training frames per
 // second (scored frames, the number the trainer's log prints).
-//   BM_train_step/<V>/batch:B/threads:N   V = MG, SMG, STMG (+ "_shift": with the conditional shift)
+//   BM_train_step/<V>/batch:B/threads:N   V = MG, SMG, STMG
 // Windows of T_h = 10 history frames and T = 40 scored frames, random standardized data (the cost does
 // not depend on the values), the model's actnorm initialized as in training. Targets (issue 15, on the
 // project's 2-core machine): STMG >= 2,000 and MG >= 3,000 frames/s.
@@ -22,9 +22,8 @@ struct Setup {
   flow::train::Context ctx;
 };
 
-Setup make_setup(Variant variant, flow::Shift shift, int64_t batch) {
-  flow::Hyperparameters hyper = flow::default_hyperparameters(variant);
-  hyper.shift = shift;
+Setup make_setup(Variant variant, int64_t batch) {
+  const flow::Hyperparameters hyper = flow::default_hyperparameters(variant);
   flow::train::keep_freed_memory();  // as flowstep-train does
   torch::manual_seed(1);
   Setup s;
@@ -44,10 +43,10 @@ Setup make_setup(Variant variant, flow::Shift shift, int64_t batch) {
   return s;
 }
 
-void BM_train_step(benchmark::State& state, Variant variant, flow::Shift shift) {
+void BM_train_step(benchmark::State& state, Variant variant) {
   const int64_t batch = state.range(0);
   torch::set_num_threads(int(state.range(1)));
-  Setup s = make_setup(variant, shift, batch);
+  Setup s = make_setup(variant, batch);
   torch::optim::Adam optimizer(s.net->parameters(), torch::optim::AdamOptions(1e-4));
   for (auto _ : state) {
     const auto nll = -flow::train::log_likelihood(s.net->forward(s.x, s.ctx)).mean();
@@ -70,10 +69,8 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_train_step, MG, Variant::MG, flow::Shift::None)->Apply(sizes);
-BENCHMARK_CAPTURE(BM_train_step, MG_shift, Variant::MG, flow::Shift::Full)->Apply(sizes);
-BENCHMARK_CAPTURE(BM_train_step, SMG, Variant::SMG, flow::Shift::None)->Apply(sizes);
-BENCHMARK_CAPTURE(BM_train_step, STMG, Variant::STMG, flow::Shift::None)->Apply(sizes);
-BENCHMARK_CAPTURE(BM_train_step, STMG_shift, Variant::STMG, flow::Shift::Full)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_train_step, MG, Variant::MG)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_train_step, SMG, Variant::SMG)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_train_step, STMG, Variant::STMG)->Apply(sizes);
 
 BENCHMARK_MAIN();

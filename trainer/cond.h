@@ -1,7 +1,7 @@
 // cond.h — the conditioning network of one flow step (docs/model.md, "Conditioning network"):
 // e_t = [x_b1 | SGCN(x_b1)] ++ [flatten(H_t) | E(H_t)] ++ flatten(C_t), then an LSTM over the frames of
 // a window, then a zero-initialized linear layer giving the coupling's [raw_s, b]. E(H_t) is the model's
-// shared history encoder (computed once by the flow, Context::encoded) or, in format-1 STMG models, the
+// shared history encoder (computed once by the flow, Context::encoded) or, in per-step STMG models, the
 // step's own ST-GCN.
 #pragma once
 #include "flow/model/flow_model.h"
@@ -13,7 +13,6 @@
 
 namespace flow::train {
 
-using flow::Shift;
 using flow::Variant;  // the engine's: one list of variants for both sides
 
 // The context of M = T·B frames, time-major (row t·B + b is frame t of sequence b).
@@ -23,13 +22,14 @@ struct Context {
   int64_t frames = 1;      // T; the batch is M / T
   torch::Tensor encoded;   // (M, 21·F_p): the shared history encoder's output (set by the flow)
   // (M, 63) the newest history frame as the engine would see it: its missing markers masked, no frame
-  // dropout, no noise. The shift's anchor (undefined: the history's newest frame), so that training's
-  // data dropout regularizes what conditions the flow without moving the residual it models.
-  torch::Tensor anchor;
-  torch::Tensor newest() const { return anchor.defined() ? anchor : history.select(1, -1); }  // (M, 63)
+  // dropout, no noise (undefined: the history's own newest frame). What the pose predictor and the
+  // planted-foot losses carry into frame t, so that training's data dropout regularizes what conditions
+  // the flow without moving what the predictor starts from.
+  torch::Tensor clean_newest;
+  torch::Tensor newest() const { return clean_newest.defined() ? clean_newest : history.select(1, -1); }  // (M, 63)
 };
 
-// The standardization, which the shift needs to carry raw positions (each a 1-D float tensor).
+// The standardization, which carried_pose needs to carry raw positions (each a 1-D float tensor).
 struct Normalization {
   torch::Tensor pose_mean, pose_std, control_mean, control_std;  // (63), (63), (3), (3)
 };

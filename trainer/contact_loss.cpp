@@ -18,12 +18,12 @@ torch::Tensor foot_markers_m(const torch::Tensor& standardized, const Normalizat
 torch::Tensor planted_feet(const Batch& batch, const Normalization& norm, const ContactRule& rule) {
   torch::NoGradGuard no_grad;
   const int64_t rows = batch.x.size(0), columns = rows / batch.context.frames;
-  // Where it was: the anchor (a foot it misses has nothing to hold to), or the data's previous frame.
+  // Where it was: the clean newest frame (a foot it misses has nothing to hold to), or the data's previous frame.
   Context judged = batch.context;
   if (rule.unobserved && rows > columns)  // rows are time-major: row r's previous frame is row r - columns
-    judged.anchor = torch::cat({judged.newest().narrow(0, 0, columns), batch.x.narrow(0, 0, rows - columns)}, 0);
+    judged.clean_newest = torch::cat({judged.newest().narrow(0, 0, columns), batch.x.narrow(0, 0, rows - columns)}, 0);
   const auto seen = observed_markers(judged.newest(), norm).index_select(1, foot_indices(batch.x.device()));
-  const auto carried = foot_markers_m(carried_pose_shift(judged, norm, Shift::Full), norm);
+  const auto carried = foot_markers_m(carried_pose(judged, norm), norm);
   return ((foot_markers_m(batch.x, norm) - carried).norm(2, 2) < rule.tolerance_m)
              .logical_and(seen)
              .to(batch.x.dtype()) *

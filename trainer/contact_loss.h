@@ -4,7 +4,7 @@
 // The mode is z = 0 inverted through the flow with the window's true history and controls: the pose
 // that generation at temperature 0 draws, and the centre of every sample at τ > 0. A heel or toe
 // counts as planted in frame t when the data moves it less than `tolerance_m` from where frame
-// t−1 put it, carried into frame t's body frame by the controls (carried_pose_shift). The loss is
+// t−1 put it, carried into frame t's body frame by the controls (carried_pose). The loss is
 // the mean squared distance, in cm², between those planted markers of the mode and the data.
 // By default a foot the history misses (marker dropout) is never planted: nothing observed says where
 // it stood. ContactRule::unobserved judges planted against the data's own previous frame instead (the

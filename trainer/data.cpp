@@ -165,10 +165,10 @@ static torch::Tensor wandering_error(int64_t batch, int64_t length, double sigma
 
 // The history frames' poses after data dropout: whole frames, a few markers or a whole limb for
 // the whole window become "missing" (raw position 0, the engine's convention), plus optional noise.
-// `anchor` gets the same poses with only the markers missing (what the engine would see: it never
-// drops a frame or adds noise), for the shift's anchor.
+// `clean` gets the same poses with only the markers missing (what the engine would see: it never
+// drops a frame or adds noise), for Context::clean_newest.
 static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Tensor& masked, const Augmentation& a,
-                                     torch::Tensor& anchor) {
+                                     torch::Tensor& clean) {
   const int64_t batch = poses.size(0), length = poses.size(1);
   auto markers = torch::zeros({batch, kMarkers}, torch::kBool);  // missing for the whole window
   if (a.marker_dropout > 0 && a.max_markers > 0) {
@@ -186,13 +186,13 @@ static torch::Tensor augment_history(const torch::Tensor& poses, const torch::Te
   }
   auto missing = markers.unsqueeze(1).expand({batch, length, kMarkers});
   // Observed markers carry the drift, if any; missing ones take the masked value exactly, as in the
-  // engine, so the shift never mistakes one for an observed marker.
+  // engine, so carried_pose never mistakes one for an observed marker.
   const auto drifted = a.drift > 0 ? poses + wandering_error(batch, length, a.drift, a.drift_frames) : poses;
   const auto mask_poses = [&](const torch::Tensor& which) {
     auto per_value = which.unsqueeze(3).expand({batch, length, kMarkers, 3}).reshape({batch, length, kPoseDim});
     return torch::where(per_value, masked.view({1, 1, kPoseDim}).expand_as(poses), drifted);
   };
-  anchor = mask_poses(missing);
+  clean = mask_poses(missing);
   if (a.frame_dropout > 0)
     missing = missing | (torch::rand({batch, length, 1}) < a.frame_dropout).expand({batch, length, kMarkers});
   auto out = mask_poses(missing);
@@ -248,8 +248,8 @@ Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, 
     const auto mean = data.control_mean.view({1, 1, kControlDim}), std = data.control_std.view({1, 1, kControlDim});
     controls = ((controls * std + mean) * rows.rate.view({batch, 1, 1}) - mean) / std;
   }
-  torch::Tensor anchored;
-  auto past = augment ? augment_history(poses, data.masked_pose, *augment, anchored) : poses;
+  torch::Tensor clean;
+  auto past = augment ? augment_history(poses, data.masked_pose, *augment, clean) : poses;
 
   // Frame t's history is window frames [t, t + T_h), its controls [t, t + T_h]; rows time-major.
   auto history =
@@ -260,8 +260,8 @@ Batch make_batch(const TrainingData& data, const std::vector<ClipRange>& clips, 
   out.x = x.to(device);
   out.context = {history.to(device), ctrl.to(device), frames, {}, {}};
   if (augment)  // frame t's newest history frame is window frame t + T_h - 1
-    out.context.anchor =
-        anchored.narrow(1, th - 1, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
+    out.context.clean_newest =
+        clean.narrow(1, th - 1, frames).transpose(0, 1).reshape({frames * batch, kPoseDim}).to(device);
   out.weight = weight.t().reshape({frames * batch}).to(device);
   return out;
 }

@@ -70,7 +70,7 @@ struct Augmentation {
   int max_markers = 4;
   double limb_dropout = 0.0;  // probability that a window loses a whole limb preset throughout (a leg, both legs, ...)
   double noise = 0.0;         // std of Gaussian noise added to the history (standardized units)
-  // A slowly wandering error on the history and the shift's anchor (standardized units, each coordinate
+  // A slowly wandering error on the history and its clean newest frame (standardized units, each coordinate
   // an AR(1) over the window with this stationary std and correlation time): what a free-running model's
   // own frames carry, so that it learns to pull a drifted marker back (beyond the paper).
   double drift = 0.0;

@@ -22,7 +22,7 @@ torch::Tensor observed_markers(const torch::Tensor& poses, const Normalization& 
   return p.square().sum(2) >= kMissingMarkerEpsilon;
 }
 
-torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, Shift kind) {
+torch::Tensor carried_pose(const Context& ctx, const Normalization& norm) {
   const int64_t rows = ctx.history.size(0);
   const auto mean = norm.pose_mean.view({kMarkers, 3}), std = norm.pose_std.view({kMarkers, 3});
   const auto newest = ctx.newest();
@@ -34,9 +34,7 @@ torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, 
   const auto cos_turn = torch::cos(turn), sin_turn = torch::sin(turn);
   const auto carried = torch::stack({cos_turn * mx - sin_turn * mz, my, sin_turn * mx + cos_turn * mz}, 2);
   const auto observed = observed_markers(newest, norm).unsqueeze(2).to(p.dtype());  // (M, 21, 1)
-  auto shift = (carried - mean) / std * observed;
-  if (kind == Shift::Horizontal) shift = shift * torch::tensor({1.0f, 0.0f, 1.0f}).view({1, 1, 3});  // heights absolute
-  return shift.reshape({rows, kPoseDim});
+  return ((carried - mean) / std * observed).reshape({rows, kPoseDim});
 }
 
 StepImpl::StepImpl(const FlowConfig& config, int index) {
@@ -84,17 +82,12 @@ Context FlowNetImpl::encoded(const Context& ctx) {
   return out;
 }
 
-torch::Tensor FlowNetImpl::shift(const Context& ctx) {
-  if (!norm.pose_std.defined()) throw Error("a model with the shift needs its normalization (set_normalization)");
-  return carried_pose_shift(ctx, norm, config.hyper.shift);
-}
-
 PosePredictorImpl::Affine FlowNetImpl::predict(const Context& ctx) {
   if (!norm.pose_std.defined()) throw Error("a model with the predictor needs its normalization (set_normalization)");
-  // It carries the clean anchor, as the shift does: the engine carries its own last frame, which no
-  // frame dropout or noise touches. Carried from the augmented (dropped or noisy) frame, the training
+  // It carries the clean newest frame (Context::clean_newest): the engine carries its own last frame,
+  // which no frame dropout or noise touches. Carried from the augmented (dropped or noisy) frame, the training
   // NLL lagged far behind the validation NLL (docs/measurements.md).
-  return predictor->forward(ctx, carried_pose_shift(ctx, norm, Shift::Full));
+  return predictor->forward(ctx, carried_pose(ctx, norm));
 }
 
 FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& context, LstmStates* states) {
@@ -102,7 +95,7 @@ FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& 
   LstmStates& s = states ? *states : fresh;
   s.resize(steps.size());
   const Context ctx = encoded(context);
-  auto z = config.hyper.shift != Shift::None ? x - shift(ctx) : x;  // log-determinant 0
+  auto z = x;
   auto logdet = torch::zeros({x.size(0)}, x.options());
   if (predictor) {
     const auto [mean, log_scale] = predict(ctx);
@@ -124,7 +117,7 @@ torch::Tensor FlowNetImpl::inverse(const torch::Tensor& z, const Context& contex
     const auto [mean, log_scale] = predict(ctx);
     x = x * torch::exp(log_scale) + mean;
   }
-  return config.hyper.shift != Shift::None ? x + shift(ctx) : x;
+  return x;
 }
 
 void FlowNetImpl::request_actnorm_init() {

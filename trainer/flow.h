@@ -27,10 +27,9 @@ Variant variant_from_name(const std::string& name);  // throws flow::Error unles
 // The model file's `hyperparameters` JSON (contract.h parse_hyperparameters); throws flow::Error.
 FlowConfig config_from_json(Variant variant, const nlohmann::json& hyperparameters);
 
-// The last history frame carried into frame t's body frame by c_t, standardized, (M, 63); zero for
-// markers missing there, and zero heights for Shift::Horizontal (flow/model/flow_model.h
-// carried_pose_shift, the engine's twin).
-torch::Tensor carried_pose_shift(const Context& ctx, const Normalization& norm, Shift kind);
+// The last history frame (Context::newest) carried into frame t's body frame by c_t, standardized,
+// (M, 63); zero for markers missing there (flow/model/flow_model.h carried_pose, the engine's twin).
+torch::Tensor carried_pose(const Context& ctx, const Normalization& norm);
 
 // (M, 21) bool: the markers of standardized poses (M, 63) that are observed, by the engine's rule (raw
 // position off the origin: flow_model.h kMissingMarkerEpsilon).
@@ -55,7 +54,7 @@ TORCH_MODULE(Step);
 struct FlowNetImpl : torch::nn::Module {
   explicit FlowNetImpl(const FlowConfig& config);
 
-  // Needed before forward/inverse with the shift or the predictor (the training data's, or a model file's).
+  // Needed before forward/inverse with the predictor (the training data's, or a model file's).
   void set_normalization(const Normalization& norm);
 
   struct Latent {
@@ -78,7 +77,6 @@ struct FlowNetImpl : torch::nn::Module {
 
  private:
   Context encoded(const Context& ctx);  // ctx with the shared encoder's output
-  torch::Tensor shift(const Context& ctx);
   PosePredictorImpl::Affine predict(const Context& ctx);
 };
 TORCH_MODULE(FlowNet);

@@ -38,16 +38,8 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--sgcn-channels", m.sgcn_channels, "SGCN channels F_g");
   cmd->add_option("--stgcn-layers", m.stgcn_layers, "History encoder blocks L_p (SMG, STMG)");
   cmd->add_option("--stgcn-channels", m.stgcn_channels, "History encoder channels F_p");
-  cmd->add_option("--encoder", encoder,
-                  "History encoder: shared (default), per_step (STMG, format 1), raw (SMG, format 1)")
+  cmd->add_option("--encoder", encoder, "History encoder: shared (default), per_step (STMG), raw (SMG)")
       ->check(CLI::IsMember({"shared", "per_step", "raw"}));
-  auto* full = cmd->add_flag_callback(
-      "--shift", [&m] { m.shift = flow::Shift::Full; },
-      "Model x_t minus the previous pose carried by the controls (beyond the paper)");
-  cmd->add_flag_callback(
-         "--shift-horizontal", [&m] { m.shift = flow::Shift::Horizontal; },
-         "The shift on the horizontal coordinates only, heights absolute")
-      ->excludes(full);
   cmd->add_option("--predictor", m.predictor,
                   "Hidden width of a pose predictor below the flow (0: none; with --init, added to a file without one; "
                   "beyond the paper)")
@@ -76,9 +68,8 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
       ->capture_default_str();
   cmd->add_option("--noise", o.augment.noise, "Gaussian noise std on the history (standardized)")
       ->capture_default_str();
-  cmd->add_option(
-         "--drift", o.augment.drift,
-         "Std of a slowly wandering error on the history and the shift's anchor (standardized; beyond the paper)")
+  cmd->add_option("--drift", o.augment.drift,
+                  "Std of a slowly wandering error on the history (standardized; beyond the paper)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--drift-frames", o.augment.drift_frames, "Correlation time of --drift, in frames")
@@ -119,10 +110,6 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                   "Metres a frame under which a commanded rollout's generated foot marker counts as planted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option(
-         "--own-history", o.own_history,
-         "Histories hold the model's own samples (at this temperature) of the window's frames (beyond the paper)")
-      ->check(CLI::Range(0.0, 2.0));
   cmd->add_option("--time-warp", time_warp,
                   "Play each training window back at a random rate in [MIN, MAX], its controls scaled with it "
                   "(beyond the paper: walks at speeds the data lacks)")
@@ -154,8 +141,6 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
       }
     for (const char* name : {"--variant", "--encoder"})
       if (cmd->count(name) > 0) o.sizes_asked.insert(name);
-    if (cmd->count("--shift") + cmd->count("--shift-horizontal") > 0) o.sizes_asked.insert("--shift");
-    h.shift = m.shift;
     if (encoder == "per_step") h.encoder = flow::HistoryEncoder::PerStep;
     if (encoder == "raw") h.encoder = flow::HistoryEncoder::Raw;
     const auto s = flow::train::train(o);

@@ -34,15 +34,15 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
   // `pose` carried into `frame`'s body frame by its controls, in metres, every marker (none is missing).
   const auto carried_feet = [&](const torch::Tensor& pose, int64_t frame) {
     Context c{rows_of(ctx.history, frame), controls_at(frame), 1, {}, pose};
-    return foot_markers_m(carried_pose_shift(c, norm, Shift::Full), norm);
+    return foot_markers_m(carried_pose(c, norm), norm);
   };
 
-  // The window's missing markers (those its anchor misses; they are the same in every frame).
-  const auto first_anchor = rows_of(ctx.newest(), 0);
+  // The window's missing markers (those its first clean newest frame misses; the same in every frame).
+  const auto first_newest = rows_of(ctx.newest(), 0);
   torch::Tensor missing;
   {
     torch::NoGradGuard no_grad;
-    missing = observed_markers(first_anchor, norm).logical_not();
+    missing = observed_markers(first_newest, norm).logical_not();
     missing = missing.unsqueeze(2).expand({columns, kMarkers, 3}).reshape({columns, kPoseDim});
   }
   const auto masked = masked_pose.to(batch.x.device()).view({1, kPoseDim}).expand({columns, kPoseDim});
@@ -63,9 +63,9 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
       for (int64_t j = own; j >= 1; --j) recent.push_back(as_seen(generated[r - j]));
       history = torch::cat({history.narrow(1, 0, th - own), torch::stack(recent, 1)}, 1);
     }
-    const auto anchor = r == 0 ? first_anchor : as_seen(generated[r - 1]);
-    const Context c{history, controls_at(r), 1, {}, anchor};
-    const auto z = rule.temperature > 0 ? rule.temperature * torch::randn_like(anchor) : torch::zeros_like(anchor);
+    const auto newest = r == 0 ? first_newest : as_seen(generated[r - 1]);
+    const Context c{history, controls_at(r), 1, {}, newest};
+    const auto z = rule.temperature > 0 ? rule.temperature * torch::randn_like(newest) : torch::zeros_like(newest);
     generated.push_back(model.inverse(z, c, &states));
     if (r == 0) continue;  // its previous frame is the history's, not the model's
 

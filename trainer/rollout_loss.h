@@ -6,7 +6,7 @@
 // The teacher-forced contact loss (contact_loss.h) holds the mode to the data from a true history, and
 // lowering that error did not slow the free-running slide: a generated walk's planted heel moves
 // forward through the whole stance, its strides too short for the body's speed, which only a history
-// of the model's own frames shows. Here frame r's history and the shift's anchor hold the generated
+// of the model's own frames shows. Here frame r's history and its newest frame hold the generated
 // frames r−1, r−2, … (masked where the window misses markers, as the engine masks them), the LSTM
 // state runs on from frame to frame, and every generated frame is a reparameterized sample at
 // temperature τ, so the gradient flows back through the whole rollout. Planted is judged on the
@@ -41,7 +41,7 @@ struct RolloutLoss {
 };
 
 // `masked_pose`: a missing marker's standardized value (TrainingData::masked_pose). The window's
-// missing markers are those its first anchor misses (Context::newest); the model needs its
+// missing markers are those its first newest frame misses (Context::newest); the model needs its
 // normalization set (the carry uses it).
 RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const torch::Tensor& masked_pose,
                                  const RolloutRule& rule);

@@ -7,7 +7,6 @@
 #include "trainer/checkpoint.h"
 #include "trainer/contact_loss.h"
 #include "trainer/import.h"
-#include "trainer/own_history.h"
 
 #include <malloc.h>
 #include <unistd.h>
@@ -135,11 +134,11 @@ void keep_normalization(const Checkpoint& model, TrainingData& data, const std::
     const torch::Tensor &mean = model.tensors.at(s.mean_name), &std = model.tensors.at(s.std_name);
     if (mean.sizes() != s.ours_mean.sizes() || std.sizes() != s.ours_std.sizes())
       throw Error(where + ": its " + s.mean_name + " has another shape than the cache's (" + data.path + ")");
-    const double shift = ((mean - s.ours_mean).abs() / s.ours_std).max().item<double>();
+    const double offset = ((mean - s.ours_mean).abs() / s.ours_std).max().item<double>();
     const double ratio = (std / s.ours_std - 1).abs().max().item<double>();
-    if (!other_data && !(shift <= 0.05 && ratio <= 0.05))
+    if (!other_data && !(offset <= 0.05 && ratio <= 0.05))
       throw Error(where + ": its " + s.mean_name + " / " + s.std_name + " differ from the cache's (" + data.path +
-                  ") by up to " + std::to_string(shift) + " standard deviations / " + std::to_string(100 * ratio) +
+                  ") by up to " + std::to_string(offset) + " standard deviations / " + std::to_string(100 * ratio) +
                   " %: it was trained on differently standardized data (--other-data keeps its standardization)");
   }
   restandardize(data, model.tensors.at("norm.pose_mean"), model.tensors.at("norm.pose_std"),
@@ -150,7 +149,6 @@ void keep_normalization(const Checkpoint& model, TrainingData& data, const std::
 std::string option_value(const FlowConfig& config, const std::string& option) {
   if (option == "--variant") return variant_name(config.variant);
   if (option == "--encoder") return encoder_name(history_encoder(config.variant, config.hyper));
-  if (option == "--shift") return shift_name(config.hyper.shift);
   for (const SizeOption& size : kSizeOptions)
     if (option == size.name) return std::to_string(config.hyper.*size.field);
   throw Error("internal: " + option + " is not a model option");
@@ -192,7 +190,6 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
               {"limb_dropout", o.augment.limb_dropout},
               {"noise", o.augment.noise},
               {"seed", o.seed}}}};
-  if (o.own_history >= 0) c.info["options"]["own_history_temperature"] = o.own_history;
   if (config.hyper.predictor > 0) c.info["options"]["predictor_lr"] = o.predictor_lr;
   if (o.augment.time_warped())
     c.info["options"]["time_warp"] = {{"min", o.augment.time_warp_min}, {"max", o.augment.time_warp_max}};
@@ -346,8 +343,6 @@ TrainSummary train(const TrainOptions& o) {
     }
     Batch batch =
         make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
-    if (o.own_history >= 0 && !model->steps.front()->actnorm->needs_init)  // a fresh model inverts once initialized
-      batch.context.history = own_history(*model, batch, masked_pose, o.own_history);
     auto loss = frame_nll(*model, batch);
     const double value = loss.item<double>();  // logged: the NLL alone
     double contact_cm2 = 0;

@@ -39,7 +39,7 @@ struct TrainOptions {
   std::string log_csv;  // default: checkpoint path + ".csv"
   std::string init;     // a model file to start from (its weights and sizes), not fresh ones
   FlowConfig model;
-  // The model options given (kSizeOptions' names, "--variant", "--encoder", "--shift"). A run continued
+  // The model options given (kSizeOptions' names, "--variant", "--encoder"). A run continued
   // from a checkpoint (resume) or a model file (init) keeps that model's sizes, and an option asking for
   // another is an error, not ignored. The one change allowed: --predictor adds one to a file without.
   std::set<std::string> sizes_asked;
@@ -56,7 +56,6 @@ struct TrainOptions {
   double rollout_weight = 0;  // weight of rollout_loss.h's cm² on the model's own rollouts (0: none)
   RolloutRule rollout;        // its length and temperature (its tolerance: the contact loss's)
   double predictor_lr = 1.0;  // the pose predictor's learning rate, a fraction of the schedule's
-  double own_history = -1;    // τ ≥ 0: histories hold the model's own samples of the window's frames (own_history.h)
   int64_t val_every = 500, val_windows = 256;
   double checkpoint_minutes = 5;
   uint64_t seed = 1;

@@ -8,7 +8,7 @@
 //
 // Every clip NPZ flowstep writes carries `metadata`: UTF-8 JSON bytes (|u1), read in numpy with
 // json.loads(bytes(npz["metadata"])):
-//   {"format": "flowstep-clip", "flowstep_version": "0.8.0", "markers_unit": "m", "up": "y",
+//   {"format": "flowstep-clip", "flowstep_version": "0.9.0", "markers_unit": "m", "up": "y",
 //    "fps": 20, "controls": ["forward m/frame", "sideways m/frame", "turn rad/frame"],
 //    "model": "<file that generated it, or empty>", "feet": "raw" or "cleaned" (foot_cleanup.h)}
 #pragma once

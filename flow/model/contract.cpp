@@ -2,6 +2,7 @@
 #include "flow/model/contract.h"
 
 #include "flow/core/error.h"
+#include "flow/core/version.h"
 #include "flow/motion/skeleton.h"
 
 #include <nlohmann/json.hpp>
@@ -37,18 +38,6 @@ const char* encoder_name(HistoryEncoder encoder) {
       return "per_step";
     case HistoryEncoder::Shared:
       return "shared";
-  }
-  return "?";
-}
-
-const char* shift_name(Shift shift) {
-  switch (shift) {
-    case Shift::None:
-      return "none";
-    case Shift::Full:
-      return "full";
-    case Shift::Horizontal:
-      return "horizontal";
   }
   return "?";
 }
@@ -102,8 +91,6 @@ void validate(Variant variant, const Hyperparameters& hyper) {
   }
   if (hyper.predictor < 0 || hyper.predictor > 4096)
     throw Error("hyperparameter predictor = " + std::to_string(hyper.predictor) + " is outside [0, 4096]");
-  if (hyper.predictor > 0 && hyper.shift != Shift::None)
-    throw Error("hyperparameters: a model has either the pose predictor or the shift, not both");
 }
 
 // ---------------------------------------------------------------- blocks and layout
@@ -135,7 +122,6 @@ nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& h) {
                       {"stgcn_layers", h.stgcn_layers},
                       {"stgcn_channels", h.stgcn_channels},
                       {"encoder", encoder_name(history_encoder(variant, h))}};
-  j["shift"] = h.shift == Shift::Horizontal ? nlohmann::json("horizontal") : nlohmann::json(h.shift == Shift::Full);
   if (h.predictor > 0) j["predictor"] = h.predictor;  // files without one read as they were written
   return j;
 }
@@ -151,25 +137,15 @@ Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j) 
     if (v < 0 || v > 1000000) throw fail(std::string("'") + r.key + "' = " + std::to_string(v) + " is out of range");
     hyper.*r.field = int(v);
   }
-  if (j.contains("encoder")) {
-    const nlohmann::json& e = j["encoder"];
-    bool known = false;
-    for (HistoryEncoder c : {HistoryEncoder::Raw, HistoryEncoder::PerStep, HistoryEncoder::Shared})
-      if (e.is_string() && e.get<std::string>() == encoder_name(c)) hyper.encoder = c, known = true;
-    if (!known) throw fail("'encoder' is not one of \"raw\", \"per_step\", \"shared\"");
-  } else {  // format 1
-    hyper.encoder = variant == Variant::STMG ? HistoryEncoder::PerStep : HistoryEncoder::Raw;
-  }
+  std::optional<HistoryEncoder> encoder;
+  for (HistoryEncoder c : {HistoryEncoder::Raw, HistoryEncoder::PerStep, HistoryEncoder::Shared})
+    if (j.contains("encoder") && j["encoder"] == encoder_name(c)) encoder = c;
+  if (!encoder) throw fail("'encoder' is missing or not one of \"raw\", \"per_step\", \"shared\"");
+  hyper.encoder = *encoder;
   hyper.encoder = history_encoder(variant, hyper);
-  if (j.contains("shift")) {
-    const nlohmann::json& s = j["shift"];
-    if (s.is_boolean())
-      hyper.shift = s.get<bool>() ? Shift::Full : Shift::None;
-    else if (s.is_string() && s.get<std::string>() == "horizontal")
-      hyper.shift = Shift::Horizontal;
-    else
-      throw fail("'shift' is not true, false or \"horizontal\"");
-  }
+  if (j.contains("shift") && j["shift"] != false)  // files of 0.8.0 and before name it, false
+    throw fail("'shift' = " + j["shift"].dump() + " is the pose shift, which flowstep " +
+               kLastVersionWithRemovedFeatures + " had and this build does not");
   if (j.contains("predictor")) {
     if (!j["predictor"].is_number_integer()) throw fail("'predictor' is not an integer");
     const int64_t v = j["predictor"].get<int64_t>();

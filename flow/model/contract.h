@@ -17,30 +17,19 @@ const char* variant_name(Variant variant);  // "MG", "SMG", "STMG"
 std::optional<Variant> parse_variant(std::string_view name);
 
 // How each step's LSTM sees the history H_t (T_h past poses):
-//   Raw      the 63 T_h standardized numbers (MoGlow; format-1 SMG files)
-//   PerStep  every step its own ST-GCN over H_t (format-1 STMG files: K networks on one input)
+//   Raw      the 63 T_h standardized numbers (MoGlow; SMG with --encoder raw)
+//   PerStep  every step its own ST-GCN over H_t (STMG with --encoder per_step: K networks on one input)
 //   Shared   one graph network over H_t per model, computed once per frame, its output in every
 //            step's input: STMG an ST-GCN (temporal kernel 3), SMG the same blocks with temporal
 //            kernel 1, i.e. a spatial graph network frame by frame and a readout over the T_h frames
 enum class HistoryEncoder { Raw, PerStep, Shared };
 const char* encoder_name(HistoryEncoder encoder);  // "raw", "per_step", "shared"
 
-// The conditional shift (beyond the paper): the flow models x_t minus the previous pose carried into
-// frame t's body frame by c_t (markers observed in the previous frame only), a translation that is
-// exactly invertible with log-determinant 0. A planted foot's residual is then ~0.
-//   None        the paper's models: x_t itself
-//   Full        every coordinate a residual
-//   Horizontal  the horizontal coordinates (x, z) residuals, heights absolute: the controls move nothing
-//               vertically, so a foot's lift-off is read from the body's phase, not from its own last
-//               height. Free-running, both forms still let the feet drift behind the body (README).
-enum class Shift { None, Full, Horizontal };
-const char* shift_name(Shift shift);  // "none", "full", "horizontal"
-
-// The pose predictor (beyond the paper; Hyperparameters::predictor > 0, never with a shift): one
-// conditional affine below the flow, x' = (x - mu) * exp(-s), mu and s per coordinate from a small
-// network over the context. It is the shift made learnt: mu can carry a planted foot by the controls
-// and leave a swinging one absolute, and s can make a planted foot's distribution narrow. Exact, with
-// log-determinant -sum(s) (docs/model.md).
+// The pose predictor (beyond the paper; Hyperparameters::predictor > 0): one conditional affine below
+// the flow, x' = (x - mu) * exp(-s), mu and s per coordinate from a small network over the context and
+// the previous pose carried into frame t by c_t (flow_model.h carried_pose): mu can carry a planted
+// foot by the controls and leave a swinging one absolute, and s can make a planted foot's distribution
+// narrow. Exact, with log-determinant -sum(s) (docs/model.md).
 constexpr int kPredictorOutputs = 3 * 63;      // [u, a, raw_s] per coordinate: mu = u * carried + a
 constexpr float kPredictorMaxLogScale = 5.0f;  // s = 5 tanh(raw_s / 5): the residual's scale within e^±5
 // Its input e = [flatten(H_t), flatten(C_t), carried]: 63 T_h + 3 (T_h + 1) + 63 numbers.
@@ -56,12 +45,11 @@ struct Hyperparameters {
   int stgcn_layers = 2;                             // L_p: the history's graph network (SMG and STMG when not Raw)
   int stgcn_channels = 16;                          // F_p
   HistoryEncoder encoder = HistoryEncoder::Shared;  // SMG and STMG; MG's history is always raw
-  Shift shift = Shift::None;
   int predictor = 0;  // the pose predictor's hidden width (0: none; beyond the paper, below)
 };
 
 // The shipped sizes: MG K=8, H=128 on raw history; SMG and STMG K=8, H=128, F_g=16, L_g=2 and a shared
-// history encoder of L_p=2 blocks of F_p=16 (no shift: the paper's models).
+// history encoder of L_p=2 blocks of F_p=16 (the paper's models).
 // The encoder a model has: hyper.encoder for SMG and STMG, Raw for MG whatever it says.
 HistoryEncoder history_encoder(Variant variant, const Hyperparameters& hyper);
 Hyperparameters default_hyperparameters(Variant variant);
@@ -88,9 +76,8 @@ InputLayout input_layout(Variant variant, const Hyperparameters& hyper, int step
 // ---------------------------------------------------------------- JSON
 // The model file's `hyperparameters` metadata (and the trainer's checkpoints). Keys: K, hidden, history,
 // sgcn_layers, sgcn_channels, stgcn_layers, stgcn_channels (integers), encoder ("raw" | "per_step" |
-// "shared"), shift (false | true | "horizontal": None, Full, Horizontal). Without "encoder" and "shift"
-// (format 1): the format-1 model of the variant
-// (MG and SMG raw, STMG per step, no shift). "predictor" (an integer) is optional: absent, 0.
+// "shared"), and optionally predictor (an integer; absent, 0). A "shift" other than false names the
+// pose shift, which flowstep 0.8.0 had and this build does not: an error saying so.
 // parse throws flow::Error("hyperparameters: ...").
 nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& hyper);  // the encoder it has
 Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j);

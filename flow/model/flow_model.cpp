@@ -200,8 +200,7 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
       model.steps.empty() || !model.encoder.blocks.empty() ? model.encoder : model.steps[0].cond.stgcn;
   work.stgcn = make_stgcn_scratch(history_net, max_batch);
   const bool predictor = model.hyper.predictor > 0;
-  work.shift = Buffer::Zero(model.hyper.shift != Shift::None || predictor ? kPoseDim * max_batch : 0);
-  work.mean = work.log_scale = Buffer::Zero(predictor ? kPoseDim * max_batch : 0);
+  work.carried = work.mean = work.log_scale = Buffer::Zero(predictor ? kPoseDim * max_batch : 0);
   if (predictor) work.predictor = make_predictor_scratch(model.predictor, max_batch);
   work.encoded = Buffer::Zero(model.encoder.blocks.empty() ? 0 : kMarkers * model.encoder.outputs() * max_batch);
   return work;
@@ -302,20 +301,12 @@ void read_history(const FlowModel& model, ConstMatrixRef history, FlowState& sta
   encode_history(model, history, state, work);
 }
 
-// The shift of the columns (Hyperparameters::shift) into work.shift, if the model has one.
-const float* shift_of(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls, FlowWorkspace& work) {
-  if (model.hyper.shift == Shift::None) return nullptr;
-  BufferView shift = view(work.shift, kPoseDim, history.cols());
-  carried_pose_shift(model, history, controls, shift);
-  return shift.data();
-}
-
 // The predictor's mean and log-scale of the columns into work.mean / work.log_scale; false without one.
 bool predict_of(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls, FlowWorkspace& work) {
   if (model.hyper.predictor == 0) return false;
   const Eigen::Index B = history.cols();
-  BufferView carried = view(work.shift, kPoseDim, B);
-  carried_pose_shift(model, history, controls, carried);  // shift None: every coordinate carried
+  BufferView carried = view(work.carried, kPoseDim, B);
+  carried_pose(model, history, controls, carried);
   predict(model.predictor, history, controls, carried, work.predictor, view(work.mean, kPoseDim, B),
           view(work.log_scale, kPoseDim, B));
   return true;
@@ -331,12 +322,11 @@ void gaussian_log_likelihood(ConstMatrixRef z, const Eigen::Ref<const Eigen::Vec
 
 }  // namespace
 
-// ---------------------------------------------------------------- the shift
-void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls,
-                        Eigen::Ref<Eigen::MatrixXf> shift) {
+// ---------------------------------------------------------------- the carried pose
+void carried_pose(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls,
+                  Eigen::Ref<Eigen::MatrixXf> out) {
   const Normalization& norm = model.norm;
   const Eigen::Index last = model.history_rows() - kPoseDim, c_t = model.control_rows() - kControlDim;
-  const bool horizontal = model.hyper.shift == Shift::Horizontal;
   for (Eigen::Index b = 0; b < history.cols(); ++b) {
     const Eigen::Vector3f c =
         controls.col(b).segment<3>(c_t).cwiseProduct(norm.control_std.head<3>()) + norm.control_mean.head<3>();
@@ -345,14 +335,13 @@ void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMat
       const Eigen::Vector3f mean = norm.pose_mean.segment<3>(3 * j), std = norm.pose_std.segment<3>(3 * j);
       const Eigen::Vector3f p = history.col(b).segment<3>(last + 3 * j).cwiseProduct(std) + mean;
       if (p.squaredNorm() < kMissingMarkerEpsilon) {  // missing there: nothing to carry
-        shift.col(b).segment<3>(3 * j).setZero();
+        out.col(b).segment<3>(3 * j).setZero();
         continue;
       }
       const Eigen::Vector3f moved = p - Eigen::Vector3f(c[1], 0.0f, c[0]);  // the root's step: sideways, forward
       const Eigen::Vector3f carried(cos_turn * moved.x() - sin_turn * moved.z(), moved.y(),
                                     sin_turn * moved.x() + cos_turn * moved.z());  // R_y(-turn)
-      shift.col(b).segment<3>(3 * j) = (carried - mean).cwiseQuotient(std);
-      if (horizontal) shift(3 * j + 1, b) = 0.0f;  // the height stays absolute
+      out.col(b).segment<3>(3 * j) = (carried - mean).cwiseQuotient(std);
     }
   }
 }
@@ -368,7 +357,6 @@ void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, C
   BufferView channels(y.data(), C, NB);
   auto logdet = work.logdet.head(B);
   y = x;
-  if (const float* shift = shift_of(model, history, controls, work)) y -= ConstBufferView(shift, kPoseDim, B);
   logdet.setZero();
   if (predict_of(model, history, controls, work)) {
     const BufferView log_scale = view(work.log_scale, kPoseDim, B);
@@ -417,7 +405,6 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
     y = y.cwiseProduct(log_scale.array().exp().matrix()) + view(work.mean, kPoseDim, B);
     logdet -= log_scale.colwise().sum().transpose();
   }
-  if (const float* shift = shift_of(model, history, controls, work)) y += ConstBufferView(shift, kPoseDim, B);
   x = y;
   gaussian_log_likelihood(z, logdet, log_likelihood);
 }

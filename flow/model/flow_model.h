@@ -1,15 +1,14 @@
 // flow_model.h — the flowstep normalizing flow: MG, SMG and STMG as one model type (docs/model.md).
 //
-// z = f(x - shift | context) is K steps of ActNorm -> invertible 1x1 -> affine coupling. The variants
+// z = f(x | context) is K steps of ActNorm -> invertible 1x1 -> affine coupling. The variants
 // differ only in which blocks the conditioning network has (contract.h; Conditioner below):
 //   MG    LSTM([x_b1, flatten(H_t), flatten(C_t)])               pose = 1 node x 63 channels
 //   SMG   LSTM([SGCN(x_b1), E(H_t), flatten(C_t)])                pose = 21 nodes x 3 channels
 //   STMG  LSTM([SGCN(x_b1), E(H_t), flatten(C_t)])
 // E is the model's one history encoder, computed once per frame and read by every step: an ST-GCN
-// for STMG, the same blocks with temporal kernel 1 (a graph network per frame) for SMG. Format-1
-// files also load: their SMG reads the raw history, their STMG one ST-GCN per step.
-// The optional shift (Hyperparameters::shift) is the previous pose carried into this frame by c_t;
-// the optional pose predictor (Hyperparameters::predictor) a learnt affine in its place.
+// for STMG, the same blocks with temporal kernel 1 (a graph network per frame) for SMG; SMG may also
+// read the raw history and STMG have one ST-GCN per step (contract.h HistoryEncoder).
+// The optional pose predictor (Hyperparameters::predictor) is a learnt affine below the steps.
 //
 // Running it: the model is read-only; a FlowState holds the carried LSTM state of B sequences (one
 // per column) and a FlowWorkspace the scratch for up to max_batch columns. After make_*, forward and
@@ -123,7 +122,7 @@ void reset(FlowState& state);  // every sequence starts again (LSTM state zero, 
 struct FlowWorkspace {
   int max_batch = 0;
   Buffer x, rotated, logdet, pass_through, lstm_input, gates, coupling;
-  Buffer shift;            // kPoseDim x B (Hyperparameters::shift; the predictor's carried pose)
+  Buffer carried;          // kPoseDim x B: the predictor's carried pose
   Buffer mean, log_scale;  // kPoseDim x B: the predictor's affine
   PredictorScratch predictor;
   Buffer encoded;  // the shared encoder's output, (N F_p) x B
@@ -139,8 +138,8 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch);
 //   controls          control_rows() x B, flatten(C_t)
 //   log_likelihood    B: log p(x | context) = log N(z; 0, I) + Σ logdet, nats, standardized units
 // forward maps x -> z; inverse maps z -> x (to sample, z ~ N(0, τ² I)); both advance `state` by
-// one frame and fill log_likelihood for the x they saw or made. The shift has log-determinant 0 and
-// the predictor's is -Σ s, so the likelihood is that of x itself.
+// one frame and fill log_likelihood for the x they saw or made. The predictor's log-determinant is
+// -Σ s, so the likelihood is that of x itself.
 using ConstMatrixRef = const Eigen::Ref<const Eigen::MatrixXf>&;
 void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, ConstMatrixRef controls,
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> z,
@@ -149,13 +148,13 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
              FlowState& state, FlowWorkspace& work, Eigen::Ref<Eigen::MatrixXf> x,
              Eigen::Ref<Eigen::VectorXf> log_likelihood);
 
-// The shift of Hyperparameters::shift, standardized (kPoseDim x B): each marker of the last history frame
-// carried into frame t's body frame by c_t (the last control of C_t): R_y(-turn) (p - (sideways, 0,
-// forward)), a planted foot's position in the new frame. Zero for a marker missing there (its raw
-// position within kMissingMarkerEpsilon of the origin, squared: how a zeroed marker reads back), and
-// zero heights for Shift::Horizontal.
+// The previous pose carried into this frame, standardized (kPoseDim x B), the pose predictor's input:
+// each marker of the last history frame carried into frame t's body frame by c_t (the last control of
+// C_t): R_y(-turn) (p - (sideways, 0, forward)), a planted foot's position in the new frame. Zero for a
+// marker missing there (its raw position within kMissingMarkerEpsilon of the origin, squared: how a
+// zeroed marker reads back).
 constexpr float kMissingMarkerEpsilon = 1e-10f;
-void carried_pose_shift(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls,
-                        Eigen::Ref<Eigen::MatrixXf> shift);
+void carried_pose(const FlowModel& model, ConstMatrixRef history, ConstMatrixRef controls,
+                  Eigen::Ref<Eigen::MatrixXf> carried);
 
 }  // namespace flow

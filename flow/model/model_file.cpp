@@ -4,6 +4,7 @@
 #include "flow/model/model_file.h"
 
 #include "flow/core/error.h"
+#include "flow/core/version.h"
 #include "flow/io/limits.h"
 #include "flow/model/model_budget.h"
 
@@ -21,7 +22,7 @@ namespace {
 using json = nlohmann::json;
 
 constexpr const char* kFormat = "flowstep-model";
-constexpr const char* kFormatVersion = "2";  // written; "1" is read too (contract.h: its encoders)
+constexpr const char* kFormatVersion = "2";  // written and read
 
 // ---------------------------------------------------------------- metadata
 const std::string& metadata_value(const SafeTensors& file, const std::string& where, const std::string& key) {
@@ -38,14 +39,8 @@ json parse_metadata_json(const SafeTensors& file, const std::string& where, cons
   }
 }
 
-// Format 2 records the history encoder and the shift; format 1 predates both (contract.h).
-Hyperparameters read_hyperparameters(const SafeTensors& file, const std::string& where, Variant variant,
-                                     const std::string& version) {
+Hyperparameters read_hyperparameters(const SafeTensors& file, const std::string& where, Variant variant) {
   const json j = parse_metadata_json(file, where, "hyperparameters");
-  if (version == "2" && j.is_object() && !(j.contains("encoder") && j.contains("shift")))
-    throw file_error(where, 0, "format_version 2 hyperparameters must name 'encoder' and 'shift'");
-  if (version == "1" && j.is_object() && (j.contains("encoder") || j.contains("shift")))
-    throw file_error(where, 0, "format_version 1 hyperparameters cannot name 'encoder' or 'shift'");
   try {
     return parse_hyperparameters(variant, j);
   } catch (const Error& e) {
@@ -167,15 +162,19 @@ FlowModel model_from_safetensors(const SafeTensors& file, const std::string& whe
         where, 0,
         "not a flowstep model (metadata 'format' is " + quote_input(metadata_value(file, where, "format")) + ")");
   const std::string& version = metadata_value(file, where, "format_version");
-  if (version != "1" && version != "2")
-    throw file_error(where, 0, "unsupported format_version '" + version + "' (this build reads 1 and 2)");
+  if (version == "1")  // its hyperparameters implied the history encoder by the variant
+    throw file_error(where, 0,
+                     std::string("format_version 1 was last read by flowstep ") + kLastVersionWithRemovedFeatures +
+                         "; this build reads 2");
+  if (version != kFormatVersion)
+    throw file_error(where, 0, "unsupported format_version '" + version + "' (this build reads 2)");
   const std::string& variant_text = metadata_value(file, where, "variant");
   const std::optional<Variant> variant = parse_variant(variant_text);
   if (!variant)
     throw file_error(where, 0, "unknown variant " + quote_input(variant_text) + " (expected MG, SMG or STMG)");
 
   FlowModel model;
-  const Hyperparameters hyper = read_hyperparameters(file, where, *variant, version);
+  const Hyperparameters hyper = read_hyperparameters(file, where, *variant);
   check_model_budget(file, where, *variant, hyper);  // before make_flow_model sizes anything
   try {
     model = make_flow_model(*variant, hyper);

@@ -1,5 +1,6 @@
 // test_contract.cpp — the model contract written once (flow/model/contract.h): ranges, JSON, the blocks
-// each variant has, format-1 files, and the conditional shift against the controls' own integration.
+// each variant has, what removed features' files get, and the carried pose against the controls' own
+// integration.
 #include "flow/core/error.h"
 #include "flow/model/contract.h"
 #include "flow/model/flow_model.h"
@@ -43,50 +44,46 @@ TEST_CASE("contract: one table of ranges, checked for the blocks a model has", "
   h = flow::default_hyperparameters(Variant::SMG);
   h.stgcn_channels = 0;
   CHECK_THAT(error_of(Variant::SMG, h), Catch::Contains("stgcn_channels = 0"));
-  h.encoder = HistoryEncoder::Raw;  // format-1 SMG: the raw history, no history graph to size
+  h.encoder = HistoryEncoder::Raw;  // SMG on the raw history: no history graph to size
   CHECK(error_of(Variant::SMG, h).empty());
   h.encoder = HistoryEncoder::PerStep;
   CHECK_THAT(error_of(Variant::SMG, h), Catch::Contains("encoder = per_step is not one SMG has"));
-  CHECK_THAT(
-      error_of(Variant::STMG, flow::Hyperparameters{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Raw, flow::Shift::None}),
-      Catch::Contains("not one STMG has"));
+  CHECK_THAT(error_of(Variant::STMG, flow::Hyperparameters{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Raw}),
+             Catch::Contains("not one STMG has"));
   // The engine and the trainer build from this one rule: a model the contract accepts is one the engine makes.
   CHECK_THROWS_WITH(flow::make_flow_model(Variant::MG, flow::Hyperparameters{100}), Catch::Contains("K = 100"));
 }
 
-TEST_CASE("contract: JSON round trip, and format 1 read as the models it described", "[contract]") {
+TEST_CASE("contract: JSON round trip; the encoder named, the removed shift refused", "[contract]") {
   for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
     flow::Hyperparameters h = flow::default_hyperparameters(v);
     h.hidden = 77;
-    h.shift = v == Variant::MG ? flow::Shift::Full : v == Variant::SMG ? flow::Shift::None : flow::Shift::Horizontal;
+    if (v == Variant::STMG) h.encoder = HistoryEncoder::PerStep;
     const nlohmann::json j = flow::hyperparameters_json(v, h);
     const flow::Hyperparameters back = flow::parse_hyperparameters(v, j);
     CHECK(back.hidden == 77);
-    CHECK(back.shift == h.shift);
-    CHECK(j.at("shift") == (v == Variant::MG    ? nlohmann::json(true)
-                            : v == Variant::SMG ? nlohmann::json(false)
-                                                : nlohmann::json("horizontal")));
     CHECK(back.encoder == flow::history_encoder(v, h));
-    nlohmann::json old = j;  // format 1: no encoder, no shift
-    old.erase("encoder");
-    old.erase("shift");
-    const flow::Hyperparameters legacy = flow::parse_hyperparameters(v, old);
-    CHECK(legacy.encoder == (v == Variant::STMG ? HistoryEncoder::PerStep : HistoryEncoder::Raw));
-    CHECK(legacy.shift == flow::Shift::None);
+    CHECK_FALSE(j.contains("shift"));
+    nlohmann::json old = j;  // files of 0.8.0 and before name "shift": false
+    old["shift"] = false;
+    CHECK(flow::parse_hyperparameters(v, old).encoder == back.encoder);
+    old.erase("encoder");  // format 1 implied the encoder by the variant: no longer read
+    CHECK_THROWS_WITH(flow::parse_hyperparameters(v, old), Catch::Contains("'encoder' is missing"));
   }
   CHECK(flow::hyperparameters_json(Variant::MG, flow::Hyperparameters{}).at("encoder") == "raw");
   nlohmann::json bad = flow::hyperparameters_json(Variant::STMG, flow::default_hyperparameters(Variant::STMG));
   bad["encoder"] = "sideways";
-  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'encoder' is not one of"));
-  bad["encoder"] = "shared";
-  bad["shift"] = 1;
   CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad),
-                    Catch::Contains("'shift' is not true, false or \"horizontal\""));
-  bad["shift"] = "vertical";
-  CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad), Catch::Contains("'shift' is not true"));
+                    Catch::Contains("'encoder' is missing or not one of"));
+  bad["encoder"] = "shared";
+  for (const nlohmann::json& removed : {nlohmann::json(true), nlohmann::json("horizontal")}) {
+    bad["shift"] = removed;
+    CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad),
+                      Catch::Contains("'shift' = " + removed.dump() + " is the pose shift, which flowstep 0.8.0 had"));
+  }
 }
 
-TEST_CASE("contract: the pose predictor is optional in the JSON, sized, and never with the shift", "[contract]") {
+TEST_CASE("contract: the pose predictor is optional in the JSON, and sized", "[contract]") {
   flow::Hyperparameters h = flow::default_hyperparameters(Variant::MG);
   CHECK_FALSE(flow::hyperparameters_json(Variant::MG, h).contains("predictor"));  // files without one unchanged
   h.predictor = 256;
@@ -99,12 +96,10 @@ TEST_CASE("contract: the pose predictor is optional in the JSON, sized, and neve
   bad["predictor"] = 5000;
   CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::MG, bad),
                     Catch::Contains("predictor = 5000 is outside [0, 4096]"));
-  h.shift = flow::Shift::Full;
-  CHECK_THAT(error_of(Variant::MG, h), Catch::Contains("either the pose predictor or the shift"));
 }
 
 TEST_CASE("contract: the blocks and LSTM input of each variant", "[contract]") {
-  const flow::Hyperparameters h{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Shared, flow::Shift::None};
+  const flow::Hyperparameters h{8, 128, 10, 2, 16, 2, 16, HistoryEncoder::Shared};
   CHECK(flow::input_layout(Variant::MG, h, 0).total() == 31 + 630 + 33);
   CHECK(flow::input_layout(Variant::MG, h, 1).total() == 32 + 630 + 33);
   CHECK(flow::input_layout(Variant::SMG, h, 0).total() == 21 * 16 + 21 * 16 + 33);
@@ -122,7 +117,8 @@ TEST_CASE("contract: the blocks and LSTM input of each variant", "[contract]") {
   CHECK(model.encoder.kernel == 3);
 }
 
-TEST_CASE("the shift carries the previous pose by the controls: a world-fixed point lands where it is", "[contract]") {
+TEST_CASE("the carried pose moves the previous pose by the controls: a world-fixed point lands where it is",
+          "[contract]") {
   // Points fixed in the world, seen from a root that walks and turns by random controls: their body-frame
   // positions at t-1, carried by c_t, must be their positions at t (features.h's conventions).
   std::mt19937 rng(5);
@@ -145,42 +141,30 @@ TEST_CASE("the shift carries the previous pose by the controls: a world-fixed po
 
   flow::Hyperparameters h = flow::default_hyperparameters(Variant::MG);
   h.history = 2;
-  h.shift = flow::Shift::Full;
   flow::FlowModel model = flow::make_random_model(Variant::MG, h, 9);  // non-trivial normalization
   const flow::Normalization& n = model.norm;
   const auto standardize = [&](const Eigen::VectorXf& v, const Eigen::VectorXf& mean, const Eigen::VectorXf& std) {
     return Eigen::VectorXf((v - mean).cwiseQuotient(std));
   };
   for (int t = 2; t < frames; ++t) {
-    Eigen::MatrixXf history(2 * flow::kPoseDim, 1), c(3 * 3, 1), shift(flow::kPoseDim, 1);
+    Eigen::MatrixXf history(2 * flow::kPoseDim, 1), c(3 * 3, 1), carried(flow::kPoseDim, 1);
     history.col(0) << standardize(local(t - 2), n.pose_mean, n.pose_std),
         standardize(local(t - 1), n.pose_mean, n.pose_std);
     for (int i = 0; i < 3; ++i)
       c.col(0).segment<3>(3 * i) = standardize(controls.col(t - 2 + i), n.control_mean, n.control_std);
-    flow::carried_pose_shift(model, history, c, shift);
+    flow::carried_pose(model, history, c, carried);
     const Eigen::VectorXf expected = standardize(local(t), n.pose_mean, n.pose_std);
     const auto metres = [&](const Eigen::VectorXf& d) { return d.cwiseProduct(n.pose_std).cwiseAbs().maxCoeff(); };
-    CHECK(metres(shift.col(0) - expected) < 1e-5f);
+    CHECK(metres(carried.col(0) - expected) < 1e-5f);
 
     // A marker missing in the previous frame (raw zero) is not carried; the others are as before.
     history.col(0).segment<3>(flow::kPoseDim + 3 * 4) =
         standardize(Eigen::VectorXf::Zero(flow::kPoseDim), n.pose_mean, n.pose_std).segment<3>(12);
-    flow::carried_pose_shift(model, history, c, shift);
-    CHECK(shift.col(0).segment<3>(12).isZero());
-    Eigen::VectorXf others = shift.col(0) - expected;
+    flow::carried_pose(model, history, c, carried);
+    CHECK(carried.col(0).segment<3>(12).isZero());
+    Eigen::VectorXf others = carried.col(0) - expected;
     others.segment<3>(12).setZero();
     CHECK(metres(others) < 1e-5f);
-
-    // The horizontal shift carries x and z alike and leaves every height absolute (a zero shift).
-    flow::FlowModel flat = model;
-    flat.hyper.shift = flow::Shift::Horizontal;
-    Eigen::MatrixXf horizontal(flow::kPoseDim, 1);
-    flow::carried_pose_shift(flat, history, c, horizontal);
-    for (int j = 0; j < flow::kMarkers; ++j) {
-      CHECK(horizontal(3 * j + 1, 0) == 0.0f);
-      CHECK(horizontal(3 * j, 0) == shift(3 * j, 0));
-      CHECK(horizontal(3 * j + 2, 0) == shift(3 * j + 2, 0));
-    }
   }
 }
 
@@ -191,12 +175,9 @@ TEST_CASE("the shipped model files load as the models they describe", "[contract
     INFO(path);
     const flow::SafeTensors original = flow::read_safetensors(path);
     const flow::FlowModel model = flow::model_from_safetensors(original, path);
-    // Format 2 names its encoder; format 1 implied it by the variant (STMG one ST-GCN per step).
+    // A format-2 file names its encoder.
     const std::string expected =
-        original.metadata.at("format_version") == "2"
-            ? nlohmann::json::parse(original.metadata.at("hyperparameters")).at("encoder").get<std::string>()
-        : model.variant == Variant::STMG ? "per_step"
-                                         : "raw";
+        nlohmann::json::parse(original.metadata.at("hyperparameters")).at("encoder").get<std::string>();
     CHECK(flow::encoder_name(flow::history_encoder(model.variant, model.hyper)) == expected);
     // Saved again, a model is a format-2 file with the same outputs.
     const flow::SafeTensors file = flow::model_to_safetensors(model);

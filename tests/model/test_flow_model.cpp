@@ -77,17 +77,12 @@ std::vector<Case> cases() {
     small.stgcn_layers = 2;
     small.stgcn_channels = 4;
     out.push_back({v, small, std::string(flow::variant_name(v)) + " small"});
-    small.shift = flow::Shift::Full;
-    out.push_back({v, small, std::string(flow::variant_name(v)) + " small, shift"});
-    small.shift = flow::Shift::Horizontal;
-    out.push_back({v, small, std::string(flow::variant_name(v)) + " small, horizontal shift"});
-    small.shift = flow::Shift::None;
     small.predictor = 7;
     out.push_back({v, small, std::string(flow::variant_name(v)) + " small, pose predictor"});
     small.predictor = 0;
-    if (v == Variant::MG) continue;  // format 1: SMG on the raw history, STMG one ST-GCN per step
+    if (v == Variant::MG) continue;  // the other encoders: SMG on the raw history, STMG one ST-GCN per step
     small.encoder = v == Variant::SMG ? flow::HistoryEncoder::Raw : flow::HistoryEncoder::PerStep;
-    out.push_back({v, small, std::string(flow::variant_name(v)) + " small, format-1 encoder"});
+    out.push_back({v, small, std::string(flow::variant_name(v)) + " small, " + flow::encoder_name(small.encoder)});
   }
   return out;
 }

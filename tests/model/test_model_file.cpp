@@ -6,6 +6,7 @@
 #include "tests/test_data.h"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 
@@ -85,9 +86,9 @@ TEST_CASE("a saved model loads back with identical weights, metadata and outputs
   }
 }
 
-// Format 1 had no `encoder` or `shift` in its hyperparameters: SMG read the raw history and STMG had an
-// ST-GCN in every step. The shipped SMG is format 2 now, so a format-1 SMG is made here, not read.
-TEST_CASE("format-1 files load with the encoders they had", "[model_file]") {
+// SMG on the raw history and STMG with an ST-GCN in every step: the encoder is named in the file and
+// read back (stmg.safetensors ships per_step).
+TEST_CASE("files keep the history encoder they name", "[model_file]") {
   const std::pair<Variant, flow::HistoryEncoder> cases[] = {{Variant::SMG, flow::HistoryEncoder::Raw},
                                                             {Variant::STMG, flow::HistoryEncoder::PerStep}};
   for (const auto& [variant, encoder] : cases) {
@@ -95,13 +96,10 @@ TEST_CASE("format-1 files load with the encoders they had", "[model_file]") {
     flow::Hyperparameters hyper = small_hyper();
     hyper.encoder = encoder;
     flow::FlowModel model = flow::make_random_model(variant, hyper, 3);
-    flow::SafeTensors file = flow::model_to_safetensors(model);
-    file.metadata["format_version"] = "1";
-    file.metadata["hyperparameters"] = R"({"K": 2, "hidden": 7, "history": 3, "sgcn_layers": 2,
-        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5})";
-    flow::FlowModel back = flow::model_from_safetensors(file, "format1.safetensors");
+    const flow::SafeTensors file = flow::model_to_safetensors(model);
+    CHECK(nlohmann::json::parse(file.metadata.at("hyperparameters")).at("encoder") == flow::encoder_name(encoder));
+    flow::FlowModel back = flow::model_from_safetensors(file, "encoder.safetensors");
     CHECK(back.hyper.encoder == encoder);
-    CHECK(back.hyper.shift == flow::Shift::None);
     CHECK(max_parameter_difference(model, back) == 0.0f);
   }
 }
@@ -166,16 +164,16 @@ TEST_CASE("model files that are not what they claim give clear errors", "[model_
   }
   SECTION("hyperparameters that do not match the tensors") {
     file.metadata["hyperparameters"] = R"({"K": 3, "hidden": 7, "history": 3, "sgcn_layers": 2,
-        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5, "encoder": "shared", "shift": false})";
+        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5, "encoder": "shared"})";
     CHECK_THAT(load_error(file), Catch::Contains("missing tensor 'steps.2.actnorm.bias'"));
-    file.metadata["hyperparameters"] = R"({"K": 2, "encoder": "shared", "shift": false})";
+    file.metadata["hyperparameters"] = R"({"K": 2, "encoder": "shared"})";
     CHECK_THAT(load_error(file), Catch::Contains("'hidden' is missing"));
     file.metadata["hyperparameters"] = R"({"K": 2, "hidden": 7, "history": 3, "sgcn_layers": 2,
-        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5, "encoder": "per_step", "shift": false})";
+        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5, "encoder": "per_step"})";
     CHECK_THAT(load_error(file), Catch::Contains("encoder = per_step is not one SMG has"));
     file.metadata["hyperparameters"] = R"({"K": 2, "hidden": 7, "history": 3, "sgcn_layers": 2,
         "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5})";
-    CHECK_THAT(load_error(file), Catch::Contains("format_version 2 hyperparameters must name 'encoder' and 'shift'"));
+    CHECK_THAT(load_error(file), Catch::Contains("'encoder' is missing"));
     file.metadata["hyperparameters"] = "{K: 2";
     CHECK_THAT(load_error(file), Catch::Contains("'hyperparameters' is not valid JSON"));
   }
@@ -183,20 +181,24 @@ TEST_CASE("model files that are not what they claim give clear errors", "[model_
     file.tensors["steps.0.cond.stgcn.readout.bias"] = good.tensors.at("norm.control_mean");
     CHECK_THAT(load_error(file), Catch::Contains("unexpected tensor 'steps.0.cond.stgcn.readout.bias'"));
   }
-  SECTION("format 1 metadata on a format-2 model: SMG then reads the raw history") {
+  SECTION("a removed feature: the version that had it is named") {
     file.metadata["format_version"] = "1";
-    file.metadata["hyperparameters"] = R"({"K": 2, "hidden": 7, "history": 3, "sgcn_layers": 2,
-        "sgcn_channels": 4, "stgcn_layers": 1, "stgcn_channels": 5})";
-    CHECK_THAT(load_error(file), Catch::Contains("has shape"));  // the LSTM's input is 3 T_h x 21 wider
-    file.metadata["hyperparameters"] = good.metadata.at("hyperparameters");
-    CHECK_THAT(load_error(file), Catch::Contains("format_version 1 hyperparameters cannot name 'encoder'"));
+    CHECK_THAT(load_error(file), Catch::Contains("format_version 1 was last read by flowstep 0.8.0"));
+    file = good;
+    nlohmann::json hyper = nlohmann::json::parse(good.metadata.at("hyperparameters"));
+    hyper["shift"] = false;  // as 0.8.0 wrote every file: read
+    file.metadata["hyperparameters"] = hyper.dump();
+    CHECK(load_error(file).empty());
+    hyper["shift"] = "horizontal";
+    file.metadata["hyperparameters"] = hyper.dump();
+    CHECK_THAT(load_error(file), Catch::Contains("the pose shift, which flowstep 0.8.0 had"));
   }
   SECTION("format and version") {
     file.metadata["format"] = "something-else";
     CHECK_THAT(load_error(file), Catch::Contains("not a flowstep model"));
     file = good;
     file.metadata["format_version"] = "3";
-    CHECK_THAT(load_error(file), Catch::Contains("unsupported format_version '3' (this build reads 1 and 2)"));
+    CHECK_THAT(load_error(file), Catch::Contains("unsupported format_version '3' (this build reads 2)"));
     file = good;
     file.metadata.erase("skeleton");
     CHECK_THAT(load_error(file), Catch::Contains("no 'skeleton'"));

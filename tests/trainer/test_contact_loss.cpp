@@ -95,8 +95,8 @@ TEST_CASE("contact loss: the mode's squared distance to the data at the planted 
 
   // A marker the history misses has no carried position: it is never planted.
   Batch masked = t.batch;
-  masked.context.anchor = masked.context.history.select(1, -1).clone();
-  auto heel = masked.context.anchor.view({rows, 21, 3}).select(1, flow::LHeel);
+  masked.context.clean_newest = masked.context.history.select(1, -1).clone();
+  auto heel = masked.context.clean_newest.view({rows, 21, 3}).select(1, flow::LHeel);
   heel.copy_(data.masked_pose.view({21, 3})[flow::LHeel].expand_as(heel));
   CHECK(contact_loss(net, masked, {10.0}).planted == Approx(3 * real_frames));
 

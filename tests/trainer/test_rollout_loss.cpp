@@ -1,5 +1,5 @@
 // test_rollout_loss.cpp — the planted-foot loss on the model's own rollouts (trainer/rollout_loss.h):
-// that each generated frame's history and anchor hold the frames generated before it, masked where the
+// that each generated frame's history and newest frame hold the frames generated before it, masked where the
 // window misses markers; that the loss is the generated feet's carried slide where the data plants
 // them; that its gradient runs back through the rollout; and that training on it slows the slide.
 #include "trainer/checkpoint.h"
@@ -24,15 +24,14 @@ struct Setup {
   Batch batch;
 };
 
-// A tiny STMG with the shift, its couplings away from the identity, and a batch whose windows each
-// lose a marker or two from their history.
+// A tiny STMG, its couplings away from the identity, and a batch whose windows each lose a marker or
+// two from their history.
 Setup setup(const std::string& dir, int64_t frames) {
   testdata::write_synthetic_cache(dir + "/cache.npz");
   Setup s;
   s.data = load_training_data(dir + "/cache.npz");
   torch::manual_seed(3);
   FlowConfig config = testdata::tiny_config(flow::Variant::STMG);
-  config.hyper.shift = flow::Shift::Full;
   s.model = FlowNet(config);
   s.model->set_normalization({s.data.pose_mean, s.data.pose_std, s.data.control_mean, s.data.control_std});
   {
@@ -63,7 +62,7 @@ TEST_CASE("rollout loss: each frame is generated from the frames generated befor
   auto rows = [&](const torch::Tensor& t, int64_t frame) { return t.narrow(0, frame * windows, windows); };
 
   // Written out: the engine's loop, frame by frame, its LSTM states carried, the history shifted on.
-  const auto missing = observed_markers(rows(ctx.anchor, 0), net.norm).logical_not();
+  const auto missing = observed_markers(rows(ctx.clean_newest, 0), net.norm).logical_not();
   REQUIRE(missing.any().item<bool>());
   auto seen = [&](torch::Tensor pose) {  // what the engine's history holds: the missing markers masked
     auto markers = pose.clone().view({windows, flow::kMarkers, 3});
@@ -75,15 +74,15 @@ TEST_CASE("rollout loss: each frame is generated from the frames generated befor
   };
   LstmStates states(net.steps.size());
   auto history = rows(ctx.history, 0).clone();
-  auto anchor = rows(ctx.anchor, 0);
+  auto newest = rows(ctx.clean_newest, 0);
   for (int64_t r = 0; r < frames; ++r) {
     const int64_t older = th - std::min(r, th);  // the data's frames before the window, still in frame r's history
     CHECK(torch::equal(history.narrow(1, 0, older), rows(ctx.history, r).narrow(1, 0, older)));
     const auto frame =
-        net.inverse(torch::zeros({windows, flow::kPoseDim}), {history, rows(ctx.controls, r), 1, {}, anchor}, &states);
+        net.inverse(torch::zeros({windows, flow::kPoseDim}), {history, rows(ctx.controls, r), 1, {}, newest}, &states);
     CHECK(torch::allclose(rows(rollout.frames, r), frame, 1e-4, 1e-5));
-    anchor = seen(frame);
-    history = torch::cat({history.narrow(1, 1, th - 1), anchor.unsqueeze(1)}, 1);
+    newest = seen(frame);
+    history = torch::cat({history.narrow(1, 1, th - 1), newest.unsqueeze(1)}, 1);
   }
   // Frame 0 is the teacher-forced mode's (a true history); the later ones are not.
   const auto teacher = net.inverse(torch::zeros_like(s.batch.x), ctx);
@@ -97,7 +96,7 @@ TEST_CASE("rollout loss: each frame is generated from the frames generated befor
   double sum = 0;
   for (int64_t r = 1; r < frames; ++r) {
     const Context carry{rows(ctx.history, r), rows(ctx.controls, r), 1, {}, rows(rollout.frames, r - 1)};
-    const auto before = carried_pose_shift(carry, net.norm, flow::Shift::Full).view({windows, flow::kMarkers, 3});
+    const auto before = carried_pose(carry, net.norm).view({windows, flow::kMarkers, 3});
     const auto now = rows(rollout.frames, r).view({windows, flow::kMarkers, 3});
     const auto std = net.norm.pose_std.view({flow::kMarkers, 3});
     for (int64_t w = 0; w < windows; ++w)
@@ -163,13 +162,12 @@ TEST_CASE("rollout loss: training on it slows the rollout's planted feet, and th
   const TrainingData data = load_training_data(dir + "/cache.npz");
   double slide[2];
   for (int weighted = 0; weighted < 2; ++weighted) {
-    TrainOptions o = testdata::tiny_training(dir, flow::Variant::MG, 40);
+    TrainOptions o = testdata::tiny_training(dir, flow::Variant::MG, 120);
     o.checkpoint = dir + (weighted ? "/rollout.ckpt" : "/mle.ckpt");
-    o.model.hyper.shift = flow::Shift::Full;  // the residual from the carried frame: holding a foot is its zero
-    o.contact.tolerance_m = 10.0;             // the synthetic "feet" move ~6 cm a frame: all of them count
+    o.contact.tolerance_m = 10.0;  // the synthetic "feet" move ~6 cm a frame: all of them count
     o.rollout_weight = weighted ? 20.0 : 0.0;
     o.rollout.frames = 6;
-    CHECK(train(o).steps == 40);
+    CHECK(train(o).steps == 120);
     const Checkpoint c = read_checkpoint(o.checkpoint);
     CHECK(c.info.at("options").contains("rollout_loss") == (weighted == 1));
     if (weighted) CHECK(c.info.at("options").at("rollout_loss").at("frames").get<int64_t>() == 6);

@@ -193,12 +193,12 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
   CHECK(max_abs(d.context.history - data.masked_pose.view({1, 1, 63})) == 0.0);
   CHECK(max_abs(d.x - b.x) == 0.0);
   CHECK(max_abs(data.masked_pose + data.pose_mean / data.pose_std) == 0.0);
-  // The shift's anchor is each frame's newest history frame as the engine sees it: never dropped, no noise.
+  // The clean newest frame is each frame's newest history frame as the engine sees it: never dropped, no noise.
   drop_all.noise = 0.5;
   Batch a = make_batch(data, data.train, windows, shape, &drop_all, torch::kCPU);
-  REQUIRE(a.context.anchor.defined());
-  CHECK(max_abs(a.context.anchor - b.context.history.select(1, -1)) == 0.0);
-  CHECK(!b.context.anchor.defined());  // no augmentation: the history's own newest frame
+  REQUIRE(a.context.clean_newest.defined());
+  CHECK(max_abs(a.context.clean_newest - b.context.history.select(1, -1)) == 0.0);
+  CHECK(!b.context.clean_newest.defined());  // no augmentation: the history's own newest frame
 
   // Marker dropout knocks out whole markers (3 values) for the window, never the target.
   Augmentation markers;
@@ -214,7 +214,7 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
     CHECK(count <= 2);
   }
   CHECK(max_abs(m.x - b.x) == 0.0);
-  CHECK(max_abs(m.context.anchor - m.context.history.select(1, -1)) == 0.0);  // knocked-out markers stay out
+  CHECK(max_abs(m.context.clean_newest - m.context.history.select(1, -1)) == 0.0);  // knocked-out markers stay out
 
   // Limb dropout knocks out one whole preset (a leg, both legs, an arm, both arms) for the window.
   Augmentation limbs;
@@ -236,7 +236,7 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
     CHECK(max_abs(l.x - b.x) == 0.0);
   }
 
-  // Drift: history and anchor carry one slowly wandering error (the anchor is the history's newest frame
+  // Drift: history and clean newest frame carry one slowly wandering error (that is the history's newest frame
   // plus it), of the stated std and frame-to-frame correlation; knocked-out markers stay exactly missing.
   Augmentation drift;
   drift.frame_dropout = 0.0;
@@ -248,7 +248,7 @@ TEST_CASE("train data: windows come from the training clips, padded and masked a
   Batch clean = make_batch(data, data.train, many, shape, nullptr, torch::kCPU);
   Batch w = make_batch(data, data.train, many, shape, &drift, torch::kCPU);
   CHECK(max_abs(w.x - clean.x) == 0.0);
-  CHECK(max_abs(w.context.anchor - w.context.history.select(1, -1)) == 0.0);
+  CHECK(max_abs(w.context.clean_newest - w.context.history.select(1, -1)) == 0.0);
   auto error = (w.context.history - clean.context.history).view({shape.frames, 400, shape.history, 21, 3});
   auto missing = (w.context.history == data.masked_pose.view({1, 1, 63}))
                      .view({shape.frames, 400, shape.history, 21, 3})

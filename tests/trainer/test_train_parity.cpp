@@ -35,31 +35,21 @@ TEST_CASE("train parity: the engine and libtorch agree on log-likelihoods and on
   struct Case {
     flow::Variant variant;
     HistoryEncoder encoder;
-    flow::Shift shift;
     int predictor = 0;
   };
-  // Every encoder each variant may have, with and without the shift, and with the pose predictor.
-  using flow::Shift;
-  const Case cases[] = {{flow::Variant::MG, HistoryEncoder::Raw, Shift::None},
-                        {flow::Variant::MG, HistoryEncoder::Raw, Shift::Full},
-                        {flow::Variant::MG, HistoryEncoder::Raw, Shift::Horizontal},
-                        {flow::Variant::SMG, HistoryEncoder::Shared, Shift::None},
-                        {flow::Variant::SMG, HistoryEncoder::Raw, Shift::None},
-                        {flow::Variant::STMG, HistoryEncoder::Shared, Shift::None},
-                        {flow::Variant::STMG, HistoryEncoder::Shared, Shift::Full},
-                        {flow::Variant::STMG, HistoryEncoder::Shared, Shift::Horizontal},
-                        {flow::Variant::STMG, HistoryEncoder::PerStep, Shift::None},
-                        {flow::Variant::MG, HistoryEncoder::Raw, Shift::None, 6},
-                        {flow::Variant::SMG, HistoryEncoder::Shared, Shift::None, 6},
-                        {flow::Variant::STMG, HistoryEncoder::Shared, Shift::None, 6}};
+  // Every encoder each variant may have, without and with the pose predictor.
+  const Case cases[] = {
+      {flow::Variant::MG, HistoryEncoder::Raw},        {flow::Variant::SMG, HistoryEncoder::Shared},
+      {flow::Variant::SMG, HistoryEncoder::Raw},       {flow::Variant::STMG, HistoryEncoder::Shared},
+      {flow::Variant::STMG, HistoryEncoder::PerStep},  {flow::Variant::MG, HistoryEncoder::Raw, 6},
+      {flow::Variant::SMG, HistoryEncoder::Shared, 6}, {flow::Variant::STMG, HistoryEncoder::Shared, 6}};
   for (const Case& c : cases) {
     const flow::Variant variant = c.variant;
-    INFO(flow::variant_name(variant) << " encoder " << flow::encoder_name(c.encoder) << " shift "
-                                     << flow::shift_name(c.shift) << " predictor " << c.predictor);
+    INFO(flow::variant_name(variant) << " encoder " << flow::encoder_name(c.encoder) << " predictor " << c.predictor);
     TrainOptions o;
     o.cache = dir + "/cache.npz";
     o.checkpoint = dir + "/parity.ckpt";
-    o.model = {variant, {3, 12, 4, 2, 4, 2, 5, c.encoder, c.shift, c.predictor}};
+    o.model = {variant, {3, 12, 4, 2, 4, 2, 5, c.encoder, c.predictor}};
     o.window.frames = 8;
     o.batch = 8;
     o.steps = 3;

@@ -42,10 +42,10 @@ void forward(const Coupling& layer, const Eigen::Ref<const Eigen::MatrixXf>& h, 
   Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, 0, 64, 32> scale(c2, N);  // on the stack
   assert(c2 <= 64 && N <= 32);
   for (Eigen::Index j = 0; j < x.cols(); ++j) {
-    const ConstChannelView raw(h.col(j).data(), c2, N), shift(h.col(j).data() + N * c2, c2, N);
+    const ConstChannelView raw(h.col(j).data(), c2, N), bias(h.col(j).data() + N * c2, c2, N);
     logdet[j] += coupling_scale(raw, scale);
     auto x2 = ChannelView(x.col(j).data(), C, N).bottomRows(c2);
-    x2.array() = (x2.array() + shift.array()) * scale.array();
+    x2.array() = (x2.array() + bias.array()) * scale.array();
   }
 }
 
@@ -55,10 +55,10 @@ void inverse(const Coupling& layer, const Eigen::Ref<const Eigen::MatrixXf>& h, 
   Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, 0, 64, 32> scale(c2, N);
   assert(c2 <= 64 && N <= 32);
   for (Eigen::Index j = 0; j < y.cols(); ++j) {
-    const ConstChannelView raw(h.col(j).data(), c2, N), shift(h.col(j).data() + N * c2, c2, N);
+    const ConstChannelView raw(h.col(j).data(), c2, N), bias(h.col(j).data() + N * c2, c2, N);
     logdet[j] += coupling_scale(raw, scale);
     auto y2 = ChannelView(y.col(j).data(), C, N).bottomRows(c2);
-    y2.array() = y2.array() / scale.array() - shift.array();
+    y2.array() = y2.array() / scale.array() - bias.array();
   }
 }
 

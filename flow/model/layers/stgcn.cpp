@@ -225,7 +225,7 @@ BufferView forward(const Stgcn& net, const Eigen::Ref<const Eigen::MatrixXf>& x,
   assert(x.rows() == net.blocks[0].gcn.inputs && x.outerStride() == x.rows());
   assert(change.empty() || change.size() * size_t(net.blocks[0].gcn.nodes * net.frames) == size_t(x.cols()));
   const WindowChange* flags = change.empty() ? nullptr : change.data();
-  switch (net.outputs()) {  // shipped: F_p = 8 (format 1), 16
+  switch (net.outputs()) {  // shipped: F_p = 8 (per-step STMG), 16
     case 8:
       return forward_windows<8>(net, x, scratch, cache, flags);
     case 16:
