@@ -135,6 +135,17 @@ target_compile_definitions(flowstep_tests PRIVATE
   FLOWSTEP_EXE="$<TARGET_FILE:flowstep>")
 add_dependencies(flowstep_tests flowstep)
 catch_discover_tests(flowstep_tests)
+# The readers' and the command line's tests alone, for the sanitized build CI runs (scripts/sanitize.sh):
+# every input a user hands flowstep goes through these; the rest of the suite runs unsanitized only,
+# which keeps the second build within CI's time.
+file(GLOB READER_TEST_SOURCES CONFIGURE_DEPENDS tests/catch_main.cpp tests/io/*.cpp tests/cli/*.cpp)
+add_executable(flowstep_reader_tests EXCLUDE_FROM_ALL ${READER_TEST_SOURCES})
+target_link_libraries(flowstep_reader_tests PRIVATE flow Catch2::Catch2 libzip::zip)
+target_compile_definitions(flowstep_reader_tests PRIVATE
+  FLOWSTEP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  FLOWSTEP_BINARY_DIR="${CMAKE_BINARY_DIR}"
+  FLOWSTEP_EXE="$<TARGET_FILE:flowstep>")
+add_dependencies(flowstep_reader_tests flowstep)
 
 # The one-way include rules (tests/include_rules.cmake); the second run proves a stray include is caught.
 add_test(NAME include_rules COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR} -P

@@ -2,7 +2,7 @@
 # Builds the libFuzzer targets of tests/fuzz with clang, AddressSanitizer and UBSan (only the readers'
 # folders of flow/, not the whole project) and runs each for a bounded time from a seed corpus made of the test
 # fixtures and flowstep's own writers. The regression inputs in tests/fixtures/fuzz/<target>/ (crashes
-# found earlier) run first. A crash, leak, timeout or out-of-memory fails the script, leaving its input
+# found earlier) and tests/fixtures/hostile/ (the inputs that walked around a budget) run first. A crash, leak, timeout or out-of-memory fails the script, leaving its input
 # in BUILD/crash-<target>-*.  (scripts/test.sh runs this when clang++ is installed.)
 #   scripts/fuzz.sh [seconds per target (20)] [build dir (build-fuzz)]
 set -euo pipefail
@@ -29,16 +29,17 @@ status=0
 for target in bvh npz safetensors csv; do
   fuzzer="$build/tests/fuzz/fuzz_$target"
   log="$build/fuzz-$target.log"
-  regressions=(tests/fixtures/fuzz/"$target"/*)
-  if ((${#regressions[@]} > 0)) && ! "$fuzzer" "${regressions[@]}" > "$log" 2>&1; then
+  regressions=(tests/fixtures/fuzz/"$target"/* tests/fixtures/hostile/*."$target")
+  if ((${#regressions[@]} > 0)) && ! "$fuzzer" -malloc_limit_mb=200 "${regressions[@]}" > "$log" 2>&1; then
     tail -n 40 "$log"
     echo "fuzz: $target: a regression input fails again"
     status=1
     continue
   fi
   # 2 GB and 10 s per input: half what the campaign allowed; the readers' limits keep every input
-  # far below both, so hitting either is a finding.
-  if ! "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  # far below both, so hitting either is a finding. No one allocation may pass the refusal budget
+  # (flow/io/limits.h kRefusalMemoryBytes, 200 MB): a budget that is walked around is a finding too.
+  if ! "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=200 -print_final_stats=1 \
       -artifact_prefix="$build/crash-$target-" "$corpus/$target" > "$log" 2>&1; then
     tail -n 40 "$log"
     echo "fuzz: $target: FAILED, the input is in $build/crash-$target-*"

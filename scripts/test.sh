@@ -10,6 +10,8 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DFLOWSTEP_BUILD_VIEWER=ON -DF
 cmake --build "$build" -j"$(nproc)"
 # The viewer tests need a display: run the suite under a virtual X server.
 xvfb-run -a -s "-screen 0 1920x1080x24" ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+# The readers' and the command line's tests again, built with ASan and UBSan (scripts/sanitize.sh).
+bash scripts/sanitize.sh --readers
 # The readers' fuzz targets, 20 s each, when clang is installed (a separate, sanitized build of the
 # readers only; scripts/fuzz.sh).
 bash scripts/fuzz.sh 20
