@@ -17,6 +17,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace app {
@@ -230,28 +231,53 @@ void author_load_session(ViewerState& state, const std::string& file) {
 }
 
 // ---------------------------------------------------------------- the mouse on the floor
-bool author_mouse(ViewerState& state, const std::vector<engine::Viewport>& views, const engine::MouseInput& mouse) {
-  AuthorState& a = state.author;
-  if (!a.placing || views.empty() || ImGui::GetIO().WantCaptureMouse) return a.dragging >= 0;
-  const engine::Viewport& vp = views[0];
-  const glm::vec2 local = mouse.position - glm::vec2(vp.x, vp.y);
-  if (local.x < 0 || local.y < 0 || local.x >= vp.width || local.y >= vp.height) return false;
+namespace {
+
+// Where the ray through a pixel (framebuffer pixels) of a view meets the floor, if it does.
+std::optional<glm::vec3> floor_at(const ViewerState& state, const engine::Viewport& vp, glm::vec2 pixel) {
+  const glm::vec2 local = pixel - glm::vec2(vp.x, vp.y);
+  if (local.x < 0 || local.y < 0 || local.x >= vp.width || local.y >= vp.height) return std::nullopt;
   const engine::Ray ray =
       engine::screen_ray(engine::camera_view(state.camera), engine::camera_projection(state.camera, vp.aspect()),
                          local.x, local.y, static_cast<float>(vp.width), static_cast<float>(vp.height));
-  if (!(ray.direction.y < -1e-4f)) return false;  // towards the sky: no floor under the mouse
-  const glm::vec3 floor = ray.origin - ray.direction * (ray.origin.y / ray.direction.y);
-  // The waypoint under the mouse: the nearest within 0.3 m on the floor.
+  if (!(ray.direction.y < -1e-4f)) return std::nullopt;  // towards the sky: no floor under the mouse
+  return ray.origin - ray.direction * (ray.origin.y / ray.direction.y);
+}
+
+// The waypoint within 0.3 m of a floor point, the nearest; -1 for none.
+int waypoint_near(const flow::Path& path, const glm::vec3& floor) {
   int near = -1;
   double best = 0.3;
-  for (size_t i = 0; i < a.path.waypoints.size(); ++i) {
-    const double d = std::hypot(a.path.waypoints[i].x - floor.x, a.path.waypoints[i].z - floor.z);
+  for (size_t i = 0; i < path.waypoints.size(); ++i) {
+    const double d = std::hypot(path.waypoints[i].x - floor.x, path.waypoints[i].z - floor.z);
     if (d < best) best = d, near = int(i);
   }
+  return near;
+}
+
+// A click on the floor away from every waypoint appends one there, at the last one's speed.
+bool click_floor(AuthorState& a, const glm::vec3& floor) {
+  if (waypoint_near(a.path, floor) >= 0) return false;
+  flow::Waypoint w;
+  w.x = floor.x, w.z = floor.z;
+  if (!a.path.waypoints.empty()) w.speed = a.path.waypoints.back().speed;
+  a.path.waypoints.push_back(w);
+  return true;
+}
+
+}  // namespace
+
+bool author_mouse(ViewerState& state, const std::vector<engine::Viewport>& views, const engine::MouseInput& mouse) {
+  AuthorState& a = state.author;
+  if (!views.empty()) a.view = views[0];
+  if (!a.placing || views.empty() || ImGui::GetIO().WantCaptureMouse) return a.dragging >= 0;
+  const std::optional<glm::vec3> floor = floor_at(state, views[0], mouse.position);
+  if (!floor) return false;
+  const int near = waypoint_near(a.path, *floor);
   if (ImGui::IsMouseClicked(ImGuiMouseButton_Left) && near >= 0) a.dragging = near;
   if (a.dragging >= 0 && a.dragging < int(a.path.waypoints.size())) {
     if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
-      a.path.waypoints[size_t(a.dragging)].x = floor.x, a.path.waypoints[size_t(a.dragging)].z = floor.z;
+      a.path.waypoints[size_t(a.dragging)].x = floor->x, a.path.waypoints[size_t(a.dragging)].z = floor->z;
       return true;
     }
     a.dragging = -1;
@@ -262,14 +288,7 @@ bool author_mouse(ViewerState& state, const std::vector<engine::Viewport>& views
     a.path.waypoints.erase(a.path.waypoints.begin() + near);
     return true;
   }
-  if (mouse.clicked && near < 0) {
-    flow::Waypoint w;
-    w.x = floor.x, w.z = floor.z;
-    if (!a.path.waypoints.empty()) w.speed = a.path.waypoints.back().speed;
-    a.path.waypoints.push_back(w);
-    return true;
-  }
-  return false;
+  return mouse.clicked && click_floor(a, *floor);
 }
 
 // ---------------------------------------------------------------- script lines
@@ -310,7 +329,7 @@ void check_author_action(const std::string& text, const std::string& where) {
   };
   if (line.verb == "waypoint")
     arity(3, 4);
-  else if (line.verb == "select" || line.verb == "splice")
+  else if (line.verb == "select" || line.verb == "splice" || line.verb == "click")
     arity(2, 2);
   else if (line.verb == "regenerate")
     arity(1, 3);
@@ -323,8 +342,8 @@ void check_author_action(const std::string& text, const std::string& where) {
     arity(0, 0);
   else
     throw flow::Error(where + ": unknown author action " + flow::quote_input(line.verb) +
-                      " (waypoint, clear, walk, select, regenerate, trim, delete, splice, take, undo, redo, save, "
-                      "load)");
+                      " (waypoint, click, clear, walk, select, regenerate, trim, delete, splice, take, undo, redo, "
+                      "save, load)");
 }
 
 void run_author_action(ViewerState& state, const std::string& text, const std::string& where) {
@@ -337,6 +356,10 @@ void run_author_action(ViewerState& state, const std::string& text, const std::s
     w.x = arg(0), w.z = arg(1), w.speed = float(arg(2));
     if (line.words.size() > 3) w.stop_s = float(arg(3));
     a.path.waypoints.push_back(w);
+  } else if (line.verb == "click") {  // as a mouse click on the first view's floor, in framebuffer pixels
+    const std::optional<glm::vec3> floor = floor_at(state, a.view, {float(arg(0)), float(arg(1))});
+    if (!floor) throw flow::Error(where + ": no floor under pixel (" + line.words[0] + ", " + line.words[1] + ")");
+    click_floor(a, *floor);
   } else if (line.verb == "clear") {
     a.path.waypoints.clear();
   } else if (line.verb == "walk") {

@@ -9,6 +9,7 @@
 // atomically; loading reads them back and says which takes' models changed since.
 // Script lines "author ..." (script.h) run the same actions, so tests and screenshots run headless:
 //   author waypoint X Z SPEED [STOP]   append a waypoint (metres, m/s, s)
+//   author click PX PY                 a click on the floor under a pixel of the first view
 //   author clear                       empty the path
 //   author walk                        slot 0's model walks the path: a new take
 //   author select A B                  the span A..B seconds of the selected take
@@ -42,6 +43,7 @@ struct AuthorState {
   float speed_scale = 1.0f, turn_dps = 0.0f;  // a regenerated span's controls changed (take_edit.h)
   bool placing = false;                       // the mouse edits the path on the floor (see author_mouse)
   int dragging = -1;                          // the waypoint being dragged
+  engine::Viewport view;  // the first 3D view, as last drawn (where the mouse and "author click" land)
 };
 
 // Throws flow::Error naming `where` for a malformed "author ..." line (checked when a script loads).

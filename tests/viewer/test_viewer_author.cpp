@@ -119,3 +119,28 @@ TEST_CASE("viewer author: a malformed author line is refused with its file and l
   CHECK(run_script("author_bad3.script", "0 author trim\n1 quit\n", log) != 0);
   CHECK(slurp(log).find("no take selected") != std::string::npos);
 }
+
+TEST_CASE("viewer author: a click on the floor places a waypoint where the pixel looks", "[viewer]") {
+  if (model_file().empty()) return;
+  const std::string dir = testdata::temp_dir() + "/author_click";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string log = testdata::temp_dir() + "/author_click.log";
+  // Two clicks on the floor of the first view (framebuffer pixels), one on the sky, then the walk.
+  const int status = run_script("author_click.script",
+                                "0 compare off\n0 author waypoint 0 0 1.2\n0.5 author click 800 250\n"
+                                "0.6 author click 900 300\n0.7 author walk\n0.8 author save " +
+                                    dir + "/session.json\n0.9 author click 800 5\n1 quit\n",
+                                log);
+  const std::string text = slurp(log);
+  INFO(text);
+  CHECK(status != 0);  // the last click is on the sky
+  CHECK(text.find("no floor under pixel (800, 5)") != std::string::npos);
+  const flow::Session session = flow::load_session(dir + "/session.json");
+  REQUIRE(session.paths.size() == 1);
+  const auto& w = session.paths[0].waypoints;
+  REQUIRE(w.size() == 3);
+  // On the floor near the character, and apart.
+  for (size_t i = 1; i < 3; ++i) CHECK(std::hypot(w[i].x, w[i].z) < 20);
+  CHECK(std::hypot(w[1].x - w[2].x, w[1].z - w[2].z) > 0.3);
+}
