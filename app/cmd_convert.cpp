@@ -4,6 +4,7 @@
 // The output's `training` record gains a "converted" entry naming the source and the format.
 #include "app/commands.h"
 #include "flow/core/error.h"
+#include "flow/io/output_path.h"
 #include "flow/model/model_file.h"
 
 #include <nlohmann/json.hpp>
@@ -22,9 +23,7 @@ struct ConvertOptions {
 void run_convert(const ConvertOptions& o) {
   const std::optional<flow::WeightFormat> format = flow::parse_weight_format(o.weights);
   if (!format) throw flow::Error("--weights must be f32, f16 or int8, not '" + o.weights + "'");
-  std::error_code same;
-  if (std::filesystem::equivalent(o.model, o.output, same))
-    throw flow::Error(o.output + ": is the input model; write the conversion to a new file");
+  flow::check_output(o.output, {{".safetensors"}, {o.model}, false, "-o"});
   flow::FlowModel model = flow::load_model(o.model);
   const flow::WeightFormat from = flow::weight_format(model);
   flow::set_weight_format(model, *format);

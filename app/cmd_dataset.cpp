@@ -5,6 +5,7 @@
 #include "flow/core/error.h"
 #include "flow/exchange/dataset.h"
 #include "flow/io/atomic_write.h"
+#include "flow/io/output_path.h"
 
 #include <chrono>
 #include <cstdio>
@@ -27,6 +28,7 @@ int64_t count_validation(const flow::DatasetSplit& split) {
 
 void run_build(const BuildOptions& o) {
   if (!(o.dataset.fps > 0 && o.dataset.fps <= 1000)) throw flow::Error("--fps must be in (0, 1000]");
+  flow::check_output(o.output, {{".npz"}, {o.dataset.split_file}, false, "-o"});
   const auto start = std::chrono::steady_clock::now();
   const flow::DatasetCache cache = flow::build_dataset(o.dataset);
   flow::save_dataset_cache(o.output, cache);
@@ -40,6 +42,7 @@ void run_build(const BuildOptions& o) {
 }
 
 void run_validation(const BuildOptions& o) {
+  flow::check_output(o.output, {{}, {o.dataset.split_file}, false, "-o"});
   const std::vector<std::string> clips = flow::validation_clips(o.dataset);
   flow::write_file_atomically(o.output, [&](std::ostream& out) {
     out << "# The validation clips of the training split (one in " << o.dataset.validation_every

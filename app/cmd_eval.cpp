@@ -10,6 +10,7 @@
 #include "flow/core/error.h"
 #include "flow/eval/evaluation.h"
 #include "flow/eval/report.h"
+#include "flow/io/output_path.h"
 
 #include <chrono>
 #include <cstdio>
@@ -47,6 +48,7 @@ void draw_progress(int done, int total, std::chrono::steady_clock::time_point st
 
 void run_eval(EvalCommand c) {
   if (c.save_clips) c.eval.save_clips_dir = c.output + "/clips";
+  flow::check_output(c.output, {{}, {c.eval.models_dir, c.eval.data_dir, c.eval.split_file}, true, "-o"});
   flow::Evaluation eval = flow::load_evaluation(c.eval);
   std::fprintf(stderr, "eval: %zu model(s), %zu clip(s), %zu input configuration(s), %d seed(s), %d thread(s)\n",
                eval.models.size(), eval.clips.size(), eval.configs.size(), c.eval.seeds, eval.threads);

@@ -6,10 +6,9 @@
 #include "flow/core/error.h"
 #include "flow/exchange/clip_export.h"
 #include "flow/exchange/clip_io.h"
+#include "flow/io/output_path.h"
 #include "flow/motion/foot_cleanup.h"
 
-#include <algorithm>
-#include <cctype>
 #include <cstdio>
 #include <memory>
 
@@ -23,19 +22,10 @@ struct ExportOptions {
   bool clean_feet = false;
 };
 
-std::string lower_extension(const std::string& path) {
-  const size_t dot = path.find_last_of('.'), slash = path.find_last_of('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
 void run_export(const ExportOptions& o) {
   if (!(o.fps >= 0 && o.fps <= 1000)) throw flow::Error("--fps must be in [0, 1000], got " + std::to_string(o.fps));
-  const std::string ext = lower_extension(o.output);
-  if (ext != ".bvh" && ext != ".csv" && ext != ".npz")
-    throw flow::file_error(o.output, 0, "unsupported output type '" + ext + "' (expected .bvh, .csv or .npz)");
+  flow::check_output(o.output, {{".bvh", ".csv", ".npz"}, {o.input, o.joint_map}, false, "-o"});
+  const std::string ext = flow::lower_extension(o.output);
   flow::LoadOptions load;
   load.fps = o.fps;
   load.joint_map = o.joint_map;

@@ -16,6 +16,7 @@
 #include "flow/exchange/clip_io.h"
 #include "flow/io/limits.h"
 #include "flow/io/npz.h"
+#include "flow/io/output_path.h"
 #include "flow/model/generator.h"
 #include "flow/model/marker_set.h"
 #include "flow/model/model_file.h"
@@ -86,6 +87,7 @@ void run_generate(const GenerateOptions& o) {
     throw flow::Error("--temperature must be finite and >= 0, got " + std::to_string(o.temperature));
   const flow::MarkerMask missing = flow::parse_markers(o.missing);
   if (!o.constant.empty()) parse_rates(o.constant);  // fail before the slow part
+  flow::check_output(o.output, {{".npz"}, {o.model, o.seed_clip, o.controls_clip}, false, "-o"});
   const flow::FlowModel model = flow::load_model(o.model);
 
   flow::GeneratorOptions options;

@@ -5,6 +5,7 @@
 #include "app/commands.h"
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
+#include "flow/io/output_path.h"
 
 #include <cstdio>
 #include <memory>
@@ -33,6 +34,7 @@ double mean_root_speed(const flow::Clip& clip) {
 
 void run_import(const ImportOptions& o) {
   if (!(o.fps > 0 && o.fps <= 1000)) throw flow::Error("--fps must be in (0, 1000], got " + std::to_string(o.fps));
+  flow::check_output(o.output, {{".npz"}, {o.input, o.joint_map}, false, "-o"});
   flow::LoadOptions load;
   load.fps = o.fps;
   load.joint_map = o.joint_map;

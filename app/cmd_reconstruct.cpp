@@ -12,6 +12,7 @@
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/io/npz.h"
+#include "flow/io/output_path.h"
 #include "flow/model/model_file.h"
 #include "flow/model/reconstruct.h"
 
@@ -58,6 +59,7 @@ void run_reconstruct(const ReconstructCliOptions& o) {
   if (!mode) throw flow::Error("--mode must be reverse or forward, got '" + o.mode + "'");
   if (!(o.temperature >= 0 && std::isfinite(o.temperature)))
     throw flow::Error("--temperature must be finite and >= 0, got " + std::to_string(o.temperature));
+  flow::check_output(o.output, {{".npz"}, {o.model, o.clip}, false, "-o"});
   const flow::FlowModel model = flow::load_model(o.model);
   flow::LoadOptions load;
   load.fps = model.fps;

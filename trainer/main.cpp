@@ -2,6 +2,7 @@
 //   flowstep-train train --cache CACHE.npz --variant MG|SMG|STMG -o MODEL.ckpt [options]
 //   flowstep-train export MODEL.ckpt -o MODEL.safetensors
 #include "flow/core/error.h"
+#include "flow/io/output_path.h"
 #include "trainer/export.h"
 #include "trainer/trainer.h"
 
@@ -143,6 +144,8 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
       if (cmd->count(name) > 0) o.sizes_asked.insert(name);
     if (encoder == "per_step") h.encoder = flow::HistoryEncoder::PerStep;
     if (encoder == "raw") h.encoder = flow::HistoryEncoder::Raw;
+    flow::check_output(o.checkpoint, {{}, {o.cache, o.init}, false, "-o"});
+    if (!o.log_csv.empty()) flow::check_output(o.log_csv, {{".csv"}, {o.cache, o.init, o.checkpoint}, false, "--log"});
     const auto s = flow::train::train(o);
     std::printf(
         "trained %lld steps in %.0f s: train NLL %.4f, validation NLL %.4f (planted feet of the mode %.2f cm off), "
@@ -162,6 +165,7 @@ void add_export_command(CLI::App& root, std::string& checkpoint, std::string& ou
       ->check(CLI::IsMember({"f16", "int8", "f32"}))
       ->capture_default_str();
   cmd->callback([&] {
+    flow::check_output(output, {{".safetensors"}, {checkpoint}, false, "-o"});
     flow::train::export_model(checkpoint, output, *flow::parse_weight_format(weights), command);
     std::printf("wrote %s\n", output.c_str());
   });

@@ -18,6 +18,7 @@ template <class Write>
 void export_button(ViewerState& state, const char* label, const std::string& path, Write&& write) {
   if (!ImGui::Button(label, ImVec2(52, 0))) return;
   try {
+    check_take_path(path, state.options);
     write(path);
     set_status(state, "wrote " + path);
   } catch (const std::exception& e) {
@@ -59,7 +60,13 @@ void draw_export_panel(ViewerState& state) {
     export_button(state, "BVH", stem + ".bvh", [&](const std::string& p) { export_take_bvh(take(), p); });
   }
   ImGui::SameLine();
-  if (ImGui::Button("PNG", ImVec2(52, 0))) request_screenshot(state, stem + ".png");
+  if (ImGui::Button("PNG", ImVec2(52, 0))) {
+    try {
+      request_screenshot(state, stem + ".png");
+    } catch (const std::exception& e) {
+      set_status(state, std::string("error: ") + e.what());
+    }
+  }
   ImGui::SameLine();
   const bool recording = state.video.width > 0;
   if (ImGui::Button(recording ? "Stop" : "Video", ImVec2(-1, 0))) {
@@ -68,8 +75,9 @@ void draw_export_panel(ViewerState& state) {
         const std::string written = engine::finish_video(state.video);
         set_status(state, written.empty() ? "no video written" : "wrote " + written);
       } else {
+        check_video_path(stem + ".mp4", state.options);
         state.video = engine::start_video(stem + ".mp4", state.options.width, state.options.height, 60);
-        set_status(state, engine::have_ffmpeg() ? "recording MP4 (ffmpeg)" : "recording a PNG sequence (no ffmpeg)");
+        set_status(state, "recording " + stem + ".mp4 (ffmpeg)");
       }
     } catch (const std::exception& e) {
       set_status(state, std::string("error: ") + e.what());

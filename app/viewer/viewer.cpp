@@ -13,6 +13,7 @@
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/io/atomic_write.h"
+#include "flow/io/output_path.h"
 #include "flow/motion/synthetic_walk.h"
 
 #include <imgui.h>
@@ -20,7 +21,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <numeric>
@@ -194,6 +197,7 @@ void update_video(ViewerState& state, const engine::Window& window, double now) 
     }
   }
   if (!state.pending_video.empty() && state.pending_video != "stop") {
+    check_video_path(state.pending_video, state.options);
     state.video = engine::start_video(state.pending_video, window.framebuffer_width, window.framebuffer_height, 60);
     set_status(state, "recording " + state.pending_video);
   }
@@ -283,13 +287,84 @@ void set_compare(ViewerState& state, bool on) {
   reset_simulation(state);  // both characters start together, from the same seed
 }
 
-void request_screenshot(ViewerState& state, const std::string& path) { state.pending_screenshot = path; }
+void request_screenshot(ViewerState& state, const std::string& path) {
+  check_screenshot_path(path, state.options);
+  state.pending_screenshot = path;
+}
+
+namespace {
+
+std::vector<std::string> viewer_inputs(const ViewerOptions& o) { return {o.model, o.compare_model, o.clip, o.script}; }
+
+// Ctrl-C or a TERM ends the run as closing the window does (the take is recorded, the screenshot
+// taken); a second one kills as usual (SA_RESETHAND).
+volatile std::sig_atomic_t g_interrupted = 0;
+void on_interrupt(int) { g_interrupted = 1; }
+void catch_interrupts() {
+  struct sigaction action = {};
+  action.sa_handler = on_interrupt;
+  action.sa_flags = SA_RESETHAND;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);  // a dying ffmpeg is an error to report, not a silent exit 141
+}
+
+// No display (a server, an ssh session without X) is the user's situation to fix, not an internal error.
+engine::Window open_viewer_window(const ViewerOptions& options, bool virtual_clock) {
+  try {
+    return engine::open_window({"flowstep", options.width, options.height, options.msaa, !virtual_clock, 1.0f});
+  } catch (const std::runtime_error& e) {
+    const char* display = std::getenv("DISPLAY");
+    const char* wayland = std::getenv("WAYLAND_DISPLAY");
+    if ((display == nullptr || *display == 0) && (wayland == nullptr || *wayland == 0))
+      throw flow::Error(
+          "no display: DISPLAY is not set, so the viewer cannot open a window (on a machine without a screen "
+          "run it under xvfb-run, e.g. xvfb-run -a flowstep view --frames 60 --screenshot out.png)");
+    throw flow::Error(std::string("the viewer cannot open a window on display ") + (display ? display : wayland) +
+                      ": " + e.what());
+  }
+}
+
+// Every file a script will write, checked before the run starts.
+void check_script_outputs(const ViewerState& state) {
+  for (const ScriptAction& a : state.script.actions) {
+    if (a.kind == ScriptAction::Screenshot) check_screenshot_path(a.argument, state.options);
+    if (a.kind == ScriptAction::Record && a.argument != "stop") check_video_path(a.argument, state.options);
+  }
+}
+
+}  // namespace
+
+void check_screenshot_path(const std::string& path, const ViewerOptions& options) {
+  flow::check_output(path, {{".png"}, viewer_inputs(options), false, "screenshot"});
+}
+
+void check_take_path(const std::string& path, const ViewerOptions& options) {
+  flow::check_output(path, {{".npz", ".csv", ".bvh"}, viewer_inputs(options), false, "take"});
+}
+
+void check_video_path(const std::string& path, const ViewerOptions& options) {
+  if (engine::is_png_sequence_path(path)) {
+    flow::check_output(path.substr(0, path.size() - 1), {{}, viewer_inputs(options), true, "video"});
+    return;
+  }
+  flow::check_output(path, {{".mp4", ".mkv", ".mov"}, viewer_inputs(options), false, "video"});
+  if (!engine::have_ffmpeg())
+    throw flow::file_error(path, 0,
+                           "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
+                           "installs it); a path ending in '/' records a PNG sequence instead");
+}
 
 // ---------------------------------------------------------------- the loop
 int run_viewer(const ViewerOptions& options) {
   ViewerState state;
   state.options = options;
+  if (!options.screenshot.empty()) check_screenshot_path(options.screenshot, options);
+  if (!options.record.empty()) check_take_path(options.record, options);
+  if (!options.video.empty()) check_video_path(options.video, options);
   if (!options.script.empty()) state.script = load_script(options.script);
+  check_script_outputs(state);
   if (!options.missing.empty()) state.missing = missing_from_text(options.missing, state.seed);
   choose_models(state);
   update_reference_bones(state);
@@ -301,11 +376,11 @@ int run_viewer(const ViewerOptions& options) {
                            "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
                            "installs it); a path ending in '/' records a PNG sequence instead");
   state.pending_video = options.video;
+  catch_interrupts();
 
   const bool virtual_clock = options.frames > 0 || !options.script.empty() || options.benchmark;
   const int frame_limit = options.frames > 0 ? options.frames : options.benchmark ? 600 : 0;
-  engine::Window window =
-      engine::open_window({"flowstep", options.width, options.height, options.msaa, !virtual_clock, 1.0f});
+  engine::Window window = open_viewer_window(options, virtual_clock);
   const std::string renderer_name = window.renderer;
   const int samples = window.samples;
   engine::Renderer renderer = engine::create_renderer();
@@ -365,7 +440,10 @@ int run_viewer(const ViewerOptions& options) {
     draw_hud(state, views);
     ImGui::Render();
     ++state.rendered_frames;
-    const bool last_frame = frame_limit > 0 && state.rendered_frames >= frame_limit;
+    // However the run ends (--frames, a script's quit, the window closed, Ctrl-C), this is its last
+    // frame, and --screenshot shows it.
+    const bool last_frame = (frame_limit > 0 && state.rendered_frames >= frame_limit) || state.quit || g_interrupted ||
+                            engine::window_should_close(window);
     if (last_frame && !options.screenshot.empty()) request_screenshot(state, options.screenshot);
 
     if (!ui_layer.enabled)
@@ -409,7 +487,7 @@ int run_viewer(const ViewerOptions& options) {
   engine::destroy_renderer(renderer);
   engine::close_window(window);
 
-  if (!options.record.empty()) export_take_npz(state.slots[0].take, options.record);
+  if (!options.record.empty()) export_take(state.slots[0].take, options.record);
   if (options.benchmark) {
     const double frames = static_cast<double>(std::max<std::size_t>(frame_times.size(), 1));
     const double mean = std::accumulate(frame_times.begin(), frame_times.end(), 0.0) / frames;

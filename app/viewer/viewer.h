@@ -16,7 +16,16 @@ void set_mode(ViewerState& state, Mode mode);
 void set_compare(ViewerState& state, bool on);
 // Puts models[choice] (-1: playback) in slot 0 or 1 and restarts; throws flow::Error if it fails to load.
 void set_slot_model(ViewerState& state, int slot, int choice);
-void request_screenshot(ViewerState& state, const std::string& path);
+void request_screenshot(ViewerState& state, const std::string& path);  // throws flow::Error for a bad path
+
+// The viewer's outputs checked before anything is written (flow/io/output_path.h): a PNG screenshot;
+// a take as .npz, .csv or .bvh; a video file (.mp4, .mkv or .mov, with ffmpeg installed) or a folder
+// of PNG frames (a path ending in '/'). Each throws flow::Error naming the path and the problem.
+void check_screenshot_path(const std::string& path, const ViewerOptions& options);
+void check_take_path(const std::string& path, const ViewerOptions& options);
+void check_video_path(const std::string& path, const ViewerOptions& options);
+// The take in the format its extension names (.npz, .csv or .bvh).
+void export_take(const Take& take, const std::string& path);
 
 // Writes a take as a flowstep clip NPZ (markers, controls, fps) plus `missing` (T, 21) u8 and
 // `log_likelihood` (T) f32; or as CSV (frame, time, 63 marker coordinates, 3 controls, missing bits).

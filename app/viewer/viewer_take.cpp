@@ -7,6 +7,7 @@
 #include "flow/exchange/clip_io.h"
 #include "flow/io/atomic_write.h"
 #include "flow/io/npz.h"
+#include "flow/io/output_path.h"
 #include "flow/motion/foot_cleanup.h"
 
 #include <algorithm>
@@ -14,6 +15,18 @@
 #include <ostream>
 
 namespace app {
+
+void export_take(const Take& take, const std::string& path) {
+  const std::string ext = flow::lower_extension(path);
+  if (ext == ".csv")
+    export_take_csv(take, path);
+  else if (ext == ".bvh")
+    export_take_bvh(take, path);
+  else if (ext == ".npz")
+    export_take_npz(take, path);
+  else
+    throw flow::file_error(path, 0, "unsupported take type '" + ext + "' (expected .npz, .csv or .bvh)");
+}
 
 void export_take_npz(const Take& take, const std::string& path) {
   if (take.frames < 1) throw flow::file_error(path, 0, "the take is empty (nothing was recorded)");

@@ -134,10 +134,10 @@ TEST_CASE("cli generate: a seed clip drives it with its own controls", "[cli][ge
   CHECK(controls[0] == Approx(walk.controls(0, history)));
   // Too many frames for the clip's controls: an error that says so.
   const Run long_run =
-      flowstep("generate --model " + f.model + " --controls " + f.clip + " --frames 500 -o " + out + "x");
+      flowstep("generate --model " + f.model + " --controls " + f.clip + " --frames 500 -o " + out + ".long.npz");
   CHECK(one_line_error(long_run));
   CHECK_THAT(long_run.err, Catch::Contains("--constant"));
-  CHECK_FALSE(fs::exists(out + "x"));
+  CHECK_FALSE(fs::exists(out + ".long.npz"));
 }
 
 TEST_CASE("cli generate: bad input is a one-line error and leaves no file", "[cli][generate]") {
