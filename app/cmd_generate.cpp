@@ -79,7 +79,8 @@ Eigen::MatrixXf frame_controls(const GenerateOptions& o, const flow::FlowModel& 
 
 void run_generate(const GenerateOptions& o) {
   if (!o.path.empty())
-    return generate_along_path({o.model, o.path, o.output, o.seed, o.temperature, o.lock_feet, o.frames});
+    return generate_along_path(
+        {o.model, o.path, o.output, o.seed, o.temperature, o.lock_feet, o.frames, o.allow_divergence});
   if (o.frames < 1 || o.frames > flow::limits::kMaxClipFrames)  // the readers' limit: the output re-imports
     throw flow::Error("--frames must be in [1, " + std::to_string(flow::limits::kMaxClipFrames) + "], got " +
                       std::to_string(o.frames));

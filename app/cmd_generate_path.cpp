@@ -49,6 +49,8 @@ void generate_along_path(const PathTakeRequest& request) {
   archive["log_likelihood"] = flow::npy_from_floats({frames}, walk.log_likelihood.data());
   archive["diverged"] = flow::npy_from_ints({}, &diverged);
   archive["diverged_frame"] = flow::npy_from_ints({}, &diverged_frame);
+  const int64_t allowed = request.allow_divergence;
+  archive["allow_divergence"] = flow::npy_from_ints({}, &allowed);
   archive["missing"] = {"|b1", {flow::kMarkers}, std::vector<uint8_t>(none.begin(), none.end())};
   archive["metadata"] = flow::take_metadata(walk.clip.fps, origin, provenance);
   flow::write_npz(request.output, archive);
@@ -63,6 +65,9 @@ void generate_along_path(const PathTakeRequest& request) {
   if (!walk.arrived) std::fprintf(stderr, "; did not reach the last waypoint within the frame budget");
   if (walk.diverged_at >= 0) std::fprintf(stderr, "; diverged at frame %d", walk.diverged_at);
   std::fputc('\n', stderr);
+  if (walk.diverged_at >= 0 && !request.allow_divergence)  // as generate without --path
+    throw flow::Error(request.output + ": the walk diverged at frame " + std::to_string(walk.diverged_at) +
+                      "; --allow-divergence accepts such a run");
 }
 
 }  // namespace app

@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 
 namespace {
 
@@ -77,6 +78,20 @@ TEST_CASE("cli hostile: a diverging generate exits 1 unless --allow-divergence",
 
   const Run sound = flowstep("generate --model " + f.model + " --frames 20 -o " + f.dir + "/sound.npz");
   CHECK(sound.status == 0);
+}
+
+TEST_CASE("cli hostile: a diverging generate --path exits 1 unless --allow-divergence", "[cli][hostile]") {
+  const Files& f = files();
+  const std::string path = f.dir + "/line.json", out = f.dir + "/walked.npz";
+  std::ofstream(path) << R"({"waypoints": [{"x": 0, "z": 0, "speed": 1.3}, {"x": 3, "z": 0}]})";
+  const Run refused = flowstep("generate --model " + f.exploding + " --path " + path + " -o " + out);
+  CHECK(refused.status == 1);
+  CHECK_THAT(refused.err, Catch::Contains("walked.npz: the walk diverged at frame"));
+  CHECK(flow::npy_to_ints(flow::read_npz(out).at("allow_divergence"), "allow_divergence")[0] == 0);
+  const Run allowed = flowstep("generate --model " + f.exploding + " --path " + path + " --allow-divergence -o " + out);
+  CHECK(allowed.status == 0);
+  CHECK(flow::npy_to_ints(flow::read_npz(out).at("allow_divergence"), "allow_divergence")[0] == 1);
+  CHECK(flowstep("generate --model " + f.model + " --path " + path + " -o " + f.dir + "/sound_walk.npz").status == 0);
 }
 
 TEST_CASE("cli hostile: score refuses a model whose output is not finite", "[cli][hostile]") {
