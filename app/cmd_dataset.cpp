@@ -2,6 +2,7 @@
 // the training/test cache of docs/dataset.md (flow/exchange/dataset.h); `flowstep dataset validation
 // --data DIR --split FILE -o LIST`: the validation clips as a split file, for model selection.
 #include "app/commands.h"
+#include "app/progress.h"
 #include "flow/core/error.h"
 #include "flow/exchange/dataset.h"
 #include "flow/io/atomic_write.h"
@@ -30,7 +31,11 @@ void run_build(const BuildOptions& o) {
   if (!(o.dataset.fps > 0 && o.dataset.fps <= 1000)) throw flow::Error("--fps must be in (0, 1000]");
   flow::check_output(o.output, {{".npz"}, {o.dataset.split_file}, false, "-o"});
   const auto start = std::chrono::steady_clock::now();
-  const flow::DatasetCache cache = flow::build_dataset(o.dataset);
+  ProgressLine progress("dataset build: parsing clips");
+  flow::DatasetOptions options = o.dataset;
+  options.progress = [&progress](int done, int total) { update_progress(progress, done, total); };
+  const flow::DatasetCache cache = flow::build_dataset(options);
+  finish_progress(progress);
   flow::save_dataset_cache(o.output, cache);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr,

@@ -11,7 +11,9 @@
 // With --path P.json instead of controls: a take that walks the path (cmd_generate_path.cpp), as many
 // frames as it takes (--frames, if given, caps them).
 #include "app/commands.h"
+#include "app/control_limits.h"
 #include "app/generate_path.h"
+#include "app/progress.h"
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/io/limits.h"
@@ -79,8 +81,7 @@ Eigen::MatrixXf frame_controls(const GenerateOptions& o, const flow::FlowModel& 
 
 void run_generate(const GenerateOptions& o) {
   if (!o.path.empty())
-    return generate_along_path(
-        {o.model, o.path, o.output, o.seed, o.temperature, o.lock_feet, o.frames, o.allow_divergence});
+    return generate_along_path({o.model, o.path, o.output, o.seed, o.temperature, o.lock_feet, o.frames});
   if (o.frames < 1 || o.frames > flow::limits::kMaxClipFrames)  // the readers' limit: the output re-imports
     throw flow::Error("--frames must be in [1, " + std::to_string(flow::limits::kMaxClipFrames) + "], got " +
                       std::to_string(o.frames));
@@ -90,6 +91,7 @@ void run_generate(const GenerateOptions& o) {
   if (!o.constant.empty()) parse_rates(o.constant);  // fail before the slow part
   flow::check_output(o.output, {{".npz"}, {o.model, o.seed_clip, o.controls_clip}, false, "-o"});
   const flow::FlowModel model = flow::load_model(o.model);
+  if (!o.constant.empty()) refuse_rates_outside(model, o.model, parse_rates(o.constant), "--constant");
 
   flow::GeneratorOptions options;
   options.temperature = o.temperature;
@@ -109,7 +111,8 @@ void run_generate(const GenerateOptions& o) {
   } else {
     flow::start_from_model_seed(gen, 0, o.seed);
   }
-  const Eigen::MatrixXf controls = frame_controls(o, model, &seed);
+  Eigen::MatrixXf controls = frame_controls(o, model, &seed);
+  if (o.constant.empty()) clamp_controls(model, controls, o.controls_clip.empty() ? o.seed_clip : o.controls_clip);
 
   flow::Clip out;
   out.fps = model.fps;
@@ -117,12 +120,15 @@ void run_generate(const GenerateOptions& o) {
   out.markers.resize(flow::kPoseDim, o.frames);
   Eigen::VectorXf log_likelihood(o.frames);
   std::vector<flow::FootLock> locks(o.lock_feet ? 1 : 0, flow::make_foot_lock(model.fps));
+  ProgressLine progress{"generate"};
   for (int t = 0; t < o.frames; ++t) {
+    if (t % 64 == 0) update_progress(progress, t, o.frames);
     flow::step(gen, controls.col(t), locks);
     out.markers.col(t) = gen.world.col(0);
     log_likelihood[t] = gen.log_likelihood[0];
   }
 
+  finish_progress(progress);
   flow::FootCleanupReport cleanup;
   if (o.clean_feet) out.markers = flow::clean_feet(out, {}, &cleanup).markers;  // labelled in the metadata
   const int64_t diverged = gen.diverged(0), diverged_frame = gen.diverged_at[0];

@@ -62,6 +62,7 @@ SafeTensors model_file(FlowNetImpl& model, const Checkpoint& c, const std::strin
                              {"options", info.value("options", nlohmann::json::object())},
                              {"command", info.value("command", std::string())}};
   if (info.contains("init")) training["init"] = info["init"];  // trained further from an earlier model
+  if (info.contains("control_range")) training["control_range"] = info["control_range"];  // control_range.h
   if (data.contains("citation")) training["citation"] = data["citation"];
   if (data.contains("split_file")) training["split_file"] = data["split_file"];
   if (!export_command.empty()) training["export_command"] = export_command;

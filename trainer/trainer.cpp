@@ -4,6 +4,7 @@
 
 #include "flow/core/error.h"
 #include "flow/io/atomic_write.h"
+#include "flow/model/control_range.h"
 #include "trainer/checkpoint.h"
 #include "trainer/contact_loss.h"
 #include "trainer/import.h"
@@ -164,6 +165,21 @@ void check_sizes_asked(const TrainOptions& o, const FlowConfig& continued, const
   }
 }
 
+// The commands the model is trained on (flow/model/control_range.h), from the training split's raw
+// controls; a time warp plays windows faster, so its largest rate widens the range with it.
+nlohmann::json training_control_range(const TrainOptions& o, const TrainingData& data) {
+  const torch::Tensor raw =
+      (data.controls * data.control_std + data.control_mean).to(torch::kCPU, torch::kFloat).contiguous();
+  const Eigen::Map<const Eigen::MatrixXf> controls(raw.data_ptr<float>(), kControlDim, raw.size(0));
+  nlohmann::json range = control_range_json(controls, float(data.fps));
+  if (range.is_object() && o.augment.time_warped() && o.augment.time_warp_max > 1.0) {
+    for (const char* axis : {"forward_m_s", "sideways_m_s", "turn_rad_s"})
+      for (int end = 0; end < 2; ++end) range[axis][end] = range[axis][end].get<double>() * o.augment.time_warp_max;
+    range["source"] = "training controls, 0.1 to 99.9 percentile, times the largest time warp";
+  }
+  return range;
+}
+
 Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, const TrainingData& data) {
   Checkpoint c;
   nlohmann::json source = nlohmann::json::object();
@@ -191,6 +207,7 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
               {"noise", o.augment.noise},
               {"seed", o.seed}}}};
   if (config.hyper.predictor > 0) c.info["options"]["predictor_lr"] = o.predictor_lr;
+  c.info["control_range"] = training_control_range(o, data);
   if (o.augment.time_warped())
     c.info["options"]["time_warp"] = {{"min", o.augment.time_warp_min}, {"max", o.augment.time_warp_max}};
   if (o.augment.drift > 0) c.info["options"]["drift"] = {{"std", o.augment.drift}, {"frames", o.augment.drift_frames}};

@@ -3,6 +3,7 @@
 
 #include "engine/spring.h"
 #include "flow/core/error.h"
+#include "flow/model/control_range.h"
 #include "flow/model/marker_set.h"
 
 #include <algorithm>
@@ -18,17 +19,27 @@ namespace {
 glm::vec3 forward_of(float heading) { return {std::sin(heading), 0.0f, std::cos(heading)}; }
 glm::vec3 left_of(float heading) { return {std::cos(heading), 0.0f, -std::sin(heading)}; }
 
-// Moves the driven root one step; returns the control c_t (per-frame units, features.h).
-Eigen::Vector3f step_drive(DriveState& d, const engine::DriveAxes& axes, float dt) {
+// What every shown model was trained on (flow/model/control_range.h); unbounded for playback.
+flow::ControlRange drive_range(const ViewerState& state) {
+  flow::ControlRange range;
+  for (int s = 0; s < slot_count(state); ++s)
+    if (const auto& model = state.slots[s].source.model) range = flow::intersect(range, flow::control_range(*model));
+  return range;
+}
+
+// Moves the driven root one step; returns the control c_t (per-frame units, features.h). The goal
+// rates are held to `range`; `d.held` says whether they had to be.
+Eigen::Vector3f step_drive(DriveState& d, const engine::DriveAxes& axes, float dt, const flow::ControlRange& range) {
   d.axes = axes;
   const float speed = d.walk_speed + (d.run_speed - d.walk_speed) * axes.run;
-  const glm::vec3 goal =
-      forward_of(d.heading) * (axes.forward * speed) + left_of(d.heading) * (axes.sideways * d.sideways_speed);
+  const Eigen::Vector3f asked(axes.forward * speed, axes.sideways * d.sideways_speed, axes.turn * d.turn_speed);
+  const Eigen::Vector3f rates = range.clamp(asked);
+  d.held = rates != asked;
+  const glm::vec3 goal = forward_of(d.heading) * rates[0] + left_of(d.heading) * rates[1];
   const glm::vec3 old_position = d.position;
   const float old_heading = d.heading;
   engine::spring_character_update(d.position, d.velocity, d.acceleration, goal, d.halflife, dt);
-  engine::spring_character_update(d.heading, d.turn_rate, d.turn_acceleration, axes.turn * d.turn_speed,
-                                  d.turn_halflife, dt);
+  engine::spring_character_update(d.heading, d.turn_rate, d.turn_acceleration, rates[2], d.turn_halflife, dt);
   const glm::vec3 moved = d.position - old_position;
   return {glm::dot(moved, forward_of(old_heading)), glm::dot(moved, left_of(old_heading)), d.heading - old_heading};
 }
@@ -151,7 +162,10 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
     ++state.ticks;
     return;
   }
-  const Eigen::Vector3f control = step_drive(state.drive, axes, static_cast<float>(kModelStep));
+  const flow::ControlRange range = drive_range(state);
+  const bool was_held = state.drive.held;
+  const Eigen::Vector3f control = step_drive(state.drive, axes, static_cast<float>(kModelStep), range);
+  if (state.drive.held && !was_held) set_status(state, "held to the models' range: " + flow::describe(range));
   CharacterInput input;
   input.control = control;
   input.root = {state.drive.position.x, state.drive.position.z, state.drive.heading};

@@ -48,6 +48,7 @@ struct DriveState {
   float walk_speed = 1.4f, run_speed = 3.0f, sideways_speed = 0.9f;  // m/s
   float turn_speed = 1.75f;                                          // rad/s
   float halflife = 0.3f, turn_halflife = 0.2f;                       // s
+  bool held = false;  // the last tick's command lay beyond the models' range and was held to it
 };
 
 // The last few seconds of one character, for the live plots.

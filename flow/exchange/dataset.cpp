@@ -15,6 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
 
@@ -210,8 +211,14 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   const std::vector<Source>& sources = plan.sources;
   const auto is_train = [&](size_t k) { return plan.roles[k] != Role::Test; };
   std::vector<Processed> processed(sources.size());  // the first failure in source order is rethrown
-  parallel_for(int(sources.size()), std::clamp(options.threads, 1, 64),
-               [&](int k) { processed[size_t(k)] = process(sources[size_t(k)], is_train(size_t(k)), options); });
+  std::mutex progress_mutex;
+  int parsed = 0;
+  parallel_for(int(sources.size()), std::clamp(options.threads, 1, 64), [&](int k) {
+    processed[size_t(k)] = process(sources[size_t(k)], is_train(size_t(k)), options);
+    if (!options.progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    options.progress(++parsed, int(sources.size()));
+  });
 
   DatasetCache cache;
   cache.fps = options.fps;

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,7 @@ struct DatasetOptions {
   int threads = 2;
   int validation_every = 20;  // every n-th training source clip (by sorted name) is validation
   FeatureOptions features;
+  std::function<void(int done, int total)> progress;  // after each source clip is parsed (any thread, serialized)
 };
 
 DatasetCache build_dataset(const DatasetOptions& options);
