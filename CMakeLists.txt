@@ -49,12 +49,15 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(libzip REQUIRED)
+# glTF export (flow/exchange/gltf_export.cpp compiles the header-only library's implementation).
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED DOC "libtinygltf-dev (scripts/install-deps.sh)")
 
 # ---------------------------------------------------------------- flow
 file(GLOB_RECURSE FLOW_SOURCES CONFIGURE_DEPENDS flow/*.cpp)
 add_library(flow STATIC ${FLOW_SOURCES})
 target_include_directories(flow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flow PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE libzip::zip)
+target_include_directories(flow SYSTEM PUBLIC ${TINYGLTF_INCLUDE_DIR})
 
 # ---------------------------------------------------------------- engine
 if(FLOWSTEP_BUILD_VIEWER)

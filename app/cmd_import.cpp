@@ -33,7 +33,7 @@ double mean_root_speed(const flow::Clip& clip) {
 }
 
 void run_import(const ImportOptions& o) {
-  if (!(o.fps > 0 && o.fps <= 1000)) throw flow::Error("--fps must be in (0, 1000], got " + std::to_string(o.fps));
+  if (!(o.fps >= 0 && o.fps <= 1000)) throw flow::Error("--fps must be in [0, 1000], got " + std::to_string(o.fps));
   flow::check_output(o.output, {{".npz"}, {o.input, o.joint_map}, false, "-o"});
   flow::LoadOptions load;
   load.fps = o.fps;
@@ -55,7 +55,9 @@ void add_import_command(CLI::App& root) {
   cmd->add_option("input", options->input, "Input clip (.bvh, .csv, or .npz: flowstep or Edinburgh/MoGlow)")
       ->required();
   cmd->add_option("-o,--output", options->output, "Output .npz (written atomically)")->required();
-  cmd->add_option("--fps", options->fps, "Resample to this frame rate")->capture_default_str();
+  cmd->add_option("--fps", options->fps,
+                  "Resample to this frame rate; 0 keeps the input's, as for export (default: the models' 20)")
+      ->capture_default_str();
   cmd->add_option("--joint-map", options->joint_map,
                   "JSON joint map for BVH skeletons not recognized built-in (see flow/exchange/retarget.h)");
   cmd->add_option("--clip", options->clip_index, "Which clip of a multi-clip (Edinburgh) npz")->capture_default_str();

@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libeigen3-dev nlohmann-json3-dev libcli11-dev libzip-dev zipcmp zipmerge ziptool
+  libtinygltf-dev           # glTF / GLB export (flow/exchange/gltf_export.cpp)
   libglfw3-dev libimgui-dev libglm-dev libstb-dev python3-glad
   libgl1-mesa-dri xvfb xauth
   catch2 libbenchmark-dev

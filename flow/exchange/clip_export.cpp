@@ -2,6 +2,8 @@
 //   checks · Kabsch · rest pose · fitting a frame · Euler angles · fit_clip_bvh · BVH text · writers
 #include "flow/exchange/clip_export.h"
 
+#include "flow/exchange/gaps.h"
+
 #include "flow/core/error.h"
 #include "flow/io/atomic_write.h"
 
@@ -78,7 +80,7 @@ bool has_controls(const Clip& clip) {
 }
 
 // ---------------------------------------------------------------- Kabsch
-// The rotation R minimizing sum_k |R from_k - to_k|^2 (Kabsch without centring: bones turn about their joint).
+// Bones turn about their joint: kabsch_rotation (clip_export.h) without centring.
 Mat3 kabsch(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
   Mat3 h = Mat3::Zero();
   for (size_t k = 0; k < from.size(); ++k) h += from[k] * to[k].transpose();
@@ -205,7 +207,7 @@ void fit_frame(const Clip& clip, int t, const Joints& joints, const Children& ch
 }
 
 // ---------------------------------------------------------------- Euler angles
-// (z, x, y) in degrees with R = Rz(z) Rx(x) Ry(y): the values of "Zrotation Xrotation Yrotation".
+// euler_zxy_degrees and unwrap_degrees (clip_export.h).
 Vec3 euler_zxy(const Mat3& r) {
   const double sx = std::clamp(r(2, 1), -1.0, 1.0);
   const double x = std::asin(sx);
@@ -223,6 +225,12 @@ Vec3 euler_zxy(const Mat3& r) {
 double unwrap(double degrees, double previous) { return degrees + 360.0 * std::round((previous - degrees) / 360.0); }
 
 }  // namespace
+
+Eigen::Matrix3d kabsch_rotation(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to) {
+  return kabsch(from, to);
+}
+Eigen::Vector3d euler_zxy_degrees(const Eigen::Matrix3d& r) { return euler_zxy(r); }
+double unwrap_degrees(double degrees, double previous) { return unwrap(degrees, previous); }
 
 // ---------------------------------------------------------------- fit_clip_bvh
 Bvh fit_clip_bvh(const Clip& clip, const std::string& name) {
@@ -325,7 +333,19 @@ std::string format_bvh(const Bvh& bvh) {
 }
 
 // ---------------------------------------------------------------- writers
-void write_clip_bvh(const std::string& path, const Clip& clip) {
+std::string gap_summary(const Clip& clip) {
+  if (!clip.has_gaps()) return "";
+  const GapStats g = gap_stats(clip);
+  return std::to_string(g.gaps) + " gaps, " + std::to_string(g.unseen_values) + " marker-frames, the longest " +
+         std::to_string(g.longest_frames) + " frames (" + std::string(kMarkerNames[size_t(g.longest_marker)]) + ")";
+}
+
+void write_clip_bvh(const std::string& path, const Clip& clip, const BvhExportOptions& options) {
+  if (clip.has_gaps() && !options.fill_gaps)
+    throw file_error(path, 0,
+                     "the clip has gaps (" + gap_summary(clip) +
+                         ") and BVH cannot leave a joint out; export .csv or .npz to keep them as gaps, "
+                         "or --fill to write straight lines between the seen frames");
   const std::string text = format_bvh(fit_clip_bvh(clip, path));
   write_file_atomically(path, [&](std::ostream& out) { out << text; });
 }

@@ -23,6 +23,7 @@
 #include "flow/motion/clip.h"
 
 #include <string>
+#include <vector>
 
 namespace flow {
 
@@ -33,8 +34,25 @@ constexpr double kBvhExportScale = 100.0;  // metres to the file's centimetres
 Bvh fit_clip_bvh(const Clip& clip, const std::string& name = "clip");
 std::string format_bvh(const Bvh& bvh);  // BVH text of any hierarchy that parse_bvh accepts
 
-void write_clip_bvh(const std::string& path, const Clip& clip);
+// A take with gaps (Clip::unseen) has no honest BVH: every joint needs a rotation on every frame.
+// Without fill_gaps it is refused (naming the gaps, and the formats that keep them: CSV, NPZ);
+// with it the placeholders (gaps.h: straight lines between the seen frames) are fitted, and the
+// caller says so. No comment goes into the file: Blender's and assimp's BVH readers refuse one.
+struct BvhExportOptions {
+  bool fill_gaps = false;
+};
+void write_clip_bvh(const std::string& path, const Clip& clip, const BvhExportOptions& options = BvhExportOptions());
+// "12 gaps, 340 marker-frames, the longest 40 frames (LElbow)"; "" for a clip without gaps.
+std::string gap_summary(const Clip& clip);
 void write_clip_csv(const std::string& path, const Clip& clip);
 std::string clip_csv_header(bool controls);  // the CSV's first line, without the newline
+
+// The fit's pieces, shared with rig.h's retargeting.
+// The rotation R minimizing sum_k |R from_k - to_k|^2 (Kabsch without centring).
+Eigen::Matrix3d kabsch_rotation(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to);
+// (z, x, y) in degrees with R = Rz(z) Rx(x) Ry(y): the values of "Zrotation Xrotation Yrotation".
+Eigen::Vector3d euler_zxy_degrees(const Eigen::Matrix3d& r);
+// The angle plus whole turns that lies nearest `previous`, so curves do not jump by 360.
+double unwrap_degrees(double degrees, double previous);
 
 }  // namespace flow

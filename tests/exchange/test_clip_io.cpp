@@ -177,7 +177,11 @@ TEST_CASE("clip_io: flowstep import --help, bad input, atomic output", "[clip_io
   const std::string err = flow::read_file(dir + "/err.txt");
   CHECK_THAT(err, Catch::Contains("bad.bvh:4: unexpected end of file"));
   CHECK(std::count(err.begin(), err.end(), '\n') == 1);
-  CHECK(run("import " + out + " -o " + dir + "/y.npz --fps 0 2> /dev/null") != 0);
+  CHECK(run("import " + out + " -o " + dir + "/y.npz --fps -1 2> /dev/null") != 0);
+  CHECK(run("import " + out + " -o " + dir + "/y.npz --fps 0 2> /dev/null") == 0);  // 0 keeps the source's rate
+  flow::LoadOptions keep;
+  keep.fps = 0.0f;
+  CHECK(flow::load_clip(dir + "/y.npz", keep).fps == 20.0f);
 }
 
 TEST_CASE("clip_io: flowstep import of the real clips", "[clip_io][cli][data]") {
