@@ -13,6 +13,7 @@
 #include "app/commands.h"
 #include "app/control_limits.h"
 #include "app/generate_path.h"
+#include "app/model_fit.h"
 #include "app/progress.h"
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
@@ -102,7 +103,7 @@ void run_generate(const GenerateOptions& o) {
   if (!o.seed_clip.empty()) {
     flow::LoadOptions load;
     load.fps = model.fps;
-    seed = flow::to_features(flow::load_clip(o.seed_clip, load));
+    seed = flow::to_features(fit_to_model(flow::load_clip(o.seed_clip, load), model, o.seed_clip));
     if (seed.frames() < history)
       throw flow::file_error(
           o.seed_clip, 0,

@@ -9,6 +9,7 @@
 //   diverged_frame (int64, -1 if none).
 #include "app/clip_options.h"
 #include "app/commands.h"
+#include "app/model_fit.h"
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/io/npz.h"
@@ -63,7 +64,7 @@ void run_reconstruct(const ReconstructCliOptions& o) {
   const flow::FlowModel model = flow::load_model(o.model);
   flow::LoadOptions load;
   load.fps = model.fps;
-  const flow::Clip clip = load_clip_verbose(o.clip, load);
+  const flow::Clip clip = fit_to_model(load_clip_verbose(o.clip, load), model, o.clip);
   if (automatic && !clip.has_gaps()) throw flow::file_error(o.clip, 0, "has no gaps to fill (--missing auto)");
   const auto [first, last] = parse_frame_range(o.frames, clip.frames(), o.clip);
 

@@ -5,6 +5,7 @@
 // per_frame[t] = log p(x_t | x_{t-T_h..t-1}, c_{t-T_h..t}); the first T_h frames are context (null).
 // A model whose log-likelihood of any scored frame is not finite is refused (exit 1), not scored.
 #include "app/commands.h"
+#include "app/model_fit.h"
 #include "flow/core/error.h"
 #include "flow/exchange/clip_io.h"
 #include "flow/model/generator.h"
@@ -22,6 +23,7 @@ namespace {
 
 struct ScoreOptions {
   std::string model, clip, missing = "none";
+  bool as_is = false;  // no rescaling to the model's proportions
 };
 
 void run_score(const ScoreOptions& o) {
@@ -29,7 +31,8 @@ void run_score(const ScoreOptions& o) {
   const flow::FlowModel model = flow::load_model(o.model);
   flow::LoadOptions load;
   load.fps = model.fps;
-  const flow::Features clip = flow::to_features(flow::load_clip(o.clip, load));
+  const flow::Clip loaded = flow::load_clip(o.clip, load);
+  const flow::Features clip = flow::to_features(o.as_is ? loaded : fit_to_model(loaded, model, o.clip));
   if (clip.frames() <= model.history())
     throw flow::file_error(
         o.clip, 0,
@@ -75,6 +78,9 @@ void add_score_command(CLI::App& root) {
   cmd->add_option("--model", o->model, "Model (.safetensors)")->required();
   cmd->add_option("--clip", o->clip, "Clip (.npz or .bvh)")->required();
   cmd->add_option("--missing", o->missing, "Markers missing from the history (as for generate)")->capture_default_str();
+  cmd->add_flag("--as-is", o->as_is,
+                "Score a clip of another build as it is (default: bones rescaled to the model's past "
+                "a 15 % mismatch, with a note)");
   cmd->callback([o] { run_score(*o); });
 }
 
