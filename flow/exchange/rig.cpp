@@ -103,8 +103,9 @@ Bvh retarget_onto_rig(const Clip& take, const Bvh& rig, const JointMap& map, UpA
   const Mat3 c = axes_to_y_up(up);
   const size_t n = rig.joints.size();
   const int root = *find_joint(rig, map.joints[Hip]);
-  if (rig.joints[size_t(root)].parent >= 0)
-    throw file_error(rig.path, 0, "the joint mapped to Hip ('" + map.joints[Hip] + "') must be the root");
+  // Joints above the hip (a ground-level root, as Bandai's files have) stay at rest; the hip moves.
+  std::vector<bool> above_hip(rig.joints.size(), false);
+  for (int a = rig.joints[size_t(root)].parent; a >= 0; a = rig.joints[size_t(a)].parent) above_hip[size_t(a)] = true;
 
   // The rig's offsets Y up, in metres.
   std::vector<Vec3> offset(n);
@@ -148,7 +149,12 @@ Bvh retarget_onto_rig(const Clip& take, const Bvh& rig, const JointMap& map, UpA
     for (size_t j = 0; j < n; ++j) {
       const int p = rig.joints[j].parent;
       const Mat3 parent = p < 0 ? Mat3::Identity() : global[size_t(p)];
-      placed[j] = p < 0 ? Vec3(s * hip) : Vec3(placed[size_t(p)] + parent * offset[j]);
+      if (above_hip[j]) {
+        global[j] = Mat3::Identity();
+        placed[j] = p < 0 ? offset[j] : Vec3(placed[size_t(p)] + offset[j]);
+        continue;
+      }
+      placed[j] = j == size_t(root) ? Vec3(s * hip) : Vec3(placed[size_t(p)] + parent * offset[j]);
       from.clear();
       to.clear();
       const std::vector<int>& kids = tree.children[j];
@@ -179,7 +185,9 @@ Bvh retarget_onto_rig(const Clip& take, const Bvh& rig, const JointMap& map, UpA
       if (out.joints[j].end_site) continue;
       int column = out.joints[j].first_channel;
       if (j == size_t(root)) {
-        const Vec3 position = c.transpose() * (placed[j] + Vec3(0, lift, 0)) / map.scale;
+        const int p = rig.joints[j].parent;  // above the hip nothing turns: its frame is the file's
+        const Vec3 from_parent = placed[j] + Vec3(0, lift, 0) - (p < 0 ? Vec3::Zero() : placed[size_t(p)]);
+        const Vec3 position = c.transpose() * from_parent / map.scale;
         for (int k = 0; k < 3; ++k) row[column++] = position[k];
       }
       const int p = rig.joints[j].parent;

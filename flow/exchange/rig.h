@@ -7,7 +7,8 @@
 // to the take's mean leg, so a stride covers the ground it should. Per frame, in hierarchy order,
 // each joint turns so that its bones aim at the scaled markers of the mapped joints below them
 // (Kabsch over several bones, the shortest swing from its parent's frame for one; a joint with no
-// mapped joint below keeps its rest pose). The root follows the scaled Hip marker, then moves up or
+// mapped joint below keeps its rest pose). The Hip joint (given position channels; joints above it,
+// such as a ground-level root, stay at rest) follows the scaled Hip marker, then moves up or
 // down so that the lowest of the rig's feet (its mapped heels and toes) is as high above the floor as
 // the take's lowest foot marker, scaled: a planted foot stays on the floor whatever the rig's build.
 // A Z-up rig (Blender's exporter) is solved Y up and written back in its own axes. Every joint is
