@@ -87,7 +87,7 @@ void run_export(const ExportOptions& o) {
   if (o.clean_feet)
     std::fprintf(
         stderr,
-        " (feet cleaned: %d heel and %d toe stances pinned, %d of them followed a slide past the unlock radius)",
+        " (feet cleaned: %d heel and %d toe stances cleaned, %d of them followed a slide past the unlock radius)",
         cleanup.heel_contacts, cleanup.toe_contacts, cleanup.followed);
   std::fputc('\n', stderr);
 }
@@ -121,7 +121,7 @@ void add_export_command(CLI::App& root) {
                 "without it such a clip is refused (CSV and NPZ keep gaps as gaps)");
   cmd->add_flag(
       "--clean-feet", options->clean_feet,
-      "Pin planted feet first (foot-contact cleanup, flow/motion/foot_cleanup.h; an NPZ says so in its metadata)");
+      "Clean planted feet first (foot-contact cleanup, flow/motion/foot_cleanup.h; an NPZ says so in its metadata)");
   cmd->callback([options] { run_export(*options); });
 }
 

@@ -153,7 +153,8 @@ void run_generate(const GenerateOptions& o) {
   if (o.lock_feet) std::fprintf(stderr, "; feet locked live on %d frames", locks[0].locked_frames);
   if (o.clean_feet)
     std::fprintf(
-        stderr, "; feet cleaned: %d heel and %d toe stances pinned, %d of them followed a slide past the unlock radius",
+        stderr,
+        "; feet cleaned: %d heel and %d toe stances cleaned, %d of them followed a slide past the unlock radius",
         cleanup.heel_contacts, cleanup.toe_contacts, cleanup.followed);
   std::fputc('\n', stderr);
   // Divergence is a result, not a success: the output is kept for a look, the exit status says it.
@@ -198,7 +199,7 @@ void add_generate_command(CLI::App& root) {
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   cmd->add_option("--temperature", o->temperature, "Sampling temperature (0 = the mode z = 0)")->capture_default_str();
   cmd->add_flag("--clean-feet", o->clean_feet,
-                "Pin planted feet (foot-contact cleanup, flow/motion/foot_cleanup.h); "
+                "Clean planted feet (foot-contact cleanup, flow/motion/foot_cleanup.h); "
                 "labelled \"feet\": \"cleaned\" in the metadata");
   cmd->add_flag("--lock-feet", o->lock_feet,
                 "Lock planted feet live, before each pose joins the history (flow/motion/"

@@ -119,14 +119,14 @@ void matvec_floor(benchmark::State& state, flow::Variant variant, flow::WeightFo
   Eigen::setNbThreads(1);
   const Fixture f = make_fixture(variant, 1, weights);
   std::vector<Eigen::VectorXf> inputs, gates, outputs;
-  for (const flow::FlowStep& step : f.model.steps) {
+  for (const flow::FlowStep& step : f.model.flow_steps) {
     inputs.push_back(Eigen::VectorXf::Ones(step.cond.lstm.weight.cols()));
     gates.push_back(Eigen::VectorXf::Zero(step.cond.lstm.weight.rows()));
     outputs.push_back(Eigen::VectorXf::Zero(step.cond.out.weight.rows()));
   }
   for (auto _ : state) {
-    for (size_t k = 0; k < f.model.steps.size(); ++k) {
-      const flow::Conditioner& cond = f.model.steps[k].cond;
+    for (size_t k = 0; k < f.model.flow_steps.size(); ++k) {
+      const flow::Conditioner& cond = f.model.flow_steps[k].cond;
       // The layers' own products, which their forward calls (lstm.h, linear.h).
       flow::multiply(cond.lstm, inputs[k], gates[k]);
       flow::multiply(cond.out, gates[k].head(f.model.hyper.hidden), outputs[k]);

@@ -52,7 +52,7 @@ SafeTensors model_file(FlowNetImpl& model, const Checkpoint& c, const std::strin
   nlohmann::json training = {{"data_source", data.value("data_dir", std::string("unknown"))},
                              {"dataset", "Bandai-Namco-Research-Motiondataset-2"},
                              {"license", license},
-                             {"steps", info.value("step", int64_t{0})},
+                             {"train_steps", info.value("step", int64_t{0})},
                              {"final_nll", info.value("train_nll", nlohmann::json())},
                              {"validation_nll", info.value("val_nll", nlohmann::json())},
                              {"validation_planted_cm", info.value("val_planted_cm", nlohmann::json())},

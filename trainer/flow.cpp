@@ -68,9 +68,9 @@ FlowNetImpl::FlowNetImpl(const FlowConfig& config_) : config(config_) {
         register_module("encoder", Stgcn(h.history, h.stgcn_channels, h.stgcn_layers, temporal_kernel(config.variant)));
   if (h.predictor > 0) predictor = register_module("predictor", PosePredictor(h.history, h.predictor));
   auto list = register_module("steps", torch::nn::ModuleList());
-  for (int k = 0; k < config.hyper.steps; ++k) {
-    steps.push_back(Step(config, k));
-    list->push_back(steps.back());
+  for (int k = 0; k < config.hyper.flow_steps; ++k) {
+    flow_steps.push_back(Step(config, k));
+    list->push_back(flow_steps.back());
   }
 }
 
@@ -91,9 +91,9 @@ PosePredictorImpl::Affine FlowNetImpl::predict(const Context& ctx) {
 }
 
 FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& context, LstmStates* states) {
-  LstmStates fresh(steps.size());
+  LstmStates fresh(flow_steps.size());
   LstmStates& s = states ? *states : fresh;
-  s.resize(steps.size());
+  s.resize(flow_steps.size());
   const Context ctx = encoded(context);
   auto z = x;
   auto logdet = torch::zeros({x.size(0)}, x.options());
@@ -102,17 +102,17 @@ FlowNetImpl::Latent FlowNetImpl::forward(const torch::Tensor& x, const Context& 
     z = (z - mean) * torch::exp(-log_scale);
     logdet = logdet - log_scale.sum(1);
   }
-  for (size_t k = 0; k < steps.size(); ++k) z = steps[k]->forward(z, ctx, s[k], logdet);
+  for (size_t k = 0; k < flow_steps.size(); ++k) z = flow_steps[k]->forward(z, ctx, s[k], logdet);
   return {z, logdet};
 }
 
 torch::Tensor FlowNetImpl::inverse(const torch::Tensor& z, const Context& context, LstmStates* states) {
-  LstmStates fresh(steps.size());
+  LstmStates fresh(flow_steps.size());
   LstmStates& s = states ? *states : fresh;
-  s.resize(steps.size());
+  s.resize(flow_steps.size());
   const Context ctx = encoded(context);
   auto x = z;
-  for (size_t k = steps.size(); k-- > 0;) x = steps[k]->inverse(x, ctx, s[k]);
+  for (size_t k = flow_steps.size(); k-- > 0;) x = flow_steps[k]->inverse(x, ctx, s[k]);
   if (predictor) {
     const auto [mean, log_scale] = predict(ctx);
     x = x * torch::exp(log_scale) + mean;
@@ -121,7 +121,7 @@ torch::Tensor FlowNetImpl::inverse(const torch::Tensor& z, const Context& contex
 }
 
 void FlowNetImpl::request_actnorm_init() {
-  for (auto& step : steps) step->actnorm->needs_init = true;
+  for (auto& step : flow_steps) step->actnorm->needs_init = true;
 }
 
 torch::Tensor log_likelihood(const FlowNetImpl::Latent& latent) {

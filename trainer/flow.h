@@ -72,7 +72,7 @@ struct FlowNetImpl : torch::nn::Module {
   FlowConfig config;
   Stgcn encoder{nullptr};            // HistoryEncoder::Shared: "encoder.*"
   PosePredictor predictor{nullptr};  // hyper.predictor > 0: "predictor.*"
-  std::vector<Step> steps;
+  std::vector<Step> flow_steps;      // K
   Normalization norm;
 
  private:

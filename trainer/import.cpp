@@ -36,7 +36,8 @@ nlohmann::json checkpoint_info(const FlowModel& engine) {
                          {"fps", engine.fps}};
   const nlohmann::json training = nlohmann::json::parse(engine.training, nullptr, false);
   if (!training.is_object()) return info;
-  const std::pair<const char*, const char*> renamed[] = {{"steps", "step"},
+  const std::pair<const char*, const char*> renamed[] = {{"steps", "step"},  // files before 0.9.0
+                                                         {"train_steps", "step"},
                                                          {"final_nll", "train_nll"},
                                                          {"validation_nll", "val_nll"},
                                                          {"validation_planted_cm", "val_planted_cm"},

@@ -32,7 +32,7 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--variant", variant, "MG, SMG or STMG")->capture_default_str();
   cmd->add_option("--init", o.init, "Start from this model file's weights (its variant and sizes); fresh Adam state")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--K", m.steps, "Flow steps (default: the variant's shipped size)");
+  cmd->add_option("--K", m.flow_steps, "Flow steps (default: the variant's shipped size)");
   cmd->add_option("--hidden", m.hidden, "LSTM units");
   cmd->add_option("--history", m.history, "History frames T_h");
   cmd->add_option("--sgcn-layers", m.sgcn_layers, "SGCN layers (SMG, STMG)");
@@ -51,7 +51,7 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--batch", o.batch, "Windows per batch")->capture_default_str();
   cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")
       ->capture_default_str();
-  cmd->add_option("--steps", o.steps, "Optimizer steps (the schedule's length)")->capture_default_str();
+  cmd->add_option("--steps", o.train_steps, "Optimizer steps (the schedule's length)")->capture_default_str();
   cmd->add_option("--minutes", o.minutes, "Wall-time budget in minutes (0: none)")->capture_default_str();
   cmd->add_option("--lr", o.lr, "Peak learning rate (Adam)")->capture_default_str();
   cmd->add_option("--lr-final", o.lr_final_fraction, "Final learning rate as a fraction of --lr")
@@ -150,7 +150,7 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
     std::printf(
         "trained %lld steps in %.0f s: train NLL %.4f, validation NLL %.4f (planted feet of the mode %.2f cm off), "
         "%.0f frames/s -> %s\n",
-        static_cast<long long>(s.steps), s.seconds, s.train_nll, s.val_nll, s.val_planted_cm, s.frames_per_s,
+        static_cast<long long>(s.train_steps), s.seconds, s.train_nll, s.val_nll, s.val_planted_cm, s.frames_per_s,
         o.checkpoint.c_str());
   });
 }

@@ -51,7 +51,7 @@ RolloutLoss rollout_contact_loss(FlowNetImpl& model, const Batch& batch, const t
   // Planted by the data's own previous frame (the contact loss's unobserved rule): frame r's rows.
   const torch::Tensor planted = planted_feet(batch, norm, {rule.tolerance_m, 0, true});
 
-  LstmStates states(model.steps.size());
+  LstmStates states(model.flow_steps.size());
   std::vector<torch::Tensor> generated;  // frame r: (B, 63), with its gradient
   torch::Tensor sum = torch::zeros({}, batch.x.options()), count = torch::zeros({}, batch.x.options());
   for (int64_t r = 0; r < frames; ++r) {

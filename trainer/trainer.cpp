@@ -67,13 +67,13 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-void print_progress(int64_t step, int64_t steps, double nll, double val, double fps, double eta, bool tty) {
+void print_progress(int64_t step, int64_t train_steps, double nll, double val, double fps, double eta, bool tty) {
   const int width = 24;
-  const int filled = static_cast<int>(width * std::min(1.0, static_cast<double>(step) / steps));
+  const int filled = static_cast<int>(width * std::min(1.0, static_cast<double>(step) / train_steps));
   std::string bar(filled, '#');
   bar.resize(width, '-');
   std::fprintf(stderr, "%s[%s] step %lld/%lld  nll %.3f  val %.3f  %.0f frames/s  ETA %s%s", tty ? "\r" : "",
-               bar.c_str(), static_cast<long long>(step), static_cast<long long>(steps), nll, val, fps,
+               bar.c_str(), static_cast<long long>(step), static_cast<long long>(train_steps), nll, val, fps,
                format_duration(eta).c_str(), tty ? "" : "\n");
   std::fflush(stderr);
 }
@@ -195,7 +195,7 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
             {"options",
              {{"batch", o.batch},
               {"window", o.window.frames},
-              {"steps", o.steps},
+              {"train_steps", o.train_steps},
               {"lr", o.lr},
               {"lr_final_fraction", o.lr_final_fraction},
               {"warmup", o.warmup},
@@ -243,7 +243,7 @@ void keep_freed_memory() {
 
 double learning_rate(const TrainOptions& o, int64_t step) {
   if (step < o.warmup) return o.lr * (step + 1) / static_cast<double>(o.warmup);
-  const double span = std::max<int64_t>(1, o.steps - o.warmup);
+  const double span = std::max<int64_t>(1, o.train_steps - o.warmup);
   const double progress = std::min(1.0, (step - o.warmup) / span);
   const double floor = o.lr * o.lr_final_fraction;
   return floor + (o.lr - floor) * 0.5 * (1.0 + std::cos(M_PI * progress));
@@ -351,7 +351,7 @@ TrainSummary train(const TrainOptions& o) {
   RolloutRule rollout_rule = o.rollout;
   rollout_rule.tolerance_m = o.contact.tolerance_m;  // one rule for planted, both losses
   model->train();
-  while (step < o.steps && !out_of_time()) {
+  while (step < o.train_steps && !out_of_time()) {
     const auto t0 = Clock::now();
     const double lr = learning_rate(o, step);
     for (size_t g = 0; g < optimizer.param_groups().size(); ++g) {
@@ -398,7 +398,7 @@ TrainSummary train(const TrainOptions& o) {
     if (o.contact_weight > 0) running_mean(recent_contact, contact_cm2);
     if (o.rollout_weight > 0) running_mean(recent_rollout, rollout_cm2);
 
-    const bool last = step >= o.steps || out_of_time();
+    const bool last = step >= o.train_steps || out_of_time();
     if (step % o.val_every == 0 || last) {
       summary.train_nll = interval_loss / interval_frames;
       if (first_interval) summary.first_nll = summary.train_nll;
@@ -421,9 +421,9 @@ TrainSummary train(const TrainOptions& o) {
     }
     if (seconds_since(last_checkpoint) >= o.checkpoint_minutes * 60) save();
     if (o.progress && (seconds_since(last_print) >= (tty ? 0.5 : 30.0) || last)) {
-      double eta = (o.steps - step) * train_seconds / static_cast<double>(step - first_step);
+      double eta = (o.train_steps - step) * train_seconds / static_cast<double>(step - first_step);
       if (o.minutes > 0) eta = std::min(eta, o.minutes * 60 - seconds_since(start));
-      print_progress(step, o.steps, recent_nll, summary.val_nll, summary.frames_per_s, eta, tty);
+      print_progress(step, o.train_steps, recent_nll, summary.val_nll, summary.frames_per_s, eta, tty);
       last_print = Clock::now();
     }
   }
@@ -432,7 +432,7 @@ TrainSummary train(const TrainOptions& o) {
   }
   save();
   if (o.progress && tty) std::fputc('\n', stderr);
-  summary.steps = step;
+  summary.train_steps = step;
   summary.seconds = seconds_since(start);
   return summary;
 }

@@ -2,7 +2,7 @@
 //
 // Loss: the mean negative log-likelihood per scored frame (nats, standardized units), plus, if asked,
 // contact_loss.h's planted-foot term on the flow's mode or a sample. Adam with a
-// linear warm-up, then cosine decay to lr·lr_final_fraction at `steps`; gradient-norm clipping.
+// linear warm-up, then cosine decay to lr·lr_final_fraction at `train_steps`; gradient-norm clipping.
 // A progress line (loss, frames/s, ETA) on stderr, a CSV log of training and validation NLL (and the
 // validation's planted-foot error of the mode, contact_loss.h), and a
 // checkpoint every few minutes and at the end; `resume` continues from the checkpoint.
@@ -23,7 +23,7 @@ struct SizeOption {
   int Hyperparameters::*field;
 };
 inline constexpr SizeOption kSizeOptions[] = {
-    {"--K", &Hyperparameters::steps},
+    {"--K", &Hyperparameters::flow_steps},
     {"--hidden", &Hyperparameters::hidden},
     {"--history", &Hyperparameters::history},
     {"--sgcn-layers", &Hyperparameters::sgcn_layers},
@@ -45,8 +45,8 @@ struct TrainOptions {
   std::set<std::string> sizes_asked;
   WindowShape window;  // window.history is taken from model.hyper.history
   int64_t batch = 32;
-  int64_t steps = 20000;  // schedule length; training stops here
-  double minutes = 0;     // wall-time budget (0: none); stops early, checkpointed
+  int64_t train_steps = 20000;  // optimizer steps: the schedule's length; training stops here
+  double minutes = 0;           // wall-time budget (0: none); stops early, checkpointed
   double lr = 1e-3, lr_final_fraction = 0.05;
   int64_t warmup = 500;
   double clip_norm = 5.0;
@@ -70,7 +70,7 @@ struct TrainOptions {
 };
 
 struct TrainSummary {
-  int64_t steps = 0;
+  int64_t train_steps = 0;            // the optimizer steps taken, in all runs of the checkpoint
   double train_nll = 0, val_nll = 0;  // last logged values (val: NaN without validation clips)
   double val_planted_cm = 0;          // the mode's planted-foot error on them (NaN: none planted)
   double seconds = 0, frames_per_s = 0;

@@ -42,10 +42,10 @@ void draw_drive_panel(ViewerState& state) {
   if (state.mode == Mode::Drive) {  // on the same line: the sidebar must not overflow in compare mode
     ImGui::SameLine();
     bool lock = lock_feet_on(state);
-    if (ImGui::Checkbox("lock feet", &lock)) state.lock_feet = lock, state.lock_feet_chosen = true;
+    if (ImGui::Checkbox("lock feet", &lock)) state.lock_feet = lock;
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip(
-          "Hold each planted foot still, legs by IK, before the pose joins the model's history\n"
+          "Lock each planted foot in place, legs by IK, before the pose joins the model's history\n"
           "(beyond the paper; off in compare mode, where the models are compared raw)");
   }
   if (!state.models.empty()) {
@@ -68,7 +68,7 @@ void draw_drive_panel(ViewerState& state) {
   if (ImGui::Button(state.paused ? "Resume" : "Pause", ImVec2(80, 0))) state.paused = !state.paused;
   ImGui::SameLine();
   ImGui::BeginDisabled(!state.paused);
-  if (ImGui::Button("Step", ImVec2(60, 0))) state.step_once = true;
+  if (ImGui::Button("Step", ImVec2(60, 0))) state.tick_once = true;
   ImGui::EndDisabled();
   ImGui::SameLine();
   if (ImGui::Button("Reset", ImVec2(-1, 0))) reset_simulation(state);

@@ -35,8 +35,8 @@ void draw_export_panel(ViewerState& state) {
   const std::string stem = base;
   // One line: the foot-cleanup toggle (off in compare mode until chosen) and what will be written.
   bool clean = clean_feet_on(state);
-  if (ImGui::Checkbox("clean feet", &clean)) state.clean_feet = clean, state.clean_feet_chosen = true;
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("pin planted feet in what is exported (flow/motion/foot_cleanup.h)");
+  if (ImGui::Checkbox("clean feet", &clean)) state.clean_feet = clean;
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("clean planted feet in what is exported (flow/motion/foot_cleanup.h)");
   ImGui::SameLine();
   if (showing_reconstruction(state)) {
     const flow::Clip& raw = state.reconstruction.result.fill.clip;

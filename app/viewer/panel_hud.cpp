@@ -89,7 +89,7 @@ void draw_hud(ViewerState& state, const std::vector<engine::Viewport>& views) {
       ImGui::PushStyleColor(ImGuiCol_WindowBg, ImVec4(0.45f, 0.08f, 0.08f, 0.9f));
       ImGui::Begin(v ? "diverged_b" : "diverged_a", nullptr, flags);
       ImGui::Text("%s diverged at t = %.1f s: the motion stopped being a pose.", slot.source.name.c_str(),
-                  slot.frozen_tick * kModelStep);
+                  slot.frozen_tick * kTickSeconds);
       ImGui::TextDisabled("This character is frozen; the other one and the app go on.");
       if (ImGui::Button("Reset", ImVec2(-1, 0))) reset_simulation(state);
       ImGui::End();
@@ -116,7 +116,7 @@ void draw_hud(ViewerState& state, const std::vector<engine::Viewport>& views) {
   ImGui::Begin("hud_frame", nullptr, flags);
   const float ms = median_of(state.frame_ms);
   ImGui::Text("%.1f ms  (%.0f fps)", ms, ms > 0.0f ? 1000.0f / ms : 0.0f);
-  ImGui::TextDisabled("%s · t = %.1f s%s", mode_name(state.mode), state.ticks * kModelStep,
+  ImGui::TextDisabled("%s · t = %.1f s%s", mode_name(state.mode), state.ticks * kTickSeconds,
                       state.paused ? " · paused" : "");
   ImGui::End();
   if (state.clock < state.status_until && !state.status.empty()) {

@@ -31,7 +31,7 @@ std::vector<engine::PlotRange> contact_intervals(const std::deque<float>& speed,
   std::vector<engine::PlotRange> out;
   for (std::size_t i = 0; i < speed.size(); ++i) {
     if (speed[i] >= v_tol) continue;
-    const float end = i + 1 < t.size() ? t[i + 1] : t[i] + static_cast<float>(kModelStep);
+    const float end = i + 1 < t.size() ? t[i + 1] : t[i] + static_cast<float>(kTickSeconds);
     if (!out.empty() && std::fabs(out.back().max - t[i]) < 1e-4f)
       out.back().max = end;
     else

@@ -125,7 +125,7 @@ void run_script_actions(ViewerState& state) {
         state.paused = a->argument == "on";
         break;
       case ScriptAction::LockFeet:
-        state.lock_feet = a->argument == "on", state.lock_feet_chosen = true;
+        state.lock_feet = a->argument == "on";
         break;
       case ScriptAction::Screenshot:
         request_screenshot(state, a->argument);
@@ -416,13 +416,13 @@ int run_viewer(const ViewerOptions& options) {
     if (options.benchmark) axes = {1.0f, 0.0f, 0.35f, 0.0f};
     if (!state.paused)
       state.accumulator += dt;
-    else if (state.step_once)
-      state.accumulator += kModelStep, state.step_once = false;
-    while (state.accumulator >= kModelStep) {
+    else if (state.tick_once)
+      state.accumulator += kTickSeconds, state.tick_once = false;
+    while (state.accumulator >= kTickSeconds) {
       simulation_tick(state, axes);
-      state.accumulator -= kModelStep;
+      state.accumulator -= kTickSeconds;
     }
-    const float alpha = static_cast<float>(state.accumulator / kModelStep);
+    const float alpha = static_cast<float>(state.accumulator / kTickSeconds);
 
     const Layout layout = compute_layout(window.framebuffer_width, window.framebuffer_height, state.show_ui);
     handle_mouse(state, engine::split_viewports(layout.scene, slot_count(state)), alpha);

@@ -1,6 +1,6 @@
 // viewer.h — `flowstep view`: the window loop that composes the engine with flow data.
 //
-// Time: the simulation advances in fixed model steps of 1/20 s (viewer_sim.cpp); rendering runs
+// Time: the simulation advances in fixed model ticks of 1/20 s (viewer_sim.cpp); rendering runs
 // as fast as the display allows and interpolates between the last two model frames. Scripted and
 // --frames runs use a virtual clock of exactly 1/60 s per frame, so they are deterministic.
 #pragma once

@@ -16,7 +16,7 @@ CharacterSource make_playback_source(Eigen::MatrixXf body_poses, float clip_spee
   CharacterSource source;
   source.name = "playback (clip poses)";
   source.reset = [state](std::uint64_t, const MarkerMask&) { *state = {}; };
-  source.step = [state, poses, clip_speed, fps](const CharacterInput& in, CharacterFrame& out) {
+  source.tick = [state, poses, clip_speed, fps](const CharacterInput& in, CharacterFrame& out) {
     const float speed = std::hypot(in.control.x(), in.control.y()) * fps;
     state->cursor += speed / std::fmax(clip_speed, 0.1f);  // frames of the clip per tick
     const int frames = static_cast<int>(poses->cols());

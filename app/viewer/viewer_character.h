@@ -6,6 +6,7 @@
 // make_playback_source moves real or synthetic poses along the driven root — labelled as
 // playback, never presented as a model.
 #pragma once
+#include "flow/model/marker_set.h"
 #include "flow/motion/clip.h"
 #include "flow/motion/features.h"
 
@@ -22,7 +23,7 @@ struct FlowModel;
 
 namespace app {
 
-using MarkerMask = std::array<bool, flow::kMarkers>;  // true = missing (knocked out)
+using flow::MarkerMask;  // true = missing (knocked out)
 
 struct CharacterInput {
   Eigen::Vector3f control = Eigen::Vector3f::Zero();  // c_t in per-frame model units (features.h)
@@ -47,7 +48,7 @@ struct CharacterSource {
   Eigen::VectorXf bone_lengths;                  // kBones reference lengths (the model's own); empty: the viewer's
   // Starts over: the same seed gives the same motion; `missing` applies from the first frame.
   std::function<void(std::uint64_t seed, const MarkerMask& missing)> reset;
-  std::function<void(const CharacterInput&, CharacterFrame&)> step;
+  std::function<void(const CharacterInput&, CharacterFrame&)> tick;  // one model tick: one frame
 };
 
 // Plays body-frame poses along the driven root, advancing through them in proportion to the

@@ -39,7 +39,7 @@ CharacterSource make_model_source(std::shared_ptr<const flow::FlowModel> model, 
     flow::restart(run->generator, 0, seed);
     flow::reset(run->lock);
   };
-  source.step = [run](const CharacterInput& in, CharacterFrame& out) {
+  source.tick = [run](const CharacterInput& in, CharacterFrame& out) {
     flow::Generator& gen = run->generator;
     if (in.missing != run->missing) flow::set_missing(gen, 0, run->missing = in.missing);
     gen.options.temperature = in.temperature;

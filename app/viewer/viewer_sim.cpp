@@ -27,9 +27,9 @@ flow::ControlRange drive_range(const ViewerState& state) {
   return range;
 }
 
-// Moves the driven root one step; returns the control c_t (per-frame units, features.h). The goal
+// Moves the driven root one tick; returns the control c_t (per-frame units, features.h). The goal
 // rates are held to `range`; `d.held` says whether they had to be.
-Eigen::Vector3f step_drive(DriveState& d, const engine::DriveAxes& axes, float dt, const flow::ControlRange& range) {
+Eigen::Vector3f update_drive(DriveState& d, const engine::DriveAxes& axes, float dt, const flow::ControlRange& range) {
   d.axes = axes;
   const float speed = d.walk_speed + (d.run_speed - d.walk_speed) * axes.run;
   const Eigen::Vector3f asked(axes.forward * speed, axes.sideways * d.sideways_speed, axes.turn * d.turn_speed);
@@ -66,7 +66,7 @@ void record_plots(ViewerState& state, Slot& slot) {
     p.bone_deviation[b] = lengths[b] - reference;
     squared += p.bone_deviation[b] * p.bone_deviation[b];
   }
-  push_limited(p.time, static_cast<float>(state.ticks * kModelStep));
+  push_limited(p.time, static_cast<float>(state.ticks * kTickSeconds));
   push_limited(p.left_heel_speed, heel_speed(slot.previous, slot.current, flow::LHeel));
   push_limited(p.right_heel_speed, heel_speed(slot.previous, slot.current, flow::RHeel));
   push_limited(p.bone_rmse, static_cast<float>(std::sqrt(squared / flow::kBones)));
@@ -84,7 +84,7 @@ void freeze(ViewerState& state, Slot& slot) {
   slot.current = slot.previous;
   slot.current.diverged = true;
   std::fprintf(stderr, "flowstep: %s diverged at t = %.2f s; frozen until reset\n", slot.source.name.c_str(),
-               state.ticks * kModelStep);
+               state.ticks * kTickSeconds);
 }
 
 void record_take(Take& take, const CharacterFrame& frame, const Eigen::Vector3f& control) {
@@ -100,7 +100,7 @@ void tick_playback(ViewerState& state) {
   Playback& pb = state.playback;
   const int frames = pb.clip.frames();
   if (frames == 0) return;
-  if (pb.playing) pb.cursor = std::fmod(pb.cursor + pb.clip.fps * kModelStep, static_cast<double>(frames));
+  if (pb.playing) pb.cursor = std::fmod(pb.cursor + pb.clip.fps * kTickSeconds, static_cast<double>(frames));
   Slot& slot = state.slots[0];
   slot.previous = slot.current;
   const int frame = static_cast<int>(pb.cursor);
@@ -150,7 +150,7 @@ void reset_simulation(ViewerState& state) {
     still.temperature = state.temperature;
     still.lock_feet = lock_feet_on(state);
     slot.current = CharacterFrame{};
-    if (slot.source.step) slot.source.step(still, slot.current);
+    if (slot.source.tick) slot.source.tick(still, slot.current);
     slot.previous = slot.current;
     if (slot.current.diverged) freeze(state, slot);
   }
@@ -164,7 +164,7 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
   }
   const flow::ControlRange range = drive_range(state);
   const bool was_held = state.drive.held;
-  const Eigen::Vector3f control = step_drive(state.drive, axes, static_cast<float>(kModelStep), range);
+  const Eigen::Vector3f control = update_drive(state.drive, axes, static_cast<float>(kTickSeconds), range);
   if (state.drive.held && !was_held) set_status(state, "held to the models' range: " + flow::describe(range));
   CharacterInput input;
   input.control = control;
@@ -174,9 +174,9 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
   input.lock_feet = lock_feet_on(state);
   auto step_slot = [&input](Slot& slot) {
     slot.previous = slot.current;
-    if (slot.frozen || !slot.source.step) return;
+    if (slot.frozen || !slot.source.tick) return;
     const auto start = std::chrono::steady_clock::now();
-    slot.source.step(input, slot.current);  // both slots see the same controls, mask and seed
+    slot.source.tick(input, slot.current);  // both slots see the same controls, mask and seed
     slot.engine_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     slot.engine_ms_average += (slot.engine_ms - slot.engine_ms_average) * (slot.engine_ms_average > 0.0 ? 0.05 : 1.0);
   };
@@ -188,7 +188,7 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
   if (second.valid()) second.get();
   for (int s = 0; s < slot_count(state); ++s) {
     Slot& slot = state.slots[s];
-    if (slot.frozen || !slot.source.step) continue;
+    if (slot.frozen || !slot.source.tick) continue;
     if (slot.current.diverged) {
       freeze(state, slot);
       continue;

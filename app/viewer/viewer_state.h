@@ -18,13 +18,14 @@
 #include "flow/motion/metrics.h"
 
 #include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace app {
 
-constexpr float kModelFps = 20.0f;  // the simulation's fixed step, decoupled from rendering
-constexpr double kModelStep = 1.0 / kModelFps;
+constexpr float kModelFps = 20.0f;  // the simulation's fixed tick rate, decoupled from rendering
+constexpr double kTickSeconds = 1.0 / kModelFps;
 
 struct ViewerOptions {
   std::string model, compare_model, clip, missing, script, screenshot, record;
@@ -76,7 +77,7 @@ struct Slot {
   CharacterFrame previous, current;  // the display interpolates between them
   bool frozen = false;               // diverged: stops until reset
   int frozen_tick = -1;              // the tick it diverged at
-  double engine_ms = 0.0;            // time spent in source.step at the last tick
+  double engine_ms = 0.0;            // time spent in source.tick at the last tick
   double engine_ms_average = 0.0;    // smoothed over about a second, for the HUD
   glm::vec4 color{1.0f};
   std::deque<glm::vec3> body_trail;  // the Hip on the floor: the path the model actually walked
@@ -95,7 +96,7 @@ struct Playback {
 struct ViewerState {
   ViewerOptions options;
   Mode mode = Mode::Drive;
-  bool compare = false, paused = false, step_once = false;
+  bool compare = false, paused = false, tick_once = false;
   float temperature = 0.8f;
   std::uint64_t seed = 1;
   float v_tol = 0.15f;  // m/s: heel contact when slower
@@ -121,10 +122,10 @@ struct ViewerState {
   bool show_ghost = true, show_trails = true, show_ui = true;
   // Foot-contact cleanup of what the Export panel writes (flow/motion/foot_cleanup.h): the user's
   // choice once made, else on for one character and off in compare mode (models compared raw).
-  bool clean_feet = false, clean_feet_chosen = false;
+  std::optional<bool> clean_feet;
   // Live foot locking of the driven models (flow/motion/foot_lock.h; beyond the paper): the same
   // rule, on for one character and off in compare mode until chosen.
-  bool lock_feet = false, lock_feet_chosen = false;
+  std::optional<bool> lock_feet;
 
   std::deque<float> frame_ms;  // recent frame times for the HUD
   std::string status;          // last message (export written, error)
@@ -136,10 +137,8 @@ struct ViewerState {
 };
 
 int slot_count(const ViewerState& state);  // 2 in compare mode
-inline bool clean_feet_on(const ViewerState& state) {
-  return state.clean_feet_chosen ? state.clean_feet : !state.compare;
-}
-inline bool lock_feet_on(const ViewerState& state) { return state.lock_feet_chosen ? state.lock_feet : !state.compare; }
+inline bool clean_feet_on(const ViewerState& state) { return state.clean_feet.value_or(!state.compare); }
+inline bool lock_feet_on(const ViewerState& state) { return state.lock_feet.value_or(!state.compare); }
 void set_status(ViewerState& state, const std::string& message);
 
 // viewer_sim.cpp
@@ -148,7 +147,7 @@ void reset_simulation(ViewerState& state);
 const Eigen::VectorXf& slot_reference_bones(const ViewerState& state, const Slot& slot);
 // Reconstruct mode shows the fill when one of the open clip is ready.
 bool showing_reconstruction(const ViewerState& state);
-void simulation_tick(ViewerState& state, const engine::DriveAxes& axes);  // one 1/20 s step
+void simulation_tick(ViewerState& state, const engine::DriveAxes& axes);  // one 1/20 s tick
 // Missing markers in flow/model/marker_set.h's MARKERS syntax (also left_arm and random30, drawn
 // with `seed`); throws flow::Error naming the unknown item.
 MarkerMask missing_from_text(const std::string& text, std::uint64_t seed);

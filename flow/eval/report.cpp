@@ -314,9 +314,9 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, cons
       return has_number(init, key) ? fixed(init[key].get<double>(), 0) + unit + " + " : std::string();
     };
     md << "| " << m.name << " | `" << std::filesystem::path(m.path).filename().string() << "` | "
-       << parameter_count(m.model) << " | " << m.model.history() << " | " << earlier("step", "") << field("steps", 0)
-       << " | " << field("validation_nll", 2) << " | " << earlier("elapsed_s", " s") << field("wall_time_s", 0)
-       << " s |\n";
+       << parameter_count(m.model) << " | " << m.model.history() << " | " << earlier("step", "")
+       << field(has_number(t, "train_steps") ? "train_steps" : "steps", 0) << " | " << field("validation_nll", 2)
+       << " | " << earlier("elapsed_s", " s") << field("wall_time_s", 0) << " s |\n";
   }
   md << "\n| input | missing markers |\n|---|---|\n";
   for (const MissingConfig& c : eval.configs)

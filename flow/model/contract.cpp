@@ -64,7 +64,7 @@ struct Range {
   Sizes sizes;
 };
 // One table of limits. The engine's ST-GCN slide bookkeeping covers up to 16 blocks and 256 frames.
-constexpr Range kRanges[] = {{"K", &Hyperparameters::steps, 1, 64, Sizes::Flow},
+constexpr Range kRanges[] = {{"K", &Hyperparameters::flow_steps, 1, 64, Sizes::Flow},
                              {"hidden", &Hyperparameters::hidden, 1, 4096, Sizes::Flow},
                              {"history", &Hyperparameters::history, 1, 256, Sizes::Flow},
                              {"sgcn_layers", &Hyperparameters::sgcn_layers, 1, 16, Sizes::PoseGraph},
@@ -114,7 +114,7 @@ int predictor_inputs(int history) { return kPoseDim * history + kControlDim * (h
 
 // ---------------------------------------------------------------- JSON
 nlohmann::json hyperparameters_json(Variant variant, const Hyperparameters& h) {
-  nlohmann::json j = {{"K", h.steps},
+  nlohmann::json j = {{"K", h.flow_steps},
                       {"hidden", h.hidden},
                       {"history", h.history},
                       {"sgcn_layers", h.sgcn_layers},

@@ -37,7 +37,7 @@ int predictor_inputs(int history);
 
 // ---------------------------------------------------------------- hyperparameters
 struct Hyperparameters {
-  int steps = 8;                                    // K
+  int flow_steps = 8;                               // K
   int hidden = 128;                                 // LSTM units H
   int history = 10;                                 // T_h frames of context
   int sgcn_layers = 2;                              // L_g: the S-GCN over x_b1 (SMG, STMG)

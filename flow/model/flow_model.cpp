@@ -38,7 +38,7 @@ FlowModel make_flow_model(Variant variant, const Hyperparameters& hyper) {
   if (encoder == HistoryEncoder::Shared) model.encoder = history_network();
   if (hyper.predictor > 0) model.predictor = make_pose_predictor(hyper.history, hyper.predictor);
 
-  for (int k = 0; k < hyper.steps; ++k) {
+  for (int k = 0; k < hyper.flow_steps; ++k) {
     FlowStep step;
     step.actnorm = make_actnorm(kPoseDim);
     step.invconv = make_invconv(model.channels);
@@ -48,7 +48,7 @@ FlowModel make_flow_model(Variant variant, const Hyperparameters& hyper) {
     if (encoder == HistoryEncoder::PerStep) step.cond.stgcn = history_network();
     step.cond.lstm = make_lstm(input_layout(variant, hyper, k).total(), hyper.hidden);
     step.cond.out = make_linear(hyper.hidden, 2 * model.nodes * step.coupling.c2);
-    model.steps.push_back(std::move(step));
+    model.flow_steps.push_back(std::move(step));
   }
 
   model.norm.pose_mean = Eigen::VectorXf::Zero(kPoseDim);
@@ -63,7 +63,7 @@ FlowModel make_flow_model(Variant variant, const Hyperparameters& hyper) {
 void prepare(FlowModel& model) {
   prepare(model.encoder, model.partition);
   prepare(model.predictor);
-  for (FlowStep& step : model.steps) {
+  for (FlowStep& step : model.flow_steps) {
     prepare(step.actnorm);
     prepare(step.invconv);
     prepare(step.cond.sgcn, model.partition);
@@ -75,7 +75,7 @@ void prepare(FlowModel& model) {
 
 void set_weight_format(FlowModel& model, WeightFormat format) {
   const WeightFormat dense = format == WeightFormat::I8 ? WeightFormat::F16 : format;
-  for (FlowStep& step : model.steps) {
+  for (FlowStep& step : model.flow_steps) {
     set_format(step.cond.lstm, format);
     set_format(step.cond.out, dense);
   }
@@ -84,9 +84,9 @@ void set_weight_format(FlowModel& model, WeightFormat format) {
 }
 
 WeightFormat weight_format(const FlowModel& model) {
-  if (model.steps.empty()) return WeightFormat::F32;
-  const WeightFormat format = model.steps.front().cond.lstm.format;
-  for (const FlowStep& step : model.steps)
+  if (model.flow_steps.empty()) return WeightFormat::F32;
+  const WeightFormat format = model.flow_steps.front().cond.lstm.format;
+  for (const FlowStep& step : model.flow_steps)
     if (step.cond.lstm.format != format) return WeightFormat::F32;
   return format;
 }
@@ -102,8 +102,8 @@ Parameters list_parameters(FlowModel& model) {
   Parameters out;
   if (!model.encoder.blocks.empty()) list_parameters(model.encoder, "encoder", out);
   if (model.hyper.predictor > 0) list_parameters(model.predictor, "predictor", out);
-  for (size_t k = 0; k < model.steps.size(); ++k) {
-    FlowStep& step = model.steps[k];
+  for (size_t k = 0; k < model.flow_steps.size(); ++k) {
+    FlowStep& step = model.flow_steps[k];
     const std::string prefix = "steps." + std::to_string(k);
     list_parameters(step.actnorm, prefix + ".actnorm", out);
     list_parameters(step.invconv, prefix + ".invconv", out);
@@ -140,7 +140,7 @@ int64_t frame_weight_bytes(const FlowModel& model) {
     floats += l->bias.size();
     halves += l->weight.size() * (l->packed.empty() ? 2 : 1);
   }
-  for (const FlowStep& step : model.steps) {
+  for (const FlowStep& step : model.flow_steps) {
     floats += 2 * step.actnorm.bias.size() + step.invconv.W.size();
     for (const GConv& g : step.cond.sgcn.layers) floats += g.weight.size() + g.bias.size() + 2 * g.edges.size();
     floats += float_count(step.cond.stgcn);
@@ -158,13 +158,13 @@ int64_t frame_weight_bytes(const FlowModel& model) {
 // ---------------------------------------------------------------- state and workspace
 FlowState make_flow_state(const FlowModel& model, int batch) {
   FlowState state;
-  for (const FlowStep& step : model.steps) state.steps.push_back(make_lstm_state(step.cond.lstm, batch));
+  for (const FlowStep& step : model.flow_steps) state.lstm.push_back(make_lstm_state(step.cond.lstm, batch));
   if (encoder_of(model) != HistoryEncoder::Raw) {
     HistoryWindows& w = state.windows;
     if (encoder_of(model) == HistoryEncoder::Shared)
       w.caches.push_back(make_stgcn_cache(model.encoder, batch));
     else
-      for (const FlowStep& step : model.steps) w.caches.push_back(make_stgcn_cache(step.cond.stgcn, batch));
+      for (const FlowStep& step : model.flow_steps) w.caches.push_back(make_stgcn_cache(step.cond.stgcn, batch));
     w.last = Eigen::MatrixXf::Zero(model.history_rows(), batch);
     w.seen.assign(size_t(batch), 0);
     w.change.assign(size_t(batch), WindowChange::New);
@@ -173,7 +173,7 @@ FlowState make_flow_state(const FlowModel& model, int batch) {
 }
 
 void reset(FlowState& state) {
-  for (LstmState& s : state.steps) reset(s);
+  for (LstmState& s : state.lstm) reset(s);
   std::fill(state.windows.seen.begin(), state.windows.seen.end(), uint8_t{0});
 }
 
@@ -182,7 +182,7 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
   FlowWorkspace work;
   work.max_batch = max_batch;
   Eigen::Index lstm_input = 0, gates = 0, coupling = 0;
-  for (const FlowStep& step : model.steps) {
+  for (const FlowStep& step : model.flow_steps) {
     lstm_input = std::max<Eigen::Index>(lstm_input, step.cond.lstm.weight.cols());
     gates = std::max<Eigen::Index>(gates, step.cond.lstm.weight.rows());
     coupling = std::max<Eigen::Index>(coupling, step.cond.out.weight.rows());
@@ -192,12 +192,12 @@ FlowWorkspace make_flow_workspace(const FlowModel& model, int max_batch) {
   work.lstm_input = Buffer::Zero(lstm_input * max_batch);
   work.gates = Buffer::Zero(gates * max_batch);
   work.coupling = Buffer::Zero(coupling * max_batch);
-  for (const FlowStep& step : model.steps) {  // steps differ in their split, so take the largest
+  for (const FlowStep& step : model.flow_steps) {  // steps differ in their split, so take the largest
     SgcnScratch sgcn = make_sgcn_scratch(step.cond.sgcn, max_batch);
     if (sgcn.ping.size() > work.sgcn.ping.size()) work.sgcn = sgcn;
   }
   const Stgcn& history_net =
-      model.steps.empty() || !model.encoder.blocks.empty() ? model.encoder : model.steps[0].cond.stgcn;
+      model.flow_steps.empty() || !model.encoder.blocks.empty() ? model.encoder : model.flow_steps[0].cond.stgcn;
   work.stgcn = make_stgcn_scratch(history_net, max_batch);
   const bool predictor = model.hyper.predictor > 0;
   work.carried = work.mean = work.log_scale = Buffer::Zero(predictor ? kPoseDim * max_batch : 0);
@@ -226,8 +226,8 @@ void encode_history(const FlowModel& model, ConstMatrixRef history, FlowState& s
 // h = [raw_s; b] ((2 N c2) x B) of one step, from its pass-through part; advances the step's LSTM.
 BufferView condition(const FlowModel& model, size_t step_index, const BufferView& pass_through, ConstMatrixRef history,
                      ConstMatrixRef controls, FlowState& state, FlowWorkspace& work) {
-  const FlowStep& step = model.steps[step_index];
-  LstmState& lstm = state.steps[step_index];
+  const FlowStep& step = model.flow_steps[step_index];
+  LstmState& lstm = state.lstm[step_index];
   const Eigen::Index B = pass_through.cols();
   const InputLayout layout = input_layout(model.variant, model.hyper, int(step_index));
   const Conditioner& cond = step.cond;
@@ -363,8 +363,8 @@ void forward(const FlowModel& model, ConstMatrixRef x, ConstMatrixRef history, C
     y = (y - view(work.mean, kPoseDim, B)).cwiseProduct((-log_scale).array().exp().matrix());
     logdet -= log_scale.colwise().sum().transpose();
   }
-  for (size_t k = 0; k < model.steps.size(); ++k) {
-    const FlowStep& step = model.steps[k];
+  for (size_t k = 0; k < model.flow_steps.size(); ++k) {
+    const FlowStep& step = model.flow_steps[k];
     forward(step.actnorm, y);
     forward(step.invconv, channels, rotated);
     channels = rotated;
@@ -389,8 +389,8 @@ void inverse(const FlowModel& model, ConstMatrixRef z, ConstMatrixRef history, C
   auto logdet = work.logdet.head(B);
   y = z;
   logdet.setZero();
-  for (size_t k = model.steps.size(); k-- > 0;) {
-    const FlowStep& step = model.steps[k];
+  for (size_t k = model.flow_steps.size(); k-- > 0;) {
+    const FlowStep& step = model.flow_steps[k];
     BufferView pass = view(work.pass_through, model.nodes * step.coupling.c1, B);
     pass_through_part(step.coupling, y, pass);
     const BufferView h = condition(model, k, pass, history, controls, state, work);

@@ -60,17 +60,17 @@ struct FlowModel {
   Variant variant = Variant::MG;
   Hyperparameters hyper;
   int nodes = 1, channels = kPoseDim;  // the pose as a graph: MG 1 x 63, SMG/STMG 21 x 3
-  std::vector<FlowStep> steps;
-  Stgcn encoder;            // HistoryEncoder::Shared: "encoder.*", read by every step
-  PosePredictor predictor;  // hyper.predictor > 0: "predictor.*", below the steps
-  Partition partition;      // ST-GCN spatial partition (graph variants)
+  std::vector<FlowStep> flow_steps;    // K
+  Stgcn encoder;                       // HistoryEncoder::Shared: "encoder.*", read by every step
+  PosePredictor predictor;             // hyper.predictor > 0: "predictor.*", below the steps
+  Partition partition;                 // ST-GCN spatial partition (graph variants)
 
   Normalization norm;
   float fps = 20.0f;
   Eigen::VectorXf bone_lengths;   // kBones mean bone lengths, metres (bone b ends at marker b+1)
   Eigen::MatrixXf seed_poses;     // kPoseDim x S raw body-frame features of a real clip, S >= T_h
   Eigen::MatrixXf seed_controls;  // kControlDim x S
-  std::string training = "{}";    // JSON: data source, license, steps, final NLL, command
+  std::string training = "{}";    // JSON: data source, license, train_steps, final NLL, command
   std::string license;
 
   int history() const { return hyper.history; }
@@ -112,9 +112,9 @@ struct HistoryWindows {
 };
 
 struct FlowState {
-  std::vector<LstmState> steps;  // one per flow step, H x B
-  HistoryWindows windows;        // models with a history graph network
-  int batch() const { return steps.empty() ? 0 : int(steps[0].h.cols()); }
+  std::vector<LstmState> lstm;  // one per flow step, H x B
+  HistoryWindows windows;       // models with a history graph network
+  int batch() const { return lstm.empty() ? 0 : int(lstm[0].h.cols()); }
 };
 FlowState make_flow_state(const FlowModel& model, int batch);
 void reset(FlowState& state);  // every sequence starts again (LSTM state zero, no ST-GCN cache)

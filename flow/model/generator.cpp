@@ -65,7 +65,7 @@ void slide_controls(Generator& gen, int b) {
 }
 
 void reset_lstm_column(FlowState& state, int b) {
-  for (LstmState& s : state.steps) {
+  for (LstmState& s : state.lstm) {
     s.h.col(b).setZero();
     s.c.col(b).setZero();
   }

@@ -38,7 +38,7 @@ double parameter_floor(Variant variant, const Hyperparameters& h) {
     n += inputs * h.predictor + (h.predictor + inputs) * kPredictorOutputs;
   }
   const double hidden = h.hidden;
-  for (int k = 0; k < h.steps; ++k) {
+  for (int k = 0; k < h.flow_steps; ++k) {
     const int c1 = coupling_c1(channels, k), c2 = channels - c1;
     if (has_pose_sgcn(variant))
       n += gconv(c1, h.sgcn_channels, parts) +

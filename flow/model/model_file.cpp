@@ -351,7 +351,7 @@ FlowModel make_random_model(Variant variant, const Hyperparameters& hyper, uint6
   model.seed_poses =
       (model.seed_poses.array().colwise() * model.norm.pose_std.array()).colwise() + model.norm.pose_mean.array();
   randomize(model.seed_controls, 0.0f, 0.02f);
-  model.training = R"({"data": "none: random weights", "steps": 0})";
+  model.training = R"({"data": "none: random weights", "train_steps": 0})";
   model.license = "CC0-1.0 (random weights)";
   prepare(model);
   return model;

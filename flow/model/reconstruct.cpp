@@ -25,9 +25,9 @@ struct Track {
 };
 
 void copy_state(const FlowState& from, FlowState& to) {  // same shapes: no allocation
-  for (size_t k = 0; k < from.steps.size(); ++k) {
-    to.steps[k].h = from.steps[k].h;
-    to.steps[k].c = from.steps[k].c;
+  for (size_t k = 0; k < from.lstm.size(); ++k) {
+    to.lstm[k].h = from.lstm[k].h;
+    to.lstm[k].c = from.lstm[k].c;
   }
 }
 

@@ -1,5 +1,5 @@
-// foot_cleanup.cpp — one pin per stance, eased in and out by springs (leg_ik.h); two-bone IK per leg.
-//   stance pins · clean_feet
+// foot_cleanup.cpp — one target per stance, eased in and out by springs (leg_ik.h); two-bone IK per leg.
+//   stance targets · clean_feet
 #include "flow/motion/foot_cleanup.h"
 
 #include "flow/core/error.h"
@@ -15,30 +15,30 @@ namespace {
 
 using Vec3 = Eigen::Vector3f;
 
-// ---------------------------------------------------------------- stance pins
+// ---------------------------------------------------------------- stance targets
 // One marker's corrected track. The clip is known whole, so each stance (the planted frames of a
 // contact: contact frames whose step ahead is slower than settle_mps; the first may still be the
-// landing, the last the lift-off) gets one pin where the foot is over the whole stance, the mean
+// landing, the last the lift-off) gets one target where the foot is over the whole stance, the mean
 // of its raw planted positions, not where it touched down: a foot sliding a distance L then moves
-// at most ~L/2 either way instead of L, so one pin holds a slide of up to twice the unlock radius.
-// The correction (pin - input) is exact on the stance and handed at both of its ends to a spring:
+// at most ~L/2 either way instead of L, so one target holds a slide of up to twice the unlock radius.
+// The correction (target - input) is exact on the stance and handed at both of its ends to a spring:
 // forward after the last planted frame, backward before the first, so far from a stance the offset
-// is zero and the foot arrives at its pin already still. The springs of neighbouring stances add
+// is zero and the foot arrives at its target already still. The springs of neighbouring stances add
 // (each is continuous in position and velocity where it starts, so the sum is too); a swing of a
-// few half-lives leaves the next pin a residue of a few mm.
+// few half-lives leaves the next target a residue of a few mm.
 //
-// The unlock radius stays a bound: no pin is farther than unlock_radius_m from its raw marker.
+// The unlock radius stays a bound: no target is farther than unlock_radius_m from its raw marker.
 // A stance whose mean lies farther than that from some of its frames (a slide of more than ~2
-// radii, or a lopsided one) is centred on the smallest ball around its raw positions, and its pin
+// radii, or a lopsided one) is centred on the smallest ball around its raw positions, and its target
 // follows the raw marker on a leash of the radius: still while the marker stays inside it, dragged
 // along (at the marker's own speed) only by the excess. For a straight slide L that moves the foot
 // L - 2 radii in all, the least any track held within the radius can. Splitting the stance into
-// several still pins would move it more, and in steps (a pop, or skating bunched into a few
-// frames); releasing the pin at the radius (the touch-down pin's way) leaves the rest of the
+// several still targets would move it more, and in steps (a pop, or skating bunched into a few
+// frames); releasing the target at the radius (the touch-down target's way) leaves the rest of the
 // stance sliding at the raw speed.
 struct PinTrack {
   std::vector<Vec3> out;          // per frame
-  int stances = 0, followed = 0;  // stances pinned; those whose pin followed the leash somewhere
+  int stances = 0, followed = 0;  // stances cleaned; those whose target followed the leash somewhere
 };
 
 // The centre of (nearly) the smallest ball around `p`'s points [s, f] (Badoiu-Clarkson: step
@@ -54,14 +54,14 @@ Vec3 enclosing_centre(const std::vector<Vec3>& p, int s, int f, Vec3 c) {
 }
 
 // `input`: the track the output eases from and back to; `raw`: the marker as the clip has it (the
-// pin is representative of it, and held within the radius of it).
+// target is representative of it, and held within the radius of it).
 PinTrack pin_track(const std::vector<Vec3>& input, const std::vector<Vec3>& raw, const std::vector<uint8_t>& contact,
                    const std::vector<float>& speed, float fps, const FootCleanupOptions& o) {
   const int frames = static_cast<int>(input.size());
   const float y = spring_damping(o.halflife_s), R = o.unlock_radius_m;
   const int reach =
       static_cast<int>(std::ceil(20.0f * o.halflife_s * fps));  // 20 half-lives: < 1e-10 of an offset is cut
-  std::vector<Vec3> corr(size_t(frames), Vec3::Zero()), pin(size_t(frames), Vec3::Zero());
+  std::vector<Vec3> corr(size_t(frames), Vec3::Zero()), target(size_t(frames), Vec3::Zero());
   PinTrack track;
   for (int b = 0; b < frames;) {
     if (!contact[b]) {
@@ -81,7 +81,7 @@ PinTrack pin_track(const std::vector<Vec3>& input, const std::vector<Vec3>& raw,
     float worst = 0;
     for (int t = s; t <= f; ++t) worst = std::max(worst, (raw[t] - mean).norm());
     if (worst > R) mean = enclosing_centre(raw, s, f, mean);
-    // The pin: still at the centre from the frame nearest it, leashed to the radius both ways.
+    // The target: still at the centre from the frame nearest it, leashed to the radius both ways.
     int anchor = s;
     for (int t = s; t <= f; ++t)
       if ((raw[t] - mean).squaredNorm() < (raw[anchor] - mean).squaredNorm()) anchor = t;
@@ -92,23 +92,23 @@ PinTrack pin_track(const std::vector<Vec3>& input, const std::vector<Vec3>& raw,
       leashed = true;
       return Vec3(raw[t] + d * (R / d.norm()));
     };
-    pin[anchor] = leash(mean, anchor);
-    for (int t = anchor + 1; t <= f; ++t) pin[t] = leash(pin[t - 1], t);
-    for (int t = anchor - 1; t >= s; --t) pin[t] = leash(pin[t + 1], t);
+    target[anchor] = leash(mean, anchor);
+    for (int t = anchor + 1; t <= f; ++t) target[t] = leash(target[t - 1], t);
+    for (int t = anchor - 1; t >= s; --t) target[t] = leash(target[t + 1], t);
     track.followed += leashed;
-    for (int t = s; t <= f; ++t) corr[t] += pin[t] - input[t];
+    for (int t = s; t <= f; ++t) corr[t] += target[t] - input[t];
     // Hand the correction, position and velocity (of its last step inside), to the springs.
-    const auto inside = [&](int t, int from) { return t >= s && t <= f ? pin[t] : pin[from]; };
+    const auto inside = [&](int t, int from) { return t >= s && t <= f ? target[t] : target[from]; };
     if (f + 1 < frames) {
-      const Vec3 x0 = pin[f] - input[f];
-      const Vec3 v0 = f > 0 ? Vec3(((pin[f] - inside(f - 1, f)) - (input[f] - input[f - 1])) * fps) : Vec3::Zero();
+      const Vec3 x0 = target[f] - input[f];
+      const Vec3 v0 = f > 0 ? Vec3(((target[f] - inside(f - 1, f)) - (input[f] - input[f - 1])) * fps) : Vec3::Zero();
       for (int t = f + 1; t < std::min(frames, f + 1 + reach); ++t)
         corr[t] += spring_offset(x0, v0, y, float(t - f) / fps);
     }
     if (s > 0) {
-      const Vec3 x0 = pin[s] - input[s];
+      const Vec3 x0 = target[s] - input[s];
       const Vec3 v0 =
-          s + 1 < frames ? Vec3(((pin[s] - inside(s + 1, s)) - (input[s] - input[s + 1])) * fps) : Vec3::Zero();
+          s + 1 < frames ? Vec3(((target[s] - inside(s + 1, s)) - (input[s] - input[s + 1])) * fps) : Vec3::Zero();
       for (int t = s - 1; t >= std::max(0, s - reach); --t) corr[t] += spring_offset(x0, v0, y, float(s - t) / fps);
     }
   }
@@ -148,7 +148,7 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
         ++r.unreachable_frames;
       toe_in[t] = at(t, leg.toe) + (heel_goal[t] - at(t, leg.heel));  // a free toe keeps the raw foot's direction
     }
-    // Toe: pinned on its own stances where the raw toe is (eased from and back to a toe carried
+    // Toe: cleaned on its own stances where the raw toe is (eased from and back to a toe carried
     // along by the heel), placed at the foot's own length from the heel, pointing at its track.
     const auto place_toe = [&](int t, const Vec3& goal) {
       const Vec3 aim = goal - heel_goal[t], foot = at(t, leg.toe) - at(t, leg.heel);

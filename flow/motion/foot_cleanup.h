@@ -2,20 +2,20 @@
 //
 // Optional, and labelled wherever it is used (`generate --clean-feet`, `export --clean-feet`, the
 // viewer's "clean feet" toggle); the evaluation judges raw model output. Offline: the whole clip
-// is known, so each stance is pinned where the foot is over all of it, not where it touched down.
+// is known, so each stance is placed where the foot is over all of it, not where it touched down.
 //   1. contacts of each heel and toe (foot_contact.h); a stance is a contact's planted frames,
 //      first to last (planted: the step ahead slower than settle_mps);
-//   2. its pin is the mean of the raw marker over those frames: a foot sliding L is then moved at
-//      most ~L/2 either way, so one still pin holds a slide of up to twice unlock_radius_m;
-//   3. no pin is farther than unlock_radius_m from its raw marker: a stance that slid farther is
-//      centred on the smallest ball around its raw positions and its pin follows the raw marker on
+//   2. its target is the mean of the raw marker over those frames: a foot sliding L is then moved at
+//      most ~L/2 either way, so one still target holds a slide of up to twice unlock_radius_m;
+//   3. no target is farther than unlock_radius_m from its raw marker: a stance that slid farther is
+//      centred on the smallest ball around its raw positions and its target follows the raw marker on
 //      a leash of the radius (still while inside it, dragged by the excess only; "followed" in the
 //      report): a real foot that pivots or shuffles is followed, not dragged;
-//   4. the correction (pin - raw) is exact on the stance and handed, position and velocity, to a
+//   4. the correction (target - raw) is exact on the stance and handed, position and velocity, to a
 //      critically damped spring (half-life halflife_s) at both ends: backward in time before the
 //      first planted frame, forward after the last. Far from a stance the offset is zero, the foot
-//      arrives at its pin already still, and nothing jumps (inertialization, as the foot locking
-//      of Holden's Motion-Matching demo, there only forward); the toe is pinned on its own stances
+//      arrives at its target already still, and nothing jumps (inertialization, as the foot locking
+//      of Holden's Motion-Matching demo, there only forward); the toe is cleaned on its own stances
 //      and placed at the foot's own length from the heel, pointing at its track;
 //   5. the leg follows by a two-bone IK, hip joint -> knee -> heel: the hip joint stays, the knee
 //      stays in the plane the raw leg bent in (turned with the leg), and every bone keeps this
@@ -32,8 +32,8 @@ namespace flow {
 
 struct FootCleanupOptions {
   FootContactOptions contacts;  // what counts as a contact (foot_contact.h)
-  // No pin is farther than this from its raw marker. A planted heel of the mocap data rolls a few
-  // cm over a stance, a generated one slides farther: pinned at its middle, each is held by one pin
+  // No target is farther than this from its raw marker. A planted heel of the mocap data rolls a few
+  // cm over a stance, a generated one slides farther: placed at its middle, each stays within the radius of one target
   // within the radius, and a foot that really moves (a pivot, a shuffle) is followed beyond it.
   float unlock_radius_m = 0.1f;
   // Planted: a contact frame whose step ahead is slower than this. A landing heel still
@@ -45,10 +45,10 @@ struct FootCleanupOptions {
 };
 
 struct FootCleanupReport {
-  int heel_contacts = 0, toe_contacts = 0;  // stances pinned (one pin each)
-  int followed = 0;            // of those, stances that slid too far for one still pin within unlock_radius_m:
-                               // their pin followed the raw foot by the excess
-  int unreachable_frames = 0;  // heel frames whose pin lay beyond the leg's reach (placed as near as it goes)
+  int heel_contacts = 0, toe_contacts = 0;  // stances cleaned (one target each)
+  int followed = 0;            // of those, stances that slid too far for one still target within unlock_radius_m:
+                               // their target followed the raw foot by the excess
+  int unreachable_frames = 0;  // heel frames whose target lay beyond the leg's reach (placed as near as it goes)
   float max_shift_m = 0;       // the largest move of any marker
 };
 

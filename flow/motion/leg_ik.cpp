@@ -16,7 +16,7 @@ bool two_bone_ik(const Eigen::Vector3f& hip, const Eigen::Vector3f& knee, const 
   if (reach < 1e-6f) return knee_out = knee, false;
   axis /= reach;
   // The longest reach: the leg kept a little bent (a straight knee's position swings fast with the
-  // reach), but never shorter than the raw leg, so a pin never jerks a straight leg, and at most
+  // reach), but never shorter than the raw leg, so a foot target never jerks a straight leg, and at most
   // 2 cm longer (stretching a bent leg swings the knee forward by several times the stretch). Above `start`
   // the reach eases in exponentially, so the knee never kinks at the limit; `start` is never below
   // the raw reach, so the raw heel as its own goal is left where it is (no step where IK begins).

@@ -242,7 +242,7 @@ TEST_CASE("cli convert: an int8 model that scores like its source, and back to f
   REQUIRE(flowstep("convert " + int8 + " --weights f32 -o " + f32).status == 0);  // widening keeps the values
   flow::FlowModel wide = flow::load_model(f32), narrow = converted;
   CHECK(flow::weight_format(wide) == flow::WeightFormat::F32);
-  CHECK(wide.steps[0].cond.lstm.weight == narrow.steps[0].cond.lstm.weight);
+  CHECK(wide.flow_steps[0].cond.lstm.weight == narrow.flow_steps[0].cond.lstm.weight);
 
   CHECK(one_line_error(flowstep("convert " + f.model + " --weights int4 -o " + f.dir + "/x.safetensors")));
   CHECK(one_line_error(flowstep("convert " + f.model + " --weights int8 -o " + f.model)));  // never over its input

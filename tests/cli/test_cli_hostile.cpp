@@ -42,12 +42,12 @@ const Files& files() {
     // Every ActNorm, inverted, scales by e^6: the first generated pose is far too large and the
     // generator's divergence guard trips (as the viewer's test makes one).
     flow::FlowModel exploding = model;
-    for (flow::FlowStep& step : exploding.steps) step.actnorm.logs.setConstant(-6.0f);
+    for (flow::FlowStep& step : exploding.flow_steps) step.actnorm.logs.setConstant(-6.0f);
     flow::prepare(exploding);
     flow::save_model(out.exploding, exploding);
     // An ActNorm shift of 1e30: every latent is too large to square in float, its density not finite.
     flow::FlowModel broken = model;
-    broken.steps[0].actnorm.bias.setConstant(1e30f);
+    broken.flow_steps[0].actnorm.bias.setConstant(1e30f);
     flow::prepare(broken);
     flow::save_model(out.broken, broken);
     flow::WalkOptions o;

@@ -85,7 +85,9 @@ TestModels models_for_test(const std::string& dir) {
     return {dir, ""};
   }
   flow::Hyperparameters small;
-  small.steps = 2, small.hidden = 16, small.history = 10;
+  small.flow_steps = 2;
+  small.hidden = 16;
+  small.history = 10;
   small.sgcn_layers = 1, small.sgcn_channels = 4, small.stgcn_layers = 1, small.stgcn_channels = 4;
   // Random weights around a real walk's statistics (a training clip), so generation runs a while
   // before the divergence guard stops it, rather than failing on its first frame.

@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
   flow::write_safetensors(out + "/safetensors/dtypes.safetensors", file);
 
   flow::Hyperparameters tiny;
-  tiny.steps = 2;
+  tiny.flow_steps = 2;
   tiny.hidden = 4;
   tiny.history = 2;
   tiny.sgcn_layers = 1;

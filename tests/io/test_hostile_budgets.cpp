@@ -175,7 +175,8 @@ TEST_CASE("hostile budgets: a header-only model at the maxima is refused fast an
   // Within the limit, the file's own tensors are the budget: a real model's header with hidden 4096
   // (the file holds hidden 8's tensors) is refused before anything is sized, not at a missing tensor.
   flow::Hyperparameters tiny = flow::default_hyperparameters(flow::Variant::MG);
-  tiny.steps = 2, tiny.hidden = 8;
+  tiny.flow_steps = 2;
+  tiny.hidden = 8;
   flow::SafeTensors file = flow::model_to_safetensors(flow::make_random_model(flow::Variant::MG, tiny, 1));
   tiny.hidden = 4096;
   file.metadata["hyperparameters"] = flow::hyperparameters_json(flow::Variant::MG, tiny).dump();
@@ -189,12 +190,12 @@ TEST_CASE("hostile budgets: the parameter floor never exceeds a real model's par
   for (const flow::Variant variant : {flow::Variant::MG, flow::Variant::SMG, flow::Variant::STMG}) {
     std::vector<flow::Hyperparameters> sizes = {flow::default_hyperparameters(variant)};
     flow::Hyperparameters odd = sizes[0];
-    odd.steps = 3, odd.hidden = 20, odd.history = 4, odd.sgcn_layers = 3, odd.sgcn_channels = 5;
+    odd.flow_steps = 3, odd.hidden = 20, odd.history = 4, odd.sgcn_layers = 3, odd.sgcn_channels = 5;
     odd.stgcn_layers = 1, odd.stgcn_channels = 7, odd.predictor = 9;
     sizes.push_back(odd);
     if (variant == flow::Variant::STMG) odd.encoder = flow::HistoryEncoder::PerStep, sizes.push_back(odd);
     for (const flow::Hyperparameters& h : sizes) {
-      INFO(flow::variant_name(variant) << " K " << h.steps << " H " << h.hidden);
+      INFO(flow::variant_name(variant) << " K " << h.flow_steps << " H " << h.hidden);
       const flow::FlowModel model = flow::make_random_model(variant, h, 3);
       const double floor = flow::parameter_floor(variant, h), count = double(flow::parameter_count(model));
       CHECK(floor <= count);

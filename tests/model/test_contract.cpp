@@ -34,7 +34,7 @@ std::string error_of(Variant v, const flow::Hyperparameters& h) {
 TEST_CASE("contract: one table of ranges, checked for the blocks a model has", "[contract]") {
   flow::Hyperparameters h = flow::default_hyperparameters(Variant::STMG);
   CHECK(error_of(Variant::STMG, h).empty());
-  h.steps = 65;
+  h.flow_steps = 65;
   CHECK_THAT(error_of(Variant::STMG, h), Catch::Contains("K = 65 is outside [1, 64]"));
   h = flow::default_hyperparameters(Variant::MG);
   h.stgcn_channels = 0;  // MG has no history graph: not its business

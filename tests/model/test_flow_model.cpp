@@ -69,7 +69,7 @@ std::vector<Case> cases() {
     out.push_back({v, flow::default_hyperparameters(v), std::string(flow::variant_name(v)) + " default, int8",
                    flow::WeightFormat::I8});
     flow::Hyperparameters small;
-    small.steps = 3;
+    small.flow_steps = 3;
     small.hidden = 11;
     small.history = 2;
     small.sgcn_layers = 1;
@@ -139,7 +139,7 @@ flow::FlowState warm_state(const flow::FlowModel& model, int batch, std::mt19937
 TEST_CASE("a zero-weight flow scales the coupled half by sigmoid(2) and nothing else", "[flow]") {
   for (Variant v : {Variant::MG, Variant::SMG, Variant::STMG}) {
     flow::Hyperparameters hyper = flow::default_hyperparameters(v);
-    hyper.steps = 1;
+    hyper.flow_steps = 1;
     const flow::FlowModel model = flow::make_flow_model(v, hyper);
     std::mt19937 rng(7);
     const Eigen::MatrixXf x = randn(63, 2, rng);
@@ -173,9 +173,9 @@ TEST_CASE("inverse(forward(x)) = x and forward(inverse(z)) = z for every variant
     CHECK(rel_error(inv.out, x) < 1e-5f);
     CHECK(rel_error(fwd.out, x) > 0.1f);  // the random flow is far from the identity
     CHECK((inv.log_likelihood - fwd.log_likelihood).cwiseAbs().maxCoeff() < 1e-3f);
-    for (size_t k = 0; k < s1.steps.size(); ++k) {  // both directions advance the LSTMs identically
-      CHECK(rel_error(s2.steps[k].h, s1.steps[k].h) < 1e-5f);
-      CHECK(rel_error(s2.steps[k].c, s1.steps[k].c) < 1e-5f);
+    for (size_t k = 0; k < s1.lstm.size(); ++k) {  // both directions advance the LSTMs identically
+      CHECK(rel_error(s2.lstm[k].h, s1.lstm[k].h) < 1e-5f);
+      CHECK(rel_error(s2.lstm[k].c, s1.lstm[k].c) < 1e-5f);
     }
 
     const Eigen::MatrixXf z = randn(63, B, rng);
@@ -317,6 +317,6 @@ TEST_CASE("after setup, a B = 1 frame allocates nothing; a batch only in matrix 
     counting = true;
     flow::forward(model, x, context.history, context.controls, state4, work, z, ll);
     counting = false;
-    CHECK(allocations <= 4 * long(model.steps.size()));
+    CHECK(allocations <= 4 * long(model.flow_steps.size()));
   }
 }

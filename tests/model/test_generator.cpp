@@ -101,9 +101,8 @@ TEST_CASE("generator: 10,000 frames with a limb masked, no NaN and no allocation
   flow::restart(gen, 0, 7);
   const Eigen::MatrixXf controls = walk_controls(1, 3);
   flow::step(gen, controls);  // warm
-  const float* buffers[] = {gen.history.data(),         gen.controls.data(), gen.pose.data(),
-                            gen.world.data(),           gen.work.x.data(),   gen.work.lstm_input.data(),
-                            gen.state.steps[0].h.data()};
+  const float* buffers[] = {gen.history.data(), gen.controls.data(),        gen.pose.data(),           gen.world.data(),
+                            gen.work.x.data(),  gen.work.lstm_input.data(), gen.state.lstm[0].h.data()};
 #ifdef __GLIBC__
   const size_t heap_before = mallinfo2().uordblks;
 #endif
@@ -115,9 +114,8 @@ TEST_CASE("generator: 10,000 frames with a limb masked, no NaN and no allocation
 #ifdef __GLIBC__
   CHECK(mallinfo2().uordblks == heap_before);
 #endif
-  const float* after[] = {gen.history.data(),         gen.controls.data(), gen.pose.data(),
-                          gen.world.data(),           gen.work.x.data(),   gen.work.lstm_input.data(),
-                          gen.state.steps[0].h.data()};
+  const float* after[] = {gen.history.data(), gen.controls.data(),        gen.pose.data(),           gen.world.data(),
+                          gen.work.x.data(),  gen.work.lstm_input.data(), gen.state.lstm[0].h.data()};
   for (size_t i = 0; i < std::size(buffers); ++i) CHECK(buffers[i] == after[i]);
   CHECK(finite);
   CHECK_FALSE(gen.diverged(0));
@@ -126,8 +124,8 @@ TEST_CASE("generator: 10,000 frames with a limb masked, no NaN and no allocation
 
 TEST_CASE("generator: the divergence guard stops a blown-up sequence until restart", "[generator]") {
   flow::FlowModel model = flow::make_development_model(Variant::MG, 8, flow::small_hyperparameters());
-  const Eigen::VectorXf logs = model.steps[0].actnorm.logs;
-  model.steps[0].actnorm.logs.setConstant(-12.0f);  // the inverse divides by e^-12: poses explode
+  const Eigen::VectorXf logs = model.flow_steps[0].actnorm.logs;
+  model.flow_steps[0].actnorm.logs.setConstant(-12.0f);  // the inverse divides by e^-12: poses explode
   flow::prepare(model);
   flow::Generator gen = flow::make_generator(model, 2);
   flow::restart(gen, 0, 1);
@@ -140,7 +138,7 @@ TEST_CASE("generator: the divergence guard stops a blown-up sequence until resta
   CHECK(Eigen::VectorXf(gen.pose.col(0)) == last_seed);  // the last good frame is kept
   CHECK(std::isnan(gen.log_likelihood[0]));
 
-  model.steps[0].actnorm.logs = logs;  // repaired: restart runs again
+  model.flow_steps[0].actnorm.logs = logs;  // repaired: restart runs again
   flow::prepare(model);
   flow::restart(gen, 0, 1);
   for (int t = 0; t < 20; ++t) flow::step(gen, walk_controls(2, t));
@@ -288,7 +286,7 @@ TEST_CASE("generator: feet locked between the halves are what joins the history"
 
   // A diverged sequence is left alone.
   flow::FlowModel exploding = model;
-  for (flow::FlowStep& step : exploding.steps) step.actnorm.logs.setConstant(-12.0f);
+  for (flow::FlowStep& step : exploding.flow_steps) step.actnorm.logs.setConstant(-12.0f);
   flow::prepare(exploding);
   flow::Generator blown = flow::make_generator(exploding, 1);
   flow::step(blown, control);

@@ -72,7 +72,7 @@ TEST_CASE("a float16 model: one column reads the packed copies and agrees with a
     CHECK(flow::weight_format(full) == flow::WeightFormat::F32);
     // Packed copies exist where this build has an F16C kernel; the portable one only serves as reference.
     const bool packs = flow::best_half_kernel() != flow::HalfKernel::Portable;
-    for (const flow::FlowStep& step : half.steps) {
+    for (const flow::FlowStep& step : half.flow_steps) {
       CHECK(step.cond.lstm.packed.rows == (packs ? step.cond.lstm.weight.rows() : 0));
       CHECK(step.cond.out.packed.cols == (packs ? step.cond.out.weight.cols() : 0));
       CHECK(step.cond.lstm.weight == step.cond.lstm.weight.unaryExpr(&flow::round_to_half));
@@ -85,7 +85,7 @@ TEST_CASE("a float16 model: one column reads the packed copies and agrees with a
     testnarrow::check_against_original(half, full, {1e-5f, 1e-2f});
 
     flow::set_weight_format(half, flow::WeightFormat::F32);  // back to float32 products, keeping the rounded values
-    CHECK(half.steps[0].cond.lstm.packed.empty());
+    CHECK(half.flow_steps[0].cond.lstm.packed.empty());
     CHECK(flow::frame_weight_bytes(half) == flow::frame_weight_bytes(full));
   }
 }

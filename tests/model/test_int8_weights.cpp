@@ -137,7 +137,7 @@ TEST_CASE("an int8 model: LSTMs int8, output layers float16, exact both ways, ne
     flow::FlowModel int8 = full;
     flow::set_weight_format(int8, flow::WeightFormat::I8);
     CHECK(flow::weight_format(int8) == flow::WeightFormat::I8);
-    for (const flow::FlowStep& step : int8.steps) {
+    for (const flow::FlowStep& step : int8.flow_steps) {
       CHECK(step.cond.lstm.packed8.rows == step.cond.lstm.weight.rows());
       CHECK(step.cond.lstm.packed.empty());
       CHECK(step.cond.out.format == flow::WeightFormat::F16);
@@ -151,11 +151,11 @@ TEST_CASE("an int8 model: LSTMs int8, output layers float16, exact both ways, ne
     testnarrow::check_against_original(int8, full, {1e-4f, 5e-2f});
 
     flow::set_weight_format(int8, flow::WeightFormat::F32);  // back to float32 products, keeping the values
-    CHECK(int8.steps[0].cond.lstm.packed8.empty());
-    const Eigen::MatrixXf& w = int8.steps[0].cond.lstm.weight;
-    CHECK(w != full.steps[0].cond.lstm.weight);
-    CHECK((w - full.steps[0].cond.lstm.weight).cwiseAbs().maxCoeff() <
-          0.01f * full.steps[0].cond.lstm.weight.cwiseAbs().maxCoeff());
+    CHECK(int8.flow_steps[0].cond.lstm.packed8.empty());
+    const Eigen::MatrixXf& w = int8.flow_steps[0].cond.lstm.weight;
+    CHECK(w != full.flow_steps[0].cond.lstm.weight);
+    CHECK((w - full.flow_steps[0].cond.lstm.weight).cwiseAbs().maxCoeff() <
+          0.01f * full.flow_steps[0].cond.lstm.weight.cwiseAbs().maxCoeff());
   }
 }
 
@@ -176,11 +176,11 @@ TEST_CASE("an int8 model file: I8 matrices with row scales, loaded back exactly"
 
   flow::FlowModel back = flow::load_model(path);
   CHECK(flow::weight_format(back) == flow::WeightFormat::I8);
-  CHECK(back.steps[1].cond.out.format == flow::WeightFormat::F16);
-  for (size_t k = 0; k < model.steps.size(); ++k) {
-    CHECK(back.steps[k].cond.lstm.weight == model.steps[k].cond.lstm.weight);
-    CHECK(back.steps[k].cond.lstm.scales == model.steps[k].cond.lstm.scales);
-    CHECK(back.steps[k].cond.lstm.packed8.panels == model.steps[k].cond.lstm.packed8.panels);
+  CHECK(back.flow_steps[1].cond.out.format == flow::WeightFormat::F16);
+  for (size_t k = 0; k < model.flow_steps.size(); ++k) {
+    CHECK(back.flow_steps[k].cond.lstm.weight == model.flow_steps[k].cond.lstm.weight);
+    CHECK(back.flow_steps[k].cond.lstm.scales == model.flow_steps[k].cond.lstm.scales);
+    CHECK(back.flow_steps[k].cond.lstm.packed8.panels == model.flow_steps[k].cond.lstm.packed8.panels);
   }
   flow::save_model(path, back);  // and saved again, the same file
   CHECK(flow::read_safetensors(path).tensors.at("steps.0.cond.lstm.weight_hh_l0").bytes ==

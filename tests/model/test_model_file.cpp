@@ -16,7 +16,7 @@ using flow::Variant;
 
 flow::Hyperparameters small_hyper() {
   flow::Hyperparameters h;
-  h.steps = 2;
+  h.flow_steps = 2;
   h.hidden = 7;
   h.history = 3;
   h.sgcn_layers = 2;
@@ -55,7 +55,7 @@ TEST_CASE("a saved model loads back with identical weights, metadata and outputs
     flow::save_model(path, model);
     flow::FlowModel back = flow::load_model(path);
     CHECK(back.variant == v);
-    CHECK(back.hyper.steps == 2);
+    CHECK(back.hyper.flow_steps == 2);
     CHECK(back.hyper.stgcn_channels == 5);
     CHECK(back.fps == 30);
     CHECK(back.bone_lengths == model.bone_lengths);
@@ -65,11 +65,11 @@ TEST_CASE("a saved model loads back with identical weights, metadata and outputs
     CHECK(back.license == model.license);
     CHECK(back.training == model.training);
     CHECK(max_parameter_difference(model, back) == 0.0f);
-    CHECK(back.steps[1].invconv.W == model.steps[1].invconv.W);  // derived buffers rebuilt
+    CHECK(back.flow_steps[1].invconv.W == model.flow_steps[1].invconv.W);  // derived buffers rebuilt
 
     flow::FlowModel half = model;
     flow::set_weight_format(half, flow::WeightFormat::F16);
-    CHECK(half.steps[0].cond.lstm.weight.isApprox(model.steps[0].cond.lstm.weight, 1e-3f));
+    CHECK(half.flow_steps[0].cond.lstm.weight.isApprox(model.flow_steps[0].cond.lstm.weight, 1e-3f));
     flow::save_model(path, half);
     const flow::SafeTensors file = flow::read_safetensors(path);
     for (const auto& [name, tensor] : file.tensors) {  // the LSTM and output matrices, and only they
@@ -111,7 +111,7 @@ TEST_CASE("random models are deterministic for a seed and non-trivial", "[model_
   CHECK(max_parameter_difference(a, b) == 0.0f);
   CHECK(max_parameter_difference(a, c) > 0.1f);
   CHECK(a.seed_poses == b.seed_poses);
-  for (const flow::FlowStep& step : a.steps) {
+  for (const flow::FlowStep& step : a.flow_steps) {
     CHECK(step.cond.out.weight.norm() > 0.1f);
     CHECK(!step.invconv.P.isIdentity());
     CHECK(step.invconv.L.norm() > 0.01f);

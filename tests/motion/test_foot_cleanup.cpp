@@ -21,7 +21,7 @@ namespace {
 using namespace footmeasures;
 
 // The bounds the cleanup is held to (targets, not measurements).
-// Shift: no pin is farther than the radius from its raw marker, but the correction handed to the
+// Shift: no target is farther than the radius from its raw marker, but the correction handed to the
 // springs at a stance's ends keeps its velocity, so it still grows a little: by at most v / (e y)
 // for an end at speed v (y = 2 ln 2 / half-life), 1.8 cm at the 0.7 m/s a planted marker may move;
 // the toe, placed at the foot's length from the heel, also turns with the foot as the heel rises
@@ -37,7 +37,7 @@ constexpr double kDataMedianMps = 0.048, kDataMeanMps = 0.133, kSkateShare = 1.2
 
 }  // namespace
 
-TEST_CASE("foot cleanup: a sliding stance is pinned, bones keep their lengths, only the legs move", "[foot_cleanup]") {
+TEST_CASE("foot cleanup: a sliding stance is cleaned, bones keep their lengths, only the legs move", "[foot_cleanup]") {
   flow::WalkOptions o;
   o.seconds = 6.0f;
   const flow::Walk walk = flow::synthetic_walk(o);
@@ -52,7 +52,7 @@ TEST_CASE("foot cleanup: a sliding stance is pinned, bones keep their lengths, o
                                  << "); max shift " << max_shift(raw, clean) << " m");
   CHECK(report.heel_contacts >= 8);
   CHECK(before.mean_mps > 0.1);
-  CHECK(report.followed == 0);  // one still pin holds each stance
+  CHECK(report.followed == 0);  // one still target holds each stance
   CHECK(after.mean_mps < 0.25 * before.mean_mps);
   CHECK(bone_change(raw, clean) < 1e-3f);
   for (int m = 0; m < flow::kMarkers; ++m) {
@@ -66,28 +66,29 @@ TEST_CASE("foot cleanup: a sliding stance is pinned, bones keep their lengths, o
 
 TEST_CASE("foot cleanup: the unlock radius bounds how far a foot is moved", "[foot_cleanup]") {
   flow::WalkOptions o;
-  o.slide_mps = 0.3f;  // ~20 cm per stance: one pin at its middle holds it within 0.1 m, not 0.05 m
+  o.slide_mps = 0.3f;  // ~20 cm per stance: one target at its middle holds it within 0.1 m, not 0.05 m
   const flow::Clip raw = flow::synthetic_walk(o).clip;
   flow::FootCleanupOptions small;
   small.unlock_radius_m = 0.05f;
   flow::FootCleanupReport wide, narrow;
-  const flow::Clip pinned = flow::clean_feet(raw, {}, &wide), released = flow::clean_feet(raw, small, &narrow);
-  INFO("max shift: radius 0.1 m " << max_shift(raw, pinned) << " m (" << wide.followed << " of " << wide.heel_contacts
-                                  << " + " << wide.toe_contacts << " stances followed), radius 0.05 m "
-                                  << max_shift(raw, released) << " m (" << narrow.followed
-                                  << " followed); heel skating mean raw " << heel_skating({raw}).mean_mps
-                                  << ", radius 0.1 m " << heel_skating({pinned}).mean_mps << ", 0.05 m "
+  const flow::Clip cleaned_wide = flow::clean_feet(raw, {}, &wide), released = flow::clean_feet(raw, small, &narrow);
+  INFO("max shift: radius 0.1 m " << max_shift(raw, cleaned_wide) << " m (" << wide.followed << " of "
+                                  << wide.heel_contacts << " + " << wide.toe_contacts
+                                  << " stances followed), radius 0.05 m " << max_shift(raw, released) << " m ("
+                                  << narrow.followed << " followed); heel skating mean raw "
+                                  << heel_skating({raw}).mean_mps << ", radius 0.1 m "
+                                  << heel_skating({cleaned_wide}).mean_mps << ", 0.05 m "
                                   << heel_skating({released}).mean_mps << " m/s");
   CHECK(narrow.followed > 0);
-  CHECK(max_shift(raw, pinned) <= flow::FootCleanupOptions{}.unlock_radius_m + kShiftSlack);
+  CHECK(max_shift(raw, cleaned_wide) <= flow::FootCleanupOptions{}.unlock_radius_m + kShiftSlack);
   CHECK(max_shift(raw, released) <= small.unlock_radius_m + kShiftSlack);
-  CHECK(max_shift(raw, released) < max_shift(raw, pinned));
+  CHECK(max_shift(raw, released) < max_shift(raw, cleaned_wide));
   CHECK(added_acceleration(raw, released) < kAddedShare * leg_acceleration(raw));
   CHECK(bone_change(raw, released) < 1e-3f);
-  // A followed pin moves only by the slide's excess over the radius (~20 - 2 x 5 cm of ~20): it
+  // A followed target moves only by the slide's excess over the radius (~20 - 2 x 5 cm of ~20): it
   // skates, about half as much as the raw foot.
   CHECK(heel_skating({released}).mean_mps <= 0.75 * heel_skating({raw}).mean_mps);
-  CHECK(heel_skating({pinned}).mean_mps <= heel_skating({released}).mean_mps);
+  CHECK(heel_skating({cleaned_wide}).mean_mps <= heel_skating({released}).mean_mps);
 }
 
 TEST_CASE("foot cleanup: bad options are refused", "[foot_cleanup]") {
@@ -146,7 +147,7 @@ TEST_CASE("foot cleanup: generated walks skate no more than the data, within the
   // negated, to the correction (~half the legs' peak), though the cleaned legs accelerate less.
   CHECK(k.worst_added < k.worst_leg);
   CHECK(k.worst_shift <= options.unlock_radius_m + kShiftSlack);
-  // Generated heels slide farther per stance than mocap heels: one pin at each stance's middle holds
+  // Generated heels slide farther per stance than mocap heels: one target at each stance's middle holds
   // it within the radius, and the few that slide farther follow only by the excess.
   CHECK(c.median_mps <= kSkateShare * kDataMedianMps);
   CHECK(c.mean_mps <= kSkateShare * kDataMeanMps);

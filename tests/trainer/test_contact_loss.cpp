@@ -138,7 +138,7 @@ TEST_CASE("contact loss: training on it brings the mode's planted feet closer to
   sampled.contact.temperature = 0.8;
   sampled.contact.unobserved = true;
   sampled.augment.limb_dropout = 0.5;
-  CHECK(train(sampled).steps == sampled.steps);
+  CHECK(train(sampled).train_steps == sampled.train_steps);
   const auto options = read_checkpoint(sampled.checkpoint).info.at("options").at("contact_loss");
   CHECK(options.at("temperature").get<double>() == 0.8);
   CHECK(options.at("unobserved").get<bool>());

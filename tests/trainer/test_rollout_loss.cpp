@@ -72,7 +72,7 @@ TEST_CASE("rollout loss: each frame is generated from the frames generated befor
         if (missing[w][m].item<bool>()) markers[w][m] = masked[m];
     return markers.view({windows, flow::kPoseDim});
   };
-  LstmStates states(net.steps.size());
+  LstmStates states(net.flow_steps.size());
   auto history = rows(ctx.history, 0).clone();
   auto newest = rows(ctx.clean_newest, 0);
   for (int64_t r = 0; r < frames; ++r) {
@@ -167,7 +167,7 @@ TEST_CASE("rollout loss: training on it slows the rollout's planted feet, and th
     o.contact.tolerance_m = 10.0;  // the synthetic "feet" move ~6 cm a frame: all of them count
     o.rollout_weight = weighted ? 20.0 : 0.0;
     o.rollout.frames = 6;
-    CHECK(train(o).steps == 120);
+    CHECK(train(o).train_steps == 120);
     const Checkpoint c = read_checkpoint(o.checkpoint);
     CHECK(c.info.at("options").contains("rollout_loss") == (weighted == 1));
     if (weighted) CHECK(c.info.at("options").at("rollout_loss").at("frames").get<int64_t>() == 6);

@@ -53,7 +53,7 @@ std::set<std::string> contract_names(const FlowConfig& c) {
   auto gconv = [&](const std::string& p) {
     for (const char* n : {"weight", "bias", "importance"}) names.insert(p + n);
   };
-  for (int k = 0; k < h.steps; ++k) {
+  for (int k = 0; k < h.flow_steps; ++k) {
     const std::string s = "steps." + std::to_string(k) + ".";
     for (const char* n : {"actnorm.bias", "actnorm.logs", "invconv.P", "invconv.L", "invconv.U", "invconv.log_s",
                           "invconv.sign_s", "cond.lstm.weight_ih_l0", "cond.lstm.weight_hh_l0", "cond.lstm.bias_ih_l0",
@@ -75,7 +75,7 @@ std::set<std::string> contract_names(const FlowConfig& c) {
   const flow::HistoryEncoder encoder = flow::history_encoder(c.variant, h);
   if (encoder == flow::HistoryEncoder::Shared) history_net("encoder.");
   if (encoder == flow::HistoryEncoder::PerStep)
-    for (int k = 0; k < h.steps; ++k) history_net("steps." + std::to_string(k) + ".cond.stgcn.");
+    for (int k = 0; k < h.flow_steps; ++k) history_net("steps." + std::to_string(k) + ".cond.stgcn.");
   for (const char* n :
        {"norm.pose_mean", "norm.pose_std", "norm.control_mean", "norm.control_std", "seed.poses", "seed.controls"})
     names.insert(n);
@@ -314,9 +314,9 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
     const bool mg = variant == flow::Variant::MG;
     TrainOptions o = tiny_training(dir, variant, mg ? 60 : 20);
     const TrainSummary s = train(o);
-    CHECK(s.steps == o.steps);
+    CHECK(s.train_steps == o.train_steps);
     const auto rows = read_csv(std::filesystem::path(o.checkpoint).replace_extension(".csv").string());
-    REQUIRE(rows.size() == static_cast<size_t>(o.steps / o.val_every));
+    REQUIRE(rows.size() == static_cast<size_t>(o.train_steps / o.val_every));
     CHECK(std::isfinite(rows.back()[4]));                     // validation NLL reported
     CHECK(rows.back()[3] < rows.front()[3] - (mg ? 10 : 1));  // the training NLL falls
 
@@ -329,14 +329,14 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
       }
       text.replace(0, text.find('\n'), "step,elapsed_s,lr,train_nll,val_nll,frames_per_s");
       std::ofstream(csv) << text;
-      o.steps = 70;
+      o.train_steps = 70;
       o.resume = true;
-      CHECK(train(o).steps == 70);
+      CHECK(train(o).train_steps == 70);
       CHECK(read_csv(std::filesystem::path(o.checkpoint).replace_extension(".csv").string()).size() == 7);
 
       // A size asked for that the checkpoint does not have is refused, and the checkpoint is left as it was.
       TrainOptions wider = o;
-      wider.steps = 80;
+      wider.train_steps = 80;
       wider.model.hyper.hidden += 4;
       wider.sizes_asked = {"--hidden"};
       CHECK_THROWS_WITH(train(wider), Catch::Contains("MG.ckpt") &&
@@ -344,8 +344,8 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
                                                           ", not the " + std::to_string(wider.model.hyper.hidden)));
       CHECK(read_checkpoint(o.checkpoint).info.at("step").get<int64_t>() == 70);
       wider.model.hyper.hidden = o.model.hyper.hidden;  // asked for the size it has: it goes on
-      CHECK(train(wider).steps == 80);
-      o.steps = wider.steps;
+      CHECK(train(wider).train_steps == 80);
+      o.train_steps = wider.train_steps;
     }
 
     const std::string model_path = dir + "/model.safetensors";
@@ -361,7 +361,7 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
       CHECK(file.metadata.count(key) == 1);
     CHECK(file.metadata.at("variant") == flow::variant_name(variant));
     const auto training = nlohmann::json::parse(file.metadata.at("training"));
-    CHECK(training.at("steps").get<int64_t>() == o.steps);
+    CHECK(training.at("train_steps").get<int64_t>() == o.train_steps);
     CHECK(training.at("license").get<std::string>() == "CC0 (synthetic test data)");
     CHECK(nlohmann::json::parse(file.metadata.at("hyperparameters")) ==
           hyperparameters_json(o.model.variant, o.model.hyper));
@@ -376,7 +376,7 @@ TEST_CASE("train smoke: a tiny model learns, resumes and exports the engine's fi
     CHECK(half_file.metadata.at("training") == file.metadata.at("training"));
     flow::FlowModel full = flow::load_model(model_path), half = flow::load_model(half_path);
     CHECK(flow::weight_format(half) == flow::WeightFormat::F16);
-    CHECK(half.steps[0].cond.lstm.weight.isApprox(full.steps[0].cond.lstm.weight, 1e-3f));
+    CHECK(half.flow_steps[0].cond.lstm.weight.isApprox(full.flow_steps[0].cond.lstm.weight, 1e-3f));
   }
   std::filesystem::remove_all(dir);
 }
@@ -466,6 +466,6 @@ TEST_CASE("train init: training goes on from a model file's weights in its stand
   CHECK_THROWS_WITH(train(resized),
                     Catch::Contains("predicted.safetensors") && Catch::Contains("--predictor 8, not the 16"));
   resized.model.hyper.predictor = 8;  // the file's own width: training goes on
-  CHECK(train(resized).steps == 10);
+  CHECK(train(resized).train_steps == 10);
   std::filesystem::remove_all(dir);
 }

@@ -84,7 +84,7 @@ TEST_CASE("train import: the imported net generates the engine's frames with the
         worst = std::max(worst, double((x - Map(torch_x.data_ptr<float>(), flow::kPoseDim, 1)).cwiseAbs().maxCoeff()));
       }
       CHECK(worst < 1e-4);
-      CHECK(states.size() == size_t(kTiny.steps));
+      CHECK(states.size() == size_t(kTiny.flow_steps));
     }
 }
 

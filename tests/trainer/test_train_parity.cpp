@@ -52,7 +52,7 @@ TEST_CASE("train parity: the engine and libtorch agree on log-likelihoods and on
     o.model = {variant, {3, 12, 4, 2, 4, 2, 5, c.encoder, c.predictor}};
     o.window.frames = 8;
     o.batch = 8;
-    o.steps = 3;
+    o.train_steps = 3;
     o.val_every = 3;
     o.progress = false;
     o.threads = 1;

@@ -90,14 +90,14 @@ inline flow::train::FlowConfig tiny_config(flow::Variant variant) {
   return c;
 }
 
-inline flow::train::TrainOptions tiny_training(const std::string& dir, flow::Variant variant, int64_t steps) {
+inline flow::train::TrainOptions tiny_training(const std::string& dir, flow::Variant variant, int64_t train_steps) {
   flow::train::TrainOptions o;
   o.cache = dir + "/cache.npz";
   o.checkpoint = dir + "/" + flow::variant_name(variant) + ".ckpt";
   o.model = tiny_config(variant);
   o.window.frames = 8;
   o.batch = 8;
-  o.steps = steps;
+  o.train_steps = train_steps;
   o.lr = 3e-3;
   o.warmup = 5;
   o.val_every = 10;

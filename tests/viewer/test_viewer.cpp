@@ -76,7 +76,7 @@ std::string model_file(flow::Variant variant) {
 std::string exploding_model_file() {
   const std::string path = testdata::temp_dir() + "/exploding.safetensors";
   flow::FlowModel model = flow::make_development_model(flow::Variant::MG, 9, flow::small_hyperparameters());
-  for (flow::FlowStep& step : model.steps) step.actnorm.logs.setConstant(-6.0f);
+  for (flow::FlowStep& step : model.flow_steps) step.actnorm.logs.setConstant(-6.0f);
   flow::prepare(model);
   flow::save_model(path, model);
   return path;
