@@ -42,7 +42,8 @@ struct GenerateOptions {
   uint64_t seed = 0;
   float temperature = 1.0f;
   bool clean_feet = false, lock_feet = false;
-  bool allow_divergence = false;  // a diverged run exits 0 (recorded in the output)
+  std::string root_motion = "on";  // the viewer's one-character default (root_follow.h)
+  bool allow_divergence = false;   // a diverged run exits 0 (recorded in the output)
 };
 
 // "FWD,SIDE,TURN": m/s, m/s, degrees/s.
@@ -82,7 +83,8 @@ Eigen::MatrixXf frame_controls(const GenerateOptions& o, const flow::FlowModel& 
 
 void run_generate(const GenerateOptions& o) {
   if (!o.path.empty())
-    return generate_along_path({o.model, o.path, o.output, o.seed, o.temperature, o.lock_feet, o.frames});
+    return generate_along_path(
+        {o.model, o.path, o.output, o.seed, o.temperature, o.lock_feet, o.frames, o.allow_divergence});
   if (o.frames < 1 || o.frames > flow::limits::kMaxClipFrames)  // the readers' limit: the output re-imports
     throw flow::Error("--frames must be in [1, " + std::to_string(flow::limits::kMaxClipFrames) + "], got " +
                       std::to_string(o.frames));
@@ -96,6 +98,7 @@ void run_generate(const GenerateOptions& o) {
 
   flow::GeneratorOptions options;
   options.temperature = o.temperature;
+  options.follow_feet = o.root_motion == "on";
   flow::Generator gen = flow::make_generator(model, 1, options);
   flow::set_missing(gen, 0, missing);
   flow::Features seed;
@@ -143,7 +146,7 @@ void run_generate(const GenerateOptions& o) {
   const int64_t allowed = o.allow_divergence;
   archive["allow_divergence"] = flow::npy_from_ints({}, &allowed);
   archive["missing"] = {"|b1", {flow::kMarkers}, std::vector<uint8_t>(missing.begin(), missing.end())};
-  archive["metadata"] = flow::clip_metadata(out.fps, {o.model, o.clean_feet, o.lock_feet});
+  archive["metadata"] = flow::clip_metadata(out.fps, {o.model, o.clean_feet, o.lock_feet, options.follow_feet});
   flow::write_npz(o.output, archive);
 
   std::fprintf(stderr, "%s (%s): %d frames at %g fps, temperature %g, seed %llu -> %s", o.model.c_str(),
@@ -201,6 +204,12 @@ void add_generate_command(CLI::App& root) {
   cmd->add_flag("--clean-feet", o->clean_feet,
                 "Clean planted feet (foot-contact cleanup, flow/motion/foot_cleanup.h); "
                 "labelled \"feet\": \"cleaned\" in the metadata");
+  cmd->add_option("--root-motion", o->root_motion,
+                  "on: the root follows the planted feet near where the controls drive it, the lag fed back into "
+                  "the model's command (root_follow.h; beyond the paper; the viewer's default); off: the root "
+                  "integrates the controls exactly (the paper's sampling). Labelled \"root\" in the metadata")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   cmd->add_flag("--lock-feet", o->lock_feet,
                 "Lock planted feet live, before each pose joins the history (flow/motion/"
                 "foot_lock.h; beyond the paper); labelled \"feet\": \"locked\" in the metadata");

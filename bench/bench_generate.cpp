@@ -4,12 +4,15 @@
 //   BM_<V>_reconstruct_single     a 30 s clip (600 frames), one at a time
 //   BM_<V>_reconstruct_batch/B    B such clips as columns of one batch
 //   BM_foot_lock                  live foot locking of one frame (foot_lock.h) on a walk whose stances slide
+//   BM_root_follow                root motion of one frame (root_follow.h): the command fed back, the root moved
+//   BM_STMG_generate_stream_follow  the stream with root motion on (the viewer's one-character default)
 // Counters: frames_per_s (generated or reconstructed frames), s_per_frame, and for the stream the
 // memory-bandwidth bound, the weight bytes one frame reads at ~85 GB/s.
 #include "flow/model/development_model.h"
 #include "flow/model/generator.h"
 #include "flow/model/reconstruct.h"
 #include "flow/motion/foot_lock.h"
+#include "flow/motion/root_follow.h"
 #include "flow/motion/synthetic_walk.h"
 
 #include <benchmark/benchmark.h>
@@ -37,9 +40,11 @@ void report(benchmark::State& state, double frames_per_iteration) {
   state.counters["s_per_frame"] = benchmark::Counter(frames, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-void generate(benchmark::State& state, Variant v, int batch) {
+void generate(benchmark::State& state, Variant v, int batch, bool follow_feet = false) {
   const flow::FlowModel& model = model_of(v);
-  flow::Generator gen = flow::make_generator(model, batch);
+  flow::GeneratorOptions options;
+  options.follow_feet = follow_feet;
+  flow::Generator gen = flow::make_generator(model, batch, options);
   const Eigen::MatrixXf controls = flow::controls_from_rates(1.3f, 0.0f, 10.0f, model.fps).replicate(1, batch);
   for (auto _ : state) {
     flow::step(gen, controls);
@@ -80,7 +85,30 @@ void BM_foot_lock(benchmark::State& state) {
   report(state, 1);
 }
 
+// Root motion's own cost per frame: a 6 s walk's body-frame poses, the command fed back and the root
+// moved with the planted heel, the state reset at each loop.
+void BM_root_follow(benchmark::State& state) {
+  flow::WalkOptions o;
+  o.slide_mps = 0.3f;
+  const flow::Clip walk = flow::synthetic_walk(o).clip;
+  flow::RootFollow follow = flow::make_root_follow(walk.fps);
+  const Eigen::Vector3f command = flow::controls_from_rates(1.3f, 0.0f, 0.0f, walk.fps);
+  Eigen::VectorXf body(flow::kPoseDim);
+  int t = 0;
+  for (auto _ : state) {
+    if (t == walk.frames()) t = 0, flow::reset(follow, {});
+    body = walk.markers.col(t++);
+    for (int m = 0; m < flow::kMarkers; ++m) body[3 * m + 2] -= walk.markers(3 * flow::Hip + 2, t - 1);
+    const Eigen::Vector3f fed = flow::command_for_model(follow, command.data());
+    const flow::RootState root = flow::followed_root(follow, command.data(), fed.data(), body.data());
+    flow::commit(follow, command.data(), root, body.data());
+    benchmark::DoNotOptimize(root);
+  }
+  report(state, 1);
+}
+
 void BM_MG_generate_stream(benchmark::State& s) { generate(s, Variant::MG, 1); }
+void BM_STMG_generate_stream_follow(benchmark::State& s) { generate(s, Variant::STMG, 1, true); }
 void BM_SMG_generate_stream(benchmark::State& s) { generate(s, Variant::SMG, 1); }
 void BM_STMG_generate_stream(benchmark::State& s) { generate(s, Variant::STMG, 1); }
 void BM_MG_generate_batch(benchmark::State& s) { generate(s, Variant::MG, int(s.range(0))); }
@@ -94,6 +122,8 @@ void BM_STMG_reconstruct_batch(benchmark::State& s) { reconstruct(s, Variant::ST
 }  // namespace
 
 BENCHMARK(BM_foot_lock);
+BENCHMARK(BM_root_follow);
+BENCHMARK(BM_STMG_generate_stream_follow);
 BENCHMARK(BM_MG_generate_stream);
 BENCHMARK(BM_SMG_generate_stream);
 BENCHMARK(BM_STMG_generate_stream);

@@ -218,6 +218,8 @@ ClipOrigin read_origin(const NpzArchive& archive) {
   const nlohmann::json meta = nlohmann::json::parse(it->second.bytes.begin(), it->second.bytes.end(), nullptr, false);
   if (!meta.is_object()) return origin;
   if (auto m = meta.find("model"); m != meta.end() && m->is_string()) origin.model = m->get<std::string>();
+  if (auto r = meta.find("root"); r != meta.end() && r->is_string())
+    origin.root_followed = r->get<std::string>() == "follows the feet";
   if (auto f = meta.find("feet"); f != meta.end() && f->is_string()) {  // "raw", "locked", "cleaned", "locked, cleaned"
     const std::string feet = f->get<std::string>();
     origin.feet_cleaned = feet.find("cleaned") != std::string::npos;
@@ -300,7 +302,7 @@ Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* n
 
 // ---------------------------------------------------------------- saving and metadata
 NpyArray clip_metadata(float fps, const ClipOrigin& origin) {
-  const nlohmann::json meta = {
+  nlohmann::json meta = {
       {"format", "flowstep-clip"},
       {"flowstep_version", kFlowstepVersion},
       {"markers_unit", "m"},
@@ -313,6 +315,7 @@ NpyArray clip_metadata(float fps, const ClipOrigin& origin) {
                : origin.feet_cleaned                     ? "cleaned"
                                                          : "raw"},
   };
+  if (!origin.model.empty()) meta["root"] = origin.root_followed ? "follows the feet" : "integrates the controls";
   return npy_from_bytes(meta.dump());
 }
 

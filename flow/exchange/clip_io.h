@@ -30,9 +30,10 @@ struct LoadOptions {
 
 // Where a clip came from, for its metadata.
 struct ClipOrigin {
-  std::string model;          // the model file that generated or filled it; "" for data
-  bool feet_cleaned = false;  // went through foot_cleanup.h
-  bool feet_locked = false;   // made with live foot locking (foot_lock.h)
+  std::string model;           // the model file that generated or filled it; "" for data
+  bool feet_cleaned = false;   // went through foot_cleanup.h
+  bool feet_locked = false;    // made with live foot locking (foot_lock.h)
+  bool root_followed = false;  // its root followed its planted feet (root_follow.h), else integrated the controls
 };
 
 // What loading noticed, for the commands to tell the user.

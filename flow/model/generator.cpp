@@ -95,6 +95,9 @@ Generator make_generator(const FlowModel& model, int batch, const GeneratorOptio
   gen.control = Eigen::MatrixXf::Zero(kControlDim, batch);
   gen.log_likelihood = Eigen::VectorXf::Constant(batch, kNaN);
   gen.root.assign(size_t(batch), RootState{});
+  gen.upcoming.assign(size_t(batch), RootState{});
+  gen.follow.assign(size_t(batch), make_root_follow(model.fps, options.follow));
+  gen.command = Eigen::MatrixXf::Zero(kControlDim, batch);
   gen.missing.assign(size_t(batch), MarkerMask{});
   gen.rng.assign(size_t(batch), Rng{});
   gen.frames.assign(size_t(batch), 0);
@@ -156,10 +159,17 @@ void restart(Generator& gen, int column, uint64_t seed) {
     if (t > 0) root = advance_root(root, controls + kControlDim * t);
   }
   current_control(gen, column)[0] = current_control(gen, column)[1] = current_control(gen, column)[2] = 0;
-  gen.root[b] = root;
+  gen.root[b] = gen.upcoming[b] = root;
+  reset(gen.follow[b], root);
   gen.last_pose.col(column) = gen.pose.col(column) = gen.seed_poses.col(column).tail(kPoseDim);
   place_pose(gen.pose.col(column).data(), root, gen.world.col(column).data());
   gen.log_likelihood[column] = kNaN;
+}
+
+void set_follow_feet(Generator& gen, bool on) {
+  if (on && !gen.options.follow_feet)
+    for (int b = 0; b < gen.batch; ++b) reset(gen.follow[size_t(b)], gen.root[size_t(b)]);
+  gen.options.follow_feet = on;
 }
 
 void set_missing(Generator& gen, int column, const MarkerMask& missing) {
@@ -172,7 +182,12 @@ void sample_frame(Generator& gen, const Eigen::Ref<const Eigen::MatrixXf>& contr
   assert(controls.rows() == kControlDim && controls.cols() == gen.batch);
   const FlowModel& model = *gen.model;
   const float tau = gen.options.temperature;
+  gen.command = controls;
   gen.control = controls;
+  for (size_t b = 0; gen.options.follow_feet && b < gen.follow.size(); ++b) {
+    const Eigen::Vector3f fed = command_for_model(gen.follow[b], gen.command.col(Eigen::Index(b)).data());
+    for (int i = 0; i < kControlDim; ++i) gen.control(i, Eigen::Index(b)) = fed[i];  // (GCC 12 misreads col() = fed)
+  }
   for (int b = 0; b < gen.batch; ++b) {
     standardize_control(model, gen.control.col(b).data(), current_control(gen, b));
     float* z = gen.z.col(b).data();
@@ -184,6 +199,12 @@ void sample_frame(Generator& gen, const Eigen::Ref<const Eigen::MatrixXf>& contr
   }
   inverse(model, gen.z, gen.history, gen.controls, gen.state, gen.work, gen.x, gen.log_likelihood);
   gen.pose = (gen.x.array().colwise() * model.norm.pose_std.array()).colwise() + model.norm.pose_mean.array();
+  for (int b = 0; b < gen.batch; ++b) {
+    const size_t s = size_t(b);
+    gen.upcoming[s] = !gen.options.follow_feet ? advance_root(gen.root[s], gen.control.col(b).data())
+                                               : followed_root(gen.follow[s], gen.command.col(b).data(),
+                                                               gen.control.col(b).data(), gen.pose.col(b).data());
+  }
 }
 
 void commit_frame(Generator& gen) {
@@ -198,17 +219,23 @@ void commit_frame(Generator& gen) {
       continue;
     }
     push_history(gen, b, gen.pose.col(b).data());
+    if (gen.options.follow_feet) {  // the history's control is the step the root took
+      const RootState& from = gen.root[s];
+      const RootState& to = gen.upcoming[s];
+      const Eigen::Vector3d step = body_from_world(from, {to.x, 0.0, to.z});
+      const float taken[kControlDim] = {float(step.z()), float(step.x()), float(to.heading - from.heading)};
+      standardize_control(model, taken, current_control(gen, b));
+      commit(gen.follow[s], gen.command.col(b).data(), gen.upcoming[s], gen.pose.col(b).data());
+    }
     slide_controls(gen, b);
-    gen.root[s] = advance_root(gen.root[s], gen.control.col(b).data());
+    gen.root[s] = gen.upcoming[s];
     gen.last_pose.col(b) = gen.pose.col(b);
     place_pose(gen.pose.col(b).data(), gen.root[s], gen.world.col(b).data());
     ++gen.frames[s];
   }
 }
 
-RootState next_root(const Generator& gen, int column) {
-  return advance_root(gen.root[size_t(column)], gen.control.col(column).data());
-}
+RootState next_root(const Generator& gen, int column) { return gen.upcoming[size_t(column)]; }
 
 void lock_sampled_feet(Generator& gen, int column, FootLock& lock, const RootState& root) {
   float* pose = gen.pose.col(column).data();
@@ -251,7 +278,10 @@ std::vector<Eigen::VectorXf> score(const FlowModel& model, const std::vector<Fea
                   std::to_string(history) + " (its history)");
     longest = std::max(longest, clip.frames());
   }
-  Generator gen = make_generator(model, batch, {0.0f, std::numeric_limits<float>::infinity()});
+  GeneratorOptions options;
+  options.temperature = 0.0f;
+  options.bone_ratio_limit = std::numeric_limits<float>::infinity();
+  Generator gen = make_generator(model, batch, options);
   for (int b = 0; b < batch; ++b) {
     set_missing(gen, b, missing);
     start(gen, b, clips[size_t(b)].poses.leftCols(history), clips[size_t(b)].controls.leftCols(history),

@@ -24,6 +24,7 @@
 #include "flow/model/marker_set.h"
 #include "flow/motion/features.h"
 #include "flow/motion/foot_lock.h"
+#include "flow/motion/root_follow.h"
 
 #include <cstdint>
 #include <vector>
@@ -34,6 +35,11 @@ namespace flow {
 struct GeneratorOptions {
   float temperature = 1.0f;       // τ: z ~ N(0, τ² I); 0 gives z = 0 and draws nothing
   float bone_ratio_limit = 3.0f;  // the divergence guard's bound on length / model length
+  // Root motion (root_follow.h; beyond the paper): each sequence's root follows its planted heels near
+  // the root its controls move exactly, the lag fed back into the controls the model sees, and the
+  // history's controls are the root's actual steps. Off: the root integrates the controls exactly.
+  bool follow_feet = false;
+  RootFollowOptions follow;
 };
 
 struct Generator {
@@ -49,14 +55,17 @@ struct Generator {
 
   // This frame, per column.
   Eigen::MatrixXf z, x;            // kPoseDim x B: latent and standardized pose
-  Eigen::MatrixXf control;         // kControlDim x B: its raw controls
+  Eigen::MatrixXf control;         // kControlDim x B: its raw controls as the model saw them
   Eigen::MatrixXf pose;            // kPoseDim x B: raw body-frame pose (the last good one if diverged)
   Eigen::MatrixXf last_pose;       // kPoseDim x B: the newest committed pose of each sequence
   Eigen::MatrixXf world;           // kPoseDim x B: `pose` placed at `root`
   Eigen::VectorXf log_likelihood;  // B: log p(pose | context), nats in standardized units; NaN if diverged
 
   // Per sequence.
-  std::vector<RootState> root;  // the world root of the newest pose
+  std::vector<RootState> root;      // the world root of the newest pose
+  std::vector<RootState> upcoming;  // the root this frame is shown at (set by sample_frame)
+  std::vector<RootFollow> follow;   // used while options.follow_feet (set_follow_feet switches it)
+  Eigen::MatrixXf command;          // kControlDim x B: the caller's controls this frame (before feedback)
   std::vector<MarkerMask> missing;
   std::vector<Rng> rng;
   std::vector<int> frames;        // frames generated since the seed
@@ -82,6 +91,9 @@ void start(Generator& gen, int column, const Eigen::Ref<const Eigen::MatrixXf>& 
 void start_from_model_seed(Generator& gen, int column, uint64_t seed);  // its first T_h frames, root 0
 void restart(Generator& gen, int column, uint64_t seed);                // the same seed poses; clears divergence
 void set_missing(Generator& gen, int column, const MarkerMask& missing);
+// Root motion on or off for every sequence from the next frame (GeneratorOptions::follow_feet); switching
+// on starts each sequence's simulated root where its root is.
+void set_follow_feet(Generator& gen, bool on);
 
 // ---------------------------------------------------------------- stepping
 // One frame for every sequence; `controls` is kControlDim x B, raw per-frame units. Diverged
@@ -99,7 +111,7 @@ void commit_frame(Generator& gen);
 // the history (beyond the paper: the model then conditions on planted feet, and its own samples
 // slide less). `root` is where the caller shows the frame: next_root for the generator's own.
 // A diverged sequence or a non-finite sample is left alone (the lock does not see it).
-RootState next_root(const Generator& gen, int column);  // the root commit_frame will advance to
+RootState next_root(const Generator& gen, int column);  // the root commit_frame will advance to (upcoming)
 void lock_sampled_feet(Generator& gen, int column, FootLock& lock, const RootState& root);
 
 // step() with every sequence's feet locked at its own next root: one FootLock per column, or

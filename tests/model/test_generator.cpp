@@ -56,7 +56,10 @@ TEST_CASE("generator: deterministic for a seed, different for another", "[genera
 
 TEST_CASE("generator: temperature 0 samples z = 0 whatever the seed", "[generator]") {
   const flow::FlowModel model = flow::make_development_model(Variant::STMG, 4, flow::small_hyperparameters());
-  flow::Generator a = flow::make_generator(model, 1, {0.0f, 3.0f}), b = flow::make_generator(model, 1, {0.0f, 3.0f});
+  flow::GeneratorOptions mode;
+  mode.temperature = 0.0f;
+  flow::Generator a = flow::make_generator(model, 1, mode);
+  flow::Generator b = flow::make_generator(model, 1, mode);
   flow::start_from_model_seed(b, 0, 99);
   CHECK(run(a, 10) == run(b, 10));
   CHECK(a.z.isZero(0));
