@@ -10,10 +10,12 @@
 #include "flow/core/error.h"
 #include "flow/eval/evaluation.h"
 #include "flow/eval/report.h"
+#include "flow/io/atomic_write.h"
 #include "flow/io/output_path.h"
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 namespace app {
@@ -27,6 +29,8 @@ struct EvalCommand {
   bool compare_locked = false;    // also the generation rows with feet locked live
   flow::GapOptions gaps;
   bool no_gaps = false;
+  int driven_seeds = 3;      // 0: no driven block
+  bool driven_only = false;  // only the driven block
 };
 
 // "[#########           ]  45%  1m12s left", redrawn in place.
@@ -47,9 +51,21 @@ void draw_progress(int done, int total, std::chrono::steady_clock::time_point st
 }
 
 void run_eval(EvalCommand c) {
-  if (c.save_clips) c.eval.save_clips_dir = c.output + "/clips";
   flow::check_output(c.output, {{}, {c.eval.models_dir, c.eval.data_dir, c.eval.split_file}, true, "-o"});
+  if (c.save_clips) c.eval.save_clips_dir = c.output + "/clips";
   flow::Evaluation eval = flow::load_evaluation(c.eval);
+  if (c.driven_only) {  // the driven block alone, as driven.md and driven.json (for model selection)
+    flow::DrivenOptions d;
+    d.seeds = std::max(1, c.driven_seeds);
+    const flow::DrivenStudy driven = flow::run_driven(eval, d);
+    std::filesystem::create_directories(c.output);
+    const std::string md = flow::driven_markdown(eval, driven), json = flow::driven_json(eval, driven).dump(1);
+    flow::write_file_atomically(c.output + "/driven.md", [&](std::ostream& out) { out << md; });
+    flow::write_file_atomically(c.output + "/driven.json", [&](std::ostream& out) { out << json; });
+    std::fprintf(stderr, "eval: driven by held commands, %lld frames in %.1f s; %s/driven.md\n",
+                 driven.generated_frames, driven.run_seconds, c.output.c_str());
+    return;
+  }
   std::fprintf(stderr, "eval: %zu model(s), %zu clip(s), %zu input configuration(s), %d seed(s), %d thread(s)\n",
                eval.models.size(), eval.clips.size(), eval.configs.size(), c.eval.seeds, eval.threads);
   const auto start = std::chrono::steady_clock::now();
@@ -99,6 +115,15 @@ void run_eval(EvalCommand c) {
     std::fprintf(stderr, "walk check %s: %d / %zu walk clips, %d / %zu constant commands passed\n",
                  eval.models[size_t(m.model)].name.c_str(), m.passed_clips(), m.clips.size(), m.passed_constants(),
                  m.constants.size());
+  flow::DrivenStudy driven;
+  if (c.driven_seeds > 0) {
+    flow::DrivenOptions d;
+    d.seeds = c.driven_seeds;
+    driven = flow::run_driven(eval, d);
+    std::fprintf(stderr, "eval: driven by held commands, %lld frames in %.1f s\n", driven.generated_frames,
+                 driven.run_seconds);
+    extras.driven = &driven;
+  }
   flow::write_report(c.output, eval, &walks, extras);
 }
 
@@ -118,23 +143,40 @@ void add_eval_command(CLI::App& root) {
                   "Missing-marker configurations, one MARKERS text each (repeat the option; 'a;b' also splits)")
       ->delimiter(';')
       ->capture_default_str();
-  cmd->add_option("--seeds", c->eval.seeds, "Generation runs per row")->capture_default_str();
-  cmd->add_option("--clips", c->eval.clips, "Use this many test clips, evenly spaced (0 = all)")->capture_default_str();
-  cmd->add_option("--threads", c->eval.threads, "Worker threads (0 = all cores)")->capture_default_str();
-  cmd->add_option("--batch", c->eval.batch, "Clips per generator batch (matrix columns)")->capture_default_str();
-  cmd->add_option("--temperature", c->eval.temperature, "Generation temperature τ")->capture_default_str();
+  cmd->add_option("--seeds", c->eval.seeds, "Generation runs per row")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_option("--clips", c->eval.clips, "Use this many test clips, evenly spaced (0 = all)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--threads", c->eval.threads, "Worker threads (0 = all cores)")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
+  cmd->add_option("--batch", c->eval.batch, "Clips per generator batch (matrix columns)")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  cmd->add_option("--temperature", c->eval.temperature, "Generation temperature τ")
+      ->check(CLI::Range(0.0, 2.0))
+      ->capture_default_str();
   cmd->add_option("--fill-temperature", c->eval.fill_temperature,
                   "Reconstruction temperature (0 = deterministic, one run)")
+      ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
   cmd->add_option("--compare-temperature", c->compare_temperature,
                   "Also run the generation rows at this temperature and report both side by side (0 = off)")
+      ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
   cmd->add_option("--gap-clips", c->gaps.clips, "Clips for the real-gap rows (those long enough, evenly spaced)")
+      ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_flag("--compare-locked", c->compare_locked,
                 "Also run the generation rows with planted feet locked live, as the viewer does (at the "
                 "--compare-temperature where given), and report them beside the raw ones");
   cmd->add_flag("--no-gaps", c->no_gaps, "Skip the real-gap rows");
+  cmd->add_option("--driven-seeds", c->driven_seeds,
+                  "Seeds of the driven block: held commands from each model's seed, as the viewer drives "
+                  "(0 = skip it)")
+      ->check(CLI::Range(0, 16))
+      ->capture_default_str();
+  cmd->add_flag("--driven-only", c->driven_only, "Run only the driven block (driven.md, driven.json)");
   cmd->add_flag("--save-clips", c->save_clips, "Also write every scored clip as npz under REPORT_DIR/clips/");
   cmd->callback([c] { run_eval(*c); });
 }

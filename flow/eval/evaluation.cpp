@@ -201,7 +201,17 @@ void run_generation(Evaluation& eval, const WorkItem& item) {
     score.log_likelihood = ll_count[size_t(b)] ? ll_sum[size_t(b)] / ll_count[size_t(b)] : kNaN;
     if (!truth.empty()) score.truth_log_likelihood = finite_mean(truth[size_t(b)], first);
     const int diverged = gen.diverged_at[size_t(b)];
-    if (diverged >= 0 && diverged < spans[size_t(b)].frames()) score.diverged_at = first + diverged;
+    if (diverged >= 0 && diverged < spans[size_t(b)].frames()) {
+      score.diverged_at = first + diverged;
+      // A diverged sequence holds its last pose: still feet that never landed. Skating counts the
+      // frames before it only (a row of such clips reads "no contacts", not the best skating).
+      Clip before;
+      before.fps = spans[size_t(b)].fps;
+      before.markers = spans[size_t(b)].markers.leftCols(diverged);
+      score.skate = SkatePool{};
+      if (diverged >= 2)
+        for (const int heel : {LHeel, RHeel}) add(score.skate, foot_contacts(before, heel, eval.options.contacts));
+    }
     if (item.seed == 0 && row.spec.config > 0)
       score.future =
           spans[size_t(b)].markers.leftCols(std::min(eval.options.protocol_future_frames, spans[size_t(b)].frames()));

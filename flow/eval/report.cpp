@@ -46,6 +46,7 @@ struct Column {
   int decimals = 2;
   double scale = 1;
   Best best = Best::Lower;
+  std::string not_applicable = "—";  // shown where the value is not a number
 };
 
 struct Line {
@@ -74,7 +75,8 @@ std::string markdown_table(const std::vector<std::string>& label_headers, const 
     for (const std::string& label : line.labels) out << ' ' << label << " |";
     for (const Column& c : columns) {
       const Spread* s = line.row ? c.get(*line.row) : nullptr;
-      const std::string text = s ? format_spread(*s, c.decimals, c.scale) : "—";
+      std::string text = s ? format_spread(*s, c.decimals, c.scale) : "—";
+      if (line.row && text == "—") text = c.not_applicable;
       // Best of its block: compare the values as shown, so equal-looking values are bold together.
       bool best = false;
       const double value = shown_value(c, line.row);
@@ -123,7 +125,7 @@ Column footstep_column(const std::string& header, Spread RowSummary::*field, int
 }
 
 Column skate_column(const std::string& header, Spread RowSummary::*field, int decimals, double scale = 1) {
-  return {header, [field](const Row& r) { return &(r.summary.*field); }, decimals, scale, Best::Lower};
+  return {header, [field](const Row& r) { return &(r.summary.*field); }, decimals, scale, Best::Lower, "no contacts"};
 }
 
 std::vector<Column> footstep_columns() {
@@ -360,7 +362,8 @@ std::string report_markdown(const Evaluation& eval, const WalkCheck* walks, cons
      << (extras.gaps ? "\n" + gaps_markdown(eval, *extras.gaps) : std::string())
      << (extras.other_temperature ? "\n" + temperature_markdown(eval, *extras.other_temperature) : std::string())
      << (extras.locked ? "\n" + locked_markdown(extras.raw ? *extras.raw : eval, *extras.locked) : std::string())
-     << (walks ? "\n" + walk_check_markdown(eval, *walks) : std::string()) << "\n## Figures\n\n"
+     << (walks ? "\n" + walk_check_markdown(eval, *walks) : std::string())
+     << (extras.driven ? "\n" + driven_markdown(eval, *extras.driven) : std::string()) << "\n## Figures\n\n"
      << "- ![Fig. 3 (a)](fig3a_footsteps_complete.svg) footstep count against v_tol, complete past\n"
      << "- ![Fig. 3 (b)](fig3b_footsteps_incomplete.svg) the same, incomplete past\n"
      << "- ![bone RMSE over time](fig_bone_rmse_over_time.svg) bone-length RMSE over generated time, incomplete past\n"

@@ -13,6 +13,7 @@
 // Every file is written atomically. Best values per column (within one input block) are in bold:
 // footstep columns closest to the ground truth, errors and divergences lowest, likelihoods highest.
 #pragma once
+#include "flow/eval/driven.h"
 #include "flow/eval/evaluation.h"
 #include "flow/eval/gaps.h"
 #include "flow/eval/protocol.h"
@@ -29,8 +30,9 @@ struct ReportExtras {
   const ProtocolStudy* protocol = nullptr;
   const GapStudy* gaps = nullptr;
   const Evaluation* other_temperature = nullptr;  // generation rows at another τ (EvalOptions::generation_only)
-  const Evaluation* locked = nullptr;  // generation rows with feet locked live (EvalOptions::lock_feet), at `raw`'s τ
-  const Evaluation* raw = nullptr;     // the run `locked` is compared with: this report's or other_temperature
+  const Evaluation* locked = nullptr;   // generation rows with feet locked live (EvalOptions::lock_feet), at `raw`'s τ
+  const Evaluation* raw = nullptr;      // the run `locked` is compared with: this report's or other_temperature
+  const DrivenStudy* driven = nullptr;  // held commands from the models' seeds (driven.h)
 };
 
 // With `walks`, report.md also has the walk check (walk_check.h) and tables.json its numbers.

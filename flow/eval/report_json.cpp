@@ -128,6 +128,7 @@ nlohmann::json tables_json(const Evaluation& eval, const WalkCheck* walks, const
     j["rows"].push_back(r);
   }
   if (walks) j["walk_check"] = walk_check_json(eval, *walks);
+  if (extras.driven) j["driven"] = driven_json(eval, *extras.driven);
   if (extras.protocol) j["protocol"] = protocol_json(eval, *extras.protocol);
   if (extras.gaps) j["gaps"] = gaps_json(eval, *extras.gaps);
   const auto generation_rows = [](const Evaluation& other) {
