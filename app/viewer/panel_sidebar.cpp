@@ -1,7 +1,10 @@
-// panel_sidebar.cpp — the layout of the window and the left column that hosts the panels.
+// panel_sidebar.cpp — the layout of the window and the left column that hosts the panels (and the
+// Author window that floats beside it).
 #include "app/viewer/panels.h"
 
 #include <imgui.h>
+
+#include <algorithm>
 
 namespace app {
 
@@ -31,9 +34,22 @@ void draw_sidebar(ViewerState& state, const engine::Viewport& area) {
   ImGui::TextDisabled("motion synthesis studio");
   ImGui::Separator();
   if (ImGui::CollapsingHeader("Drive", ImGuiTreeNodeFlags_DefaultOpen)) draw_drive_panel(state);
-  if (ImGui::CollapsingHeader("Author", ImGuiTreeNodeFlags_DefaultOpen)) draw_author_panel(state);
   if (ImGui::CollapsingHeader("Markers", ImGuiTreeNodeFlags_DefaultOpen)) draw_markers_panel(state);
   if (ImGui::CollapsingHeader("Export", ImGuiTreeNodeFlags_DefaultOpen)) draw_export_panel(state);
+  ImGui::End();
+
+  // Authoring floats over the 3D view's top-left, collapsed until opened: in this column it would
+  // overflow at 720 px, and a column that scrolls is drawn again in full every frame (engine/ui_layer.h).
+  AuthorState& author = state.author;
+  if (author.panel_request)
+    ImGui::SetNextWindowCollapsed(!*author.panel_request, ImGuiCond_Always), author.panel_request.reset();
+  else
+    ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(area.x + area.width) + 12.0f, 84.0f), ImGuiCond_FirstUseEver);
+  // At most the 3D view's upper part, so it ends above the timeline; longer, it scrolls.
+  ImGui::SetNextWindowSize(ImVec2(330.0f, std::max(160.0f, 0.42f * static_cast<float>(area.height))),
+                           ImGuiCond_FirstUseEver);
+  if (ImGui::Begin("Author", nullptr, ImGuiWindowFlags_NoSavedSettings)) draw_author_panel(state);
   ImGui::End();
 }
 

@@ -250,7 +250,10 @@ int waypoint_near(const flow::Path& path, const glm::vec3& floor) {
   double best = 0.3;
   for (size_t i = 0; i < path.waypoints.size(); ++i) {
     const double d = std::hypot(path.waypoints[i].x - floor.x, path.waypoints[i].z - floor.z);
-    if (d < best) best = d, near = int(i);
+    if (d < best) {
+      best = d;
+      near = int(i);
+    }
   }
   return near;
 }
@@ -259,7 +262,8 @@ int waypoint_near(const flow::Path& path, const glm::vec3& floor) {
 bool click_floor(AuthorState& a, const glm::vec3& floor) {
   if (waypoint_near(a.path, floor) >= 0) return false;
   flow::Waypoint w;
-  w.x = floor.x, w.z = floor.z;
+  w.x = floor.x;
+  w.z = floor.z;
   if (!a.path.waypoints.empty()) w.speed = a.path.waypoints.back().speed;
   a.path.waypoints.push_back(w);
   return true;
@@ -277,7 +281,8 @@ bool author_mouse(ViewerState& state, const std::vector<engine::Viewport>& views
   if (ImGui::IsMouseClicked(ImGuiMouseButton_Left) && near >= 0) a.dragging = near;
   if (a.dragging >= 0 && a.dragging < int(a.path.waypoints.size())) {
     if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
-      a.path.waypoints[size_t(a.dragging)].x = floor->x, a.path.waypoints[size_t(a.dragging)].z = floor->z;
+      a.path.waypoints[size_t(a.dragging)].x = floor->x;
+      a.path.waypoints[size_t(a.dragging)].z = floor->z;
       return true;
     }
     a.dragging = -1;
@@ -325,7 +330,7 @@ void check_author_action(const std::string& text, const std::string& where) {
       throw flow::Error(where + ": 'author " + line.verb + "' takes " + std::to_string(low) +
                         (high > low ? " to " + std::to_string(high) : "") + " arguments");
     for (size_t i = 0; i < line.words.size(); ++i)
-      if (line.verb != "save" && line.verb != "load") number(line.words[i], where);
+      if (line.verb != "save" && line.verb != "load" && line.verb != "panel") number(line.words[i], where);
   };
   if (line.verb == "waypoint")
     arity(3, 4);
@@ -337,13 +342,16 @@ void check_author_action(const std::string& text, const std::string& where) {
     arity(1, 1);
   else if (line.verb == "save" || line.verb == "load")
     arity(1, 1);
-  else if (line.verb == "clear" || line.verb == "walk" || line.verb == "trim" || line.verb == "delete" ||
-           line.verb == "undo" || line.verb == "redo")
+  else if (line.verb == "panel") {
+    if (line.words.size() != 1 || (line.words[0] != "open" && line.words[0] != "close"))
+      throw flow::Error(where + ": 'author panel' takes open or close");
+  } else if (line.verb == "clear" || line.verb == "walk" || line.verb == "trim" || line.verb == "delete" ||
+             line.verb == "undo" || line.verb == "redo")
     arity(0, 0);
   else
     throw flow::Error(where + ": unknown author action " + flow::quote_input(line.verb) +
                       " (waypoint, click, clear, walk, select, regenerate, trim, delete, splice, take, undo, redo, "
-                      "save, load)");
+                      "save, load, panel)");
 }
 
 void run_author_action(ViewerState& state, const std::string& text, const std::string& where) {
@@ -353,7 +361,9 @@ void run_author_action(ViewerState& state, const std::string& text, const std::s
   const auto arg = [&](size_t i) { return number(line.words[i], where); };
   if (line.verb == "waypoint") {
     flow::Waypoint w;
-    w.x = arg(0), w.z = arg(1), w.speed = float(arg(2));
+    w.x = arg(0);
+    w.z = arg(1);
+    w.speed = float(arg(2));
     if (line.words.size() > 3) w.stop_s = float(arg(3));
     a.path.waypoints.push_back(w);
   } else if (line.verb == "click") {  // as a mouse click on the first view's floor, in framebuffer pixels
@@ -365,7 +375,8 @@ void run_author_action(ViewerState& state, const std::string& text, const std::s
   } else if (line.verb == "walk") {
     author_walk_path(state);
   } else if (line.verb == "select") {
-    a.session.selection_begin_s = arg(0), a.session.selection_end_s = arg(1);
+    a.session.selection_begin_s = arg(0);
+    a.session.selection_end_s = arg(1);
   } else if (line.verb == "regenerate") {
     a.edit_seed = int(arg(0));
     a.speed_scale = line.words.size() > 1 ? float(arg(1)) : 1.0f;
@@ -387,6 +398,8 @@ void run_author_action(ViewerState& state, const std::string& text, const std::s
     author_save_session(state, line.words[0]);
   } else if (line.verb == "load") {
     author_load_session(state, line.words[0]);
+  } else if (line.verb == "panel") {
+    a.panel_request = line.words[0] == "open";
   }
 }
 

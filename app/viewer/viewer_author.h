@@ -14,7 +14,7 @@
 //   author walk                        slot 0's model walks the path: a new take
 //   author select A B                  the span A..B seconds of the selected take
 //   author regenerate SEED [SPEED TURN] | trim | delete | splice TAKE SECONDS
-//   author take N | undo | redo | save FILE | load FILE
+//   author take N | undo | redo | save FILE | load FILE | panel open|close
 #pragma once
 #include "engine/input.h"
 #include "engine/viewport.h"
@@ -22,6 +22,7 @@
 #include "flow/exchange/take.h"
 #include "flow/motion/path.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,7 @@ struct AuthorState {
   float speed_scale = 1.0f, turn_dps = 0.0f;  // a regenerated span's controls changed (take_edit.h)
   bool placing = false;                       // the mouse edits the path on the floor (see author_mouse)
   int dragging = -1;                          // the waypoint being dragged
+  std::optional<bool> panel_request;          // open (true) or collapse the Author window on the next frame
   engine::Viewport view;  // the first 3D view, as last drawn (where the mouse and "author click" land)
 };
 
