@@ -104,8 +104,10 @@ void restandardize(TrainingData& data, const torch::Tensor& pose_mean, const tor
                    const torch::Tensor& control_mean, const torch::Tensor& control_std) {
   data.poses = (data.poses * data.pose_std + data.pose_mean - pose_mean) / pose_std;
   data.controls = (data.controls * data.control_std + data.control_mean - control_mean) / control_std;
-  data.pose_mean = pose_mean.clone(), data.pose_std = pose_std.clone();
-  data.control_mean = control_mean.clone(), data.control_std = control_std.clone();
+  data.pose_mean = pose_mean.clone();
+  data.pose_std = pose_std.clone();
+  data.control_mean = control_mean.clone();
+  data.control_std = control_std.clone();
   data.masked_pose = -data.pose_mean / data.pose_std;
 }
 

@@ -130,7 +130,8 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->callback([&o, &variant, &m, &encoder, &time_warp, cmd] {
     if (!time_warp.empty()) {
       if (time_warp[0] > time_warp[1]) throw CLI::ValidationError("--time-warp", "MIN is above MAX");
-      o.augment.time_warp_min = time_warp[0], o.augment.time_warp_max = time_warp[1];
+      o.augment.time_warp_min = time_warp[0];
+      o.augment.time_warp_max = time_warp[1];
     }
     o.model.variant = flow::train::variant_from_name(variant);
     o.model.hyper = flow::default_hyperparameters(o.model.variant);

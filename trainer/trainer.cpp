@@ -1,5 +1,6 @@
 // trainer.cpp — the training loop.
-//   schedule · CSV log · progress line · validation · checkpoint contents · train()
+//   schedule · CSV log · progress line · validation · checkpoint contents · the run: setup, one
+//   optimizer step, a log row, checkpoint · train()
 #include "trainer/trainer.h"
 
 #include "flow/core/error.h"
@@ -17,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 namespace flow::train {
 namespace {
@@ -249,39 +251,72 @@ double learning_rate(const TrainOptions& o, int64_t step) {
   return floor + (o.lr - floor) * 0.5 * (1.0 + std::cos(M_PI * progress));
 }
 
-TrainSummary train(const TrainOptions& o) {
+namespace {
+
+// A training run's state: made by start_run, moved on by each optimizer step, read by validation
+// and the checkpoints.
+struct Run {
+  Run(const TrainOptions& options, torch::Device on, TrainingData training_data)
+      : o(options), device(on), data(std::move(training_data)) {}
+  const TrainOptions& o;
+  torch::Device device;
+  TrainingData data;
+  FlowConfig config;
+  FlowNet model{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer;
+  int64_t step = 0, first_step = 0;  // the optimizer steps taken, and where this run began
+  double elapsed_before = 0;         // seconds of the runs before (resume)
+  std::mt19937_64 rng;
+  WindowShape shape;
+  std::vector<Window> val_windows;
+  CsvLog log;
+  Checkpoint contents;  // all but the figures save() adds
+  torch::Tensor masked_pose;
+  RolloutRule rollout_rule;
+  TrainSummary summary;
+  Clock::time_point start, last_checkpoint, last_print;
+  // Since the start, and since the last log row (an interval).
+  double train_seconds = 0, total_frames = 0, interval_loss = 0, interval_frames = 0;
+  int64_t interval_steps = 0, bad_steps = 0;
+  bool first_interval = true;
+  // Running means for the log's lines: the NLL, and the contact and rollout terms in cm².
+  double recent_nll = std::nan(""), recent_contact = std::nan(""), recent_rollout = std::nan("");
+};
+
+bool out_of_time(const Run& run) { return run.o.minutes > 0 && seconds_since(run.start) >= run.o.minutes * 60; }
+
+// The model (fresh, from --init or from the checkpoint), its optimizer, the data and the log: the
+// run as it stood at its checkpoint, or new.
+Run start_run(const TrainOptions& o) {
   if (o.threads > 0) torch::set_num_threads(o.threads);
   if (o.batch < 1 || o.window.frames < 1) throw Error("--batch and --window must be at least 1");
   const torch::Device device = parse_device(o.device);
-  TrainingData data = load_training_data(o.cache);
-
+  Run run(o, device, load_training_data(o.cache));
+  TrainingData& data = run.data;
   const bool resuming = o.resume && std::filesystem::exists(o.checkpoint);
-  FlowConfig config = o.model;
-  int64_t step = 0;
-  double elapsed_before = 0;
+  run.config = o.model;
   Checkpoint saved;
   if (resuming) {
     saved = read_checkpoint(o.checkpoint);
-    config = checkpoint_config(saved);
-    step = saved.info.value("step", int64_t{0});
-    elapsed_before = saved.info.value("elapsed_s", 0.0);
+    run.config = checkpoint_config(saved);
+    run.step = saved.info.value("step", int64_t{0});
+    run.elapsed_before = saved.info.value("elapsed_s", 0.0);
     keep_normalization(saved, data, o.checkpoint, o.other_data);
-    check_sizes_asked(o, config, o.checkpoint + ": the checkpoint");
+    check_sizes_asked(o, run.config, o.checkpoint + ": the checkpoint");
   }
   torch::manual_seed(o.seed);  // the initialization is a function of the seed alone
   const bool initializing = !resuming && !o.init.empty();
   nlohmann::json init_record;  // where the weights came from, when not from the seed
-  FlowNet model{nullptr};
   if (initializing) {
     ImportedModel imported = import_model(o.init);
     keep_normalization(imported.checkpoint, data, o.init, o.other_data);
-    config = checkpoint_config(imported.checkpoint);  // the file's variant and sizes win
-    model = imported.net;
-    if (o.sizes_asked.count("--predictor") && o.model.hyper.predictor > 0 && config.hyper.predictor == 0) {
-      model = add_predictor(model, o.model.hyper.predictor);  // the one change a file may take
-      config = model->config;
+    run.config = checkpoint_config(imported.checkpoint);  // the file's variant and sizes win
+    run.model = imported.net;
+    if (o.sizes_asked.count("--predictor") && o.model.hyper.predictor > 0 && run.config.hyper.predictor == 0) {
+      run.model = add_predictor(run.model, o.model.hyper.predictor);  // the one change a file may take
+      run.config = run.model->config;
     }
-    check_sizes_asked(o, config, o.init + ": the model file");
+    check_sizes_asked(o, run.config, o.init + ": the model file");
     const auto& prior = imported.checkpoint.info;
     init_record = {{"model", o.init},
                    {"step", prior.value("step", int64_t{0})},
@@ -289,152 +324,173 @@ TrainSummary train(const TrainOptions& o) {
                    {"val_nll", prior.value("val_nll", nlohmann::json())},
                    {"command", prior.value("command", std::string())}};
   } else {
-    model = FlowNet(config);
+    run.model = FlowNet(run.config);
   }
+  FlowNetImpl& model = *run.model;
   if (resuming) {
-    load_weights(o.checkpoint, *model);
+    load_weights(o.checkpoint, model);
     init_record = saved.info.value("init", nlohmann::json());
   }
-  model->to(device);
-  model->set_normalization(
+  model.to(device);
+  model.set_normalization(
       {data.pose_mean.to(device), data.pose_std.to(device), data.control_mean.to(device), data.control_std.to(device)});
   // The pose predictor has a group of its own, at --predictor-lr of the rate: added to a trained model,
   // it moves the flow's input under it, and at the full rate it did so faster than the flow could follow.
   std::vector<torch::optim::OptimizerParamGroup> groups;
   groups.emplace_back(std::vector<torch::Tensor>{});
-  for (auto& p : model->named_parameters())
+  for (auto& p : model.named_parameters())
     if (p.key().rfind("predictor.", 0) != 0) groups.back().params().push_back(p.value());
-  if (model->predictor) groups.emplace_back(model->predictor->parameters());
-  torch::optim::Adam optimizer(groups, torch::optim::AdamOptions(o.lr));
+  if (model.predictor) groups.emplace_back(model.predictor->parameters());
+  run.optimizer = std::make_unique<torch::optim::Adam>(groups, torch::optim::AdamOptions(o.lr));
   if (resuming)
-    load_optimizer(o.checkpoint, optimizer);
+    load_optimizer(o.checkpoint, *run.optimizer);
   else if (!initializing)
-    model->request_actnorm_init();
+    model.request_actnorm_init();
 
   // Data order depends on (seed, step) so a resumed run continues with fresh, reproducible windows.
-  torch::manual_seed(o.seed * 7919 + step);
-  std::mt19937_64 rng(o.seed * 1000003 + step);
-  const WindowShape shape{config.hyper.history, o.window.frames};
-  const auto val_windows = tiled_windows(data.validation, shape, o.val_windows);
+  torch::manual_seed(o.seed * 7919 + run.step);
+  run.rng.seed(o.seed * 1000003 + run.step);
+  run.shape = {run.config.hyper.history, o.window.frames};
+  run.val_windows = tiled_windows(data.validation, run.shape, o.val_windows);
 
-  CsvLog log{o.log_csv.empty() ? std::filesystem::path(o.checkpoint).replace_extension(".csv").string() : o.log_csv,
-             {}};
-  if (resuming) log.load(step);
-  Checkpoint contents = checkpoint_contents(o, config, data);
-  if (!init_record.is_null()) contents.info["init"] = init_record;
-  TrainSummary summary;
-  summary.val_nll = summary.val_planted_cm = std::nan("");
-  const auto start = Clock::now();
-  auto last_checkpoint = start, last_print = start;
-  double train_seconds = 0, interval_loss = 0, interval_frames = 0, total_frames = 0, recent_nll = std::nan("");
-  double recent_contact = std::nan("");  // the contact term's running mean, cm², for the log's lines
-  double recent_rollout = std::nan("");  // the rollout term's
-  int64_t interval_steps = 0, bad_steps = 0;
-  bool first_interval = true;
+  run.log.path = o.log_csv.empty() ? std::filesystem::path(o.checkpoint).replace_extension(".csv").string() : o.log_csv;
+  if (resuming) run.log.load(run.step);
+  run.contents = checkpoint_contents(o, run.config, data);
+  if (!init_record.is_null()) run.contents.info["init"] = init_record;
+  run.summary.val_nll = std::nan("");
+  run.summary.val_planted_cm = std::nan("");
+  run.start = Clock::now();
+  run.last_checkpoint = run.start;
+  run.last_print = run.start;
+  run.first_step = run.step;
+  run.masked_pose = data.masked_pose.to(device);
+  run.rollout_rule = o.rollout;
+  run.rollout_rule.tolerance_m = o.contact.tolerance_m;  // one rule for planted, both losses
+  return run;
+}
+
+// One optimizer step at learning rate `lr` on a fresh batch: the NLL and the losses asked for.
+// False when a loss was not finite: the batch is skipped, and 20 in a row are an error.
+bool optimizer_step(Run& run, double lr) {
+  const TrainOptions& o = run.o;
+  FlowNetImpl& model = *run.model;
+  const auto t0 = Clock::now();
+  auto& groups = run.optimizer->param_groups();
+  for (size_t g = 0; g < groups.size(); ++g) {
+    auto& options = static_cast<torch::optim::AdamOptions&>(groups[g].options());
+    options.lr(g == 0 ? lr : lr * o.predictor_lr);  // group 1: the predictor
+  }
+  Batch batch = make_batch(run.data, run.data.train, sample_windows(run.data.train, run.shape, o.batch, run.rng),
+                           run.shape, &o.augment, run.device);
+  auto loss = frame_nll(model, batch);
+  const double value = loss.item<double>();  // logged: the NLL alone
+  double contact_cm2 = 0;
+  if (o.contact_weight > 0 && std::isfinite(value)) {
+    const ContactLoss contact = contact_loss(model, batch, o.contact);
+    contact_cm2 = contact.loss.item<double>();
+    loss = loss + o.contact_weight * contact.loss;
+  }
+  double rollout_cm2 = 0;
+  if (o.rollout_weight > 0 && std::isfinite(value)) {
+    const RolloutLoss rollout = rollout_contact_loss(model, batch, run.masked_pose, run.rollout_rule);
+    rollout_cm2 = rollout.loss.item<double>();
+    loss = loss + o.rollout_weight * rollout.loss;
+  }
+  run.optimizer->zero_grad();
+  // A non-finite loss skips the batch; a run that keeps producing them has diverged.
+  if (!std::isfinite(value) || !std::isfinite(contact_cm2) || !std::isfinite(rollout_cm2)) {
+    if (++run.bad_steps >= 20)
+      throw Error("training diverged: 20 consecutive non-finite losses at step " + std::to_string(run.step));
+    return false;
+  }
+  run.bad_steps = 0;
+  loss.backward();
+  torch::nn::utils::clip_grad_norm_(model.parameters(), o.clip_norm);
+  run.optimizer->step();
+  ++run.step;
+
+  const double frames = batch.weight.sum().item<double>();
+  run.train_seconds += seconds_since(t0);
+  run.total_frames += frames;
+  run.interval_loss += value * frames;
+  run.interval_frames += frames;
+  ++run.interval_steps;
+  run.summary.frames_per_s = run.total_frames / run.train_seconds;
+  running_mean(run.recent_nll, value);
+  if (o.contact_weight > 0) running_mean(run.recent_contact, contact_cm2);
+  if (o.rollout_weight > 0) running_mean(run.recent_rollout, rollout_cm2);
+  return true;
+}
+
+// A log row: the interval's training NLL, and the validation's NLL and planted-foot error.
+void validate_and_log(Run& run, double lr) {
+  const TrainOptions& o = run.o;
+  TrainSummary& summary = run.summary;
+  summary.train_nll = run.interval_loss / run.interval_frames;
+  if (run.first_interval) summary.first_nll = summary.train_nll;
+  run.first_interval = false;
+  run.model->eval();
+  const Validation v =
+      validate(*run.model, run.data, run.val_windows, run.shape, o.batch, o.contact.tolerance_m, run.device);
+  summary.val_nll = v.nll;
+  summary.val_planted_cm = v.planted_cm;
+  run.model->train();
+  run.log.add(run.step, run.elapsed_before + seconds_since(run.start), lr, summary.train_nll, summary.val_nll,
+              summary.frames_per_s, summary.val_planted_cm);
+  if (o.contact_weight > 0)
+    std::fprintf(stderr, "step %lld: planted-foot error of the contact loss %.2f cm (rms, running mean)\n",
+                 static_cast<long long>(run.step), std::sqrt(run.recent_contact));
+  if (o.rollout_weight > 0)
+    std::fprintf(stderr, "step %lld: planted-foot slide of the rollout loss %.2f cm a frame (rms, running mean)\n",
+                 static_cast<long long>(run.step), std::sqrt(run.recent_rollout));
+  run.interval_loss = 0;
+  run.interval_frames = 0;
+  run.interval_steps = 0;
+}
+
+void save(Run& run) {
+  nlohmann::json& info = run.contents.info;
+  const TrainSummary& summary = run.summary;
+  info["step"] = run.step;
+  info["elapsed_s"] = run.elapsed_before + seconds_since(run.start);
+  info["train_nll"] = summary.train_nll;
+  info["val_nll"] = std::isfinite(summary.val_nll) ? nlohmann::json(summary.val_nll) : nlohmann::json();
+  info["val_planted_cm"] =
+      std::isfinite(summary.val_planted_cm) ? nlohmann::json(summary.val_planted_cm) : nlohmann::json();
+  info["frames_per_s"] = summary.frames_per_s;
+  save_checkpoint(run.o.checkpoint, *run.model, run.optimizer.get(), run.contents);
+  run.last_checkpoint = Clock::now();
+}
+
+void show_progress(Run& run, bool tty) {
+  const TrainOptions& o = run.o;
+  double eta = (o.train_steps - run.step) * run.train_seconds / static_cast<double>(run.step - run.first_step);
+  if (o.minutes > 0) eta = std::min(eta, o.minutes * 60 - seconds_since(run.start));
+  print_progress(run.step, o.train_steps, run.recent_nll, run.summary.val_nll, run.summary.frames_per_s, eta, tty);
+  run.last_print = Clock::now();
+}
+
+}  // namespace
+
+TrainSummary train(const TrainOptions& o) {
+  Run run = start_run(o);
   const bool tty = isatty(fileno(stderr));
-
-  auto save = [&] {
-    contents.info["step"] = step;
-    contents.info["elapsed_s"] = elapsed_before + seconds_since(start);
-    contents.info["train_nll"] = summary.train_nll;
-    contents.info["val_nll"] = std::isfinite(summary.val_nll) ? nlohmann::json(summary.val_nll) : nlohmann::json();
-    contents.info["val_planted_cm"] =
-        std::isfinite(summary.val_planted_cm) ? nlohmann::json(summary.val_planted_cm) : nlohmann::json();
-    contents.info["frames_per_s"] = summary.frames_per_s;
-    save_checkpoint(o.checkpoint, *model, &optimizer, contents);
-    last_checkpoint = Clock::now();
-  };
-  auto out_of_time = [&] { return o.minutes > 0 && seconds_since(start) >= o.minutes * 60; };
-
-  const int64_t first_step = step;
-  const auto masked_pose = data.masked_pose.to(device);
-  RolloutRule rollout_rule = o.rollout;
-  rollout_rule.tolerance_m = o.contact.tolerance_m;  // one rule for planted, both losses
-  model->train();
-  while (step < o.train_steps && !out_of_time()) {
-    const auto t0 = Clock::now();
-    const double lr = learning_rate(o, step);
-    for (size_t g = 0; g < optimizer.param_groups().size(); ++g) {
-      auto& options = static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[g].options());
-      options.lr(g == 0 ? lr : lr * o.predictor_lr);  // group 1: the predictor
-    }
-    Batch batch =
-        make_batch(data, data.train, sample_windows(data.train, shape, o.batch, rng), shape, &o.augment, device);
-    auto loss = frame_nll(*model, batch);
-    const double value = loss.item<double>();  // logged: the NLL alone
-    double contact_cm2 = 0;
-    if (o.contact_weight > 0 && std::isfinite(value)) {
-      const ContactLoss contact = contact_loss(*model, batch, o.contact);
-      contact_cm2 = contact.loss.item<double>();
-      loss = loss + o.contact_weight * contact.loss;
-    }
-    double rollout_cm2 = 0;
-    if (o.rollout_weight > 0 && std::isfinite(value)) {
-      const RolloutLoss rollout = rollout_contact_loss(*model, batch, masked_pose, rollout_rule);
-      rollout_cm2 = rollout.loss.item<double>();
-      loss = loss + o.rollout_weight * rollout.loss;
-    }
-    optimizer.zero_grad();
-    // A non-finite loss skips the batch; a run that keeps producing them has diverged.
-    if (!std::isfinite(value) || !std::isfinite(contact_cm2) || !std::isfinite(rollout_cm2)) {
-      if (++bad_steps >= 20)
-        throw Error("training diverged: 20 consecutive non-finite losses at step " + std::to_string(step));
-      continue;
-    }
-    bad_steps = 0;
-    loss.backward();
-    torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip_norm);
-    optimizer.step();
-    ++step;
-
-    const double frames = batch.weight.sum().item<double>();
-    train_seconds += seconds_since(t0);
-    total_frames += frames;
-    interval_loss += value * frames;
-    interval_frames += frames;
-    ++interval_steps;
-    summary.frames_per_s = total_frames / train_seconds;
-    running_mean(recent_nll, value);
-    if (o.contact_weight > 0) running_mean(recent_contact, contact_cm2);
-    if (o.rollout_weight > 0) running_mean(recent_rollout, rollout_cm2);
-
-    const bool last = step >= o.train_steps || out_of_time();
-    if (step % o.val_every == 0 || last) {
-      summary.train_nll = interval_loss / interval_frames;
-      if (first_interval) summary.first_nll = summary.train_nll;
-      first_interval = false;
-      model->eval();
-      const Validation v = validate(*model, data, val_windows, shape, o.batch, o.contact.tolerance_m, device);
-      summary.val_nll = v.nll;
-      summary.val_planted_cm = v.planted_cm;
-      model->train();
-      log.add(step, elapsed_before + seconds_since(start), lr, summary.train_nll, summary.val_nll, summary.frames_per_s,
-              summary.val_planted_cm);
-      if (o.contact_weight > 0)
-        std::fprintf(stderr, "step %lld: planted-foot error of the contact loss %.2f cm (rms, running mean)\n",
-                     static_cast<long long>(step), std::sqrt(recent_contact));
-      if (o.rollout_weight > 0)
-        std::fprintf(stderr, "step %lld: planted-foot slide of the rollout loss %.2f cm a frame (rms, running mean)\n",
-                     static_cast<long long>(step), std::sqrt(recent_rollout));
-      interval_loss = interval_frames = 0;
-      interval_steps = 0;
-    }
-    if (seconds_since(last_checkpoint) >= o.checkpoint_minutes * 60) save();
-    if (o.progress && (seconds_since(last_print) >= (tty ? 0.5 : 30.0) || last)) {
-      double eta = (o.train_steps - step) * train_seconds / static_cast<double>(step - first_step);
-      if (o.minutes > 0) eta = std::min(eta, o.minutes * 60 - seconds_since(start));
-      print_progress(step, o.train_steps, recent_nll, summary.val_nll, summary.frames_per_s, eta, tty);
-      last_print = Clock::now();
-    }
+  run.model->train();
+  while (run.step < o.train_steps && !out_of_time(run)) {
+    const double lr = learning_rate(o, run.step);
+    if (!optimizer_step(run, lr)) continue;
+    const bool last = run.step >= o.train_steps || out_of_time(run);
+    if (run.step % o.val_every == 0 || last) validate_and_log(run, lr);
+    if (seconds_since(run.last_checkpoint) >= o.checkpoint_minutes * 60) save(run);
+    if (o.progress && (seconds_since(run.last_print) >= (tty ? 0.5 : 30.0) || last)) show_progress(run, tty);
   }
-  if (interval_steps > 0 || step == 0) {  // stopped by the time budget between log rows
-    summary.train_nll = interval_frames > 0 ? interval_loss / interval_frames : std::nan("");
-  }
-  save();
+  if (run.interval_steps > 0 || run.step == 0)  // stopped by the time budget between log rows
+    run.summary.train_nll = run.interval_frames > 0 ? run.interval_loss / run.interval_frames : std::nan("");
+  save(run);
   if (o.progress && tty) std::fputc('\n', stderr);
-  summary.train_steps = step;
-  summary.seconds = seconds_since(start);
-  return summary;
+  run.summary.train_steps = run.step;
+  run.summary.seconds = seconds_since(run.start);
+  return run.summary;
 }
 
 }  // namespace flow::train

@@ -32,7 +32,10 @@ void draw_waypoints(ViewerState& state) {
     ImGui::PushID(int(i));
     float xz[2] = {float(w.x), float(w.z)};
     ImGui::SetNextItemWidth(110);
-    if (ImGui::DragFloat2("##xz", xz, 0.05f, -1000.0f, 1000.0f, "%.2f")) w.x = xz[0], w.z = xz[1];
+    if (ImGui::DragFloat2("##xz", xz, 0.05f, -1000.0f, 1000.0f, "%.2f")) {
+      w.x = xz[0];
+      w.z = xz[1];
+    }
     ImGui::SameLine();
     ImGui::SetNextItemWidth(52);
     ImGui::DragFloat("##speed", &w.speed, 0.02f, flow::kMinPathSpeed, flow::kMaxPathSpeed, "%.1fm/s");
@@ -51,7 +54,8 @@ void draw_waypoints(ViewerState& state) {
     w.stop_s = 0;
     if (size_t(insert) + 1 < path.waypoints.size()) {
       const flow::Waypoint& b = path.waypoints[size_t(insert) + 1];
-      w.x = (a.x + b.x) / 2, w.z = (a.z + b.z) / 2;
+      w.x = (a.x + b.x) / 2;
+      w.z = (a.z + b.z) / 2;
     } else {
       w.x += 2.0;
     }
@@ -93,8 +97,10 @@ void draw_edits(ViewerState& state) {
   const float duration = float(take->clip.frames() / double(take->clip.fps));
   float span[2] = {float(a.session.selection_begin_s), float(a.session.selection_end_s)};
   ImGui::SetNextItemWidth(-60);
-  if (ImGui::DragFloat2("span s", span, 0.02f, 0.0f, duration, "%.2f"))
-    a.session.selection_begin_s = std::min(span[0], span[1]), a.session.selection_end_s = std::max(span[0], span[1]);
+  if (ImGui::DragFloat2("span s", span, 0.02f, 0.0f, duration, "%.2f")) {
+    a.session.selection_begin_s = std::min(span[0], span[1]);
+    a.session.selection_end_s = std::max(span[0], span[1]);
+  }
   const double cursor = state.playback.cursor / state.playback.clip.fps;
   if (ImGui::SmallButton("start at cursor")) a.session.selection_begin_s = cursor;
   ImGui::SameLine();

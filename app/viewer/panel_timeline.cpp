@@ -51,7 +51,10 @@ const std::array<std::vector<uint8_t>, 2>& heel_contacts(const flow::Clip& clip)
                            clip.frames() ? clip.markers(2, clip.frames() - 1) : 0.0f};
   if (key != clip.markers.data() || key_frames != clip.frames() || key_values[0] != values[0] ||
       key_values[1] != values[1]) {
-    key = clip.markers.data(), key_frames = clip.frames(), key_values[0] = values[0], key_values[1] = values[1];
+    key = clip.markers.data();
+    key_frames = clip.frames();
+    key_values[0] = values[0];
+    key_values[1] = values[1];
     for (int side = 0; side < 2; ++side)
       contacts[size_t(side)] = clip.frames() >= 2
                                    ? flow::foot_contacts(clip, side ? flow::RHeel : flow::LHeel).in_contact
@@ -130,7 +133,8 @@ void draw_timeline(ViewerState& state, const engine::Viewport& scene) {
       session.selection_begin_s = session.selection_end_s = seconds_at(ImGui::GetMousePos().x);
     if (ImGui::IsItemActive()) {
       const float from = seconds_at(ImGui::GetIO().MouseClickedPos[0].x), to = seconds_at(ImGui::GetMousePos().x);
-      session.selection_begin_s = std::min(from, to), session.selection_end_s = std::max(from, to);
+      session.selection_begin_s = std::min(from, to);
+      session.selection_end_s = std::max(from, to);
     }
     ImGui::SetCursorScreenPos(ImVec2(at.x, at.y + strip - 4.0f + ImGui::GetStyle().ItemSpacing.y));
   }

@@ -5,6 +5,7 @@
 #include "app/viewer/viewer.h"
 
 #include "app/viewer/panels.h"
+#include "app/viewer/viewer_benchmark.h"
 #include "app/viewer/viewer_scene.h"
 #include "engine/picking.h"
 #include "engine/renderer.h"
@@ -24,10 +25,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <filesystem>
-#include <numeric>
-#include <thread>
 
 namespace app {
 namespace {
@@ -228,18 +226,6 @@ void present_frame(engine::Window& window, const engine::Viewport& scene, const 
   engine::present_regions(window, regions.data(), static_cast<int>(regions.size()));
 }
 
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
-
-double percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5)];
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------- actions
@@ -357,50 +343,66 @@ void check_video_path(const std::string& path, const ViewerOptions& options) {
 }
 
 // ---------------------------------------------------------------- the loop
-int run_viewer(const ViewerOptions& options) {
-  ViewerState state;
-  state.options = options;
-  if (!options.screenshot.empty()) check_screenshot_path(options.screenshot, options);
-  if (!options.record.empty()) check_take_path(options.record, options);
-  if (!options.video.empty()) check_video_path(options.video, options);
-  if (!options.script.empty()) state.script = load_script(options.script);
-  check_script_outputs(state);
-  if (!options.missing.empty()) state.missing = missing_from_text(options.missing, state.seed);
-  choose_models(state);
-  update_reference_bones(state);
-  if (!options.clip.empty()) open_clip(state, options.clip);
-  reset_simulation(state);
-  if (options.benchmark) set_compare(state, true);
-  if (!options.video.empty() && !engine::is_png_sequence_path(options.video) && !engine::have_ffmpeg())
-    throw flow::file_error(options.video, 0,
-                           "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
-                           "installs it); a path ending in '/' records a PNG sequence instead");
-  state.pending_video = options.video;
-  catch_interrupts();
+namespace {
 
-  const bool virtual_clock = options.frames > 0 || !options.script.empty() || options.benchmark;
-  const int frame_limit = options.frames > 0 ? options.frames : options.benchmark ? 600 : 0;
-  engine::Window window = open_viewer_window(options, virtual_clock);
-  const std::string renderer_name = window.renderer;
-  const int samples = window.samples;
-  engine::Renderer renderer = engine::create_renderer();
-  engine::UiLayer ui_layer = engine::create_ui_layer(options.ui_cache && window.partial_present);
+// The fixed-tick simulation catches up with the clock; paused, it takes only a requested single tick.
+void advance_simulation(ViewerState& state, const engine::DriveAxes& axes, double dt) {
+  if (!state.paused) {
+    state.accumulator += dt;
+  } else if (state.tick_once) {
+    state.accumulator += kTickSeconds;
+    state.tick_once = false;
+  }
+  while (state.accumulator >= kTickSeconds) {
+    simulation_tick(state, axes);
+    state.accumulator -= kTickSeconds;
+  }
+}
+
+// What the loop draws with, made once: the renderer, the UI layer and a scene per view, reused
+// frame to frame.
+struct Drawing {
+  engine::Renderer renderer;
+  engine::UiLayer ui_layer;
   std::vector<engine::Viewport> present_regions;
-  engine::Scene scenes[engine::kMaxViews];  // one per view, reused frame to frame
-  engine::View scene_views[engine::kMaxViews];
-  std::vector<double> frame_times;
-  double cpu_at_first_frame = 0.0;  // process CPU seconds (every thread: the rasterizer's too)
-  auto last = std::chrono::steady_clock::now();
+  engine::Scene scenes[engine::kMaxViews];
+  engine::View views[engine::kMaxViews];
+};
+
+void draw_views(ViewerState& state, Drawing& d, const std::vector<engine::Viewport>& views, float alpha,
+                int framebuffer_height) {
+  const int view_count = std::min(static_cast<int>(views.size()), engine::kMaxViews);
+  for (int v = 0; v < view_count; ++v) {
+    d.scenes[v].clear();
+    build_slot_scene(state, v, alpha, d.scenes[v]);
+    engine::View& view = d.views[v];
+    view.viewport = views[size_t(v)];
+    view.view = engine::camera_view(state.camera);
+    view.projection = engine::camera_projection(state.camera, views[size_t(v)].aspect());
+    view.eye = engine::camera_eye(state.camera);
+    view.focus = state.camera.mode == engine::CameraMode::Free ? view.eye : state.camera.target;
+  }
+  engine::draw_scenes(d.renderer, d.scenes, d.views, view_count, framebuffer_height);
+}
+
+// The viewer loop: input, simulation, panels, scenes, capture, one frame at a time until the window
+// closes, a script quits or --frames is reached. `clock` times every frame; what --benchmark says of
+// the window and the UI layer is returned.
+BenchmarkSetting run_loop(ViewerState& state, engine::Window& window, bool virtual_clock, FrameClock& clock) {
+  const ViewerOptions& options = state.options;
+  const int frame_limit = options.frames > 0 ? options.frames : options.benchmark ? 600 : 0;
+  BenchmarkSetting setting;
+  setting.renderer = window.renderer;
+  setting.samples = window.samples;
+  Drawing d;
+  d.renderer = engine::create_renderer();
+  d.ui_layer = engine::create_ui_layer(options.ui_cache && window.partial_present);
+  engine::UiLayer& ui_layer = d.ui_layer;
+  clock.last = std::chrono::steady_clock::now();
 
   while (!engine::window_should_close(window) && !state.quit) {
     engine::begin_frame(window);
-    const auto now = std::chrono::steady_clock::now();
-    const double measured = std::chrono::duration<double>(now - last).count();
-    last = now;
-    if (state.rendered_frames > 0)
-      frame_times.push_back(measured * 1000.0);
-    else
-      cpu_at_first_frame = process_cpu_seconds();
+    const double measured = measure_frame(clock, state.rendered_frames);
     state.frame_ms.push_back(static_cast<float>(measured * 1000.0));
     if (state.frame_ms.size() > 60) state.frame_ms.pop_front();
     const double dt = virtual_clock ? 1.0 / 60.0 : std::min(measured, 0.1);
@@ -414,14 +416,7 @@ int run_viewer(const ViewerOptions& options) {
         engine::combine_axes(engine::read_keyboard_axes(window.handle), engine::read_gamepad_axes()),
         scripted_axes(state.script, state.clock));
     if (options.benchmark) axes = {1.0f, 0.0f, 0.35f, 0.0f};
-    if (!state.paused)
-      state.accumulator += dt;
-    else if (state.tick_once)
-      state.accumulator += kTickSeconds, state.tick_once = false;
-    while (state.accumulator >= kTickSeconds) {
-      simulation_tick(state, axes);
-      state.accumulator -= kTickSeconds;
-    }
+    advance_simulation(state, axes, dt);
     const float alpha = static_cast<float>(state.accumulator / kTickSeconds);
 
     const Layout layout = compute_layout(window.framebuffer_width, window.framebuffer_height, state.show_ui);
@@ -454,60 +449,61 @@ int run_viewer(const ViewerOptions& options) {
     const engine::UiRect panels[] = {ui_rect(layout.sidebar), ui_rect(layout.plots)};
     engine::update_ui_layer(ui_layer, *ImGui::GetDrawData(), panels, state.show_ui ? 2 : 0,
                             ImGui::GetStyle().Colors[ImGuiCol_WindowBg], window.needs_full_present);
-
-    const int view_count = std::min(static_cast<int>(views.size()), engine::kMaxViews);
-    for (int v = 0; v < view_count; ++v) {
-      scenes[v].clear();
-      build_slot_scene(state, v, alpha, scenes[v]);
-      engine::View& view = scene_views[v];
-      view.viewport = views[size_t(v)];
-      view.view = engine::camera_view(state.camera);
-      view.projection = engine::camera_projection(state.camera, views[size_t(v)].aspect());
-      view.eye = engine::camera_eye(state.camera);
-      view.focus = state.camera.mode == engine::CameraMode::Free ? view.eye : state.camera.target;
-    }
-    engine::draw_scenes(renderer, scenes, scene_views, view_count, window.framebuffer_height);
+    draw_views(state, d, views, alpha, window.framebuffer_height);
     engine::draw_ui_layer(ui_layer, *ImGui::GetDrawData());
 
     if (!state.pending_screenshot.empty()) save_screenshot(state, window);
     try {
       update_video(state, window,
-                   virtual_clock ? state.clock : std::chrono::duration<double>(now.time_since_epoch()).count());
+                   virtual_clock ? state.clock : std::chrono::duration<double>(clock.last.time_since_epoch()).count());
     } catch (const std::runtime_error& e) {
       if (!options.video.empty() || !options.script.empty())
         throw flow::Error(e.what());  // a run that asked for it fails
       set_status(state, std::string("error: ") + e.what());
     }
-    present_frame(window, layout.scene, ui_layer, present_regions);
+    present_frame(window, layout.scene, ui_layer, d.present_regions);
     if (last_frame) state.quit = true;
   }
-  if (state.video.width > 0) state.pending_video = "stop", update_video(state, window, 0.0);
-  const bool ui_cached = ui_layer.enabled;
-  const double ui_redrawn = ui_layer.area_pixels > 0.0 ? ui_layer.redrawn_pixels / ui_layer.area_pixels : 1.0;
-  engine::destroy_renderer(renderer);
+  if (state.video.width > 0) {
+    state.pending_video = "stop";
+    update_video(state, window, 0.0);
+  }
+  setting.ui_cached = ui_layer.enabled;
+  setting.ui_redrawn = ui_layer.area_pixels > 0.0 ? ui_layer.redrawn_pixels / ui_layer.area_pixels : 1.0;
+  engine::destroy_renderer(d.renderer);
+  return setting;
+}
+
+}  // namespace
+
+int run_viewer(const ViewerOptions& options) {
+  ViewerState state;
+  state.options = options;
+  if (!options.screenshot.empty()) check_screenshot_path(options.screenshot, options);
+  if (!options.record.empty()) check_take_path(options.record, options);
+  if (!options.video.empty()) check_video_path(options.video, options);
+  if (!options.script.empty()) state.script = load_script(options.script);
+  check_script_outputs(state);
+  if (!options.missing.empty()) state.missing = missing_from_text(options.missing, state.seed);
+  choose_models(state);
+  update_reference_bones(state);
+  if (!options.clip.empty()) open_clip(state, options.clip);
+  reset_simulation(state);
+  if (options.benchmark) set_compare(state, true);
+  if (!options.video.empty() && !engine::is_png_sequence_path(options.video) && !engine::have_ffmpeg())
+    throw flow::file_error(options.video, 0,
+                           "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
+                           "installs it); a path ending in '/' records a PNG sequence instead");
+  state.pending_video = options.video;
+  catch_interrupts();
+  const bool virtual_clock = options.frames > 0 || !options.script.empty() || options.benchmark;
+  engine::Window window = open_viewer_window(options, virtual_clock);
+  FrameClock clock;
+  const BenchmarkSetting setting = run_loop(state, window, virtual_clock, clock);
   engine::close_window(window);
 
   if (!options.record.empty()) export_take(state.slots[0].take, options.record);
-  if (options.benchmark) {
-    const double frames = static_cast<double>(std::max<std::size_t>(frame_times.size(), 1));
-    const double mean = std::accumulate(frame_times.begin(), frame_times.end(), 0.0) / frames;
-    std::printf(
-        "benchmark: %zu frames at %dx%d on %s, msaa %d, compare mode with plots: frame median %.2f ms, "
-        "p99 %.2f ms, mean %.2f ms (%.0f fps median, %.0f fps mean)\n",
-        frame_times.size(), options.width, options.height, renderer_name.c_str(), samples, percentile(frame_times, 0.5),
-        percentile(frame_times, 0.99), mean, 1000.0 / std::max(percentile(frame_times, 0.5), 1e-6),
-        1000.0 / std::max(mean, 1e-6));
-    std::printf("benchmark: CPU %.2f ms per frame, all threads (%d cores)\n",
-                1000.0 * (process_cpu_seconds() - cpu_at_first_frame) / frames,
-                int(std::thread::hardware_concurrency()));
-    if (ui_cached)
-      std::printf("benchmark: panels redrawn: %.1f%% of their pixels per frame\n", 100.0 * ui_redrawn);
-    else
-      std::printf("benchmark: panels drawn directly every frame (no UI layer)\n");
-    for (int s = 0; s < slot_count(state); ++s)
-      std::printf("benchmark: %s: engine %.2f ms per model frame%s\n", state.slots[s].source.name.c_str(),
-                  state.slots[s].engine_ms_average, state.slots[s].source.is_model ? "" : " (playback, not a model)");
-  }
+  if (options.benchmark) print_benchmark(state, clock, setting);
   return 0;
 }
 

@@ -19,7 +19,8 @@ bool read_recorded(const std::string& training, ControlRange& range) {
     if (!r.contains(kAxes[i]) || !r[kAxes[i]].is_array() || r[kAxes[i]].size() != 2) return false;
     const nlohmann::json& pair = r[kAxes[i]];
     if (!pair[0].is_number() || !pair[1].is_number()) return false;
-    range.low[i] = pair[0].get<float>(), range.high[i] = pair[1].get<float>();
+    range.low[i] = pair[0].get<float>();
+    range.high[i] = pair[1].get<float>();
     if (!(range.low[i] <= range.high[i])) return false;
   }
   range.source = r.value("source", std::string("recorded in the model file"));
@@ -59,7 +60,8 @@ ControlRange control_range(const FlowModel& model) {
 
 ControlRange intersect(const ControlRange& a, const ControlRange& b) {
   ControlRange r;
-  r.low = a.low.cwiseMax(b.low), r.high = a.high.cwiseMin(b.high);
+  r.low = a.low.cwiseMax(b.low);
+  r.high = a.high.cwiseMin(b.high);
   r.high = r.high.cwiseMax(r.low);  // disjoint ranges meet at a point rather than invert
   r.source = a.source == b.source ? a.source : a.source + "; " + b.source;
   return r;

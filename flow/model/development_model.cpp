@@ -13,7 +13,10 @@ Hyperparameters small_hyperparameters() {
   h.flow_steps = 4;
   h.hidden = 24;
   h.history = 6;
-  h.sgcn_layers = 2, h.sgcn_channels = 6, h.stgcn_layers = 1, h.stgcn_channels = 4;
+  h.sgcn_layers = 2;
+  h.sgcn_channels = 6;
+  h.stgcn_layers = 1;
+  h.stgcn_channels = 4;
   return h;
 }
 

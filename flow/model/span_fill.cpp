@@ -116,7 +116,11 @@ SpanFill fill_span(const FlowModel& model, const SpanFillRequest& r, const SpanF
     // (a second difference, metres): both are what a join's pop is made of.
     const double arrival = r.has_target ? mean_marker_distance(gen.pose.col(b), r.target_pose) : 0.0;
     const double cost = arrival + start_kink[size_t(b)];
-    if (cost < best) best = cost, fill.candidate = b, fill.arrival_error_m = arrival;
+    if (cost < best) {
+      best = cost;
+      fill.candidate = b;
+      fill.arrival_error_m = arrival;
+    }
   }
   if (fill.candidate < 0)
     throw Error("every one of the " + std::to_string(batch) +

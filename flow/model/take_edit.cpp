@@ -128,7 +128,10 @@ Clip regenerate_span(const FlowModel& model, const Clip& take, FrameSpan span, c
     out.markers.rightCols(frames - span.end) =
         moved_rigidly(take.markers.rightCols(frames - span.end), was, fill.after);
   }
-  if (info) info->fill = fill, info->generated = span;
+  if (info) {
+    info->fill = fill;
+    info->generated = span;
+  }
   return out;
 }
 
@@ -172,7 +175,10 @@ Clip splice_takes(const FlowModel& model, const Clip& a, const Clip& b, int tran
   out.controls.middleCols(a.frames(), transition_frames) = r.controls;
   out.markers.rightCols(b.frames()) = moved_rigidly(b.markers, fb.start, fill.after);
   out.controls.rightCols(b.frames()) = take_controls(b);
-  if (info) info->fill = fill, info->generated = {a.frames(), a.frames() + transition_frames};
+  if (info) {
+    info->fill = fill;
+    info->generated = {a.frames(), a.frames() + transition_frames};
+  }
   return out;
 }
 

@@ -272,7 +272,8 @@ TEST_CASE("train data: a time-warped window plays its clip back at its rate, con
   const TrainingData data = load_training_data(dir + "/cache.npz", 20);
   const WindowShape shape{4, 8};
   Augmentation warp;
-  warp.frame_dropout = 0.0, warp.marker_dropout = 0.0;
+  warp.frame_dropout = 0.0;
+  warp.marker_dropout = 0.0;
   warp.time_warp_min = warp.time_warp_max = 1.5;  // every window at 1.5x: frame j reads clip position 1.5 j
   const std::vector<Window> windows = {{0, 2}};
   REQUIRE(data.train[0].frames >= 2 + 1.5 * (shape.length() - 1) + 1);
@@ -293,7 +294,8 @@ TEST_CASE("train data: a time-warped window plays its clip back at its rate, con
     CHECK(b.weight[t].item<float>() == 1.0f);
   }
   // Rates are drawn per window within [min, max]; off (1, 1) gives the unwarped batch exactly.
-  warp.time_warp_min = 0.8, warp.time_warp_max = 1.2;
+  warp.time_warp_min = 0.8;
+  warp.time_warp_max = 1.2;
   const std::vector<Window> many(64, Window{0, 2});
   const Batch mixed = make_batch(data, data.train, many, shape, &warp, torch::kCPU);
   const auto last_x = mixed.x.view({shape.frames, 64, 63}).select(0, shape.frames - 1);
