@@ -4,6 +4,7 @@
 #include "flow/core/error.h"
 #include "flow/io/output_path.h"
 #include "trainer/export.h"
+#include "trainer/recorded_path.h"
 #include "trainer/trainer.h"
 
 #include <CLI/CLI.hpp>
@@ -181,8 +182,8 @@ int main(int argc, char** argv) {
   flow::train::TrainOptions options;
   flow::Hyperparameters sizes;
   std::string variant = "MG", checkpoint, output, weights = "f16", encoder;
-  std::vector<double> time_warp;  // --time-warp MIN MAX
-  options.command = command_line(argc, argv);
+  std::vector<double> time_warp;                                              // --time-warp MIN MAX
+  options.command = flow::train::recorded_command(command_line(argc, argv));  // no absolute paths
   add_train_command(root, options, variant, sizes, encoder, time_warp);
   add_export_command(root, checkpoint, output, weights, options.command);
   try {

@@ -9,6 +9,7 @@
 #include "trainer/checkpoint.h"
 #include "trainer/contact_loss.h"
 #include "trainer/import.h"
+#include "trainer/recorded_path.h"
 
 #include <malloc.h>
 #include <unistd.h>
@@ -187,10 +188,12 @@ Checkpoint checkpoint_contents(const TrainOptions& o, const FlowConfig& config, 
   nlohmann::json source = nlohmann::json::object();
   for (const char* key : {"data_dir", "split_file", "license", "citation", "feature_options"})
     if (data.meta.contains(key)) source[key] = data.meta[key];
+  for (const char* key : {"data_dir", "split_file"})  // as the cache names them, never absolute
+    if (source.contains(key) && source[key].is_string()) source[key] = recorded_path(source[key].get<std::string>());
   c.info = {{"variant", variant_name(config.variant)},
             {"hyperparameters", hyperparameters_json(config.variant, config.hyper)},
             {"fps", data.fps},
-            {"cache", data.path},
+            {"cache", recorded_path(data.path)},
             {"data", source},
             {"seed_clip", data.seed_name},
             {"command", o.command},
@@ -318,11 +321,11 @@ Run start_run(const TrainOptions& o) {
     }
     check_sizes_asked(o, run.config, o.init + ": the model file");
     const auto& prior = imported.checkpoint.info;
-    init_record = {{"model", o.init},
+    init_record = {{"model", recorded_path(o.init)},
                    {"step", prior.value("step", int64_t{0})},
                    {"elapsed_s", prior.value("elapsed_s", 0.0)},
                    {"val_nll", prior.value("val_nll", nlohmann::json())},
-                   {"command", prior.value("command", std::string())}};
+                   {"command", recorded_command(prior.value("command", std::string()))}};
   } else {
     run.model = FlowNet(run.config);
   }

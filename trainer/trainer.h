@@ -66,7 +66,7 @@ struct TrainOptions {
   // however far the cache's statistics are from it.
   bool other_data = false;
   bool progress = true;
-  std::string command;  // the command line, recorded in the checkpoint
+  std::string command;  // the command line, recorded in the checkpoint (recorded_path.h: no absolute paths)
 };
 
 struct TrainSummary {

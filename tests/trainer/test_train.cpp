@@ -8,6 +8,7 @@
 #include "tests/trainer/train_cache.h"
 #include "trainer/checkpoint.h"
 #include "trainer/export.h"
+#include "trainer/recorded_path.h"
 #include "trainer/trainer.h"
 
 #include <catch2/catch.hpp>
@@ -428,7 +429,7 @@ TEST_CASE("train init: training goes on from a model file's weights in its stand
   const flow::SafeTensors file = flow::read_safetensors(dir + "/more.safetensors");
   CHECK(file.metadata.at("variant") == "SMG");
   const auto training = nlohmann::json::parse(file.metadata.at("training"));
-  CHECK(training.at("init").at("model").get<std::string>() == model_path);
+  CHECK(training.at("init").at("model").get<std::string>() == recorded_path(model_path));  // never absolute
   CHECK(training.at("init").at("step").get<int64_t>() == 40);
 
   // The same data with its statistics stated 1 % off: the file's standardization is kept, so the
