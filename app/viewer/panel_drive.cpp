@@ -11,10 +11,14 @@ namespace app {
 namespace {
 
 // "Left" / "Right": which of the available models (or playback) runs in a slot.
-void model_combo(ViewerState& state, int slot) {
+// `label` "##..." hides it (compare mode's two combos share one row, A left and B right).
+void model_combo(ViewerState& state, int slot, const char* label_text) {
   const int current = state.slots[slot].choice;
   const char* shown = current >= 0 ? state.models[current].name.c_str() : "playback (no model)";
-  if (!ImGui::BeginCombo(slot ? "Right" : "Left", shown)) return;
+  const bool open = ImGui::BeginCombo(label_text, shown);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(slot ? "B: the right character's model" : "A: the left character's model");
+  if (!open) return;
   for (int c = -1; c < static_cast<int>(state.models.size()); ++c) {
     const char* label = c >= 0 ? state.models[c].name.c_str() : "playback (no model)";
     if (!ImGui::Selectable(label, c == current) || c == current) continue;
@@ -47,10 +51,24 @@ void draw_drive_panel(ViewerState& state) {
       ImGui::SetTooltip(
           "Lock each planted foot in place, legs by IK, before the pose joins the model's history\n"
           "(beyond the paper; off in compare mode, where the models are compared raw)");
+    bool follow = root_motion_on(state);
+    if (ImGui::Checkbox("root motion", &follow)) state.root_motion = follow;
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "The character's root follows its planted feet, near where the keys drive it, and the lag is fed\n"
+          "back into the model's command (beyond the paper; off in compare mode)");
   }
   if (!state.models.empty()) {
-    model_combo(state, 0);
-    if (state.compare) model_combo(state, 1);
+    if (state.compare) {  // one row for both, so the sidebar fits a 720-pixel window
+      const float half = (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) / 2;
+      ImGui::SetNextItemWidth(half);
+      model_combo(state, 0, "##left model");
+      ImGui::SameLine();
+      ImGui::SetNextItemWidth(half);
+      model_combo(state, 1, "##right model");
+    } else {
+      model_combo(state, 0, "Left");
+    }
   }
   if (state.mode == Mode::Reconstruct) {
     int fill = static_cast<int>(state.reconstruction.mode);

@@ -79,7 +79,8 @@ void draw_hud(ViewerState& state, const std::vector<engine::Viewport>& views) {
     if (state.mode == Mode::Drive && !slot.source.is_model)
       ImGui::TextDisabled("playback along the driven root, not a model");
     if (state.mode == Mode::Drive && slot.source.is_model)
-      ImGui::Text("engine %.2f ms / frame%s", slot.engine_ms_average, slot.current.feet_locked ? ", feet locked" : "");
+      ImGui::Text("engine %.2f ms / frame%s%s", slot.engine_ms_average, slot.current.feet_locked ? ", feet locked" : "",
+                  slot.current.root_followed ? ", root motion" : "");
     if (state.mode == Mode::Reconstruct) draw_reconstruction_status(state);
     ImGui::End();
 

@@ -15,10 +15,9 @@ void draw_markers_panel(ViewerState& state) {
   }
   int count = 0;
   for (bool m : state.missing) count += m;
-  ImGui::PushTextWrapPos(0.0f);
-  ImGui::TextDisabled("%d of %d missing: zeroed in the history fed to the model. Click a marker to toggle it.", count,
-                      flow::kMarkers);
-  ImGui::PopTextWrapPos();
+  ImGui::TextDisabled("%d of %d missing from the history", count, flow::kMarkers);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("A missing marker is zeroed in the history fed to the model. Click a marker to toggle it.");
   const ImVec4 red(kMissingColor.r, kMissingColor.g, kMissingColor.b, 1.0f);
   ImGui::PushStyleVar(ImGuiStyleVar_FramePadding, ImVec2(2.0f, 1.0f));
   ImGui::PushStyleVar(ImGuiStyleVar_ItemInnerSpacing, ImVec2(4.0f, 2.0f));

@@ -12,8 +12,8 @@
 namespace app {
 namespace {
 
-const char* kKinds[] = {"hold",  "missing",  "toggle",     "mode",   "compare", "camera",
-                        "pause", "lockfeet", "screenshot", "record", "quit",    "author"};
+const char* kKinds[] = {"hold",     "missing",    "toggle", "mode", "compare", "camera",    "pause",
+                        "lockfeet", "screenshot", "record", "quit", "author",  "rootmotion"};
 
 bool needs_argument(ScriptAction::Kind kind) { return kind != ScriptAction::Quit; }
 
@@ -69,6 +69,7 @@ Script parse_script(const std::string& text, const std::string& path) {
       case ScriptAction::Compare:
       case ScriptAction::Pause:
       case ScriptAction::LockFeet:
+      case ScriptAction::RootMotion:
         check_choice(a.argument, {"on", "off"}, path, line, "switch");
         break;
       case ScriptAction::Camera:

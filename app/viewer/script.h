@@ -10,6 +10,7 @@
 //     2    camera orbit            # follow | orbit | free
 //     3    pause on                # on | off
 //     3    lockfeet off            # on | off: live foot locking of the driven models
+//     3    rootmotion off          # on | off: the driven models' roots follow their planted feet
 //     4    screenshot /tmp/a.png
 //     4    record /tmp/a.mp4          # start a video (ffmpeg; a path ending in '/' records PNG frames)
 //     5    record stop                # finish it
@@ -26,7 +27,21 @@
 namespace app {
 
 struct ScriptAction {
-  enum Kind { Hold, Missing, Toggle, Mode, Compare, Camera, Pause, LockFeet, Screenshot, Record, Quit, Author };
+  enum Kind {
+    Hold,
+    Missing,
+    Toggle,
+    Mode,
+    Compare,
+    Camera,
+    Pause,
+    LockFeet,
+    Screenshot,
+    Record,
+    Quit,
+    Author,
+    RootMotion
+  };
   double time = 0.0;
   Kind kind = Quit;
   std::string argument;   // axis, preset / marker list, marker, mode, on/off, camera, path

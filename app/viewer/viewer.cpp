@@ -125,6 +125,9 @@ void run_script_actions(ViewerState& state) {
       case ScriptAction::LockFeet:
         state.lock_feet = a->argument == "on";
         break;
+      case ScriptAction::RootMotion:
+        state.root_motion = a->argument == "on";
+        break;
       case ScriptAction::Screenshot:
         request_screenshot(state, a->argument);
         break;
@@ -490,10 +493,6 @@ int run_viewer(const ViewerOptions& options) {
   if (!options.clip.empty()) open_clip(state, options.clip);
   reset_simulation(state);
   if (options.benchmark) set_compare(state, true);
-  if (!options.video.empty() && !engine::is_png_sequence_path(options.video) && !engine::have_ffmpeg())
-    throw flow::file_error(options.video, 0,
-                           "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
-                           "installs it); a path ending in '/' records a PNG sequence instead");
   state.pending_video = options.video;
   catch_interrupts();
   const bool virtual_clock = options.frames > 0 || !options.script.empty() || options.benchmark;

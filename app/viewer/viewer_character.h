@@ -30,7 +30,8 @@ struct CharacterInput {
   flow::RootState root;                               // the root after applying c_t
   MarkerMask missing{};
   float temperature = 1.0f;
-  bool lock_feet = false;  // a model locks planted feet before the pose joins its history (foot_lock.h)
+  bool lock_feet = false;    // a model locks planted feet before the pose joins its history (foot_lock.h)
+  bool root_motion = false;  // a model's root follows its planted feet near `root` (root_follow.h)
 };
 
 struct CharacterFrame {
@@ -38,6 +39,7 @@ struct CharacterFrame {
   MarkerMask missing{};                         // the mask this frame was made with
   bool diverged = false;                        // the source gave up; the viewer freezes it
   bool feet_locked = false;                     // a model's feet were locked on this frame (labelled in the HUD)
+  bool root_followed = false;                   // its root followed its feet (labelled in the HUD)
   float log_likelihood = std::numeric_limits<float>::quiet_NaN();  // nats; NaN when not a model
 };
 

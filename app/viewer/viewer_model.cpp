@@ -44,15 +44,24 @@ CharacterSource make_model_source(std::shared_ptr<const flow::FlowModel> model, 
     if (in.missing != run->missing) flow::set_missing(gen, 0, run->missing = in.missing);
     gen.options.temperature = in.temperature;
     run->control = in.control;
-    // Locked where it is shown (the driven root), before the pose joins the history.
+    if (in.root_motion != gen.options.follow_feet) flow::set_follow_feet(gen, in.root_motion);
+    // Shown at the driven root, or with root motion at the character's own (within reach of it);
+    // locked there, before the pose joins the history.
     flow::sample_frame(gen, run->control);
+    const flow::RootState shown = in.root_motion ? flow::next_root(gen, 0) : in.root;
     if (in.lock_feet)
-      flow::lock_sampled_feet(gen, 0, run->lock, in.root);
+      flow::lock_sampled_feet(gen, 0, run->lock, shown);
     else
       flow::reset(run->lock);
     flow::commit_frame(gen);
-    flow::place_pose(gen.pose.col(0).data(), in.root, out.markers.data());
+    // The drive is the simulated root (root_follow.h); without root motion the generator's root is it.
+    if (in.root_motion)
+      gen.follow[0].simulated = in.root;
+    else
+      gen.root[0] = in.root;
+    flow::place_pose(gen.pose.col(0).data(), shown, out.markers.data());
     out.feet_locked = in.lock_feet;
+    out.root_followed = in.root_motion;
     out.missing = in.missing;
     out.diverged = gen.diverged(0);
     out.log_likelihood = gen.log_likelihood[0];

@@ -93,6 +93,7 @@ void record_take(Take& take, const CharacterFrame& frame, const Eigen::Vector3f&
   take.log_likelihood.push_back(frame.log_likelihood);
   for (bool m : frame.missing) take.missing.push_back(m ? 1 : 0);
   take.feet_locked = take.feet_locked || frame.feet_locked;
+  take.root_followed = take.root_followed || frame.root_followed;
   ++take.frames;
 }
 
@@ -149,6 +150,7 @@ void reset_simulation(ViewerState& state) {
     still.missing = state.missing;
     still.temperature = state.temperature;
     still.lock_feet = lock_feet_on(state);
+    still.root_motion = root_motion_on(state);
     slot.current = CharacterFrame{};
     if (slot.source.tick) slot.source.tick(still, slot.current);
     slot.previous = slot.current;
@@ -172,6 +174,7 @@ void simulation_tick(ViewerState& state, const engine::DriveAxes& axes) {
   input.missing = state.missing;
   input.temperature = state.temperature;
   input.lock_feet = lock_feet_on(state);
+  input.root_motion = root_motion_on(state);
   auto step_slot = [&input](Slot& slot) {
     slot.previous = slot.current;
     if (slot.frozen || !slot.source.tick) return;

@@ -66,9 +66,10 @@ struct Take {
   std::vector<float> markers, controls, log_likelihood;  // frame-major: 63, 3, 1 per frame
   std::vector<std::uint8_t> missing;                     // 21 per frame, 1 = missing
   int frames = 0;
-  std::string model;          // the model that made it ("" for playback)
-  bool feet_cleaned = false;  // markers went through foot_cleanup.h
-  bool feet_locked = false;   // some frame was made with live foot locking
+  std::string model;           // the model that made it ("" for playback)
+  bool feet_cleaned = false;   // markers went through foot_cleanup.h
+  bool feet_locked = false;    // some frame was made with live foot locking
+  bool root_followed = false;  // some frame's root followed its feet (root_follow.h)
 };
 
 struct Slot {
@@ -126,6 +127,9 @@ struct ViewerState {
   // Live foot locking of the driven models (flow/motion/foot_lock.h; beyond the paper): the same
   // rule, on for one character and off in compare mode until chosen.
   std::optional<bool> lock_feet;
+  // Root motion of the driven models (flow/motion/root_follow.h; beyond the paper): each character's
+  // root follows its planted feet near the driven root; the same rule as lock_feet.
+  std::optional<bool> root_motion;
 
   std::deque<float> frame_ms;  // recent frame times for the HUD
   std::string status;          // last message (export written, error)
@@ -139,6 +143,7 @@ struct ViewerState {
 int slot_count(const ViewerState& state);  // 2 in compare mode
 inline bool clean_feet_on(const ViewerState& state) { return state.clean_feet.value_or(!state.compare); }
 inline bool lock_feet_on(const ViewerState& state) { return state.lock_feet.value_or(!state.compare); }
+inline bool root_motion_on(const ViewerState& state) { return state.root_motion.value_or(!state.compare); }
 void set_status(ViewerState& state, const std::string& message);
 
 // viewer_sim.cpp

@@ -37,7 +37,7 @@ void export_take_npz(const Take& take, const std::string& path) {
   archive["controls"] = flow::npy_from_floats({t, flow::kControlDim}, take.controls.data());
   archive["fps"] = flow::npy_from_floats({}, &fps);
   archive["log_likelihood"] = flow::npy_from_floats({t}, take.log_likelihood.data());
-  archive["metadata"] = flow::clip_metadata(fps, {take.model, take.feet_cleaned, take.feet_locked});
+  archive["metadata"] = flow::clip_metadata(fps, {take.model, take.feet_cleaned, take.feet_locked, take.root_followed});
   flow::NpyArray missing;
   missing.dtype = "|u1";
   missing.shape = {t, flow::kMarkers};

@@ -250,6 +250,24 @@ TEST_CASE("one driven model locks its feet unless the script turns it off, and t
   CHECK(read_text(log).find("lock_bad.txt:1:") != std::string::npos);
 }
 
+TEST_CASE("one driven model's root follows its feet unless the script turns it off, and the take says which",
+          "[viewer][model][root_follow]") {
+  auto recorded = [](const std::string& name, const std::string& actions) {
+    const std::string take = testdata::temp_dir() + "/" + name + ".npz";
+    REQUIRE(run_view("--size 640x480 --msaa 0 --model " + model_file(flow::Variant::MG) + " --script " +
+                     write_script(name + ".txt", actions) + " --record " + take) == 0);
+    const flow::NpzArchive npz = flow::read_npz(take);
+    const auto& bytes = npz.at("metadata").bytes;
+    return nlohmann::json::parse(std::string(bytes.begin(), bytes.end()))["root"].get<std::string>();
+  };
+  CHECK(recorded("root_default", "0 hold forward 1 1\n1 quit\n") == "follows the feet");
+  CHECK(recorded("root_off", "0 rootmotion off\n0 hold forward 1 1\n1 quit\n") == "integrates the controls");
+  CHECK(recorded("root_compare", "0 compare on\n0 hold forward 1 1\n1 quit\n") == "integrates the controls");
+  const std::string log = testdata::temp_dir() + "/root_bad.log";
+  CHECK(run_view("--script " + write_script("root_bad.txt", "0 rootmotion maybe\n"), log) == 1);
+  CHECK(read_text(log).find("root_bad.txt:1:") != std::string::npos);
+}
+
 // Until the user picks, the left slot follows the view (app/viewer/viewer.cpp, follow_default_models):
 // compare mode opens on the paper's STMG, one character on the robust STMG where it is shipped.
 TEST_CASE("compare mode opens on the paper's STMG and one character on the robust one", "[viewer][model]") {
