@@ -50,7 +50,26 @@ void draw_progress(int done, int total, std::chrono::steady_clock::time_point st
   std::fflush(stderr);
 }
 
+// Options that size work, refused before anything is read (the range named, exit 1).
+void check_ranges(const EvalCommand& c) {
+  const auto within = [](const char* option, double value, double low, double high) {
+    if (!(value >= low && value <= high))
+      throw flow::Error(std::string(option) + " must be in " + std::to_string(int(low)) + " to " +
+                        std::to_string(int(high)) + ", got " + std::to_string(value));
+  };
+  within("--seeds", c.eval.seeds, 1, 64);
+  within("--clips", c.eval.clips, 0, 100000);
+  within("--threads", c.eval.threads, 0, 256);
+  within("--batch", c.eval.batch, 1, 1024);
+  within("--temperature", c.eval.temperature, 0, 2);
+  within("--fill-temperature", c.eval.fill_temperature, 0, 2);
+  within("--compare-temperature", c.compare_temperature, 0, 2);
+  within("--gap-clips", c.gaps.clips, 0, 100000);
+  within("--driven-seeds", c.driven_seeds, 0, 16);
+}
+
 void run_eval(EvalCommand c) {
+  check_ranges(c);
   flow::check_output(c.output, {{}, {c.eval.models_dir, c.eval.data_dir, c.eval.split_file}, true, "-o"});
   if (c.save_clips) c.eval.save_clips_dir = c.output + "/clips";
   flow::Evaluation eval = flow::load_evaluation(c.eval);
@@ -143,29 +162,18 @@ void add_eval_command(CLI::App& root) {
                   "Missing-marker configurations, one MARKERS text each (repeat the option; 'a;b' also splits)")
       ->delimiter(';')
       ->capture_default_str();
-  cmd->add_option("--seeds", c->eval.seeds, "Generation runs per row")->check(CLI::Range(1, 64))->capture_default_str();
-  cmd->add_option("--clips", c->eval.clips, "Use this many test clips, evenly spaced (0 = all)")
-      ->check(CLI::Range(0, 100000))
-      ->capture_default_str();
-  cmd->add_option("--threads", c->eval.threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 256))
-      ->capture_default_str();
-  cmd->add_option("--batch", c->eval.batch, "Clips per generator batch (matrix columns)")
-      ->check(CLI::Range(1, 1024))
-      ->capture_default_str();
-  cmd->add_option("--temperature", c->eval.temperature, "Generation temperature τ")
-      ->check(CLI::Range(0.0, 2.0))
-      ->capture_default_str();
+  cmd->add_option("--seeds", c->eval.seeds, "Generation runs per row")->capture_default_str();
+  cmd->add_option("--clips", c->eval.clips, "Use this many test clips, evenly spaced (0 = all)")->capture_default_str();
+  cmd->add_option("--threads", c->eval.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--batch", c->eval.batch, "Clips per generator batch (matrix columns)")->capture_default_str();
+  cmd->add_option("--temperature", c->eval.temperature, "Generation temperature τ")->capture_default_str();
   cmd->add_option("--fill-temperature", c->eval.fill_temperature,
                   "Reconstruction temperature (0 = deterministic, one run)")
-      ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
   cmd->add_option("--compare-temperature", c->compare_temperature,
                   "Also run the generation rows at this temperature and report both side by side (0 = off)")
-      ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
   cmd->add_option("--gap-clips", c->gaps.clips, "Clips for the real-gap rows (those long enough, evenly spaced)")
-      ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_flag("--compare-locked", c->compare_locked,
                 "Also run the generation rows with planted feet locked live, as the viewer does (at the "
@@ -174,7 +182,6 @@ void add_eval_command(CLI::App& root) {
   cmd->add_option("--driven-seeds", c->driven_seeds,
                   "Seeds of the driven block: held commands from each model's seed, as the viewer drives "
                   "(0 = skip it)")
-      ->check(CLI::Range(0, 16))
       ->capture_default_str();
   cmd->add_flag("--driven-only", c->driven_only, "Run only the driven block (driven.md, driven.json)");
   cmd->add_flag("--save-clips", c->save_clips, "Also write every scored clip as npz under REPORT_DIR/clips/");

@@ -1,5 +1,5 @@
 // test_cli_eval_bounds.cpp — `flowstep eval`'s options that size work are bounded, refused before any
-// model or clip is read, with the range named.
+// model or clip is read, with the range named, on one line.
 #include "tests/cli_run.h"
 
 #include <catch2/catch.hpp>
@@ -16,7 +16,8 @@ TEST_CASE("cli eval: options that size work are refused out of range, naming it"
                                                         {"--driven-seeds 99", "0 to 16"}}) {
     const testcli::Run r = testcli::flowstep(base + " " + option);
     INFO(option);
-    CHECK(r.status != 0);
+    CHECK(r.status == 1);
+    CHECK(testcli::one_line_error(r));
     CHECK((r.out + r.err).find(range) != std::string::npos);
   }
 }
