@@ -73,7 +73,7 @@ TEST_CASE("export keeps gaps as gaps: CSV empty cells, NPZ NaN, BVH only with --
   CHECK(fs::exists(bvh));
 }
 
-TEST_CASE("--fps means the output's rate in import and export; 0 keeps the source's", "[cli][fps]") {
+TEST_CASE("cli: --fps means the output's rate in import and export; 0 keeps the source's", "[cli][fps]") {
   const Files& f = files();  // the walk is at 20 fps
   const std::string a = f.dir + "/a.npz", b = f.dir + "/b.npz";
   REQUIRE(flowstep("import " + f.walk + " --fps 0 -o " + a).status == 0);

@@ -82,7 +82,8 @@ TEST_CASE("the viewer refuses bad outputs at start, before any window", "[viewer
   CHECK(first == "0.1 quit");
 }
 
-TEST_CASE("--screenshot is written however the run ends; --record writes the format it names", "[viewer][outputs]") {
+TEST_CASE("viewer: --screenshot is written however the run ends; --record writes the format it names",
+          "[viewer][outputs]") {
   const std::string dir = testdata::temp_dir() + "/view_outputs";
   fs::create_directories(dir);
   const std::string png = dir + "/at_quit.png", csv = dir + "/take.csv";
