@@ -70,7 +70,10 @@ flow::TakeProvenance edited(const flow::Take& input, const std::string& edit, co
   flow::TakeProvenance p = input.provenance;
   p.made_by = "edit " + edit;
   if (fill) {
-    p.model = model, p.model_hash = hash, p.seed = fill->seed, p.temperature = fill->temperature;
+    p.model = model;
+    p.model_hash = hash;
+    p.seed = fill->seed;
+    p.temperature = fill->temperature;
     step["model"] = model, step["seed"] = fill->seed, step["temperature"] = fill->temperature;
   }
   step["edit"] = edit;

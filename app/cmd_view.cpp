@@ -27,11 +27,20 @@ struct ViewArgs {
 void run(const ViewArgs& a) {
 #ifdef FLOWSTEP_HAS_VIEWER
   ViewerOptions o;
-  o.model = a.model, o.compare_model = a.compare, o.clip = a.clip, o.missing = a.missing;
-  o.script = a.script, o.screenshot = a.screenshot, o.record = a.record, o.frames = a.frames;
-  o.benchmark = a.benchmark, o.msaa = a.msaa, o.random_models = a.random_models;
+  o.model = a.model;
+  o.compare_model = a.compare;
+  o.clip = a.clip;
+  o.missing = a.missing;
+  o.script = a.script;
+  o.screenshot = a.screenshot;
+  o.record = a.record;
+  o.frames = a.frames;
+  o.benchmark = a.benchmark;
+  o.msaa = a.msaa;
+  o.random_models = a.random_models;
   o.ui_cache = !a.no_ui_cache;
-  o.video = a.video, o.up = up_axis_option(a.up);
+  o.video = a.video;
+  o.up = up_axis_option(a.up);
   if (std::sscanf(a.size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 320 || o.height < 240 ||
       o.width > 8192 || o.height > 8192)
     throw flow::Error("--size: expected WIDTHxHEIGHT of at least 320x240, got '" + a.size + "'");

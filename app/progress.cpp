@@ -20,7 +20,8 @@ void update_progress(ProgressLine& line, int64_t done, int64_t total) {
   const auto now = steady_clock::now();
   const double elapsed = duration<double>(now - line.start).count();
   if (elapsed < 2.0 || (line.shown && now - line.last_drawn < milliseconds(500))) return;
-  line.last_drawn = now, line.shown = true;
+  line.last_drawn = now;
+  line.shown = true;
   const double fraction = total > 0 ? double(done) / double(total) : 1.0;
   if (fraction > 0.0)
     std::fprintf(stderr, "\r%s %3d%%  %s left  ", line.label.c_str(), int(100 * fraction),

@@ -183,7 +183,8 @@ DrivenReference reference_for(const Evaluation& eval, const DrivenSpan& span, co
   for (int c : candidates)
     if (off(c) <= o.reference_band_mps || int(ref.clips.size()) < o.min_reference) ref.clips.push_back(c);
   std::vector<const Clip*> clips;
-  ref.min_mps = INFINITY, ref.max_mps = 0;
+  ref.min_mps = INFINITY;
+  ref.max_mps = 0;
   for (int c : ref.clips) {
     clips.push_back(&eval.clips[size_t(c)].world);
     ref.min_mps = std::min(ref.min_mps, speeds[size_t(c)]);
@@ -228,7 +229,10 @@ DrivenStudy run_driven(const Evaluation& eval, const DrivenOptions& options) {
         const DrivenSpan& span = course.spans[size_t(sp)];
         const int from = int(std::lround(span.from_s * model.fps)), to = int(std::lround(span.to_s * model.fps));
         DrivenRow row;
-        row.model = m, row.course = c, row.span = sp, row.mode = mode;
+        row.model = m;
+        row.course = c;
+        row.span = sp;
+        row.mode = mode;
         std::vector<Clip> kept;
         for (int s = 0; s < options.seeds; ++s) {
           const size_t column = size_t(c * options.seeds + s);

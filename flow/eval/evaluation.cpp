@@ -475,7 +475,9 @@ SeedFootsteps seed_footsteps(const Evaluation& eval, const std::vector<ClipScore
   for (const ClipScore& c : clips) {
     if (c.heel_speed[0].empty()) continue;
     footstep_stats_from_speeds(c.heel_speed[0].data(), c.heel_speed[1].data(), c.frames, eval.fps, at, one);
-    n += one.f_est, sum += one.f_est * one.mu, sum_sq += one.f_est * (one.sigma * one.sigma + one.mu * one.mu);
+    n += one.f_est;
+    sum += one.f_est * one.mu;
+    sum_sq += one.f_est * (one.sigma * one.sigma + one.mu * one.mu);
   }
   out.mu = n > 0 ? sum / n : 0;
   out.sigma = n > 0 ? std::sqrt(std::max(0.0, sum_sq / n - out.mu * out.mu)) : 0;
@@ -502,11 +504,14 @@ RowSummary summarize_row(const Evaluation& eval, const Row& row) {
     for (const ClipScore& c : clips) {
       squared += c.squared_bone_error;
       entries += double(c.frames) * kBones;
-      fill_sum += c.fill_error_sum, fill_n += c.fill_count;
+      fill_sum += c.fill_error_sum;
+      fill_n += c.fill_count;
       div += c.diverged_at >= 0;
       add(pool, c.skate);
-      for (size_t t = 0; t < c.bone_rmse_over_time.size(); ++t)
-        time_sq[t] += double(c.bone_rmse_over_time[t]) * c.bone_rmse_over_time[t], time_n[t] += 1;
+      for (size_t t = 0; t < c.bone_rmse_over_time.size(); ++t) {
+        time_sq[t] += double(c.bone_rmse_over_time[t]) * c.bone_rmse_over_time[t];
+        time_n[t] += 1;
+      }
     }
     const SeedFootsteps steps = seed_footsteps(eval, clips, &ClipScore::steps, options);
     const SeedFootsteps literal = seed_footsteps(eval, clips, &ClipScore::steps_literal, literal_of(options));
@@ -528,11 +533,20 @@ RowSummary summarize_row(const Evaluation& eval, const Row& row) {
       out.curve_literal[i] += literal.curve[i] / double(row.seeds.size());
     }
   }
-  out.f_est = spread_of(f_est), out.vtol95 = spread_of(vtol95), out.mu = spread_of(mu), out.sigma = spread_of(sigma);
-  out.f_est_literal = spread_of(f_lit), out.vtol95_literal = spread_of(vtol_lit), out.mu_literal = spread_of(mu_lit);
+  out.f_est = spread_of(f_est);
+  out.vtol95 = spread_of(vtol95);
+  out.mu = spread_of(mu);
+  out.sigma = spread_of(sigma);
+  out.f_est_literal = spread_of(f_lit);
+  out.vtol95_literal = spread_of(vtol_lit);
+  out.mu_literal = spread_of(mu_lit);
   out.sigma_literal = spread_of(sigma_lit);
-  out.foot_skate = spread_of(skate), out.foot_skate_mean = spread_of(skate_mean), out.slide_cm = spread_of(slide);
-  out.bone_rmse = spread_of(rmse), out.bone_sigma = spread_of(bone_sigma), out.diverged = spread_of(diverged);
+  out.foot_skate = spread_of(skate);
+  out.foot_skate_mean = spread_of(skate_mean);
+  out.slide_cm = spread_of(slide);
+  out.bone_rmse = spread_of(rmse);
+  out.bone_sigma = spread_of(bone_sigma);
+  out.diverged = spread_of(diverged);
   out.log_likelihood = spread_of(ll);
   // The truth's likelihood is scored once per row (seed 0): no spread over seeds.
   out.truth_log_likelihood = spread_of({truth_ll.empty() ? kNaN : truth_ll.front()});

@@ -141,7 +141,8 @@ GapStudy run_gaps(const Evaluation& eval, const GapOptions& options) {
           const Eigen::MatrixXf filled = interpolate_gap(truth, study.configs[size_t(c)].mask, s.gap_first, s.gap_last,
                                                          fill, options.spline_context);
           const double e = fill_error(filled, truth, study.configs[size_t(c)].mask, s.gap_first, s.gap_last, 0);
-          sum += e, r.max_mm = std::max(r.max_mm, 1000 * e);
+          sum += e;
+          r.max_mm = std::max(r.max_mm, 1000 * e);
         }
         r.error_mm = 1000 * sum / double(study.clips.size());
         study.results.push_back(r);
@@ -177,7 +178,8 @@ GapStudy run_gaps(const Evaluation& eval, const GapOptions& options) {
       const Slice& s = where[k];
       const double e = fill_error(filled[k].clip.markers, eval.clips[size_t(s.clip)].world.markers, mask, s.gap_first,
                                   s.gap_last, s.begin);
-      sum += e, r.max_mm = std::max(r.max_mm, 1000 * e);
+      sum += e;
+      r.max_mm = std::max(r.max_mm, 1000 * e);
       r.diverged += filled[k].diverged_at >= 0;
     }
     r.error_mm = 1000 * sum / double(filled.size());

@@ -59,7 +59,8 @@ ProtocolStudy run_protocol(const Evaluation& eval) {
           if (mask[size_t(j)])
             error += (marker_at(filled_past.markers, t, j) - marker_at(truth.markers, t, j)).norm(), ++markers;
       const BoneStats bones = bone_stats(filled_past, eval.clips[size_t(c)].bone_lengths);
-      squared += bones.rmse * bones.rmse * past * kBones, entries += past * kBones;
+      squared += bones.rmse * bones.rmse * past * kBones;
+      entries += past * kBones;
       sigma += bones.sigma;
       r.diverged += filled[k].diverged_at >= 0;
       ++r.clips;

@@ -49,7 +49,10 @@ std::string walk_check_markdown(const Evaluation& eval, const WalkCheck& check) 
     double worst = 0, low = INFINITY, high = -INFINITY;
     std::vector<double> skate_ratios;
     for (const WalkClipCheck& c : m.clips) {
-      bones += c.bones_ok, steps += c.steps_ok, skates += c.skate_ok, diverged += c.diverged;
+      bones += c.bones_ok;
+      steps += c.steps_ok;
+      skates += c.skate_ok;
+      diverged += c.diverged;
       if (std::isfinite(c.skate_mps) && c.truth_skate_mps > 0) skate_ratios.push_back(c.skate_mps / c.truth_skate_mps);
       worst = std::max(worst, c.bone_rmse_m);
       if (c.truth_steps_per_s > 0) {

@@ -280,9 +280,10 @@ Clip load_clip(const std::string& path, const LoadOptions& options, LoadNotes* n
       const NpzArchive archive = read_npz(path);
       if (archive.count("clips"))
         clip = load_edinburgh_npz(archive, path, options.clip_index);
-      else if (archive.count("markers"))
-        clip = load_flowstep_npz(archive, path), note.origin = read_origin(archive);
-      else
+      else if (archive.count("markers")) {
+        clip = load_flowstep_npz(archive, path);
+        note.origin = read_origin(archive);
+      } else
         throw file_error(path, 0, "neither 'markers' (flowstep clip) nor 'clips' (Edinburgh) in the archive");
     }
     check_values(clip, path);

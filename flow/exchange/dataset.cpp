@@ -241,8 +241,10 @@ DatasetCache build_dataset(const DatasetOptions& options) {
   fill_split(cache.test, test, test_val);
   RowStats pose = training_stats(cache.train.poses, cache.train.clips, kPoseStdFloor);
   RowStats control = training_stats(cache.train.controls, cache.train.clips, kControlStdFloor);
-  cache.pose_mean = std::move(pose.mean), cache.pose_std = std::move(pose.std);
-  cache.control_mean = std::move(control.mean), cache.control_std = std::move(control.std);
+  cache.pose_mean = std::move(pose.mean);
+  cache.pose_std = std::move(pose.std);
+  cache.control_mean = std::move(control.mean);
+  cache.control_std = std::move(control.std);
   cache.bone_lengths = (bone_sum / static_cast<double>(std::max<int64_t>(bone_frames, 1))).cast<float>();
 
   cache.meta = provenance(sources);

@@ -125,7 +125,8 @@ Session parse_session(const std::string& text, const std::string& where) {
   if (const auto it = json.find("selection_s"); it != json.end()) {
     if (!it->is_array() || it->size() != 2 || !(*it)[0].is_number() || !(*it)[1].is_number())
       throw Error(where + ": \"selection_s\" must be [begin, end] in seconds");
-    s.selection_begin_s = (*it)[0].get<double>(), s.selection_end_s = (*it)[1].get<double>();
+    s.selection_begin_s = (*it)[0].get<double>();
+    s.selection_end_s = (*it)[1].get<double>();
     if (!(s.selection_begin_s >= 0 && s.selection_begin_s <= s.selection_end_s && s.selection_end_s < 1e7))
       throw Error(where + ": \"selection_s\" must be 0 <= begin <= end");
   }

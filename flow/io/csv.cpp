@@ -58,12 +58,14 @@ std::vector<Role> read_header(const std::vector<std::string_view>& names, CsvCli
     std::string_view name = names[c];
     if (name == "time" || name == "time_s") {
       if (have_time) throw file_error(where, line, "two time columns");
-      roles[c] = {Role::Time, 0}, have_time = true;
+      roles[c] = {Role::Time, 0};
+      have_time = true;
       continue;
     }
     if (const int k = control_index(name); k >= 0) {
       if (control_seen[k]) throw file_error(where, line, "column " + quote_input(name) + " appears twice");
-      roles[c] = {Role::Control, k}, control_seen[k] = true;
+      roles[c] = {Role::Control, k};
+      control_seen[k] = true;
       continue;
     }
     strip_suffix(name, "_m");
@@ -155,8 +157,10 @@ CsvClip parse_clip_csv(std::string_view text, const std::string& where) {
         clip.time.push_back(value);
       else if (role.kind == Role::Marker)
         clip.markers[row + role.index] = static_cast<float>(value);
-      else
-        control[role.index] = static_cast<float>(value), has_controls = true;
+      else {
+        control[role.index] = static_cast<float>(value);
+        has_controls = true;
+      }
     }
     if (has_controls) clip.controls.insert(clip.controls.end(), control, control + 3);
     ++clip.frames;

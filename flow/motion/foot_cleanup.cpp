@@ -142,7 +142,8 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
                                      ahead_speed(clip.markers, leg.heel, clip.fps), clip.fps, options);
     std::vector<Vec3> heel_goal(n), knee_goal(n), toe_in(n);
     for (int t = 0; t < frames; ++t) {
-      heel_goal[t] = heels.out[t], knee_goal[t] = at(t, leg.knee);
+      heel_goal[t] = heels.out[t];
+      knee_goal[t] = at(t, leg.knee);
       if (heel_goal[t] != at(t, leg.heel) &&
           !two_bone_ik(at(t, leg.hip), at(t, leg.knee), at(t, leg.heel), heel_goal[t], knee_goal[t]))
         ++r.unreachable_frames;
@@ -157,7 +158,8 @@ Clip clean_feet(const Clip& clip, const FootCleanupOptions& options, FootCleanup
     const FootContacts toe_contacts = foot_contacts(clip, leg.toe, options.contacts);
     const PinTrack toes = pin_track(toe_in, toe_raw, toe_contacts.in_contact,
                                     ahead_speed(clip.markers, leg.toe, clip.fps), clip.fps, options);
-    r.heel_contacts += heels.stances, r.toe_contacts += toes.stances;
+    r.heel_contacts += heels.stances;
+    r.toe_contacts += toes.stances;
     r.followed += heels.followed + toes.followed;
     for (int t = 0; t < frames; ++t) {
       const Vec3 toe = place_toe(t, toes.out[t]);

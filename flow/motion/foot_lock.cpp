@@ -63,7 +63,8 @@ Vec3 track(FootLock& f, MarkerLock& m, const Vec3& input, const Vec3& raw, float
     m.lock = input + m.offset;
     m.offset.setZero(), m.offset_velocity.setZero();
   }
-  m.previous = raw, m.previous_input = input;
+  m.previous = raw;
+  m.previous_input = input;
   return m.locked ? Vec3(m.lock.x(), input.y(), m.lock.z()) : Vec3(input + m.offset);
 }
 

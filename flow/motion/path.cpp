@@ -224,8 +224,10 @@ PathError measure_path_error(const Path& path, const PathCurve& curve, const Eig
   for (size_t i = 0; i < path.waypoints.size(); ++i) {
     const Eigen::Vector2d w(path.waypoints[i].x, path.waypoints[i].z);
     const double closest = (hips.colwise() - w).colwise().norm().minCoeff();
-    if (closest > error.worst_waypoint_m || error.worst_waypoint < 0)
-      error.worst_waypoint_m = closest, error.worst_waypoint = int(i);
+    if (closest > error.worst_waypoint_m || error.worst_waypoint < 0) {
+      error.worst_waypoint_m = closest;
+      error.worst_waypoint = int(i);
+    }
   }
   return error;
 }

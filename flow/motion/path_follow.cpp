@@ -110,8 +110,10 @@ Eigen::Vector3f follow_step(PathFollower& f, const RootState& root, float fps) {
       f.standing = false;
       if (f.next_stop + 1 == f.path.waypoints.size())
         f.done = true;
-      else
-        f.progress = s_stop, f.next_stop = next_stop_after(f.path, f.next_stop);
+      else {
+        f.progress = s_stop;
+        f.next_stop = next_stop_after(f.path, f.next_stop);
+      }
     }
   }
 

@@ -31,11 +31,13 @@ flow::Clip procedural_walk(float speed, float cadence, float slide_mps, float se
       const float planted = speed * cycle_start + slide_mps * (time - cycle_start);
       float z, y;
       if (phase < 0.5f) {
-        z = planted, y = 0.08f;
+        z = planted;
+        y = 0.08f;
       } else {  // swing: from the stance's end to the next stance's start, lifted
         const float lift = (phase - 0.5f) * 2;
         const float from = speed * cycle_start + slide_mps * stride_s / 2, to = speed * (cycle_start + stride_s);
-        z = from + (to - from) * lift, y = 0.08f + 0.1f * std::sin(float(M_PI) * lift);
+        z = from + (to - from) * lift;
+        y = 0.08f + 0.1f * std::sin(float(M_PI) * lift);
       }
       clip.markers(3 * heel + 0, t) = side == 0 ? 0.1f : -0.1f;
       clip.markers(3 * heel + 1, t) = y;

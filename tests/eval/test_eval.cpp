@@ -88,7 +88,10 @@ TestModels models_for_test(const std::string& dir) {
   small.flow_steps = 2;
   small.hidden = 16;
   small.history = 10;
-  small.sgcn_layers = 1, small.sgcn_channels = 4, small.stgcn_layers = 1, small.stgcn_channels = 4;
+  small.sgcn_layers = 1;
+  small.sgcn_channels = 4;
+  small.stgcn_layers = 1;
+  small.stgcn_channels = 4;
   // Random weights around a real walk's statistics (a training clip), so generation runs a while
   // before the divergence guard stops it, rather than failing on its first frame.
   const flow::Clip walk = flow::load_clip(testdata::bandai_clip("dataset-2_walk_normal_001"));
@@ -97,8 +100,10 @@ TestModels models_for_test(const std::string& dir) {
   for (flow::Variant v : {flow::Variant::MG, flow::Variant::SMG, flow::Variant::STMG}) {
     flow::FlowModel model = flow::make_random_model(v, small, seed++);
     flow::RowStats pose = flow::floored_stats(f.poses, 1e-3f), control = flow::floored_stats(f.controls, 1e-3f);
-    model.norm.pose_mean = pose.mean, model.norm.pose_std = pose.std;
-    model.norm.control_mean = control.mean, model.norm.control_std = control.std;
+    model.norm.pose_mean = pose.mean;
+    model.norm.pose_std = pose.std;
+    model.norm.control_mean = control.mean;
+    model.norm.control_std = control.std;
     model.bone_lengths = flow::mean_bone_lengths(walk);
     flow::save_model(dir + "/" + flow::variant_name(v) + ".safetensors", model);
   }

@@ -71,7 +71,8 @@ TEST_CASE("session: saved and loaded back, takes beside it, models by fingerprin
   flow::add_take(s, walk);
   flow::add_take(s, take_named("regen", 0));
   s.paths.push_back(flow::parse_path(R"({"waypoints": [{"x": 0, "z": 0, "speed": 1}, {"x": 2, "z": 1}]})", "p"));
-  s.selection_begin_s = 1.5, s.selection_end_s = 3.0;
+  s.selection_begin_s = 1.5;
+  s.selection_end_s = 3.0;
   for (const auto& t : s.takes) std::ofstream(dir + "/" + t.file) << "npz";
   const std::string file = dir + "/session.json";
   flow::save_session(file, s);

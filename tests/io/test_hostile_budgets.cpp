@@ -190,8 +190,14 @@ TEST_CASE("hostile budgets: the parameter floor never exceeds a real model's par
   for (const flow::Variant variant : {flow::Variant::MG, flow::Variant::SMG, flow::Variant::STMG}) {
     std::vector<flow::Hyperparameters> sizes = {flow::default_hyperparameters(variant)};
     flow::Hyperparameters odd = sizes[0];
-    odd.flow_steps = 3, odd.hidden = 20, odd.history = 4, odd.sgcn_layers = 3, odd.sgcn_channels = 5;
-    odd.stgcn_layers = 1, odd.stgcn_channels = 7, odd.predictor = 9;
+    odd.flow_steps = 3;
+    odd.hidden = 20;
+    odd.history = 4;
+    odd.sgcn_layers = 3;
+    odd.sgcn_channels = 5;
+    odd.stgcn_layers = 1;
+    odd.stgcn_channels = 7;
+    odd.predictor = 9;
     sizes.push_back(odd);
     if (variant == flow::Variant::STMG) odd.encoder = flow::HistoryEncoder::PerStep, sizes.push_back(odd);
     for (const flow::Hyperparameters& h : sizes) {

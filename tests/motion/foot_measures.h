@@ -78,10 +78,12 @@ struct Corrections {
 
   void add(flow::Clip before, flow::Clip after) {
     raw.push_back(std::move(before)), out.push_back(std::move(after));
-    added = added_acceleration(raw.back(), out.back()), leg = leg_acceleration(raw.back());
+    added = added_acceleration(raw.back(), out.back());
+    leg = leg_acceleration(raw.back());
     worst_shift = std::max(worst_shift, max_shift(raw.back(), out.back()));
     worst_bone = std::max(worst_bone, bone_change(raw.back(), out.back()));
-    worst_added = std::max(worst_added, added), worst_leg = std::max(worst_leg, leg);
+    worst_added = std::max(worst_added, added);
+    worst_leg = std::max(worst_leg, leg);
   }
 
   // For INFO: the heel skating before and after, and the worst of each measure.

@@ -205,13 +205,15 @@ TEST_CASE("path follow: random paths with hairpins, runs and stops are walked to
     const int n = 2 + int(rng() % 8);
     for (int i = 0; i < n; ++i) {
       flow::Waypoint w;
-      w.x = x, w.z = z;
+      w.x = x;
+      w.z = z;
       w.speed = float(0.2 + 3.8 * unit(rng));
       if (rng() % 4 == 0) w.stop_s = float(2 * unit(rng));
       if (rng() % 5 == 0) w.facing = float(360 * unit(rng) - 180);
       path.waypoints.push_back(w);
       const double step = 0.1 + 6 * unit(rng), angle = 2 * M_PI * unit(rng);  // any turn, hairpins too
-      x += step * std::cos(angle), z += step * std::sin(angle);
+      x += step * std::cos(angle);
+      z += step * std::sin(angle);
     }
     const Walk walk = drive(path, 20);
     INFO("path " << k << ": " << flow::path_to_json(path));
