@@ -49,11 +49,17 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
   cmd->add_option("--predictor-lr", o.predictor_lr, "The pose predictor's learning rate as a fraction of --lr")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--batch", o.batch, "Windows per batch")->capture_default_str();
+  // Options that size work are bounded where they enter, the range named in the refusal.
+  cmd->add_option("--batch", o.batch, "Windows per batch")->check(CLI::Range(1, 4096))->capture_default_str();
   cmd->add_option("--window", o.window.frames, "Scored frames per window (after T_h history frames)")
+      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  cmd->add_option("--steps", o.train_steps, "Optimizer steps (the schedule's length)")->capture_default_str();
-  cmd->add_option("--minutes", o.minutes, "Wall-time budget in minutes (0: none)")->capture_default_str();
+  cmd->add_option("--steps", o.train_steps, "Optimizer steps (the schedule's length)")
+      ->check(CLI::Range(int64_t{1}, int64_t{10000000}))
+      ->capture_default_str();
+  cmd->add_option("--minutes", o.minutes, "Wall-time budget in minutes (0: none)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   cmd->add_option("--lr", o.lr, "Peak learning rate (Adam)")->capture_default_str();
   cmd->add_option("--lr-final", o.lr_final_fraction, "Final learning rate as a fraction of --lr")
       ->capture_default_str();
@@ -117,9 +123,15 @@ void add_train_command(CLI::App& root, flow::train::TrainOptions& o, std::string
                   "(beyond the paper: walks at speeds the data lacks)")
       ->expected(2)
       ->check(CLI::Range(0.5, 2.0));
-  cmd->add_option("--val-every", o.val_every, "Steps between validation / log rows")->capture_default_str();
-  cmd->add_option("--val-windows", o.val_windows, "Validation windows")->capture_default_str();
-  cmd->add_option("--checkpoint-minutes", o.checkpoint_minutes, "Minutes between checkpoints")->capture_default_str();
+  cmd->add_option("--val-every", o.val_every, "Steps between validation / log rows")
+      ->check(CLI::Range(int64_t{1}, int64_t{10000000}))
+      ->capture_default_str();
+  cmd->add_option("--val-windows", o.val_windows, "Validation windows")
+      ->check(CLI::Range(int64_t{1}, int64_t{100000}))
+      ->capture_default_str();
+  cmd->add_option("--checkpoint-minutes", o.checkpoint_minutes, "Minutes between checkpoints")
+      ->check(CLI::Range(0.01, 1e4))
+      ->capture_default_str();
   cmd->add_option("--seed", o.seed, "Random seed")->capture_default_str();
   cmd->add_option("--device", o.device, "cpu or cuda")->capture_default_str();
   cmd->add_option("--threads", o.threads, "CPU threads (0: libtorch's default)")->capture_default_str();

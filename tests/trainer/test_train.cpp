@@ -396,6 +396,18 @@ TEST_CASE("train cli: bad input exits non-zero with a one-line reason", "[train]
   CHECK_FALSE(std::filesystem::exists(dir + "/m.safetensors"));
   testdata::write_synthetic_cache(dir + "/cache.npz");
   CHECK(std::system((exe + " train --cache " + dir + "/cache.npz --variant XG 2> " + err).c_str()) != 0);
+  // Options that size work are refused where they enter, naming the range, before anything is read.
+  for (const std::string option :
+       {"--window 0", "--window 100000", "--batch 1000000", "--val-windows 0", "--steps 0", "--checkpoint-minutes 0"}) {
+    INFO(option);
+    CHECK(std::system(
+              (exe + " train --cache " + dir + "/cache.npz " + option + " -o " + dir + "/x.ckpt 2> " + err).c_str()) !=
+          0);
+    std::ifstream refusal(err);
+    std::string text((std::istreambuf_iterator<char>(refusal)), std::istreambuf_iterator<char>());
+    CHECK(text.find("not in range") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(dir + "/x.ckpt"));
+  }
   std::filesystem::remove_all(dir);
 }
 
