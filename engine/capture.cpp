@@ -100,7 +100,9 @@ VideoRecorder start_video(const std::string& path, int width, int height, int fp
                        "installs it); a path ending in '/' records a PNG sequence instead");
   video.path = path;
   const std::string extension = std::filesystem::path(path).extension().string();
-  video.partial_path = path + ".partial" + (extension.empty() ? ".mp4" : extension);
+  // The writers' one temporary scheme, "<path>.tmp-<pid>.<ext>" (ffmpeg picks the container by the
+  // extension): what a killed recording leaves is cleared by the next write to the same path.
+  video.partial_path = path + ".tmp-" + std::to_string(::getpid()) + (extension.empty() ? ".mp4" : extension);
   // ffmpeg opens its output only once frames arrive, and popen succeeds whatever happens after: the
   // partial file is created here, so that a folder that cannot be written fails now, with its reason.
   if (std::FILE* probe = std::fopen(video.partial_path.c_str(), "wb"))

@@ -46,7 +46,7 @@ bool is_png_sequence_path(const std::string& path);  // ends in '/'
 struct VideoRecorder {
   std::FILE* ffmpeg = nullptr;  // the pipe, or null for a PNG sequence
   std::string path;             // the video being written, or the folder of PNG frames
-  std::string partial_path;     // ffmpeg writes here; renamed to `path` by finish_video
+  std::string partial_path;     // "<path>.tmp-<pid>.<ext>": ffmpeg writes here; renamed to `path` by finish_video
   int width = 0, height = 0, fps = 60;
   int frames = 0;           // written (a frame repeated to fill time counts each time)
   int captures = 0;         // frames given to add_video_frame

@@ -343,6 +343,7 @@ void check_video_path(const std::string& path, const ViewerOptions& options) {
     throw flow::file_error(path, 0,
                            "cannot record video: ffmpeg is not installed (scripts/install-deps.sh "
                            "installs it); a path ending in '/' records a PNG sequence instead");
+  flow::remove_stale_temporaries(path);  // a killed recording's "<path>.tmp-<pid>.<ext>"
 }
 
 // ---------------------------------------------------------------- the loop

@@ -440,7 +440,11 @@ TEST_CASE("video from the command line runs at the true rate: N frames make N/60
     return;
   }
   const std::string whole = dir + "/whole.mp4";
+  // What a killed recording left in the writers' temporary scheme is cleared by the next recording.
+  const std::string stale = whole + ".tmp-999999.mp4";
+  std::ofstream(stale) << "half a video";
   REQUIRE(run_view("--size 640x360 --msaa 0 --frames 45 --video " + whole) == 0);
+  CHECK_FALSE(std::ifstream(stale));
   const auto [frames, seconds] = probe_video(whole);
   CHECK(frames == 45);
   CHECK(seconds == Approx(45 / 60.0).margin(0.02));
@@ -452,5 +456,6 @@ TEST_CASE("video from the command line runs at the true rate: N frames make N/60
   const auto [part_frames, part_seconds] = probe_video(part);
   CHECK(part_frames == 30);
   CHECK(part_seconds == Approx(0.5).margin(0.02));
-  CHECK_FALSE(std::ifstream(part + ".partial.mp4"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir))  // no temporary left beside it
+    CHECK(entry.path().filename().string().rfind("part.mp4.tmp-", 0) == std::string::npos);
 }

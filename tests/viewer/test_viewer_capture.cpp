@@ -58,5 +58,6 @@ TEST_CASE("an ffmpeg that dies is reported, not a silent exit 141", "[viewer][ca
                       Catch::Contains("out.mp4: ffmpeg failed (a full disk?); nothing written"));
   CHECK_THAT(log, !Catch::Contains("internal error"));
   CHECK_FALSE(fs::exists(dir + "/out.mp4"));
-  CHECK_FALSE(fs::exists(dir + "/out.mp4.partial.mp4"));
+  for (const auto& entry : fs::directory_iterator(dir))  // no "out.mp4.tmp-<pid>.mp4" left
+    CHECK(entry.path().filename().string().rfind("out.mp4.tmp-", 0) == std::string::npos);
 }
