@@ -144,7 +144,7 @@ Hyperparameters parse_hyperparameters(Variant variant, const nlohmann::json& j) 
   hyper.encoder = *encoder;
   hyper.encoder = history_encoder(variant, hyper);
   if (j.contains("shift") && j["shift"] != false)  // files of 0.8.0 and before name it, false
-    throw fail("'shift' = " + j["shift"].dump() + " is the pose shift, which flowstep " +
+    throw fail("'shift' = " + quote_input(j["shift"].dump()) + " is the pose shift, which flowstep " +
                kLastVersionWithRemovedFeatures + " had and this build does not");
   if (j.contains("predictor")) {
     if (!j["predictor"].is_number_integer()) throw fail("'predictor' is not an integer");

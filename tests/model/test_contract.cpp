@@ -79,7 +79,16 @@ TEST_CASE("contract: JSON round trip; the encoder named, the removed shift refus
   for (const nlohmann::json& removed : {nlohmann::json(true), nlohmann::json("horizontal")}) {
     bad["shift"] = removed;
     CHECK_THROWS_WITH(flow::parse_hyperparameters(Variant::STMG, bad),
-                      Catch::Contains("'shift' = " + removed.dump() + " is the pose shift, which flowstep 0.8.0 had"));
+                      Catch::Contains("'shift' = " + flow::quote_input(removed.dump()) +
+                                      " is the pose shift, which flowstep 0.8.0 had"));
+  }
+  // A value of any size is quoted cut, never whole (the messages' 80-byte rule).
+  bad["shift"] = std::string(100000, 'x');
+  try {
+    flow::parse_hyperparameters(Variant::STMG, bad);
+    FAIL("a shift was accepted");
+  } catch (const flow::Error& e) {
+    CHECK(std::string(e.what()).size() < 400);
   }
 }
 
