@@ -13,6 +13,7 @@
 #include "flow/model/model_budget.h"
 #include "flow/model/model_file.h"
 #include "tests/cli_run.h"
+#include "tests/error_text.h"
 #include "tests/test_data.h"
 
 #include <zip.h>
@@ -99,21 +100,8 @@ Refusal refuse_within_budget(const std::function<void()>& load) {
   return refusal;
 }
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const flow::Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
-bool one_clean_line(const std::string& message) {
-  for (const char c : message)
-    if (static_cast<unsigned char>(c) < 0x20) return false;
-  return !message.empty() && message.size() < 400;
-}
+using testdata::error_of;
+using testdata::one_clean_line;
 
 // An archive of the given members, each deflated, written by libzip.
 std::string deflated_zip(const std::vector<std::pair<std::string, std::string>>& members) {

@@ -9,6 +9,7 @@
 #include "flow/io/limits.h"
 #include "flow/io/npz.h"
 #include "flow/io/safetensors.h"
+#include "tests/error_text.h"
 #include "tests/test_data.h"
 
 #include <zip.h>
@@ -78,21 +79,8 @@ std::string npz_error(const std::string& zip_bytes, const std::string& file_name
   return "";
 }
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const flow::Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
-bool one_clean_line(const std::string& message) {
-  for (const char c : message)
-    if (static_cast<unsigned char>(c) < 0x20) return false;
-  return !message.empty() && message.size() < 400;
-}
+using testdata::error_of;
+using testdata::one_clean_line;
 
 }  // namespace
 
