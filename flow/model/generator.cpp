@@ -220,11 +220,8 @@ void commit_frame(Generator& gen) {
     }
     push_history(gen, b, gen.pose.col(b).data());
     if (gen.options.follow_feet) {  // the history's control is the step the root took
-      const RootState& from = gen.root[s];
-      const RootState& to = gen.upcoming[s];
-      const Eigen::Vector3d step = body_from_world(from, {to.x, 0.0, to.z});
-      const float taken[kControlDim] = {float(step.z()), float(step.x()), float(to.heading - from.heading)};
-      standardize_control(model, taken, current_control(gen, b));
+      const Eigen::Vector3f taken = control_between(gen.root[s], gen.upcoming[s]);
+      standardize_control(model, taken.data(), current_control(gen, b));
       commit(gen.follow[s], gen.command.col(b).data(), gen.upcoming[s], gen.pose.col(b).data());
     }
     slide_controls(gen, b);

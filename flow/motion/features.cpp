@@ -157,8 +157,9 @@ Features to_features(const Clip& clip, const FeatureOptions& options) {
   for (int t = 0; t < n; ++t) {
     body_pose_of(clip.markers.col(t).data(), {root[t].x, root[t].z, heading[t]}, f.poses.col(t).data());
     if (t == 0) continue;
-    const Floor step = rotate(-heading[t - 1], root[t].x - root[t - 1].x, root[t].z - root[t - 1].z);
-    f.controls.col(t) = Eigen::Vector3d(step.z, step.x, wrap_angle(heading[t] - heading[t - 1])).cast<float>();
+    const Eigen::Vector3f control =
+        control_between({root[t - 1].x, root[t - 1].z, heading[t - 1]}, {root[t].x, root[t].z, heading[t]});
+    for (int i = 0; i < kControlDim; ++i) f.controls(i, t) = control[i];
   }
   f.controls.col(0) = f.controls.col(1);
   return f;
@@ -193,6 +194,11 @@ Clip to_world(const Features& features) {
   clip.markers.resize(kPoseDim, n);
   for (int t = 0; t < n; ++t) place_pose(features.poses.col(t).data(), root[t], clip.markers.col(t).data());
   return clip;
+}
+
+Eigen::Vector3f control_between(const RootState& from, const RootState& to) {
+  const Floor step = rotate(-from.heading, to.x - from.x, to.z - from.z);
+  return Eigen::Vector3d(step.z, step.x, wrap_angle(to.heading - from.heading)).cast<float>();
 }
 
 Eigen::Vector3f controls_from_rates(float forward_mps, float sideways_mps, float turn_dps, float fps) {

@@ -45,6 +45,8 @@ Clip to_world(const Features& features);  // markers and controls
 std::vector<RootState> integrate_controls(const RootState& start, const Eigen::MatrixXf& controls);
 // One frame of it: the root after control c = (forward, sideways, turn) from `prev`.
 RootState advance_root(const RootState& prev, const float* control);
+// Its inverse: the control that steps `from` to `to` (the turn wrapped to (-pi, pi]).
+Eigen::Vector3f control_between(const RootState& from, const RootState& to);
 
 // world = root + R_y(heading) * body, and back; one point.
 Eigen::Vector3d world_from_body(const RootState& root, const Eigen::Vector3d& body);
