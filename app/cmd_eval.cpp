@@ -53,9 +53,10 @@ void draw_progress(int done, int total, std::chrono::steady_clock::time_point st
 // Options that size work, refused before anything is read (the range named, exit 1).
 void check_ranges(const EvalCommand& c) {
   const auto within = [](const char* option, double value, double low, double high) {
-    if (!(value >= low && value <= high))
-      throw flow::Error(std::string(option) + " must be in " + std::to_string(int(low)) + " to " +
-                        std::to_string(int(high)) + ", got " + std::to_string(value));
+    if (value >= low && value <= high) return;
+    char text[160];  // "%g": the value as typed ("0", "1e+09"), not "0.000000"
+    std::snprintf(text, sizeof text, "%s must be in %g to %g, got %g", option, low, high, value);
+    throw flow::Error(text);
   };
   within("--seeds", c.eval.seeds, 1, 64);
   within("--clips", c.eval.clips, 0, 100000);
