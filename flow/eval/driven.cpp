@@ -259,8 +259,6 @@ DrivenStudy run_driven(const Evaluation& eval, const DrivenOptions& options) {
     study.rows.insert(study.rows.end(), rows[size_t(job)].begin(), rows[size_t(job)].end());
     study.generated_frames += frames[size_t(job)];
   }
-  std::stable_sort(study.rows.begin(), study.rows.end(),
-                   [](const DrivenRow& a, const DrivenRow& b) { return a.model < b.model; });
   study.run_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return study;
 }

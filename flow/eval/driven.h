@@ -90,7 +90,7 @@ struct DrivenRow {
 struct DrivenStudy {
   DrivenOptions options;
   std::vector<std::vector<DrivenReference>> references;  // [course][span]
-  std::vector<DrivenRow> rows;                           // model-major, then course, span, mode
+  std::vector<DrivenRow> rows;                           // model-major, then mode, course, span
   double run_seconds = 0;
   long long generated_frames = 0;
   const DrivenRow* find(int model, int course, int span, DrivenMode mode) const;

@@ -93,14 +93,23 @@ Clip span_of(const Clip& clip, int first) {
   return span;
 }
 
-// Footstep and bone statistics of a scored span against the clip's own mean bone lengths.
-ClipScore score_span(const Evaluation& eval, int clip, const Clip& span) {
+// Footstep and bone statistics of a scored span against the clip's own mean bone lengths. Skating
+// counts the first `live_frames` only (all when negative): a diverged sequence holds its last pose,
+// still feet that never landed, so a row of such clips reads "no contacts", not the best skating.
+ClipScore score_span(const Evaluation& eval, int clip, const Clip& span, int live_frames = -1) {
   ClipScore s;
   s.clip = clip;
   s.frames = span.frames();
   s.steps = footstep_stats(span, eval.options.footsteps);
   s.steps_literal = footstep_stats(span, literal_of(eval.options.footsteps));
-  for (const int heel : {LHeel, RHeel}) add(s.skate, foot_contacts(span, heel, eval.options.contacts));
+  if (live_frames < 0 || live_frames >= span.frames()) {
+    for (const int heel : {LHeel, RHeel}) add(s.skate, foot_contacts(span, heel, eval.options.contacts));
+  } else if (live_frames >= 2) {
+    Clip live;
+    live.fps = span.fps;
+    live.markers = span.markers.leftCols(live_frames);
+    for (const int heel : {LHeel, RHeel}) add(s.skate, foot_contacts(live, heel, eval.options.contacts));
+  }
   const Eigen::VectorXf& reference = eval.clips[size_t(clip)].bone_lengths;
   s.bones = bone_stats(span, reference);
   s.heel_speed[0] = horizontal_speed(span.markers, LHeel, span.fps);
@@ -197,21 +206,11 @@ void run_generation(Evaluation& eval, const WorkItem& item) {
   }
   for (int b = 0; b < batch; ++b) {
     const int c = item.clips[size_t(b)];
-    ClipScore score = score_span(eval, c, spans[size_t(b)]);
+    const int diverged = gen.diverged_at[size_t(b)];
+    ClipScore score = score_span(eval, c, spans[size_t(b)], diverged);
     score.log_likelihood = ll_count[size_t(b)] ? ll_sum[size_t(b)] / ll_count[size_t(b)] : kNaN;
     if (!truth.empty()) score.truth_log_likelihood = finite_mean(truth[size_t(b)], first);
-    const int diverged = gen.diverged_at[size_t(b)];
-    if (diverged >= 0 && diverged < spans[size_t(b)].frames()) {
-      score.diverged_at = first + diverged;
-      // A diverged sequence holds its last pose: still feet that never landed. Skating counts the
-      // frames before it only (a row of such clips reads "no contacts", not the best skating).
-      Clip before;
-      before.fps = spans[size_t(b)].fps;
-      before.markers = spans[size_t(b)].markers.leftCols(diverged);
-      score.skate = SkatePool{};
-      if (diverged >= 2)
-        for (const int heel : {LHeel, RHeel}) add(score.skate, foot_contacts(before, heel, eval.options.contacts));
-    }
+    if (diverged >= 0 && diverged < spans[size_t(b)].frames()) score.diverged_at = first + diverged;
     if (item.seed == 0 && row.spec.config > 0)
       score.future =
           spans[size_t(b)].markers.leftCols(std::min(eval.options.protocol_future_frames, spans[size_t(b)].frames()));

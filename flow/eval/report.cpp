@@ -75,8 +75,8 @@ std::string markdown_table(const std::vector<std::string>& label_headers, const 
     for (const std::string& label : line.labels) out << ' ' << label << " |";
     for (const Column& c : columns) {
       const Spread* s = line.row ? c.get(*line.row) : nullptr;
-      std::string text = s ? format_spread(*s, c.decimals, c.scale) : "—";
-      if (line.row && text == "—") text = c.not_applicable;
+      const bool has_value = s && std::isfinite(s->mean);
+      const std::string text = has_value ? format_spread(*s, c.decimals, c.scale) : line.row ? c.not_applicable : "—";
       // Best of its block: compare the values as shown, so equal-looking values are bold together.
       bool best = false;
       const double value = shown_value(c, line.row);
